@@ -1,0 +1,10 @@
+# Pure math: no threads, no I/O, no DDS, no logging. Everything else depends on it.
+add_library(twinspin_fusion STATIC
+  frames.cpp
+  earth.cpp
+  truth_model.cpp
+  state_layout.cpp
+  estimate.cpp
+)
+target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(twinspin_fusion PUBLIC Eigen3::Eigen)

@@ -1,0 +1,57 @@
+// Attitude from the corrected body rate (MODEL.md §6).
+//
+// q_b_i (body against inertial space) is integrated from the body-rate increments with a
+// two-sample coning correction; q_n_i (the ENU navigation frame against inertial space)
+// from Earth rate plus transport rate; q_b_n = q_n_i^* ⊗ q_b_i. Velocity for the
+// transport rate comes from outside (GNSS, truth) or from integrating the specific force
+// (horizontal channels only; height is held).
+#pragma once
+
+#include "fusion/frames.h"
+
+namespace twinspin {
+
+struct AttitudeOptions {
+  enum class VelocitySource { kNone, kAccelerometers, kExternal };
+  bool coning_correction = true;
+  VelocitySource velocity_source = VelocitySource::kAccelerometers;
+};
+
+class AttitudeIntegrator {
+ public:
+  explicit AttitudeIntegrator(const AttitudeOptions& options = {});
+
+  /// Start at attitude q_b_n, position (lat rad, h m), velocity v_n (m/s ENU).
+  void init(const Quat& q_b_n, double lat, double h, const Vec3& v_n = Vec3::Zero());
+
+  /// Advance over one interval of length dt (s) with the interval-mean inertial body
+  /// rate omega_ib_b (rad/s) and interval-mean specific force f_ib_b (m/s^2, body axes;
+  /// used only with VelocitySource::kAccelerometers).
+  void step(const Vec3& omega_ib_b, const Vec3& f_ib_b, double dt);
+
+  /// External velocity (VelocitySource::kExternal), m/s ENU; held until the next call.
+  void set_velocity(const Vec3& v_n);
+
+  [[nodiscard]] Quat q_b_n() const;
+  [[nodiscard]] Euler euler() const;
+  [[nodiscard]] const Vec3& v_n() const { return v_n_; }
+  [[nodiscard]] double lat() const { return lat_; }
+  [[nodiscard]] double h() const { return h_; }
+
+ private:
+  AttitudeOptions options_;
+  Quat q_b_i_ = Quat::Identity();
+  Quat q_n_i_ = Quat::Identity();
+  Vec3 prev_dtheta_ = Vec3::Zero();  // previous body-rate increment, for coning
+  bool have_prev_ = false;
+  Vec3 v_n_ = Vec3::Zero();
+  double lat_ = 0.0;
+  double lon_ = 0.0;
+  double h_ = 0.0;
+};
+
+/// Pitch and roll from the mean specific force f_ib_b (m/s^2, body axes) of a vehicle at
+/// rest, with the given heading (rad): the initial attitude of MODEL.md §8.
+Euler level_from_accelerometers(const Vec3& f_ib_b, double heading);
+
+}  // namespace twinspin

@@ -1,0 +1,36 @@
+// Tunable constants of the 27-state error filter (MODEL.md §5), with the Table 1 defaults.
+// SI units inside: rad, rad/s, rad/s/sqrt(Hz), rad/s^2/sqrt(Hz).
+#pragma once
+
+#include <numbers>
+
+#include "fusion/frames.h"
+#include "fusion/rate_model.h"
+
+namespace twinspin {
+
+inline constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct ErrorFilterOptions {
+  /// Gyro white-noise density per axis, rad/s/sqrt(Hz): Table 1's 0.033 °/s per sample
+  /// at 100 Hz is 0.0033 °/s/sqrt(Hz). The per-sample sigma at interval dt is density/sqrt(dt).
+  Vec3 gyro_noise_density_a = Vec3::Constant(0.033 * kDeg / 10.0);
+  Vec3 gyro_noise_density_b = Vec3::Constant(0.033 * kDeg / 10.0);
+  /// Encoder white noise (after calibration) and quantisation step, rad.
+  double encoder_sigma = 0.036 * kDeg;
+  double encoder_quantum = 2.0 * std::numbers::pi / 10000.0;
+  /// Bias random-walk intensity theta, rad/s^2/sqrt(Hz): eps_dot = theta * w (MODEL.md §4).
+  double theta = 6e-4 * kDeg;
+  /// Initial 1-sigma of the error states (Table 1, "after turn-on alignment").
+  double sigma_bias0 = 0.01 * kDeg;          // rad/s
+  double sigma_scale0 = 0.002;               // diagonal of C
+  double sigma_misalignment0 = 1.0 * kDeg;   // off-diagonal of C, rad
+  double sigma_delta0 = 1.0 * kDeg;          // rad
+  /// The delta column of F (MODEL.md §5 notes): corrected (default) or as in the thesis.
+  DeltaColumn delta_column = DeltaColumn::kCorrected;
+  /// Account for the gyro noise that drives phiA, phiB and also enters the
+  /// pseudo-measurement (MODEL.md §5 "Correlated noise"). Off only for comparison.
+  bool correlated_noise = true;
+};
+
+}  // namespace twinspin

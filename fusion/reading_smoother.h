@@ -1,0 +1,31 @@
+// Smoothed gyro readings for the rows of F (MODEL.md §5, "Noisy readings inside F").
+//
+// F is built from the measured rates, whose noise is the noise of the data term
+// (errors in variables). The rows therefore use, for sample c, a local quadratic
+// least-squares fit over the samples within +-half_window of c that EXCLUDES sample c
+// itself, evaluated at c. The fit uses the samples' interval midpoints as abscissae, so
+// jittered or missing (invalid) samples are handled; it needs half_window of look-ahead,
+// which is why the error filter runs that much behind the newest sample.
+#pragma once
+
+#include "fusion/frames.h"
+#include "fusion/ring_buffer.h"
+#include "fusion/synced_sample.h"
+
+namespace twinspin {
+
+inline constexpr std::size_t kMaxSmoothingWindow = 1024;  // samples (±0.5 s at 1 kHz)
+using SampleWindow = RingBuffer<SyncedSample, kMaxSmoothingWindow>;
+
+struct SmoothedGyro {
+  Vec3 gyro_a = Vec3::Zero();
+  Vec3 gyro_b = Vec3::Zero();
+  bool ok = false;  // false when too few valid neighbours (fewer than 4 per side-total)
+};
+
+/// Quadratic fit of both gyros over window[first..last] without window[center], at the
+/// interval midpoint of window[center]. Samples with valid_a / valid_b false are left
+/// out of that IMU's fit. window[first - 1] must exist when first > 0 (for its interval).
+SmoothedGyro smooth_gyro(const SampleWindow& window, std::size_t first, std::size_t center, std::size_t last);
+
+}  // namespace twinspin

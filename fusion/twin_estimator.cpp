@@ -1,0 +1,177 @@
+#include "fusion/twin_estimator.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace twinspin {
+
+using namespace state;
+
+namespace {
+
+RateReadings raw_readings(const SyncedSample& s) {
+  RateReadings j;
+  j.gyro_a = j.gyro_a_f = s.gyro_a;
+  j.gyro_b = j.gyro_b_f = s.gyro_b;
+  return j;
+}
+
+// A sample whose IMU values are not finite is treated as flagged invalid.
+SyncedSample sanitised(const SyncedSample& s) {
+  SyncedSample c = s;
+  c.valid_a = s.valid_a && s.gyro_a.allFinite() && s.acc_a.allFinite();
+  c.valid_b = s.valid_b && s.gyro_b.allFinite() && s.acc_b.allFinite();
+  return c;
+}
+
+}  // namespace
+
+TwinEstimator::TwinEstimator(const EstimatorOptions& options)
+    : options_(options), filter_(options.filter), attitude_(options.attitude) {}
+
+bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
+  const SyncedSample s = sanitised(sample);
+  const bool have_prev = window_.size() > 0;
+  const double dt = have_prev ? s.t - window_.newest().t : 0.0;
+  if (have_prev && !(dt > 0.0)) {
+    ++stats_.invalid_samples;  // time does not increase: the sample cannot be placed
+    return false;
+  }
+  ++stats_.samples;
+  if (!s.valid_a || !s.valid_b) ++stats_.invalid_samples;
+  if (have_prev && !nominal_dt_known_) {
+    // The filter's lag follows from the first interval (the nominal sample rate).
+    const auto max_lag = static_cast<double>((kMaxSmoothingWindow - 2) / 2);
+    lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
+    nominal_dt_known_ = true;
+  }
+  window_.push(s);
+
+  if (have_prev) advance_head(s, dt);
+  run_filter();
+
+  out = Estimate{};
+  out.t = s.t;
+  out.x = filter_.x();
+  out.x(kPhiA) = head_phi_(0);
+  out.x(kPhiB) = head_phi_(1);
+  out.sigma = filter_.P().diagonal().cwiseMax(0.0).cwiseSqrt();
+  out.theta = filter_.options().theta;
+
+  const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
+  if (!levelled_) {
+    if (level_n_ == 0) level_start_t_ = s.t;
+    if (s.valid_a || s.valid_b) {
+      level_sum_f_ += body_specific_force(s, head_phi_);
+      ++level_n_;
+    }
+    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) {
+      const Euler e = level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
+      attitude_.init(q_b_n_from_euler(e), options_.latitude, options_.height);
+      levelled_ = true;
+    }
+    out.mode = Mode::kAlignment;
+    out.q_b_n = attitude_.q_b_n();
+    out.euler = attitude_.euler();
+    return levelled_;
+  }
+  const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+  last_omega_ = omega_ib_b;
+  attitude_.step(omega_ib_b, body_specific_force(s, phi_mid), dt);
+  out.mode = Mode::kAutonomous;
+  out.q_b_n = attitude_.q_b_n();
+  out.euler = attitude_.euler();
+  return true;
+}
+
+void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
+  // Table angles at the newest sample: midpoint rule with the newest error estimate and
+  // raw readings (MODEL.md §5 eq. (5)); encoder differences when a gyro row is missing.
+  const SyncedSample& prev = window_[window_.size() - 2];
+  Eigen::Vector2d inc;
+  if (s.valid_a && s.valid_b && filter_started_) {
+    const RateReadings j = raw_readings(s);
+    const Eigen::Vector2d f0 = filter_.table_rates(head_phi_(0), head_phi_(1), j);
+    const Eigen::Vector2d mid = head_phi_ + 0.5 * dt * f0;
+    inc = dt * filter_.table_rates(mid(0), mid(1), j);
+  } else {
+    inc = Eigen::Vector2d(wrap_pi(s.enc_a - prev.enc_a), wrap_pi(s.enc_b - prev.enc_b));
+  }
+  increments_.push(inc);
+  head_phi_ += inc;
+}
+
+void TwinEstimator::run_filter() {
+  const std::size_t n = window_.size();
+  if (n < 2 * lag_ + 2) {
+    if (!filter_started_) head_phi_ = Eigen::Vector2d(window_.newest().enc_a, window_.newest().enc_b);
+    return;
+  }
+  const std::size_t center = n - 1 - lag_;
+  const SyncedSample& c = window_[center];
+  const SyncedSample& p = window_[center - 1];
+  if (!filter_started_) {
+    filter_.reset(p.enc_a, p.enc_b);
+    filter_started_ = true;
+  }
+  FilterInput in;
+  in.dt = c.t - p.t;
+  in.gyro = raw_readings(c);
+  in.gyro_valid = c.valid_a && c.valid_b;
+  if (lag_ > 0) {
+    const SmoothedGyro sm = smooth_gyro(window_, center - lag_, center, n - 1);
+    in.gyro.gyro_a_f = sm.gyro_a;
+    in.gyro.gyro_b_f = sm.gyro_b;
+    in.gyro_valid = in.gyro_valid && sm.ok;
+  }
+  in.enc_a = c.enc_a;
+  in.enc_b = c.enc_b;
+  in.enc_a_valid = std::isfinite(c.enc_a);
+  in.enc_b_valid = std::isfinite(c.enc_b);
+  last_report_ = filter_.step(in);
+  ++stats_.filter_steps;
+  if (in.gyro_valid) {
+    ++stats_.pseudo_updates;
+    stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
+  }
+  // Head = the filter's angles at the centre carried forward by the newer increments.
+  head_phi_ = Eigen::Vector2d(filter_.x()(kPhiA), filter_.x()(kPhiB));
+  for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
+}
+
+Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
+                              const Eigen::Vector2d& phi_rate) const {
+  // MODEL.md §6: corrected readings J^ = (E - C^)(J - eps^), rotated into body axes.
+  const StateVec& x = filter_.x();
+  const Eigen::Map<const Mat3> C_a(x.data() + kCA);
+  const Eigen::Map<const Mat3> C_b(x.data() + kCB);
+  const Vec3 j_a = (Mat3::Identity() - C_a) * (s.gyro_a - x.segment<3>(kEpsA));
+  const Vec3 j_b = (Mat3::Identity() - C_b) * (s.gyro_b - x.segment<3>(kEpsB));
+  const Vec3 omega_a = C_b_pA(phi_mid(0)).transpose() * j_a - Vec3(0.0, phi_rate(0), 0.0);
+  const Vec3 omega_b =
+      C_delta(x(kDelta)).transpose() * (C_b_pB_tilde(phi_mid(1)).transpose() * j_b - Vec3(phi_rate(1), 0.0, 0.0));
+  if (s.valid_a && !s.valid_b) return omega_a;
+  if (!s.valid_a && s.valid_b) return omega_b;
+  if (!s.valid_a && !s.valid_b) return last_omega_;
+  if (options_.rate_source == RateSource::kThesisImuB) return omega_b;
+  return Vec3(omega_a.x(), omega_b.y(), 0.5 * (omega_a.z() + omega_b.z()));
+}
+
+Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const {
+  // MODEL.md §4: f_A = C_b_pA f_b, f_B = C_b_pB f_b; the mean of the valid IMUs.
+  const double delta = filter_.x()(kDelta);
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  if (s.valid_a) {
+    sum += C_b_pA(phi(0)).transpose() * s.acc_a;
+    ++n;
+  }
+  if (s.valid_b) {
+    sum += C_b_pB(phi(1), delta).transpose() * s.acc_b;
+    ++n;
+  }
+  return n > 0 ? Vec3(sum / n) : Vec3::Zero();
+}
+
+}  // namespace twinspin

@@ -1,0 +1,12 @@
+# Every tests/test_<name>.cpp is one GoogleTest executable; ctest discovers its cases.
+include(GoogleTest)
+file(GLOB TWINSPIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TWINSPIN_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE twinspin_toolkit twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                                             TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()

@@ -1,0 +1,187 @@
+// The structured EKF step against straightforward dense references (MODEL.md §5):
+//  * the dense step: P^- = Phi P Phi^T + Q with the full 27x27 Phi, then one joint
+//    3-dimensional update with the cross-covariance of the correlated noise;
+//  * the augmented step: the gyro noise v of the interval made part of the state, so
+//    the correlation is explicit and a textbook update without cross terms applies.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "fusion/error_filter.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+
+struct Case {
+  StateVec x;
+  StateMat P;
+  FilterInput in;
+  ErrorFilterOptions options;
+};
+
+Case random_case(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Case c;
+  c.x = StateVec::Zero();
+  c.x(kPhiA) = 1.5 * u(rng);
+  c.x(kPhiB) = 1.5 * u(rng);
+  for (int i = kErr; i < kN; ++i) c.x(i) = 0.01 * n(rng);
+  Eigen::Matrix<double, kN, kN> L = Eigen::Matrix<double, kN, kN>::Zero();
+  for (int i = 0; i < kN; ++i)
+    for (int j = 0; j <= i; ++j) L(i, j) = (i == j ? 1.0 : 0.3) * n(rng) * 1e-2;
+  c.P = L * L.transpose() + StateMat::Identity() * 1e-6;
+  c.in.dt = 0.01;
+  for (Vec3* v : {&c.in.gyro.gyro_a, &c.in.gyro.gyro_b, &c.in.gyro.gyro_a_f, &c.in.gyro.gyro_b_f})
+    *v = Vec3(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng));
+  c.in.enc_a = c.x(kPhiA) + 0.01 * u(rng);
+  c.in.enc_b = c.x(kPhiB) + 0.01 * u(rng);
+  // Per-axis noise, so the correlation between dynamics and pseudo-measurement is not zero.
+  c.options.gyro_noise_density_a = Vec3(1.0, 2.0, 3.0) * 1e-3;
+  c.options.gyro_noise_density_b = Vec3(3.0, 1.5, 0.7) * 1e-3;
+  c.options.theta = 1e-4;
+  return c;
+}
+
+double rel_diff(const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff(); }
+
+void dense_step(const Case& c, StateVec& x, StateMat& P) {
+  const StepModel m = build_step_model(c.x, c.in, c.options);
+  StateMat Phi = StateMat::Identity();
+  Phi.block<2, kN>(kPhiA, 0) = m.A_rows;
+  StateMat Q = StateMat::Zero();
+  Q.block<2, 2>(kPhiA, kPhiA) = m.Q_phi;
+  for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = m.q_bias;
+  StateMat Pm = Phi * c.P * Phi.transpose() + Q;
+  StateVec xm = c.x;
+  xm(kPhiA) = m.phi_next(0);
+  xm(kPhiB) = m.phi_next(1);
+
+  // Joint update: z = [0 (pseudo), enc_a, enc_b].
+  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
+  H.row(0) = m.H_pseudo;
+  H(1, kPhiA) = 1.0;
+  H(2, kPhiB) = 1.0;
+  ErrorFilter f(c.options);
+  const double Renc = f.encoder_variance();
+  Eigen::Matrix3d R = Eigen::Vector3d(m.R_pseudo, Renc, Renc).asDiagonal();
+  Eigen::Matrix<double, kN, 3> S = Eigen::Matrix<double, kN, 3>::Zero();
+  S.block<2, 1>(kPhiA, 0) = m.S_cross;
+  const Eigen::Vector3d nu(-m.pseudo_residual, wrap_pi(c.in.enc_a - xm(kPhiA)), wrap_pi(c.in.enc_b - xm(kPhiB)));
+  const Eigen::Matrix3d Sig = H * Pm * H.transpose() + H * S + S.transpose() * H.transpose() + R;
+  const Eigen::Matrix<double, kN, 3> K = (Pm * H.transpose() + S) * Sig.inverse();
+  x = xm + K * nu;
+  P = Pm - K * Sig * K.transpose();
+}
+
+TEST(ErrorFilterStep, StructuredEqualsDense) {
+  std::mt19937_64 rng(1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Case c = random_case(rng);
+    ErrorFilter f(c.options);
+    f.reset(c.x, c.P);
+    f.step(c.in);
+    StateVec x;
+    StateMat P;
+    dense_step(c, x, P);
+    EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
+  // Augment x_k with v (6): x_k = f(x_{k-1}) + Gamma v + w_eps, 0 = h(x_k) + G3 v.
+  // Gamma, G3 and R_v are built here from noise_rows() and the densities, independently of
+  // the filter's cross-covariance formula.
+  constexpr int kA = kN + 6;
+  std::mt19937_64 rng(2);
+  for (int trial = 0; trial < 30; ++trial) {
+    Case c = random_case(rng);
+    c.in.enc_a_valid = c.in.enc_b_valid = false;  // the pseudo-measurement alone
+    const StepModel m = build_step_model(c.x, c.in, c.options);
+
+    const double dt = c.in.dt;
+    // The same midpoint angles the filter evaluates G at.
+    const Eigen::Vector2d phi0(c.x(kPhiA), c.x(kPhiB));
+    const Vec3 r0 = rate_residual(c.x, phi0(0), phi0(1), c.in.gyro, c.options.delta_column);
+    const Eigen::Vector2d mid = phi0 + 0.5 * dt * Eigen::Vector2d(-r0.y(), r0.x());
+    const Mat3x6 G = noise_rows(mid(0), mid(1));
+    Eigen::Matrix<double, 6, 1> rv;
+    rv << c.options.gyro_noise_density_a.array().square() / dt, c.options.gyro_noise_density_b.array().square() / dt;
+    Eigen::Matrix<double, kN, 6> Gamma = Eigen::Matrix<double, kN, 6>::Zero();
+    Gamma.row(kPhiA) = -dt * G.row(1);  // phiA_dot = ... - G(2,:) v
+    Gamma.row(kPhiB) = dt * G.row(0);   // phiB_dot = ... + G(1,:) v
+
+    StateMat Phi = StateMat::Identity();
+    Phi.block<2, kN>(kPhiA, 0) = m.A_rows;
+    StateMat Qeps = StateMat::Zero();
+    for (int i = 0; i < 3; ++i) Qeps(kEpsA + i, kEpsA + i) = Qeps(kEpsB + i, kEpsB + i) = c.options.theta * c.options.theta * dt;
+
+    Eigen::Matrix<double, kA, kA> Pa = Eigen::Matrix<double, kA, kA>::Zero();
+    const Eigen::Matrix<double, 6, 6> Rv = rv.asDiagonal();
+    Pa.topLeftCorner<kN, kN>() = Phi * c.P * Phi.transpose() + Gamma * Rv * Gamma.transpose() + Qeps;
+    Pa.topRightCorner<kN, 6>() = Gamma * Rv;
+    Pa.bottomLeftCorner<6, kN>() = Rv * Gamma.transpose();
+    Pa.bottomRightCorner<6, 6>() = Rv;
+    Eigen::Matrix<double, 1, kA> Ha;
+    Ha << m.H_pseudo, G.row(2);
+    const double s = (Ha * Pa * Ha.transpose())(0);
+    const Eigen::Matrix<double, kA, 1> K = Pa * Ha.transpose() / s;
+    const double nu = -m.pseudo_residual;
+    Eigen::Matrix<double, kA, 1> xa = Eigen::Matrix<double, kA, 1>::Zero();
+    xa.head<kN>() = c.x;
+    xa(kPhiA) = m.phi_next(0);
+    xa(kPhiB) = m.phi_next(1);
+    xa += K * nu;
+    const Eigen::Matrix<double, kA, kA> Pa_post = Pa - K * s * K.transpose();
+
+    ErrorFilter f(c.options);
+    f.reset(c.x, c.P);
+    f.step(c.in);
+    EXPECT_LT(rel_diff(f.x(), StateVec(xa.head<kN>())), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), StateMat(Pa_post.topLeftCorner<kN, kN>())), 1e-9) << "trial " << trial;
+
+    // The correlation is really there (per-axis noise) and ignoring it changes the result.
+    EXPECT_GT(m.S_cross.norm(), 1e-3 * std::sqrt(m.Q_phi.trace() * m.R_pseudo));
+    ErrorFilterOptions ignore = c.options;
+    ignore.correlated_noise = false;
+    ErrorFilter g(ignore);
+    g.reset(c.x, c.P);
+    g.step(c.in);
+    EXPECT_GT(rel_diff(g.P(), f.P()), 1e-6);
+  }
+}
+
+TEST(ErrorFilterStep, EqualNoisePerAxisHasNoCorrelation) {
+  // MODEL.md §5: the rows of G are orthogonal per IMU, so equal per-axis noise gives zero
+  // cross-covariance even with different noise on the two IMUs.
+  std::mt19937_64 rng(4);
+  Case c = random_case(rng);
+  c.options.gyro_noise_density_a = Vec3::Constant(2e-3);
+  c.options.gyro_noise_density_b = Vec3::Constant(5e-3);
+  const StepModel m = build_step_model(c.x, c.in, c.options);
+  EXPECT_LT(m.S_cross.norm(), 1e-18);
+}
+
+TEST(ErrorFilterStep, CovarianceStaysSymmetricPositive) {
+  std::mt19937_64 rng(9);
+  Case c = random_case(rng);
+  ErrorFilter f(c.options);
+  f.reset(c.x(kPhiA), c.x(kPhiB));
+  for (int k = 0; k < 2000; ++k) {
+    c.in.enc_a = f.x()(kPhiA);
+    c.in.enc_b = f.x()(kPhiB);
+    f.step(c.in);
+  }
+  EXPECT_LT((f.P() - f.P().transpose()).cwiseAbs().maxCoeff(), 1e-18);
+  const Eigen::LLT<StateMat> llt(f.P());
+  EXPECT_EQ(llt.info(), Eigen::Success);
+}
+
+}  // namespace
+}  // namespace twinspin

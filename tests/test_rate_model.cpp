@@ -1,0 +1,167 @@
+// MODEL.md §5: the F and G rows against the truth model of §4, and the Jacobian of the
+// implemented (corrected) model against numerical derivatives.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "fusion/rate_model.h"
+#include "fusion/truth_model.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+
+struct Motion {
+  Vec3 omega_ib_b;
+  double phi_a, phi_b, phi_a_dot, phi_b_dot;
+};
+
+Motion random_motion(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), rate(-0.6, 0.6);
+  return {Vec3(rate(rng), rate(rng), rate(rng)), angle(rng), angle(rng), rate(rng), rate(rng)};
+}
+
+StateVec random_errors(std::mt19937_64& rng, double scale) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  StateVec x = StateVec::Zero();
+  for (int i = kErr; i < kN; ++i) x(i) = scale * n(rng);
+  return x;
+}
+
+// Readings of the truth model (eq. (1), noise-free) for the errors in x (filter meaning of C).
+void truth_readings(const Motion& m, const StateVec& x, Vec3& J_a, Vec3& J_b) {
+  const Mat3 C_a = Eigen::Map<const Mat3>(x.data() + kCA);
+  const Mat3 C_b = Eigen::Map<const Mat3>(x.data() + kCB);
+  J_a = gyro_a_reading(m.omega_ib_b, m.phi_a, m.phi_a_dot, forward_from_filter_C(C_a), x.segment<3>(kEpsA));
+  J_b = gyro_b_reading(m.omega_ib_b, m.phi_b, m.phi_b_dot, x(kDelta), forward_from_filter_C(C_b), x.segment<3>(kEpsB));
+}
+
+// The measured difference D = C_pA_b J_A - C~_pB_b J_B.
+Vec3 difference(const Motion& m, const StateVec& x) {
+  Vec3 J_a, J_b;
+  truth_readings(m, x, J_a, J_b);
+  return C_b_pA(m.phi_a).transpose() * J_a - C_b_pB_tilde(m.phi_b).transpose() * J_b;
+}
+
+TEST(RateModel, PrintedFRowsMatchCentralDifferenceOfTruthModel) {
+  // D = [-phiB_dot, phiA_dot, 0] + F x~ to first order, so dD/dx~ at x~ = 0 is F(1..3,:).
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Motion m = random_motion(rng);
+    Vec3 J_a, J_b;
+    truth_readings(m, StateVec::Zero(), J_a, J_b);
+    const auto F = printed_F_rows(m.phi_a, m.phi_b, J_a, J_b);
+    const double h = 1e-6;
+    for (int i = 0; i < kNErr; ++i) {
+      StateVec xp = StateVec::Zero(), xm = StateVec::Zero();
+      xp(kErr + i) = h;
+      xm(kErr + i) = -h;
+      const Vec3 numeric = (difference(m, xp) - difference(m, xm)) / (2.0 * h);
+      for (int r = 0; r < 3; ++r) {
+        EXPECT_NEAR(F(r, i), numeric(r), 1e-8) << "F(" << r + 1 << "," << i + 1 << ") trial " << trial;
+      }
+    }
+    const Vec3 d0 = difference(m, StateVec::Zero());
+    EXPECT_NEAR(d0.x(), -m.phi_b_dot, 1e-12);
+    EXPECT_NEAR(d0.y(), m.phi_a_dot, 1e-12);
+    EXPECT_NEAR(d0.z(), 0.0, 1e-12);
+  }
+}
+
+TEST(RateModel, NoiseRowsMatchMODEL) {
+  // G(1,:) = [cA 0 sA -1 0 0], G(2,:) = [0 1 0 0 -cB sB], G(3,:) = [-sA 0 cA 0 -sB -cB].
+  const double pa = 0.7, pb = -1.1;
+  const double cA = std::cos(pa), sA = std::sin(pa), cB = std::cos(pb), sB = std::sin(pb);
+  Mat3x6 expected;
+  expected << cA, 0, sA, -1, 0, 0, 0, 1, 0, 0, -cB, sB, -sA, 0, cA, 0, -sB, -cB;
+  EXPECT_LT((noise_rows(pa, pb) - expected).cwiseAbs().maxCoeff(), 1e-15);
+  // And dD/dv of the readings: noise added to J_A, J_B enters D through G.
+  std::mt19937_64 rng(5);
+  const Motion m{Vec3(0.1, -0.2, 0.3), pa, pb, 0.2, -0.1};
+  const Vec3 d0 = difference(m, StateVec::Zero());
+  for (int k = 0; k < 6; ++k) {
+    Vec3 J_a, J_b;
+    truth_readings(m, StateVec::Zero(), J_a, J_b);
+    (k < 3 ? J_a(k) : J_b(k - 3)) += 1e-3;
+    const Vec3 d = C_b_pA(pa).transpose() * J_a - C_b_pB_tilde(pb).transpose() * J_b;
+    EXPECT_LT(((d - d0) / 1e-3 - expected.col(k)).norm(), 1e-12);
+  }
+}
+
+TEST(RateModel, LinearPartEqualsPrintedRows) {
+  // With delta's column aside, the block-form Jacobian is F(1..3,:) itself; the literal
+  // delta column too.
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Motion m = random_motion(rng);
+    RateReadings j;
+    truth_readings(m, random_errors(rng, 0.01), j.gyro_a, j.gyro_b);
+    j.gyro_a_f = j.gyro_a;
+    j.gyro_b_f = j.gyro_b;
+    Mat3xN R;
+    rate_residual_jacobian(StateVec::Zero(), m.phi_a, m.phi_b, j, DeltaColumn::kLiteral, R);
+    const auto F = printed_F_rows(m.phi_a, m.phi_b, j.gyro_a, j.gyro_b);
+    EXPECT_LT((R.block<3, kNErr>(0, kErr) - F).cwiseAbs().maxCoeff(), 1e-14);
+  }
+}
+
+TEST(RateModel, JacobianMatchesCentralDifference) {
+  std::mt19937_64 rng(17);
+  for (DeltaColumn mode : {DeltaColumn::kLiteral, DeltaColumn::kCorrected}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const Motion m = random_motion(rng);
+      const StateVec x = random_errors(rng, 0.02);
+      RateReadings j;
+      truth_readings(m, x, j.gyro_a, j.gyro_b);
+      std::normal_distribution<double> n(0.0, 0.01);
+      j.gyro_a_f = j.gyro_a + Vec3(n(rng), n(rng), n(rng));  // F readings differ from the data
+      j.gyro_b_f = j.gyro_b + Vec3(n(rng), n(rng), n(rng));
+      Mat3xN R;
+      const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R);
+      EXPECT_LT((r0 - rate_residual(x, m.phi_a, m.phi_b, j, mode)).norm(), 1e-15);
+      const double h = 1e-6;
+      for (int i = 0; i < kN; ++i) {
+        StateVec xp = x, xm = x;
+        xp(i) += h;
+        xm(i) -= h;
+        const double pap = i == kPhiA ? m.phi_a + h : m.phi_a, pam = i == kPhiA ? m.phi_a - h : m.phi_a;
+        const double pbp = i == kPhiB ? m.phi_b + h : m.phi_b, pbm = i == kPhiB ? m.phi_b - h : m.phi_b;
+        const Vec3 numeric = (rate_residual(xp, pap, pbp, j, mode) - rate_residual(xm, pam, pbm, j, mode)) / (2 * h);
+        for (int r = 0; r < 3; ++r) EXPECT_NEAR(R(r, i), numeric(r), 1e-9) << "dr" << r << "/dx" << i;
+      }
+    }
+  }
+}
+
+// Model error of the three rows at the true errors: phiB_dot - r_x, phiA_dot + r_y, r_z.
+double model_error(const Motion& m, const StateVec& x, DeltaColumn mode) {
+  RateReadings j;
+  truth_readings(m, x, j.gyro_a, j.gyro_b);
+  j.gyro_a_f = j.gyro_a;
+  j.gyro_b_f = j.gyro_b;
+  const Vec3 r = rate_residual(x, m.phi_a, m.phi_b, j, mode);
+  return Vec3(m.phi_b_dot - r.x(), m.phi_a_dot + r.y(), r.z()).norm();
+}
+
+TEST(RateModel, CorrectedDeltaColumnReducesModelError) {
+  // MODEL.md §5 notes: the literal delta column leaves a second-order error
+  // (misalignment x table rate x delta); the corrected one removes most of it.
+  std::mt19937_64 rng(23);
+  double lit = 0.0, cor = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Motion m = random_motion(rng);
+    // Table 1 sized errors: C entries and delta ~1 deg, biases 0.01 deg/s.
+    StateVec x = random_errors(rng, 1.0 * 3.14159265 / 180.0);
+    x.segment<3>(kEpsA) *= 0.01;
+    x.segment<3>(kEpsB) *= 0.01;
+    lit += model_error(m, x, DeltaColumn::kLiteral);
+    cor += model_error(m, x, DeltaColumn::kCorrected);
+  }
+  std::printf("model error: literal %.3g rad/s, corrected %.3g rad/s\n", lit / 200, cor / 200);
+  EXPECT_LT(cor, 0.5 * lit) << "literal " << lit / 200 << " corrected " << cor / 200 << " rad/s";
+}
+
+}  // namespace
+}  // namespace twinspin

@@ -1,0 +1,11 @@
+# Every tools/<name>.cpp is one command-line program called <name>.
+file(GLOB TWINSPIN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(twinspin_toolkit STATIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/progress.cpp
+                                     ${CMAKE_CURRENT_SOURCE_DIR}/lib/evaluation.cpp)
+target_include_directories(twinspin_toolkit PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(twinspin_toolkit PUBLIC twinspin_sensors twinspin_fusion CLI11::CLI11 spdlog::spdlog)
+foreach(src ${TWINSPIN_TOOL_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE twinspin_toolkit)
+endforeach()

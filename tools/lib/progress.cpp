@@ -1,0 +1,31 @@
+#include "tools/lib/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace twinspin::tools {
+
+Progress::Progress(std::string label, double total)
+    : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) == 1), last_() {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(double done) {
+  if (!enabled_ || finished_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_ < std::chrono::milliseconds(200)) return;
+  last_ = now;
+  const double pct = total_ > 0.0 ? 100.0 * done / total_ : 0.0;
+  std::fprintf(stderr, "\r%s: %5.1f %%", label_.c_str(), pct);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!enabled_ || finished_) return;
+  finished_ = true;
+  std::fprintf(stderr, "\r\033[K");
+  std::fflush(stderr);
+}
+
+}  // namespace twinspin::tools
