@@ -5,6 +5,12 @@ add_library(twinspin_fusion STATIC
   truth_model.cpp
   state_layout.cpp
   estimate.cpp
+  attitude.cpp
+  single_imu_baseline.cpp
+  rate_model.cpp
+  error_filter.cpp
+  reading_smoother.cpp
+  twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_fusion PUBLIC Eigen3::Eigen)

@@ -21,24 +21,33 @@ class AttitudeIntegrator {
  public:
   explicit AttitudeIntegrator(const AttitudeOptions& options = {});
 
-  /// Start at attitude q_b_n, position (lat rad, h m), velocity v_n (m/s ENU).
+  /// Start at attitude q_b_n, position (lat rad, h m), velocity v_n (m/s ENU; ignored
+  /// with kNone, vertical part dropped with kAccelerometers). Longitude starts at 0 (it is
+  /// relative); the inertial frame is the n frame at this instant (q_n_i = identity).
   void init(const Quat& q_b_n, double lat, double h, const Vec3& v_n = Vec3::Zero());
 
   /// Advance over one interval of length dt (s) with the interval-mean inertial body
   /// rate omega_ib_b (rad/s) and interval-mean specific force f_ib_b (m/s^2, body axes;
-  /// used only with VelocitySource::kAccelerometers).
+  /// used only with VelocitySource::kAccelerometers). dt <= 0 (or NaN) is ignored.
   void step(const Vec3& omega_ib_b, const Vec3& f_ib_b, double dt);
 
   /// External velocity (VelocitySource::kExternal), m/s ENU; held until the next call.
+  /// With kAccelerometers it resets the integrated velocity (vertical part dropped);
+  /// with kNone it has no effect (velocity stays zero).
   void set_velocity(const Vec3& v_n);
 
   [[nodiscard]] Quat q_b_n() const;
   [[nodiscard]] Euler euler() const;
   [[nodiscard]] const Vec3& v_n() const { return v_n_; }
   [[nodiscard]] double lat() const { return lat_; }
+  /// Longitude travelled since init(), rad (integrated from v_n).
+  [[nodiscard]] double lon() const { return lon_; }
   [[nodiscard]] double h() const { return h_; }
 
  private:
+  /// Horizontal velocity update over dt with the mid-interval attitude (MODEL.md §6).
+  void integrate_velocity(const Quat& q_b_n_mid, const Vec3& f_ib_b, double dt);
+
   AttitudeOptions options_;
   Quat q_b_i_ = Quat::Identity();
   Quat q_n_i_ = Quat::Identity();

@@ -33,18 +33,17 @@ Euler euler_from_C_b_n(const Mat3& C) {
   // Row 3 of R_z(-psi) R_x(theta) R_y(gamma) is [-c(theta)s(gamma), s(theta), c(theta)c(gamma)];
   // column 2 (body forward in ENU) is [s(psi)c(theta), c(psi)c(theta), s(theta)].
   Euler e;
-  const double s_pitch = std::clamp(C(2, 1), -1.0, 1.0);
-  e.pitch = std::asin(s_pitch);
+  // atan2, not asin: asin(s) near s = ±1 loses half the digits (1.5e-8 rad at ±90°).
   const double c_pitch = std::hypot(C(2, 0), C(2, 2));
-  if (c_pitch > 1e-9) {
-    e.roll = std::atan2(-C(2, 0), C(2, 2));
-    e.heading = std::atan2(C(0, 1), C(1, 1));
-  } else {
-    // Gimbal lock: C = R_z(-psi) R_x(±pi/2) R_y(gamma); only psi ∓ gamma is defined.
-    e.roll = 0.0;
-    e.heading = std::atan2(-C(1, 0), C(0, 0));
-  }
-  e.heading = wrap_pi(e.heading);
+  e.pitch = std::atan2(C(2, 1), c_pitch);
+  // Near ±90° roll comes from two tiny elements and is ill-determined (only psi ∓ gamma
+  // is defined there); exactly there the whole angle goes into heading (roll = 0).
+  e.roll = c_pitch > 1e-12 ? std::atan2(-C(2, 0), C(2, 2)) : 0.0;
+  // Heading as the best-fitting R_z(-psi) to C (R_x(theta) R_y(gamma))^T: the same as
+  // atan2(C(0,1), C(1,1)) away from ±90°, and consistent with the roll just chosen
+  // (whatever its error) near ±90°, so that the angles reproduce C to rounding error.
+  const Mat3 X = C * (R_x(e.pitch) * R_y(e.roll)).transpose();
+  e.heading = wrap_pi(std::atan2(X(0, 1) - X(1, 0), X(0, 0) + X(1, 1)));
   return e;
 }
 

@@ -11,6 +11,7 @@
 #include <Eigen/LU>
 
 #include "fusion/error_filter.h"
+#include "tests/support/dense_step.h"
 
 namespace twinspin {
 namespace {
@@ -50,35 +51,6 @@ Case random_case(std::mt19937_64& rng) {
 
 double rel_diff(const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff(); }
 
-void dense_step(const Case& c, StateVec& x, StateMat& P) {
-  const StepModel m = build_step_model(c.x, c.in, c.options);
-  StateMat Phi = StateMat::Identity();
-  Phi.block<2, kN>(kPhiA, 0) = m.A_rows;
-  StateMat Q = StateMat::Zero();
-  Q.block<2, 2>(kPhiA, kPhiA) = m.Q_phi;
-  for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = m.q_bias;
-  StateMat Pm = Phi * c.P * Phi.transpose() + Q;
-  StateVec xm = c.x;
-  xm(kPhiA) = m.phi_next(0);
-  xm(kPhiB) = m.phi_next(1);
-
-  // Joint update: z = [0 (pseudo), enc_a, enc_b].
-  Eigen::Matrix<double, 3, kN> H = Eigen::Matrix<double, 3, kN>::Zero();
-  H.row(0) = m.H_pseudo;
-  H(1, kPhiA) = 1.0;
-  H(2, kPhiB) = 1.0;
-  ErrorFilter f(c.options);
-  const double Renc = f.encoder_variance();
-  Eigen::Matrix3d R = Eigen::Vector3d(m.R_pseudo, Renc, Renc).asDiagonal();
-  Eigen::Matrix<double, kN, 3> S = Eigen::Matrix<double, kN, 3>::Zero();
-  S.block<2, 1>(kPhiA, 0) = m.S_cross;
-  const Eigen::Vector3d nu(-m.pseudo_residual, wrap_pi(c.in.enc_a - xm(kPhiA)), wrap_pi(c.in.enc_b - xm(kPhiB)));
-  const Eigen::Matrix3d Sig = H * Pm * H.transpose() + H * S + S.transpose() * H.transpose() + R;
-  const Eigen::Matrix<double, kN, 3> K = (Pm * H.transpose() + S) * Sig.inverse();
-  x = xm + K * nu;
-  P = Pm - K * Sig * K.transpose();
-}
-
 TEST(ErrorFilterStep, StructuredEqualsDense) {
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 50; ++trial) {
@@ -88,7 +60,7 @@ TEST(ErrorFilterStep, StructuredEqualsDense) {
     f.step(c.in);
     StateVec x;
     StateMat P;
-    dense_step(c, x, P);
+    testing::dense_step(c.x, c.P, c.in, c.options, x, P);
     EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
     EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
   }

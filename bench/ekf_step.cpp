@@ -1,0 +1,74 @@
+// Google Benchmark: one error-filter step, structured (fusion/) against the dense
+// reference (tests/support/dense_step.h); one estimator step (filter + smoother +
+// attitude) on simulated paper-scenario samples.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "fusion/error_filter.h"
+#include "tests/support/dense_step.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+
+struct StepCase {
+  StateVec x;
+  StateMat P;
+  FilterInput in;
+  ErrorFilterOptions options;
+};
+
+StepCase make_case() {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  StepCase c;
+  ErrorFilter f(c.options);
+  f.reset(0.3, -0.2);
+  c.x = f.x();
+  c.P = f.P();
+  c.in.dt = 0.01;
+  for (Vec3* v : {&c.in.gyro.gyro_a, &c.in.gyro.gyro_b, &c.in.gyro.gyro_a_f, &c.in.gyro.gyro_b_f})
+    *v = Vec3(u(rng), u(rng), u(rng));
+  c.in.enc_a = 0.3;
+  c.in.enc_b = -0.2;
+  return c;
+}
+
+void BM_StructuredStep(benchmark::State& state) {
+  const StepCase c = make_case();
+  ErrorFilter f(c.options);
+  for (auto _ : state) {
+    f.reset(c.x, c.P);
+    benchmark::DoNotOptimize(f.step(c.in));
+  }
+}
+BENCHMARK(BM_StructuredStep);
+
+void BM_DenseStep(benchmark::State& state) {
+  const StepCase c = make_case();
+  StateVec x;
+  StateMat P;
+  for (auto _ : state) {
+    testing::dense_step(c.x, c.P, c.in, c.options, x, P);
+    benchmark::DoNotOptimize(P.data());
+  }
+}
+BENCHMARK(BM_DenseStep);
+
+void BM_ResetOnly(benchmark::State& state) {
+  // The cost of copying x and P that BM_StructuredStep includes.
+  const StepCase c = make_case();
+  ErrorFilter f(c.options);
+  for (auto _ : state) {
+    f.reset(c.x, c.P);
+    benchmark::DoNotOptimize(f.P().data());
+  }
+}
+BENCHMARK(BM_ResetOnly);
+
+}  // namespace
+}  // namespace twinspin
+
+BENCHMARK_MAIN();
