@@ -14,8 +14,8 @@ namespace {
 using namespace state;
 
 struct StepCase {
-  StateVec x;
-  StateMat P;
+  FilterVec x;
+  FilterMat P;
   FilterInput in;
   ErrorFilterOptions options;
 };
@@ -33,6 +33,11 @@ StepCase make_case() {
     *v = Vec3(u(rng), u(rng), u(rng));
   c.in.enc_a = 0.3;
   c.in.enc_b = -0.2;
+  c.in.attitude_active = true;
+  c.in.C_b_n = C_b_n_from_euler({0.3, 0.1, -0.2});
+  c.in.omega_used = Vec3(0.01, -0.02, 0.03);
+  f.start_attitude(Mat3::Identity() * 1e-4);
+  c.P = f.P();
   return c;
 }
 
@@ -48,8 +53,8 @@ BENCHMARK(BM_StructuredStep);
 
 void BM_DenseStep(benchmark::State& state) {
   const StepCase c = make_case();
-  StateVec x;
-  StateMat P;
+  FilterVec x;
+  FilterMat P;
   for (auto _ : state) {
     testing::dense_step(c.x, c.P, c.in, c.options, x, P);
     benchmark::DoNotOptimize(P.data());

@@ -101,7 +101,11 @@ void AttitudeIntegrator::step(const Vec3& omega_ib_b, const Vec3& f_ib_b, double
   }
   const double lat_mid = 0.5 * (lat_old + lat_);
   const Vec3 v_mid = 0.5 * (v_old + v_n_);
-  const Vec3 omega_in_n = earth::omega_ie_n(lat_mid) + earth::omega_en_n(lat_mid, h_, v_mid);
+  Vec3 omega_en = earth::omega_en_n(lat_mid, h_, v_mid);
+  if (options_.velocity_source == AttitudeOptions::VelocitySource::kAccelerometers &&
+      !options_.vertical_transport_from_accelerometers)
+    omega_en.z() = 0.0;  // see AttitudeOptions::vertical_transport_from_accelerometers
+  const Vec3 omega_in_n = earth::omega_ie_n(lat_mid) + omega_en;
   q_n_i_ = q_n_i_old * quat_from_rotvec(omega_in_n * dt);
   renormalise(q_n_i_);
 }
@@ -121,6 +125,11 @@ void AttitudeIntegrator::integrate_velocity(const Quat& q_b_n_mid, const Vec3& f
   v_dot.z() = 0.0;
   v_n_ += v_dot * dt;
   v_n_.z() = 0.0;
+}
+
+void AttitudeIntegrator::correct(const Vec3& psi_n) {
+  // q_b_n' = exp(-psi) ⊗ q_b_n with q_b_n = q_n_i* ⊗ q_b_i, so q_b_i' = q_n_i ⊗ exp(-psi) ⊗ q_n_i* ⊗ q_b_i.
+  q_b_i_ = (q_n_i_ * quat_from_rotvec(-psi_n) * q_n_i_.conjugate() * q_b_i_).normalized();
 }
 
 Quat AttitudeIntegrator::q_b_n() const {

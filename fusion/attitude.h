@@ -15,6 +15,13 @@ struct AttitudeOptions {
   enum class VelocitySource { kNone, kAccelerometers, kExternal };
   bool coning_correction = true;
   VelocitySource velocity_source = VelocitySource::kAccelerometers;
+  /// With kAccelerometers, whether the vertical transport rate v_E tan(lat) / R_lambda
+  /// uses the integrated east velocity. Off by default: with the accelerometer biases
+  /// not estimated (Table 1: 0.05 m/s^2) the unaided Schuler loop carries east-velocity
+  /// errors of tens of m/s, which at 60° N turn into ~2 °/h of heading drift — more
+  /// than dropping the term costs a vehicle moving east at 10 m/s (0.6 °/h). The
+  /// horizontal terms stay: they close the Schuler loop that keeps the tilt bounded.
+  bool vertical_transport_from_accelerometers = false;
 };
 
 class AttitudeIntegrator {
@@ -36,6 +43,10 @@ class AttitudeIntegrator {
   /// with kNone it has no effect (velocity stays zero).
   void set_velocity(const Vec3& v_n);
 
+  /// Remove a known attitude error psi (rad, n frame; the computed attitude is
+  /// (E + [[psi]]) C_b_n of the true one): C_b_n <- (E - [[psi]]) C_b_n, exactly as the
+  /// rotation exp(-psi) applied in the n frame.
+  void correct(const Vec3& psi_n);
   [[nodiscard]] Quat q_b_n() const;
   [[nodiscard]] Euler euler() const;
   [[nodiscard]] const Vec3& v_n() const { return v_n_; }

@@ -25,70 +25,82 @@ Eigen::Vector2d rates_of(const Vec3& r) { return {-r.y(), r.x()}; }
 // held and the encoder alone carries it; (0.5 rad/s * dt)^2 covers the modulation law.
 constexpr double kHeldRateSigma = 0.5;  // rad/s
 
-void add_process_noise(StateMat& P, const Eigen::Matrix2d& Q_phi, double q_bias) {
-  P.block<2, 2>(kPhiA, kPhiA) += Q_phi;
+void add_bias_noise(FilterMat& P, double q_bias) {
   for (int i = 0; i < 3; ++i) {
     P(kEpsA + i, kEpsA + i) += q_bias;
     P(kEpsB + i, kEpsB + i) += q_bias;
   }
 }
 
-// Scalar update with measurement row h and cross-covariance vector s between the
-// prediction error and the measurement noise (zero for independent noise).
-template <typename HRow, typename SVec>
-double scalar_update(StateVec& x, StateMat& P, const HRow& h, const SVec& s, double innovation, double R,
-                     StepReport& rep) {
-  const StateVec Pht = P * h.transpose();
-  const StateVec c = Pht + s;
-  const double S = (h * Pht)(0) + 2.0 * (h * s)(0) + R;
-  x.noalias() += c * (innovation / S);
-  P.noalias() -= (c / S) * c.transpose();
+void accumulate(StepReport& rep, double innovation, double S) {
   rep.n_meas += 1;
   rep.nis += innovation * innovation / S;
   rep.log_likelihood += -0.5 * (std::log(2.0 * std::numbers::pi * S) + innovation * innovation / S);
+}
+
+// Scalar update with the cross-covariance vector s between the prediction error and the
+// measurement noise (zero for independent noise); c = P h^T + s.
+double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
+                         double R, StepReport& rep) {
+  const FilterVec Pht = P * h.transpose();
+  const FilterVec c = Pht + s;
+  const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
+  x.noalias() += c * (innovation / S);
+  P.noalias() -= (c / S) * c.transpose();
+  accumulate(rep, innovation, S);
   return S;
 }
 
-// The same for a measurement of one state (encoder), avoiding the dense product.
-void state_update(StateVec& x, StateMat& P, int index, double innovation, double R, StepReport& rep) {
-  const StateVec c = P.col(index);
+// A measurement of one state (encoder), without the dense product.
+void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep) {
+  const FilterVec c = P.col(index);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
   P.noalias() -= (c / S) * c.transpose();
-  rep.n_meas += 1;
-  rep.nis += innovation * innovation / S;
-  rep.log_likelihood += -0.5 * (std::log(2.0 * std::numbers::pi * S) + innovation * innovation / S);
+  accumulate(rep, innovation, S);
 }
 
 }  // namespace
 
-StepModel build_step_model(const StateVec& x, const FilterInput& in, const ErrorFilterOptions& o) {
+StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o) {
   StepModel m;
+  const StateVec x = xf.head<kN>();
   const double dt = in.dt;
   const Eigen::Vector2d phi0(x(kPhiA), x(kPhiB));
   const Eigen::Vector2d f0 = rates_of(rate_residual(x, phi0(0), phi0(1), in.gyro, o.delta_column));
   const Eigen::Vector2d phi_mid = phi0 + 0.5 * dt * f0;
 
   Mat3xN R;
-  const Vec3 r = rate_residual_jacobian(x, phi_mid(0), phi_mid(1), in.gyro, o.delta_column, R);
+  Mat3x6 G;
+  const Vec3 r = rate_residual_jacobian(x, phi_mid(0), phi_mid(1), in.gyro, o.delta_column, R, G);
   m.phi_next = phi0 + dt * rates_of(r);
-  m.A_rows.row(0) = -dt * R.row(1);
-  m.A_rows.row(1) = dt * R.row(0);
-  m.A_rows(0, kPhiA) += 1.0;
-  m.A_rows(1, kPhiB) += 1.0;
 
-  const Mat3x6 G = noise_rows(phi_mid(0), phi_mid(1));
-  Eigen::Matrix<double, 2, 6> Gd;
-  Gd.row(0) = -G.row(1);
-  Gd.row(1) = G.row(0);
+  // Rows of Phi (I + dt A) and of Gamma for phiA, phiB, psi.
+  m.A_rows.setZero();
+  Eigen::Matrix<double, kDynRows, 6> Gamma = Eigen::Matrix<double, kDynRows, 6>::Zero();
+  m.A_rows.block<1, kN>(0, 0) = -dt * R.row(1);
+  m.A_rows.block<1, kN>(1, 0) = dt * R.row(0);
+  Gamma.row(0) = -dt * G.row(1);
+  Gamma.row(1) = dt * G.row(0);
+  if (in.attitude_active) {
+    Mat3xN W;
+    Mat3x6 Wv;
+    const Vec3 omega = body_rate_jacobian(x, phi_mid(0), phi_mid(1), in.gyro, o.rate_source, W, Wv);
+    m.psi_shift = dt * in.C_b_n * (in.omega_used - omega);
+    m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * W;
+    Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * Wv;
+  }
+  for (int i = 0; i < kDynRows; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
+
   const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
-  m.Q_phi = dt * dt * Gd * Rv.asDiagonal() * Gd.transpose();
+  m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
   m.q_bias = o.theta * o.theta * dt;
-  m.H_pseudo = R.row(2);
+  m.H_pseudo.setZero();
+  m.H_pseudo.head<kN>() = R.row(2);
   m.pseudo_residual = r.z();
   m.R_pseudo = (G.row(2) * Rv.asDiagonal() * G.row(2).transpose())(0);
-  m.S_cross = o.correlated_noise ? Eigen::Vector2d(dt * Gd * Rv.asDiagonal() * G.row(2).transpose())
-                                 : Eigen::Vector2d::Zero();
+  m.S_cross = Gamma * Rv.asDiagonal() * G.row(2).transpose();
+  if (!o.correlated_noise) m.S_cross.setZero();
   return m;
 }
 
@@ -98,8 +110,8 @@ double ErrorFilter::encoder_variance() const {
   return options_.encoder_sigma * options_.encoder_sigma + options_.encoder_quantum * options_.encoder_quantum / 12.0;
 }
 
-StateMat ErrorFilter::initial_covariance() const {
-  StateVec var = StateVec::Zero();
+FilterMat ErrorFilter::initial_covariance() const {
+  FilterVec var = FilterVec::Zero();
   var(kPhiA) = var(kPhiB) = encoder_variance();
   for (int col = 0; col < 3; ++col) {
     for (int row = 0; row < 3; ++row) {
@@ -121,44 +133,62 @@ void ErrorFilter::reset(double phi_a, double phi_b) {
   P_ = initial_covariance();
 }
 
-void ErrorFilter::reset(const StateVec& x, const StateMat& P) {
+void ErrorFilter::reset(const FilterVec& x, const FilterMat& P) {
   x_ = x;
   P_ = P;
 }
 
+void ErrorFilter::start_attitude(const Mat3& P_psi) {
+  x_.segment<3>(kPsi).setZero();
+  P_.block<3, kNF>(kPsi, 0).setZero();
+  P_.block<kNF, 3>(0, kPsi).setZero();
+  P_.block<3, 3>(kPsi, kPsi) = P_psi;
+}
+
+void ErrorFilter::clear_attitude_error() { x_.segment<3>(kPsi).setZero(); }
+
 Eigen::Vector2d ErrorFilter::table_rates(double phi_a, double phi_b, const RateReadings& j) const {
-  return rates_of(rate_residual(x_, phi_a, phi_b, j, options_.delta_column));
+  return rates_of(rate_residual(model_state(), phi_a, phi_b, j, options_.delta_column));
+}
+
+Vec3 ErrorFilter::body_rate(double phi_a, double phi_b, const RateReadings& j) const {
+  return twinspin::body_rate(model_state(), phi_a, phi_b, j, options_.rate_source);
 }
 
 StepReport ErrorFilter::step(const FilterInput& in) {
   StepReport rep;
   if (in.gyro_valid) {
     const StepModel m = build_step_model(x_, in, options_);
-    // Covariance prediction, MODEL.md §5 structure: P^- = Phi P Phi^T + Q with Phi = I
-    // except the rows phiA, phiB (= A_rows). N = A_rows P gives those rows; by symmetry
-    // their transpose gives the columns, and N A_rows^T the 2x2 corner.
-    const Eigen::Matrix<double, 2, kN> N = m.A_rows * P_;
-    const Eigen::Matrix2d corner = N * m.A_rows.transpose();
-    P_.block<2, kN>(kPhiA, 0) = N;
-    P_.block<kN, 2>(0, kPhiA) = N.transpose();
-    P_.block<2, 2>(kPhiA, kPhiA) = corner;
-    add_process_noise(P_, m.Q_phi, m.q_bias);
+    // Covariance prediction P^- = Phi P Phi^T + Q with Phi = I except the rows kDynIndex
+    // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
+    // and N A_rows^T the corner where both meet.
+    const Eigen::Matrix<double, kDynRows, kNF> N = m.A_rows * P_;
+    const Eigen::Matrix<double, kDynRows, kDynRows> corner = N * m.A_rows.transpose() + m.Q_dyn;
+    for (int i = 0; i < kDynRows; ++i) {
+      P_.row(kDynIndex[i]) = N.row(i);
+      P_.col(kDynIndex[i]) = N.row(i).transpose();
+    }
+    for (int i = 0; i < kDynRows; ++i)
+      for (int j = 0; j < kDynRows; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
+    add_bias_noise(P_, m.q_bias);
     x_(kPhiA) = m.phi_next(0);
     x_(kPhiB) = m.phi_next(1);
+    x_.segment<3>(kPsi) += m.psi_shift;
 
     // Pseudo-measurement 0 = r_z + G(3,:) v with the correlated-noise gain. The residual
     // was evaluated at the prior state; to first order the innovation at the predicted
     // state is the same (x~ is not changed by the prediction, phi_mid is the same point).
-    StateVec s = StateVec::Zero();
-    s.head<2>() = m.S_cross;
+    FilterVec s = FilterVec::Zero();
+    for (int i = 0; i < kDynRows; ++i) s(kDynIndex[i]) = m.S_cross(i);
     const double nu = -m.pseudo_residual;
-    const double S = scalar_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep);
+    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep);
     rep.pseudo_innovation = nu;
-    rep.pseudo_variance = S;
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
     const double q = kHeldRateSigma * in.dt;
-    add_process_noise(P_, Eigen::Matrix2d::Identity() * q * q, options_.theta * options_.theta * in.dt);
+    P_(kPhiA, kPhiA) += q * q;
+    P_(kPhiB, kPhiB) += q * q;
+    add_bias_noise(P_, options_.theta * options_.theta * in.dt);
   }
 
   const double R_enc = encoder_variance();

@@ -1,5 +1,7 @@
-// The 27-state error filter of MODEL.md §5: an EKF over x = [phiA, phiB, C_A, eps_A, C_B,
-// eps_B, delta] driven by the difference of the two IMUs' gyros.
+// The error filter of MODEL.md §5: an EKF over the 27 states x = [phiA, phiB, C_A, eps_A,
+// C_B, eps_B, delta], driven by the difference of the two IMUs' gyros, plus three
+// attitude-error states psi (state_layout.h) of the attitude integrated from the
+// corrected rates.
 //
 // Discrete-time formulation (docs/filter.md gives the derivation), one step per sample
 // interval (t_{k-1}, t_k] of length dt:
@@ -7,22 +9,25 @@
 //  * The gyro rows are interval means, so the table-angle equations are integrated over
 //    the interval with the rate evaluated at the interval midpoint (explicit midpoint
 //    rule): phi_mid = phi_{k-1} + dt/2 f(phi_{k-1}), phi_k = phi_{k-1} + dt f(phi_mid),
-//    f = [-r_y, r_x] (see rate_model.h). The error states are constant except the biases,
-//    which are Wiener processes: Q_eps = theta^2 dt per axis.
-//  * Transition: Phi = I + dt * A with A the two table-angle rows df/dx at phi_mid; all
-//    other rows are identity. Process noise on phi: w = dt * Gd v, Gd = [-G(2,:); G(1,:)],
-//    v ~ N(0, R_v), R_v = diag(density^2 / dt) per axis and IMU.
-//  * Pseudo-measurement of the same interval: 0 = r_z + G(3,:) v, evaluated at phi_mid
-//    (the interval's mean rates). Its noise e = G(3,:) v is the same v that drives phi, so
-//    Cov(w, e) = s = dt * Gd R_v G(3,:)^T != 0 for per-axis noise. The update uses the
-//    exact gain for correlated noise:  c = P^- H^T + s,  S = H P^- H^T + 2 H s + R_e,
-//    K = c / S,  P = P^- - c c^T / S  (equivalent to decorrelating the dynamics).
+//    f = [-r_y, r_x] (rate_model.h). The error states are constant except the biases,
+//    Wiener processes with Q_eps = theta^2 dt per axis.
+//  * Attitude error: psi_k = psi_{k-1} + dt C_b_n (omega_used - omega(x)) with
+//    omega(x) the corrected body rate of rate_model.h and omega_used the rate that was
+//    integrated for this sample; so d psi_k / dx = -dt C_b_n d omega/dx.
+//  * Transition Phi = I except the five rows phiA, phiB, psi (I + dt A there). Process
+//    noise w = Gamma v on those rows from the gyro noise v ~ N(0, R_v),
+//    R_v = diag(density^2 / dt): Gamma = dt [-G(2,:); G(1,:); C_b_n d omega/dv].
+//  * Pseudo-measurement of the same interval: 0 = r_z + G(3,:) v at phi_mid. Its noise
+//    e = G(3,:) v is the same v that drives w, so Cov(w, e) = s = Gamma R_v G(3,:)^T != 0
+//    for per-axis noise (and always for psi). The update uses the exact gain for
+//    correlated noise:  c = P^- H^T + s,  S = H P^- H^T + 2 H s + R_e,  K = c / S,
+//    P = P^- - c c^T / S  (equivalent to decorrelating the dynamics).
 //  * Encoder point samples at t_k: phi_m = phi_k + n, R = sigma_enc^2 + q^2/12,
 //    independent of everything else; scalar updates after the pseudo-measurement.
 //
-// Structure: Phi differs from I only in two rows and Q touches only the phi and bias
-// states, so the covariance prediction costs two 27x27 row products instead of a dense
-// 27^3 product; the updates are rank-1. No heap allocation per step.
+// Structure: only five rows of Phi differ from I and Q touches only those and the bias
+// states, so the covariance prediction costs five 30-element row products per column
+// instead of a dense 30^3 product; the updates are rank-1. No heap allocation per step.
 #pragma once
 
 #include "fusion/error_filter_options.h"
@@ -40,6 +45,11 @@ struct FilterInput {
   bool gyro_valid = true;     // both IMUs' gyro rows usable
   bool enc_a_valid = true;
   bool enc_b_valid = true;
+  // The attitude-error states: whether the attitude runs, its C_b_n at this sample and
+  // the body rate (rad/s) that was integrated over this interval.
+  bool attitude_active = false;
+  Mat3 C_b_n = Mat3::Identity();
+  Vec3 omega_used = Vec3::Zero();
 };
 
 /// What a step reports: the innovations and their variances (for NIS and the grid bank).
@@ -51,14 +61,23 @@ struct StepReport {
   double pseudo_variance = 0.0;    // (rad/s)^2
 };
 
+inline constexpr int kDynRows = 5;  // phiA, phiB, psi_x, psi_y, psi_z
+inline constexpr std::array<int, kDynRows> kDynIndex = {state::kPhiA, state::kPhiB, state::kPsi, state::kPsi + 1,
+                                                        state::kPsi + 2};
+
 class ErrorFilter {
  public:
   explicit ErrorFilter(const ErrorFilterOptions& options = {});
 
-  /// Start at table angles (rad), error states zero and the Table 1 covariance.
+  /// Start at table angles (rad), error states zero and the Table 1 covariance; the
+  /// attitude-error block is zero until start_attitude().
   void reset(double phi_a, double phi_b);
   /// Start from a given state and covariance.
-  void reset(const StateVec& x, const StateMat& P);
+  void reset(const FilterVec& x, const FilterMat& P);
+  /// The attitude starts: psi = 0 with covariance P_psi (rad^2, n frame).
+  void start_attitude(const Mat3& P_psi);
+  /// The caller has removed psi from its attitude: psi = 0 (covariance unchanged).
+  void clear_attitude_error();
 
   /// One predict + update step over an interval (structured, allocation-free).
   StepReport step(const FilterInput& in);
@@ -66,38 +85,43 @@ class ErrorFilter {
   /// Table-angle rates [phiA_dot, phiB_dot] (rad/s) of the current error estimate for
   /// the readings j at angles (phi_a, phi_b): f = [-r_y, r_x].
   [[nodiscard]] Eigen::Vector2d table_rates(double phi_a, double phi_b, const RateReadings& j) const;
+  /// The corrected body rate (MODEL.md §6) of the current estimate.
+  [[nodiscard]] Vec3 body_rate(double phi_a, double phi_b, const RateReadings& j) const;
 
-  [[nodiscard]] const StateVec& x() const { return x_; }
-  [[nodiscard]] const StateMat& P() const { return P_; }
+  [[nodiscard]] const FilterVec& x() const { return x_; }
+  [[nodiscard]] const FilterMat& P() const { return P_; }
+  /// The 27 states of MODEL.md §5.
+  [[nodiscard]] StateVec model_state() const { return x_.head<state::kN>(); }
   [[nodiscard]] const ErrorFilterOptions& options() const { return options_; }
   void set_theta(double theta) { options_.theta = theta; }
 
   /// The initial covariance implied by the options (Table 1 sigmas), table angles from
-  /// the encoder variance.
-  [[nodiscard]] StateMat initial_covariance() const;
+  /// the encoder variance, attitude-error block zero.
+  [[nodiscard]] FilterMat initial_covariance() const;
   /// Encoder measurement variance sigma^2 + q^2/12, rad^2.
   [[nodiscard]] double encoder_variance() const;
 
  private:
   ErrorFilterOptions options_;
-  StateVec x_ = StateVec::Zero();
-  StateMat P_ = StateMat::Identity();
+  FilterVec x_ = FilterVec::Zero();
+  FilterMat P_ = FilterMat::Identity();
 };
 
 /// The pieces of one step that do not depend on the current covariance, shared by the
 /// structured step and the dense reference (tests) so both implement the same model.
 struct StepModel {
   Eigen::Vector2d phi_next;                          // predicted table angles
-  Eigen::Matrix<double, 2, state::kN> A_rows;        // rows phiA, phiB of Phi (already I + dt A)
-  Eigen::Matrix2d Q_phi;                             // process noise on the table angles
+  Vec3 psi_shift = Vec3::Zero();                     // predicted psi_k - psi_{k-1}
+  Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
+  Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
   double q_bias = 0.0;                               // theta^2 dt on each bias state
-  StateRow H_pseudo;                                 // dr_z/dx at phi_mid
+  FilterRow H_pseudo;                                // dr_z/dx at phi_mid
   double pseudo_residual = 0.0;                      // r_z at the prediction
   double R_pseudo = 0.0;                             // G(3,:) R_v G(3,:)^T
-  Eigen::Vector2d S_cross;                           // Cov(w_phi, e), rows phiA, phiB
+  Eigen::Matrix<double, kDynRows, 1> S_cross;        // Cov(w, e) on the rows kDynIndex
 };
 
 /// Builds the StepModel at state x for one interval.
-StepModel build_step_model(const StateVec& x, const FilterInput& in, const ErrorFilterOptions& options);
+StepModel build_step_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options);
 
 }  // namespace twinspin

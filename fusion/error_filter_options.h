@@ -31,6 +31,8 @@ struct ErrorFilterOptions {
   /// Account for the gyro noise that drives phiA, phiB and also enters the
   /// pseudo-measurement (MODEL.md §5 "Correlated noise"). Off only for comparison.
   bool correlated_noise = true;
+  /// Body rate for the attitude (MODEL.md §6); the attitude-error states follow it.
+  RateSource rate_source = RateSource::kBothImus;
 };
 
 }  // namespace twinspin

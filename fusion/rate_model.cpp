@@ -19,81 +19,136 @@ struct Blocks {
         delta(x(kDelta)) {}
 };
 
-// The body rates multiplying delta: A about x_b, B about y_b (MODEL.md §5, delta column).
-Vec3 delta_rate_a(const Blocks& s, const Mat3& C_pA_b, const Vec3& jf_a, DeltaColumn mode) {
-  if (mode == DeltaColumn::kLiteral) return C_pA_b * jf_a;
-  return C_pA_b * ((Mat3::Identity() - s.C_a) * (jf_a - s.eps_a));
+// ---- kCorrected: the exact two-IMU rate equations ------------------------------------
+
+// a and b of the header (the body-frame rates of IMU A and B with their errors removed),
+// from the raw readings, and (with_jacobian) from the F readings with da/dx, db/dx.
+struct ImuRates {
+  Mat3 C_pA_b, C_pB_b;
+  Vec3 a, b;      // raw readings in the data term
+  Vec3 a_f, b_f;  // F readings throughout (the Jacobians' coefficients)
+  Mat3xN da, db;
+};
+
+void imu_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, bool with_jacobian,
+               ImuRates& out) {
+  const Blocks st(x);
+  out.C_pA_b = C_b_pA(phi_a).transpose();
+  out.C_pB_b = C_b_pB_tilde(phi_b).transpose();
+  const Vec3 d_a = j.gyro_a_f - st.eps_a, d_b = j.gyro_b_f - st.eps_b;
+  out.a = out.C_pA_b * (j.gyro_a - st.eps_a - st.C_a * d_a);
+  out.b = out.C_pB_b * (j.gyro_b - st.eps_b - st.C_b * d_b);
+  if (!with_jacobian) return;
+  const Vec3 q_a = (Mat3::Identity() - st.C_a) * d_a, q_b = (Mat3::Identity() - st.C_b) * d_b;
+  out.a_f = out.C_pA_b * q_a;
+  out.b_f = out.C_pB_b * q_b;
+  out.da.setZero();
+  out.db.setZero();
+  for (int col = 0; col < 3; ++col) {
+    out.da.block<3, 3>(0, kCA + 3 * col) = -d_a(col) * out.C_pA_b;  // da/dC_A(i, col) = -C_pA_b(:, i) d_a(col)
+    out.db.block<3, 3>(0, kCB + 3 * col) = -d_b(col) * out.C_pB_b;
+  }
+  out.da.block<3, 3>(0, kEpsA) = -out.C_pA_b * (Mat3::Identity() - st.C_a);
+  out.db.block<3, 3>(0, kEpsB) = -out.C_pB_b * (Mat3::Identity() - st.C_b);
+  out.da.col(kPhiA) = dC_b_pA(phi_a).transpose() * q_a;
+  out.db.col(kPhiB) = dC_b_pB_tilde(phi_b).transpose() * q_b;
 }
 
-Vec3 delta_rate_b(const Blocks& s, const Mat3& C_pB_b, const Vec3& jf_b, DeltaColumn mode) {
-  if (mode == DeltaColumn::kLiteral) return C_pB_b * jf_b;
-  return C_pB_b * ((Mat3::Identity() - s.C_b) * (jf_b - s.eps_b));
+Vec3 exact_residual(const Vec3& a, const Vec3& b, double delta) {
+  const double c = std::cos(delta), s = std::sin(delta);
+  return Vec3(b.x() - (a.x() + s * b.y()) / c, -a.y() + (s * a.x() + b.y()) / c, b.z() - a.z());
 }
 
-Vec3 residual(const Blocks& s, const Mat3& C_pA_b, const Mat3& C_pB_b, const RateReadings& j,
-              const Vec3& w_a, const Vec3& w_b) {
-  const Vec3 u_a = s.C_a * j.gyro_a_f + s.eps_a;
-  const Vec3 u_b = s.C_b * j.gyro_b_f + s.eps_b;
-  const Vec3 d = C_pA_b * j.gyro_a - C_pB_b * j.gyro_b;
+Vec3 exact(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, Mat3xN* dr_dx, Mat3x6* G) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, dr_dx != nullptr, m);
+  const double delta = x(kDelta);
+  const Vec3 r = exact_residual(m.a, m.b, delta);
+  if (dr_dx == nullptr) return r;
+  const double c = std::cos(delta), s = std::sin(delta);
+  Mat3 Ma, Mb;  // dr/da, dr/db
+  Ma << -1.0 / c, 0.0, 0.0, s / c, -1.0, 0.0, 0.0, 0.0, -1.0;
+  Mb << 1.0, -s / c, 0.0, 0.0, 1.0 / c, 0.0, 0.0, 0.0, 1.0;
+  dr_dx->noalias() = Ma * m.da;
+  dr_dx->noalias() += Mb * m.db;
+  dr_dx->col(kDelta) = Vec3(-(m.b_f.y() + s * m.a_f.x()) / (c * c), (m.a_f.x() + s * m.b_f.y()) / (c * c), 0.0);
+  G->block<3, 3>(0, 0) = -Ma * m.C_pA_b;
+  G->block<3, 3>(0, 3) = -Mb * m.C_pB_b;
+  return r;
+}
+
+// omega_ib_b from a and b (header of rate_model.h): x from A, y from B, z weighted.
+double z_weight_a(RateSource src) { return src == RateSource::kBothImus ? 0.5 : 0.0; }
+
+// ---- kLiteral: the linear form printed in MODEL.md ------------------------------------
+
+Vec3 literal(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, Mat3xN* dr_dx, Mat3x6* G) {
+  const Blocks st(x);
+  const Mat3 C_pA_b = C_b_pA(phi_a).transpose();
+  const Mat3 C_pB_b = C_b_pB_tilde(phi_b).transpose();
+  // e = C_pA_b u_A - C~_pB_b u_B + delta [-w_y, w_x, 0] with w from the raw F readings.
+  const Vec3 u_a = st.C_a * j.gyro_a_f + st.eps_a;
+  const Vec3 u_b = st.C_b * j.gyro_b_f + st.eps_b;
+  const Vec3 w_a = C_pA_b * j.gyro_a_f, w_b = C_pB_b * j.gyro_b_f;
   Vec3 e = C_pA_b * u_a - C_pB_b * u_b;
-  e.x() -= s.delta * w_b.y();
-  e.y() += s.delta * w_a.x();
-  return e - d;
+  e.x() -= st.delta * w_b.y();
+  e.y() += st.delta * w_a.x();
+  const Vec3 r = e - (C_pA_b * j.gyro_a - C_pB_b * j.gyro_b);
+  if (dr_dx == nullptr) return r;
+
+  for (int col = 0; col < 3; ++col) {
+    dr_dx->block<3, 3>(0, kCA + 3 * col) = j.gyro_a_f(col) * C_pA_b;
+    dr_dx->block<3, 3>(0, kCB + 3 * col) = -j.gyro_b_f(col) * C_pB_b;
+  }
+  dr_dx->block<3, 3>(0, kEpsA) = C_pA_b;
+  dr_dx->block<3, 3>(0, kEpsB) = -C_pB_b;
+  dr_dx->col(kDelta) = Vec3(-w_b.y(), w_a.x(), 0.0);
+  const Mat3 dC_pA_b = dC_b_pA(phi_a).transpose();
+  const Mat3 dC_pB_b = dC_b_pB_tilde(phi_b).transpose();
+  dr_dx->col(kPhiA) = dC_pA_b * (u_a - j.gyro_a);
+  dr_dx->col(kPhiB) = -dC_pB_b * (u_b - j.gyro_b);
+  (*dr_dx)(1, kPhiA) += st.delta * (dC_pA_b.row(0) * j.gyro_a_f)(0);
+  (*dr_dx)(0, kPhiB) -= st.delta * (dC_pB_b.row(1) * j.gyro_b_f)(0);
+  *G = noise_rows(phi_a, phi_b);
+  return r;
 }
 
 }  // namespace
 
 Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode) {
-  const Blocks s(x);
-  const Mat3 C_pA_b = C_b_pA(phi_a).transpose();
-  const Mat3 C_pB_b = C_b_pB_tilde(phi_b).transpose();
-  return residual(s, C_pA_b, C_pB_b, j, delta_rate_a(s, C_pA_b, j.gyro_a_f, mode),
-                  delta_rate_b(s, C_pB_b, j.gyro_b_f, mode));
+  return mode == DeltaColumn::kLiteral ? literal(x, phi_a, phi_b, j, nullptr, nullptr)
+                                       : exact(x, phi_a, phi_b, j, nullptr, nullptr);
 }
 
-Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
-                            DeltaColumn mode, Mat3xN& dr_dx) {
-  const Blocks s(x);
-  const Mat3 C_pA_b = C_b_pA(phi_a).transpose();
-  const Mat3 C_pB_b = C_b_pB_tilde(phi_b).transpose();
-  const Mat3 dC_pA_b = dC_b_pA(phi_a).transpose();
-  const Mat3 dC_pB_b = dC_b_pB_tilde(phi_b).transpose();
-  const Vec3 w_a = delta_rate_a(s, C_pA_b, j.gyro_a_f, mode);
-  const Vec3 w_b = delta_rate_b(s, C_pB_b, j.gyro_b_f, mode);
+Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
+                            Mat3xN& dr_dx, Mat3x6& G) {
+  return mode == DeltaColumn::kLiteral ? literal(x, phi_a, phi_b, j, &dr_dx, &G) : exact(x, phi_a, phi_b, j, &dr_dx, &G);
+}
 
-  // Linear part: F(1..3,:) over x~ (MODEL.md §5), in block form.
-  for (int col = 0; col < 3; ++col) {
-    dr_dx.block<3, 3>(0, kCA + 3 * col) = j.gyro_a_f(col) * C_pA_b;
-    dr_dx.block<3, 3>(0, kCB + 3 * col) = -j.gyro_b_f(col) * C_pB_b;
-  }
-  dr_dx.block<3, 3>(0, kEpsA) = C_pA_b;
-  dr_dx.block<3, 3>(0, kEpsB) = -C_pB_b;
-  dr_dx.col(kDelta) = Vec3(-w_b.y(), w_a.x(), 0.0);
+Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, false, m);
+  const double delta = x(kDelta), w = z_weight_a(src);
+  return Vec3(m.a.x(), (std::sin(delta) * m.a.x() + m.b.y()) / std::cos(delta), w * m.a.z() + (1.0 - w) * m.b.z());
+}
 
-  // Table angles: d/dphi of C_pA_b (u_A - J_A) and of -C_pB_b (u_B - J_B), plus delta terms.
-  const Vec3 u_a = s.C_a * j.gyro_a_f + s.eps_a;
-  const Vec3 u_b = s.C_b * j.gyro_b_f + s.eps_b;
-  dr_dx.col(kPhiA) = dC_pA_b * (u_a - j.gyro_a);
-  dr_dx.col(kPhiB) = -dC_pB_b * (u_b - j.gyro_b);
-  const Vec3 ja_src = mode == DeltaColumn::kLiteral ? j.gyro_a_f : Vec3((Mat3::Identity() - s.C_a) * (j.gyro_a_f - s.eps_a));
-  const Vec3 jb_src = mode == DeltaColumn::kLiteral ? j.gyro_b_f : Vec3((Mat3::Identity() - s.C_b) * (j.gyro_b_f - s.eps_b));
-  dr_dx(1, kPhiA) += s.delta * (dC_pA_b.row(0) * ja_src)(0);
-  dr_dx(0, kPhiB) -= s.delta * (dC_pB_b.row(1) * jb_src)(0);
-
-  if (mode == DeltaColumn::kCorrected) {
-    // Bilinear delta * C terms: w_a.x = C_pA_b.row(0) (E - C_A)(Jf_A - eps_A), likewise w_b.y.
-    const Vec3 da = j.gyro_a_f - s.eps_a;
-    const Vec3 db = j.gyro_b_f - s.eps_b;
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row) {
-        dr_dx(1, kCA + 3 * col + row) -= s.delta * C_pA_b(0, row) * da(col);
-        dr_dx(0, kCB + 3 * col + row) += s.delta * C_pB_b(1, row) * db(col);
-      }
-    }
-    dr_dx.block<1, 3>(1, kEpsA) -= s.delta * (C_pA_b.row(0) * (Mat3::Identity() - s.C_a));
-    dr_dx.block<1, 3>(0, kEpsB) += s.delta * (C_pB_b.row(1) * (Mat3::Identity() - s.C_b));
-  }
-  return residual(s, C_pA_b, C_pB_b, j, w_a, w_b);
+Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
+                        Mat3xN& dw_dx, Mat3x6& dw_dv) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, true, m);
+  const double delta = x(kDelta), w = z_weight_a(src);
+  const double c = std::cos(delta), s = std::sin(delta);
+  dw_dx.row(0) = m.da.row(0);
+  dw_dx.row(1) = (s * m.da.row(0) + m.db.row(1)) / c;
+  dw_dx.row(2) = w * m.da.row(2) + (1.0 - w) * m.db.row(2);
+  dw_dx(1, kDelta) = (m.a_f.x() + s * m.b_f.y()) / (c * c);
+  dw_dv.setZero();
+  dw_dv.block<1, 3>(0, 0) = m.C_pA_b.row(0);
+  dw_dv.block<1, 3>(1, 0) = (s / c) * m.C_pA_b.row(0);
+  dw_dv.block<1, 3>(1, 3) = m.C_pB_b.row(1) / c;
+  dw_dv.block<1, 3>(2, 0) = w * m.C_pA_b.row(2);
+  dw_dv.block<1, 3>(2, 3) = (1.0 - w) * m.C_pB_b.row(2);
+  return Vec3(m.a.x(), (s * m.a.x() + m.b.y()) / c, w * m.a.z() + (1.0 - w) * m.b.z());
 }
 
 Mat3x6 noise_rows(double phi_a, double phi_b) {

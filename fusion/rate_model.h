@@ -1,21 +1,24 @@
-// The gyro-difference model of MODEL.md §5, eqs. (2)–(6), written as one vector function.
+// The gyro-difference model of MODEL.md §5, eqs. (2)–(6), as one vector function.
 //
-// With the readings put into body axes, D = C_pA_b J_A - C~_pB_b J_B (the measured
-// difference, raw readings), and the error terms
-//     e(x) = C_pA_b u_A - C~_pB_b u_B + delta * [-w_y, w_x, 0],
-//     u_A = C_A Jf_A + eps_A,  u_B = C_B Jf_B + eps_B,
-// the residual r = e - D gives the three rows of the model:
-//     phiA_dot = -r_y - G(2,:) v        (MODEL.md §5: -F(2,:) x~ + J^y - G(2,:) v)
-//     phiB_dot =  r_x + G(1,:) v        (              F(1,:) x~ - J^x + G(1,:) v)
-//     0        =  r_z + G(3,:) v        (pseudo-measurement F(3,:) x~ - J^z + G(3,:) v)
-// so r_x = F(1,:) x~ - J^x, r_y = F(2,:) x~ - J^y, r_z = F(3,:) x~ - J^z.
+// Residual r with  phiA_dot = -r_y - G(2,:) v,  phiB_dot = r_x + G(1,:) v,  0 = r_z + G(3,:) v
+// (so to first order r_x = F(1,:) x~ - J^x, r_y = F(2,:) x~ - J^y, r_z = F(3,:) x~ - J^z).
 //
-// Jf are the readings used inside F (smoothed readings that exclude the current sample,
-// MODEL.md §5 "Noisy readings inside F"), J the raw readings of the data term.
-// (w_x, w_y) is the body rate seen by IMU A about x_b and by IMU B about y_b that
-// multiplies delta ([[omega]] delta_bar): the literal form takes the readings as they
-// are (MODEL.md F(1,25), F(2,25)); the corrected form removes the estimated errors,
-// w = C_p_b (E - C)(Jf - eps), which makes the delta column bilinear in delta and C.
+// kCorrected (default) is the model without the thesis' linearisation: with the exact
+// meaning of C (MODEL.md §5: C = E - ((E + dK) C_p_s)^-1) each IMU gives the body rate
+// exactly,
+//     a = C_pA_b (J_A - eps_A - C_A (Jf_A - eps_A)) = omega + [0, phiA_dot, 0]
+//     b = C~_pB_b (J_B - eps_B - C_B (Jf_B - eps_B)) = C_delta omega + [phiB_dot, 0, 0]
+// and eliminating omega with the exact rotation C_delta^T = R_z(delta):
+//     r_x = b_x - (a_x + s b_y) / c,   r_y = -a_y + (s a_x + b_y) / c,   r_z = b_z - a_z,
+// c = cos(delta), s = sin(delta). To first order this is F(1..3,:) x~ with the delta
+// column evaluated at error-corrected rates (MODEL.md §5 notes: "Using error-corrected
+// rates in that column (the bilinear delta*C terms)") and it keeps the C*eps and delta^2
+// terms that the linear form drops.
+// kLiteral is the linear form exactly as printed in MODEL.md (delta column from raw rates).
+//
+// Jf are the readings used where the readings multiply states (smoothed readings that
+// exclude the current sample, MODEL.md §5 "Noisy readings inside F"), J the raw readings
+// of the data term. The Jacobian's coefficients are built from Jf as well.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,6 +29,13 @@
 namespace twinspin {
 
 enum class DeltaColumn { kLiteral, kCorrected };
+
+/// Which IMU gives which body axis (MODEL.md §6). From a and b of the header,
+///     omega_ib_b = [a_x, (s a_x + b_y) / c, w a_z + (1 - w) b_z]:
+/// each IMU about its non-rotating axes, no table rate involved. kBothImus: w = 1/2.
+/// kThesisImuB: w = 0 — IMU B's corrected rate in body axes minus the filter's table
+/// rate, C_delta^T (b - [phiB_dot, 0, 0]), which works out to exactly this with w = 0.
+enum class RateSource { kThesisImuB, kBothImus };
 
 using Mat3xN = Eigen::Matrix<double, 3, state::kN>;
 using Mat3x6 = Eigen::Matrix<double, 3, 6>;
@@ -43,12 +53,20 @@ struct RateReadings {
 Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
                    DeltaColumn mode);
 
-/// As rate_residual, and its Jacobian dr/dx (3 x 27); the phi columns are the
-/// derivatives with respect to phi_a, phi_b.
+/// As rate_residual, with its Jacobian dr/dx (3 x 27; the phi columns are d/dphi_a,
+/// d/dphi_b) and the noise rows G = -dr/dv for the gyro noise v = [v_A; v_B].
 Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
-                            DeltaColumn mode, Mat3xN& dr_dx);
+                            DeltaColumn mode, Mat3xN& dr_dx, Mat3x6& G);
 
-/// G(1..3,:) of MODEL.md §5: dD/dv for v = [v_A; v_B] (so r_meas = r_true - G v).
+/// The corrected inertial body rate omega_ib_b (rad/s) for the readings j (MODEL.md §6).
+Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src);
+/// The same with d omega / dx (3 x 27; coefficients from the F readings) and
+/// d omega / dv (3 x 6): the rate error is d omega/dx (x^ - x) + d omega/dv v.
+Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
+                        Mat3xN& dw_dx, Mat3x6& dw_dv);
+
+/// G(1..3,:) exactly as printed in MODEL.md §5 (the kLiteral noise rows; kCorrected
+/// differs from them by terms of order delta).
 Mat3x6 noise_rows(double phi_a, double phi_b);
 
 /// F(1..3,:) exactly as printed in MODEL.md §5 (25 columns over x~), built from the

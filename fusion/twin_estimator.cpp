@@ -52,12 +52,13 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
 
   out = Estimate{};
   out.t = s.t;
-  out.x = filter_.x();
+  out.x = filter_.model_state();
   out.x(kPhiA) = head_phi_(0);
   out.x(kPhiB) = head_phi_(1);
-  out.sigma = filter_.P().diagonal().cwiseMax(0.0).cwiseSqrt();
+  out.sigma = filter_.P().diagonal().head<kN>().cwiseMax(0.0).cwiseSqrt();
   out.theta = filter_.options().theta;
 
+  AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
   if (!levelled_) {
@@ -66,23 +67,47 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
       level_sum_f_ += body_specific_force(s, head_phi_);
       ++level_n_;
     }
-    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) {
-      const Euler e = level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
-      attitude_.init(q_b_n_from_euler(e), options_.latitude, options_.height);
-      levelled_ = true;
-    }
+    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) start_attitude(s);
     out.mode = Mode::kAlignment;
-    out.q_b_n = attitude_.q_b_n();
-    out.euler = attitude_.euler();
-    return levelled_;
+  } else {
+    const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+    last_omega_ = omega_ib_b;
+    attitude_.step(omega_ib_b, body_specific_force(s, phi_mid), dt);
+    trace.active = s.valid_a && s.valid_b;
+    trace.omega = omega_ib_b;
+    out.mode = Mode::kAutonomous;
   }
-  const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
-  last_omega_ = omega_ib_b;
-  attitude_.step(omega_ib_b, body_specific_force(s, phi_mid), dt);
-  out.mode = Mode::kAutonomous;
+  trace.C_b_n = attitude_.q_b_n().toRotationMatrix();
+  trace_.push(trace);
   out.q_b_n = attitude_.q_b_n();
   out.euler = attitude_.euler();
-  return true;
+  out.sigma_euler = attitude_sigma();
+  return levelled_;
+}
+
+void TwinEstimator::start_attitude(const SyncedSample& s) {
+  const Euler e = level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
+  attitude_.init(q_b_n_from_euler(e), options_.latitude, options_.height);
+  const double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
+  const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
+  filter_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
+  levelled_ = true;
+  (void)s;
+}
+
+Euler TwinEstimator::attitude_sigma() const {
+  if (!levelled_) return {};
+  // psi is a small rotation in n: heading error = -psi_U; pitch and roll from the
+  // horizontal part resolved along the heading (exact only at small pitch and roll).
+  const Eigen::Matrix3d P = filter_.P().block<3, 3>(kPsi, kPsi);
+  const double h = attitude_.euler().heading;
+  const Eigen::Vector2d fwd(std::sin(h), std::cos(h)), right(std::cos(h), -std::sin(h));
+  const Eigen::Matrix2d Ph = P.topLeftCorner<2, 2>();
+  Euler sig;
+  sig.heading = std::sqrt(std::max(0.0, P(2, 2)));
+  sig.pitch = std::sqrt(std::max(0.0, right.dot(Ph * right)));
+  sig.roll = std::sqrt(std::max(0.0, fwd.dot(Ph * fwd)));
+  return sig;
 }
 
 void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
@@ -129,7 +154,16 @@ void TwinEstimator::run_filter() {
   in.enc_b = c.enc_b;
   in.enc_a_valid = std::isfinite(c.enc_a);
   in.enc_b_valid = std::isfinite(c.enc_b);
+  const AttitudeTrace& tr = trace_[center];
+  in.attitude_active = tr.active && in.gyro_valid;
+  in.C_b_n = tr.C_b_n;
+  in.omega_used = tr.omega;
   last_report_ = filter_.step(in);
+  if (levelled_) {
+    // What the filter now knows of the attitude error goes into the attitude.
+    attitude_.correct(filter_.x().segment<3>(kPsi));
+    filter_.clear_attitude_error();
+  }
   ++stats_.filter_steps;
   if (in.gyro_valid) {
     ++stats_.pseudo_updates;
@@ -142,20 +176,21 @@ void TwinEstimator::run_filter() {
 
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
                               const Eigen::Vector2d& phi_rate) const {
-  // MODEL.md §6: corrected readings J^ = (E - C^)(J - eps^), rotated into body axes.
-  const StateVec& x = filter_.x();
-  const Eigen::Map<const Mat3> C_a(x.data() + kCA);
-  const Eigen::Map<const Mat3> C_b(x.data() + kCB);
-  const Vec3 j_a = (Mat3::Identity() - C_a) * (s.gyro_a - x.segment<3>(kEpsA));
-  const Vec3 j_b = (Mat3::Identity() - C_b) * (s.gyro_b - x.segment<3>(kEpsB));
-  const Vec3 omega_a = C_b_pA(phi_mid(0)).transpose() * j_a - Vec3(0.0, phi_rate(0), 0.0);
-  const Vec3 omega_b =
-      C_delta(x(kDelta)).transpose() * (C_b_pB_tilde(phi_mid(1)).transpose() * j_b - Vec3(phi_rate(1), 0.0, 0.0));
-  if (s.valid_a && !s.valid_b) return omega_a;
-  if (!s.valid_a && s.valid_b) return omega_b;
-  if (!s.valid_a && !s.valid_b) return last_omega_;
-  if (options_.rate_source == RateSource::kThesisImuB) return omega_b;
-  return Vec3(omega_a.x(), omega_b.y(), 0.5 * (omega_a.z() + omega_b.z()));
+  if (s.valid_a && s.valid_b) return filter_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s));
+  // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
+  // here from the encoder differences.
+  const StateVec x = filter_.model_state();
+  if (s.valid_a) {
+    const Eigen::Map<const Mat3> C_a(x.data() + kCA);
+    const Vec3 j_a = (Mat3::Identity() - C_a) * (s.gyro_a - x.segment<3>(kEpsA));
+    return C_b_pA(phi_mid(0)).transpose() * j_a - Vec3(0.0, phi_rate(0), 0.0);
+  }
+  if (s.valid_b) {
+    const Eigen::Map<const Mat3> C_b(x.data() + kCB);
+    const Vec3 j_b = (Mat3::Identity() - C_b) * (s.gyro_b - x.segment<3>(kEpsB));
+    return C_delta(x(kDelta)).transpose() * (C_b_pB_tilde(phi_mid(1)).transpose() * j_b - Vec3(phi_rate(1), 0.0, 0.0));
+  }
+  return last_omega_;
 }
 
 Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const {

@@ -7,13 +7,11 @@
 // error estimates; the table angles at the newest sample are the filter's angles at
 // k - L carried forward by the table rates of the samples since (MODEL.md §5 notes).
 //
-// Attitude variants (MODEL.md §6):
-//  * kThesisImuB: body rate = C_delta^T (C~_pB_b J^_B - [phiB_dot, 0, 0]) with
-//    J^_B = (E - C^_B)(J_B - eps^_B) and phiB_dot the filter's table rate.
-//  * kBothImus: x_b from IMU A, y_b from IMU B, z_b the mean of both — each IMU about
-//    its non-rotating axes, so no table rate enters those axes.
+// Attitude variants (MODEL.md §6): ErrorFilterOptions::rate_source (rate_model.h).
 // Initial attitude: pitch and roll from the mean specific force of both IMUs over the
-// first level_duration seconds (the vehicle is still), heading given.
+// first level_duration seconds (the vehicle is still), heading given. The filter's
+// attitude-error states then track what the error estimates imply for the attitude
+// integrated so far; after every filter step their estimate is removed from the attitude.
 #pragma once
 
 #include <cstdint>
@@ -25,12 +23,11 @@
 
 namespace twinspin {
 
-enum class RateSource { kThesisImuB, kBothImus };
+
 
 struct EstimatorOptions {
   ErrorFilterOptions filter;
   AttitudeOptions attitude;
-  RateSource rate_source = RateSource::kBothImus;
   /// Half width of the fit window for the readings inside F, s; 0 = raw readings in F.
   double smoothing_half_window = 0.25;
   /// Still period at the start averaged for levelling, s.
@@ -38,6 +35,10 @@ struct EstimatorOptions {
   double latitude = 59.94 * kDeg;  // rad
   double height = 0.0;             // m
   double initial_heading = 0.0;    // rad
+  /// 1-sigma of the initial attitude: tilt from levelling (accelerometer bias / g,
+  /// Table 1: 0.05 m/s^2) and the given heading, rad.
+  double level_tilt_sigma = 0.05 / 9.81;
+  double initial_heading_sigma = 1.0 * kDeg;
 };
 
 /// Counters for health and for the tools' reports.
@@ -70,12 +71,22 @@ class TwinEstimator {
   void run_filter();
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
+  void start_attitude(const SyncedSample& s);
+  Euler attitude_sigma() const;
+
+  // What the attitude integrated at each sample of the window (for the psi states).
+  struct AttitudeTrace {
+    bool active = false;
+    Mat3 C_b_n = Mat3::Identity();
+    Vec3 omega = Vec3::Zero();
+  };
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
 
   EstimatorOptions options_;
   ErrorFilter filter_;
   SampleWindow window_;
   RingBuffer<Eigen::Vector2d, kMaxSmoothingWindow> increments_;  // head table-angle increments
+  RingBuffer<AttitudeTrace, kMaxSmoothingWindow> trace_;         // aligned with window_
   std::size_t lag_ = 0;
   bool filter_started_ = false;
   bool nominal_dt_known_ = false;

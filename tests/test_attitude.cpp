@@ -278,16 +278,27 @@ TEST(Attitude, AccelerometerVelocityCoriolisSign) {
   const Vec3 w_ie = earth::omega_ie_n(kLat), w_en = earth::omega_en_n(kLat, kH, v);
   const Vec3 f_n = -earth::gravity_n(kLat, kH) + (2.0 * w_ie + w_en).cross(v);
   ASSERT_GT(std::abs(f_n.y()), 1e-3);  // the Coriolis term is not negligible
-  AttitudeIntegrator att(options(Source::kAccelerometers));
+  AttitudeOptions with_vertical = options(Source::kAccelerometers);
+  with_vertical.vertical_transport_from_accelerometers = true;  // the full transport rate
+  AttitudeIntegrator att(with_vertical);
   att.init(q0, kLat, kH, v);
+  AttitudeIntegrator att_default(options(Source::kAccelerometers));
+  att_default.init(q0, kLat, kH, v);
   // WHEN integrated for 100 s at 100 Hz
-  for (int i = 0; i < 10000; ++i) att.step(q0.conjugate() * (w_ie + w_en), q0.conjugate() * f_n, 0.01);
+  for (int i = 0; i < 10000; ++i) {
+    att.step(q0.conjugate() * (w_ie + w_en), q0.conjugate() * f_n, 0.01);
+    att_default.step(q0.conjugate() * (w_ie + w_en), q0.conjugate() * f_n, 0.01);
+  }
   // THEN velocity, latitude and attitude are kept, longitude grows at v / (R_N + h) / cos(lat)
   EXPECT_LT((att.v_n() - v).norm(), 1e-6);
   EXPECT_NEAR(att.lat(), kLat, 1e-12);
   EXPECT_NEAR(att.lon(), 20.0 * 100.0 / ((earth::prime_vertical_radius(kLat) + kH) * std::cos(kLat)),
               1e-12);
   EXPECT_LT(angle_between(att.q_b_n(), q0), 1e-9);
+  // and by default the vertical transport rate v_E tan(lat) / R is left out: the heading
+  // then drifts by exactly that rate times 100 s.
+  const double expected = w_en.z() * 100.0;
+  EXPECT_NEAR(angle_between(att_default.q_b_n(), q0), expected, 1e-3 * expected);
 }
 
 TEST(Attitude, AccelerometerVelocityIntegratesAccelerationAndCoriolis) {

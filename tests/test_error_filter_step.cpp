@@ -19,8 +19,8 @@ namespace {
 using namespace state;
 
 struct Case {
-  StateVec x;
-  StateMat P;
+  FilterVec x;
+  FilterMat P;
   FilterInput in;
   ErrorFilterOptions options;
 };
@@ -29,19 +29,22 @@ Case random_case(std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Case c;
-  c.x = StateVec::Zero();
+  c.x = FilterVec::Zero();
   c.x(kPhiA) = 1.5 * u(rng);
   c.x(kPhiB) = 1.5 * u(rng);
-  for (int i = kErr; i < kN; ++i) c.x(i) = 0.01 * n(rng);
-  Eigen::Matrix<double, kN, kN> L = Eigen::Matrix<double, kN, kN>::Zero();
-  for (int i = 0; i < kN; ++i)
+  for (int i = kErr; i < kNF; ++i) c.x(i) = 0.01 * n(rng);
+  FilterMat L = FilterMat::Zero();
+  for (int i = 0; i < kNF; ++i)
     for (int j = 0; j <= i; ++j) L(i, j) = (i == j ? 1.0 : 0.3) * n(rng) * 1e-2;
-  c.P = L * L.transpose() + StateMat::Identity() * 1e-6;
+  c.P = L * L.transpose() + FilterMat::Identity() * 1e-6;
   c.in.dt = 0.01;
   for (Vec3* v : {&c.in.gyro.gyro_a, &c.in.gyro.gyro_b, &c.in.gyro.gyro_a_f, &c.in.gyro.gyro_b_f})
     *v = Vec3(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng));
   c.in.enc_a = c.x(kPhiA) + 0.01 * u(rng);
   c.in.enc_b = c.x(kPhiB) + 0.01 * u(rng);
+  c.in.attitude_active = true;
+  c.in.C_b_n = C_b_n_from_euler({u(rng) * 3.0, u(rng), u(rng)});
+  c.in.omega_used = Vec3(u(rng), u(rng), u(rng)) * 0.3;
   // Per-axis noise, so the correlation between dynamics and pseudo-measurement is not zero.
   c.options.gyro_noise_density_a = Vec3(1.0, 2.0, 3.0) * 1e-3;
   c.options.gyro_noise_density_b = Vec3(3.0, 1.5, 0.7) * 1e-3;
@@ -58,8 +61,8 @@ TEST(ErrorFilterStep, StructuredEqualsDense) {
     ErrorFilter f(c.options);
     f.reset(c.x, c.P);
     f.step(c.in);
-    StateVec x;
-    StateMat P;
+    FilterVec x;
+    FilterMat P;
     testing::dense_step(c.x, c.P, c.in, c.options, x, P);
     EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
     EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
@@ -70,7 +73,7 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
   // Augment x_k with v (6): x_k = f(x_{k-1}) + Gamma v + w_eps, 0 = h(x_k) + G3 v.
   // Gamma, G3 and R_v are built here from noise_rows() and the densities, independently of
   // the filter's cross-covariance formula.
-  constexpr int kA = kN + 6;
+  constexpr int kA = kNF + 6;
   std::mt19937_64 rng(2);
   for (int trial = 0; trial < 30; ++trial) {
     Case c = random_case(rng);
@@ -79,26 +82,33 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
 
     const double dt = c.in.dt;
     // The same midpoint angles the filter evaluates G at.
+    const StateVec x27 = c.x.head<kN>();
     const Eigen::Vector2d phi0(c.x(kPhiA), c.x(kPhiB));
-    const Vec3 r0 = rate_residual(c.x, phi0(0), phi0(1), c.in.gyro, c.options.delta_column);
+    const Vec3 r0 = rate_residual(x27, phi0(0), phi0(1), c.in.gyro, c.options.delta_column);
     const Eigen::Vector2d mid = phi0 + 0.5 * dt * Eigen::Vector2d(-r0.y(), r0.x());
-    const Mat3x6 G = noise_rows(mid(0), mid(1));
+    Mat3xN R;
+    Mat3x6 G;
+    rate_residual_jacobian(x27, mid(0), mid(1), c.in.gyro, c.options.delta_column, R, G);
+    Mat3xN W;
+    Mat3x6 Wv;
+    body_rate_jacobian(x27, mid(0), mid(1), c.in.gyro, c.options.rate_source, W, Wv);
     Eigen::Matrix<double, 6, 1> rv;
     rv << c.options.gyro_noise_density_a.array().square() / dt, c.options.gyro_noise_density_b.array().square() / dt;
-    Eigen::Matrix<double, kN, 6> Gamma = Eigen::Matrix<double, kN, 6>::Zero();
+    Eigen::Matrix<double, kNF, 6> Gamma = Eigen::Matrix<double, kNF, 6>::Zero();
     Gamma.row(kPhiA) = -dt * G.row(1);  // phiA_dot = ... - G(2,:) v
     Gamma.row(kPhiB) = dt * G.row(0);   // phiB_dot = ... + G(1,:) v
+    Gamma.block<3, 6>(kPsi, 0) = dt * c.in.C_b_n * Wv;  // psi_dot = C_b_n (omega_used - omega_true)
 
-    StateMat Phi = StateMat::Identity();
-    Phi.block<2, kN>(kPhiA, 0) = m.A_rows;
-    StateMat Qeps = StateMat::Zero();
+    FilterMat Phi = FilterMat::Identity();
+    for (int i = 0; i < kDynRows; ++i) Phi.row(kDynIndex[i]) = m.A_rows.row(i);
+    FilterMat Qeps = FilterMat::Zero();
     for (int i = 0; i < 3; ++i) Qeps(kEpsA + i, kEpsA + i) = Qeps(kEpsB + i, kEpsB + i) = c.options.theta * c.options.theta * dt;
 
     Eigen::Matrix<double, kA, kA> Pa = Eigen::Matrix<double, kA, kA>::Zero();
     const Eigen::Matrix<double, 6, 6> Rv = rv.asDiagonal();
-    Pa.topLeftCorner<kN, kN>() = Phi * c.P * Phi.transpose() + Gamma * Rv * Gamma.transpose() + Qeps;
-    Pa.topRightCorner<kN, 6>() = Gamma * Rv;
-    Pa.bottomLeftCorner<6, kN>() = Rv * Gamma.transpose();
+    Pa.topLeftCorner<kNF, kNF>() = Phi * c.P * Phi.transpose() + Gamma * Rv * Gamma.transpose() + Qeps;
+    Pa.topRightCorner<kNF, 6>() = Gamma * Rv;
+    Pa.bottomLeftCorner<6, kNF>() = Rv * Gamma.transpose();
     Pa.bottomRightCorner<6, 6>() = Rv;
     Eigen::Matrix<double, 1, kA> Ha;
     Ha << m.H_pseudo, G.row(2);
@@ -106,20 +116,21 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
     const Eigen::Matrix<double, kA, 1> K = Pa * Ha.transpose() / s;
     const double nu = -m.pseudo_residual;
     Eigen::Matrix<double, kA, 1> xa = Eigen::Matrix<double, kA, 1>::Zero();
-    xa.head<kN>() = c.x;
+    xa.head<kNF>() = c.x;
     xa(kPhiA) = m.phi_next(0);
     xa(kPhiB) = m.phi_next(1);
+    xa.segment<3>(kPsi) += m.psi_shift;
     xa += K * nu;
     const Eigen::Matrix<double, kA, kA> Pa_post = Pa - K * s * K.transpose();
 
     ErrorFilter f(c.options);
     f.reset(c.x, c.P);
     f.step(c.in);
-    EXPECT_LT(rel_diff(f.x(), StateVec(xa.head<kN>())), 1e-9) << "trial " << trial;
-    EXPECT_LT(rel_diff(f.P(), StateMat(Pa_post.topLeftCorner<kN, kN>())), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.x(), FilterVec(xa.head<kNF>())), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), FilterMat(Pa_post.topLeftCorner<kNF, kNF>())), 1e-9) << "trial " << trial;
 
     // The correlation is really there (per-axis noise) and ignoring it changes the result.
-    EXPECT_GT(m.S_cross.norm(), 1e-3 * std::sqrt(m.Q_phi.trace() * m.R_pseudo));
+    EXPECT_GT(m.S_cross.head<2>().norm(), 1e-3 * std::sqrt(m.Q_dyn.topLeftCorner<2, 2>().trace() * m.R_pseudo));
     ErrorFilterOptions ignore = c.options;
     ignore.correlated_noise = false;
     ErrorFilter g(ignore);
@@ -137,7 +148,7 @@ TEST(ErrorFilterStep, EqualNoisePerAxisHasNoCorrelation) {
   c.options.gyro_noise_density_a = Vec3::Constant(2e-3);
   c.options.gyro_noise_density_b = Vec3::Constant(5e-3);
   const StepModel m = build_step_model(c.x, c.in, c.options);
-  EXPECT_LT(m.S_cross.norm(), 1e-18);
+  EXPECT_LT(m.S_cross.head<2>().norm(), 1e-18);
 }
 
 TEST(ErrorFilterStep, CovarianceStaysSymmetricPositive) {
@@ -151,7 +162,7 @@ TEST(ErrorFilterStep, CovarianceStaysSymmetricPositive) {
     f.step(c.in);
   }
   EXPECT_LT((f.P() - f.P().transpose()).cwiseAbs().maxCoeff(), 1e-18);
-  const Eigen::LLT<StateMat> llt(f.P());
+  const Eigen::LLT<FilterMat> llt(f.P());
   EXPECT_EQ(llt.info(), Eigen::Success);
 }
 

@@ -90,9 +90,8 @@ TEST(RateModel, NoiseRowsMatchMODEL) {
   }
 }
 
-TEST(RateModel, LinearPartEqualsPrintedRows) {
-  // With delta's column aside, the block-form Jacobian is F(1..3,:) itself; the literal
-  // delta column too.
+TEST(RateModel, JacobianAtZeroErrorsEqualsPrintedRows) {
+  // The literal model's Jacobian over x~ is F(1..3,:); at zero errors the exact one too.
   std::mt19937_64 rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     const Motion m = random_motion(rng);
@@ -100,10 +99,15 @@ TEST(RateModel, LinearPartEqualsPrintedRows) {
     truth_readings(m, random_errors(rng, 0.01), j.gyro_a, j.gyro_b);
     j.gyro_a_f = j.gyro_a;
     j.gyro_b_f = j.gyro_b;
-    Mat3xN R;
-    rate_residual_jacobian(StateVec::Zero(), m.phi_a, m.phi_b, j, DeltaColumn::kLiteral, R);
     const auto F = printed_F_rows(m.phi_a, m.phi_b, j.gyro_a, j.gyro_b);
-    EXPECT_LT((R.block<3, kNErr>(0, kErr) - F).cwiseAbs().maxCoeff(), 1e-14);
+    for (DeltaColumn mode : {DeltaColumn::kLiteral, DeltaColumn::kCorrected}) {
+      // At x~ = 0 the exact model's Jacobian is the printed F as well (first order).
+      Mat3xN R;
+      Mat3x6 G;
+      rate_residual_jacobian(StateVec::Zero(), m.phi_a, m.phi_b, j, mode, R, G);
+      EXPECT_LT((R.block<3, kNErr>(0, kErr) - F).cwiseAbs().maxCoeff(), 1e-14);
+      EXPECT_LT((G - noise_rows(m.phi_a, m.phi_b)).cwiseAbs().maxCoeff(), 1e-15);
+    }
   }
 }
 
@@ -115,11 +119,15 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
       const StateVec x = random_errors(rng, 0.02);
       RateReadings j;
       truth_readings(m, x, j.gyro_a, j.gyro_b);
-      std::normal_distribution<double> n(0.0, 0.01);
-      j.gyro_a_f = j.gyro_a + Vec3(n(rng), n(rng), n(rng));  // F readings differ from the data
+      // The literal model is linear in the F readings, so they may differ from the data; the
+      // exact model's Jacobian takes its coefficients from the F readings, so it equals the
+      // derivative of the residual where they coincide.
+      std::normal_distribution<double> n(0.0, mode == DeltaColumn::kLiteral ? 0.01 : 0.0);
+      j.gyro_a_f = j.gyro_a + Vec3(n(rng), n(rng), n(rng));
       j.gyro_b_f = j.gyro_b + Vec3(n(rng), n(rng), n(rng));
       Mat3xN R;
-      const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R);
+      Mat3x6 G;
+      const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R, G);
       EXPECT_LT((r0 - rate_residual(x, m.phi_a, m.phi_b, j, mode)).norm(), 1e-15);
       const double h = 1e-6;
       for (int i = 0; i < kN; ++i) {
@@ -130,6 +138,15 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
         const double pbp = i == kPhiB ? m.phi_b + h : m.phi_b, pbm = i == kPhiB ? m.phi_b - h : m.phi_b;
         const Vec3 numeric = (rate_residual(xp, pap, pbp, j, mode) - rate_residual(xm, pam, pbm, j, mode)) / (2 * h);
         for (int r = 0; r < 3; ++r) EXPECT_NEAR(R(r, i), numeric(r), 1e-9) << "dr" << r << "/dx" << i;
+      }
+      // G = -dr/dv: noise added to the raw readings only.
+      for (int k = 0; k < 6; ++k) {
+        RateReadings jp = j, jm = j;
+        (k < 3 ? jp.gyro_a(k) : jp.gyro_b(k - 3)) += h;
+        (k < 3 ? jm.gyro_a(k) : jm.gyro_b(k - 3)) -= h;
+        const Vec3 numeric =
+            -(rate_residual(x, m.phi_a, m.phi_b, jp, mode) - rate_residual(x, m.phi_a, m.phi_b, jm, mode)) / (2 * h);
+        EXPECT_LT((G.col(k) - numeric).norm(), 1e-9) << "G col " << k;
       }
     }
   }
@@ -145,9 +162,9 @@ double model_error(const Motion& m, const StateVec& x, DeltaColumn mode) {
   return Vec3(m.phi_b_dot - r.x(), m.phi_a_dot + r.y(), r.z()).norm();
 }
 
-TEST(RateModel, CorrectedDeltaColumnReducesModelError) {
+TEST(RateModel, CorrectedModelIsExactLiteralIsNot) {
   // MODEL.md §5 notes: the literal delta column leaves a second-order error
-  // (misalignment x table rate x delta); the corrected one removes most of it.
+  // (misalignment x table rate x delta); the corrected (exact) model has none at all.
   std::mt19937_64 rng(23);
   double lit = 0.0, cor = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
@@ -160,7 +177,8 @@ TEST(RateModel, CorrectedDeltaColumnReducesModelError) {
     cor += model_error(m, x, DeltaColumn::kCorrected);
   }
   std::printf("model error: literal %.3g rad/s, corrected %.3g rad/s\n", lit / 200, cor / 200);
-  EXPECT_LT(cor, 0.5 * lit) << "literal " << lit / 200 << " corrected " << cor / 200 << " rad/s";
+  EXPECT_GT(lit / 200, 1e-5);
+  EXPECT_LT(cor / 200, 1e-14) << "literal " << lit / 200 << " corrected " << cor / 200 << " rad/s";
 }
 
 }  // namespace

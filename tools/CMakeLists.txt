@@ -1,7 +1,7 @@
 # Every tools/<name>.cpp is one command-line program called <name>.
 file(GLOB TWINSPIN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(twinspin_toolkit STATIC ${CMAKE_CURRENT_SOURCE_DIR}/lib/progress.cpp
-                                     ${CMAKE_CURRENT_SOURCE_DIR}/lib/evaluation.cpp)
+file(GLOB TWINSPIN_TOOLKIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
+add_library(twinspin_toolkit STATIC ${TWINSPIN_TOOLKIT_SOURCES})
 target_include_directories(twinspin_toolkit PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_toolkit PUBLIC twinspin_sensors twinspin_fusion CLI11::CLI11 spdlog::spdlog)
 foreach(src ${TWINSPIN_TOOL_SOURCES})

@@ -6,6 +6,19 @@
 
 namespace twinspin::tools {
 
+std::size_t count_lines_if_terminal(const std::string& path) {
+  if (isatty(STDERR_FILENO) != 1) return 0;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return 0;
+  std::size_t lines = 0;
+  char buf[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+    for (std::size_t i = 0; i < n; ++i) lines += buf[i] == '\n';
+  std::fclose(f);
+  return lines;
+}
+
 Progress::Progress(std::string label, double total)
     : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) == 1), last_() {}
 

@@ -2,9 +2,13 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <string>
 
 namespace twinspin::tools {
+
+/// Number of lines in a file when stderr is a terminal (to size a progress bar), else 0.
+std::size_t count_lines_if_terminal(const std::string& path);
 
 class Progress {
  public:

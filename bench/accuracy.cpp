@@ -1,0 +1,315 @@
+// bench/accuracy: the paper scenario (MODEL.md §10) on the simulator against truth, for
+// the dual-IMU system in its variants and the single-IMU baseline. Prints a table (and
+// --json): RMS bias errors for t >= 100 s, rotation-axis scale errors and delta against
+// their reported sigma, attitude errors after the run, Monte Carlo NEES still and moving.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <fmt/format.h>
+
+#include "fusion/single_imu_baseline.h"
+#include "fusion/twin_estimator.h"
+#include "sensors/sim/rig_simulator.h"
+#include "tools/lib/progress.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+
+constexpr double kDph = kDeg / 3600.0;  // rad/s per °/h
+
+struct Variant {
+  std::string name;
+  bool baseline = false;
+  DeltaColumn delta = DeltaColumn::kCorrected;
+  double smoothing = 0.25;
+  RateSource rate = RateSource::kBothImus;
+};
+
+// Per run (one seed, one variant).
+struct RunResult {
+  double bias_sq[6] = {};  // sum of squared bias errors over t >= 100 s, (rad/s)^2
+  std::size_t bias_n = 0;
+  double scale_err[2] = {}, scale_sigma[2] = {};  // ca_22, cb_11 at the end
+  double delta_err = 0, delta_sigma = 0;
+  double att_err[3] = {};  // heading, pitch, roll at the end, rad
+  double nees_still = 0, nees_moving = 0;
+  std::size_t nees_still_n = 0, nees_moving_n = 0;
+  std::size_t steps = 0;
+};
+
+StateVec true_state(const TruthRow& t, const TruthConstants& c) {
+  StateVec x;
+  x(kPhiA) = t.phi_a;
+  x(kPhiB) = t.phi_b;
+  x.segment<9>(kCA) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_a.data());
+  x.segment<3>(kEpsA) = t.bias_a;
+  x.segment<9>(kCB) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_b.data());
+  x.segment<3>(kEpsB) = t.bias_b;
+  x(kDelta) = c.delta;
+  return x;
+}
+
+double angle_err(double a, double b) { return wrap_pi(a - b); }
+
+struct Data {
+  std::vector<SyncedSample> samples;
+  std::vector<TruthRow> truth;
+  TruthConstants constants;
+};
+
+Data simulate(const sim::SimOptions& o) {
+  sim::RigSimulator rig(o);
+  Data d;
+  d.samples.reserve(rig.sample_count());
+  d.truth.reserve(rig.sample_count());
+  SyncedSample s;
+  TruthRow t;
+  while (rig.next(s, t)) {
+    d.samples.push_back(s);
+    d.truth.push_back(t);
+  }
+  d.constants = rig.constants();
+  return d;
+}
+
+RunResult run_dual(const Data& d, const Variant& v, double still_end) {
+  EstimatorOptions o;
+  o.filter.delta_column = v.delta;
+  o.smoothing_half_window = v.smoothing;
+  o.filter.rate_source = v.rate;
+  TwinEstimator est(o);
+  RunResult r;
+  Estimate e;
+  for (std::size_t k = 0; k < d.samples.size(); ++k) {
+    est.process(d.samples[k], e);
+    const TruthRow& tr = d.truth[k];
+    if (tr.t >= 100.0) {
+      for (int i = 0; i < 3; ++i) {
+        r.bias_sq[i] += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2);
+        r.bias_sq[3 + i] += std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
+      }
+      ++r.bias_n;
+    }
+    // NEES of the filter's own state at its own (lagged) time.
+    if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
+      const TruthRow& tc = d.truth[k - est.lag()];
+      const StateVec err = est.filter().model_state() - true_state(tc, d.constants);
+      const StateMat P = est.filter().P().topLeftCorner<kN, kN>();
+      const double nees = err.dot(P.ldlt().solve(err));
+      if (tc.t < still_end) {
+        r.nees_still += nees;
+        ++r.nees_still_n;
+      } else {
+        r.nees_moving += nees;
+        ++r.nees_moving_n;
+      }
+    }
+  }
+  const TruthRow& tr = d.truth.back();
+  r.att_err[0] = angle_err(e.euler.heading, tr.euler.heading);
+  r.att_err[1] = angle_err(e.euler.pitch, tr.euler.pitch);
+  r.att_err[2] = angle_err(e.euler.roll, tr.euler.roll);
+  const FilterMat& P = est.filter().P();
+  const FilterVec& x = est.filter().x();
+  r.scale_err[0] = x(c_index(kCA, 1, 1)) - d.constants.C_a(1, 1);
+  r.scale_sigma[0] = std::sqrt(P(c_index(kCA, 1, 1), c_index(kCA, 1, 1)));
+  r.scale_err[1] = x(c_index(kCB, 0, 0)) - d.constants.C_b(0, 0);
+  r.scale_sigma[1] = std::sqrt(P(c_index(kCB, 0, 0), c_index(kCB, 0, 0)));
+  r.delta_err = x(kDelta) - d.constants.delta;
+  r.delta_sigma = std::sqrt(P(kDelta, kDelta));
+  r.steps = d.samples.size();
+  return r;
+}
+
+RunResult run_baseline(const Data& d, double still_end) {
+  // IMU A with its table stopped at 0 (the simulation for the baseline runs so): body-fixed.
+  SingleImuBaseline b(AttitudeOptions{}, 59.94 * kDeg, 0.0, 0.0, still_end);
+  double t_prev = 0.0;
+  for (const SyncedSample& s : d.samples) {
+    b.step(s.gyro_a, s.acc_a, s.t - t_prev);
+    t_prev = s.t;
+  }
+  RunResult r;
+  const TruthRow& tr = d.truth.back();
+  const Euler e = b.euler();
+  r.att_err[0] = angle_err(e.heading, tr.euler.heading);
+  r.att_err[1] = angle_err(e.pitch, tr.euler.pitch);
+  r.att_err[2] = angle_err(e.roll, tr.euler.roll);
+  r.steps = d.samples.size();
+  return r;
+}
+
+}  // namespace
+}  // namespace twinspin
+
+int main(int argc, char** argv) {
+  using namespace twinspin;
+  CLI::App app{"Accuracy of the dual-IMU system on the paper scenario (MODEL.md §10) against the simulator's truth.\n"
+               "Prints a table of errors (bias °/h, scale ppm, delta arcmin, attitude °) and NEES; --json for programs."};
+  int seeds = 10, threads = 2;
+  double duration = 3600.0, rate = 100.0;
+  bool json = false;
+  std::vector<std::string> only;
+  app.add_option("--seeds", seeds, "Monte Carlo runs (seeds 1..N), default 10")->check(CLI::PositiveNumber);
+  app.add_option("--duration", duration, "run length, s (default 3600)")->check(CLI::Range(700.0, 36000.0));
+  app.add_option("--rate", rate, "sample rate, Hz (default 100)")->check(CLI::Range(100.0, 1000.0));
+  app.add_option("--threads", threads, "worker threads (default 2)")->check(CLI::Range(1, 64));
+  app.add_option("--only", only, "run only these variants (names as in the table header)");
+  app.add_flag("--json", json, "print the results as one JSON object");
+  CLI11_PARSE(app, argc, argv);
+
+  const double still_end = 600.0;
+  std::vector<Variant> variants = {
+      {"corrected+smooth", false, DeltaColumn::kCorrected, 0.25, RateSource::kBothImus},
+      {"thesis-rate", false, DeltaColumn::kCorrected, 0.25, RateSource::kThesisImuB},
+      {"literal-delta", false, DeltaColumn::kLiteral, 0.25, RateSource::kBothImus},
+      {"raw-F", false, DeltaColumn::kCorrected, 0.0, RateSource::kBothImus},
+      {"single-IMU", true},
+  };
+  if (!only.empty())
+    std::erase_if(variants, [&](const Variant& v) { return std::find(only.begin(), only.end(), v.name) == only.end(); });
+
+  std::vector<std::vector<RunResult>> results(variants.size(), std::vector<RunResult>(seeds));
+  std::mutex mu;
+  int next_seed = 0, done = 0;
+  tools::Progress progress("accuracy", seeds);
+  auto worker = [&] {
+    for (;;) {
+      int seed;
+      {
+        std::lock_guard lock(mu);
+        if (next_seed >= seeds) return;
+        seed = next_seed++;
+      }
+      sim::SimOptions so;
+      so.seed = static_cast<std::uint64_t>(seed + 1);
+      so.duration = duration;
+      so.rate_hz = rate;
+      const Data d = simulate(so);
+      for (std::size_t v = 0; v < variants.size(); ++v) {
+        if (variants[v].baseline) {
+          sim::SimOptions sb = so;
+          sb.table_a.kind = motor::ModulationLaw::Kind::kStopped;
+          sb.table_b.kind = motor::ModulationLaw::Kind::kStopped;
+          results[v][seed] = run_baseline(simulate(sb), still_end);
+        } else {
+          results[v][seed] = run_dual(d, variants[v], still_end);
+        }
+      }
+      std::lock_guard lock(mu);
+      progress.update(++done);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  progress.finish();
+
+  // Aggregate over seeds.
+  struct Row {
+    std::string name;
+    std::vector<double> values;
+  };
+  std::vector<Row> rows;
+  auto add = [&](const std::string& name, auto f) {
+    Row r{name, {}};
+    for (std::size_t v = 0; v < variants.size(); ++v) r.values.push_back(f(variants[v], results[v]));
+    rows.push_back(r);
+  };
+  const char* bias_names[6] = {"eps_a_x", "eps_a_y", "eps_a_z", "eps_b_x", "eps_b_y", "eps_b_z"};
+  const double nan = std::nan("");
+  for (int i = 0; i < 6; ++i)
+    add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), [&](const Variant& v, const std::vector<RunResult>& rs) {
+      if (v.baseline) return nan;
+      double s = 0;
+      std::size_t n = 0;
+      for (const auto& r : rs) {
+        s += r.bias_sq[i];
+        n += r.bias_n;
+      }
+      return std::sqrt(s / static_cast<double>(n)) / kDph;
+    });
+  auto rms_over_seeds = [&](auto get) {
+    return [get, nan](const Variant& v, const std::vector<RunResult>& rs) {
+      if (v.baseline) return nan;
+      double s = 0;
+      for (const auto& r : rs) s += std::pow(get(r), 2);
+      return std::sqrt(s / static_cast<double>(rs.size()));
+    };
+  };
+  add("ca_22 final err RMS [ppm]", rms_over_seeds([](const RunResult& r) { return r.scale_err[0] * 1e6; }));
+  add("ca_22 final sigma RMS [ppm]", rms_over_seeds([](const RunResult& r) { return r.scale_sigma[0] * 1e6; }));
+  add("cb_11 final err RMS [ppm]", rms_over_seeds([](const RunResult& r) { return r.scale_err[1] * 1e6; }));
+  add("cb_11 final sigma RMS [ppm]", rms_over_seeds([](const RunResult& r) { return r.scale_sigma[1] * 1e6; }));
+  add("delta final err RMS [arcmin]", rms_over_seeds([](const RunResult& r) { return r.delta_err / kDeg * 60; }));
+  add("delta final sigma RMS [arcmin]", rms_over_seeds([](const RunResult& r) { return r.delta_sigma / kDeg * 60; }));
+  const char* att_names[3] = {"heading", "pitch", "roll"};
+  for (int i = 0; i < 3; ++i) {
+    add(fmt::format("{} err at end RMS [deg]", att_names[i]), [&](const Variant&, const std::vector<RunResult>& rs) {
+      double s = 0;
+      for (const auto& r : rs) s += std::pow(r.att_err[i] / kDeg, 2);
+      return std::sqrt(s / static_cast<double>(rs.size()));
+    });
+    add(fmt::format("{} err at end max [deg]", att_names[i]), [&](const Variant&, const std::vector<RunResult>& rs) {
+      double m = 0;
+      for (const auto& r : rs) m = std::max(m, std::abs(r.att_err[i] / kDeg));
+      return m;
+    });
+  }
+  add("NEES still (27 expected)", [&](const Variant& v, const std::vector<RunResult>& rs) {
+    if (v.baseline) return nan;
+    double s = 0;
+    std::size_t n = 0;
+    for (const auto& r : rs) {
+      s += r.nees_still;
+      n += r.nees_still_n;
+    }
+    return s / static_cast<double>(n);
+  });
+  add("NEES moving (27 expected)", [&](const Variant& v, const std::vector<RunResult>& rs) {
+    if (v.baseline) return nan;
+    double s = 0;
+    std::size_t n = 0;
+    for (const auto& r : rs) {
+      s += r.nees_moving;
+      n += r.nees_moving_n;
+    }
+    return s / static_cast<double>(n);
+  });
+
+  if (json) {
+    std::string out = fmt::format("{{\"seeds\": {}, \"duration_s\": {}, \"rate_hz\": {}, \"variants\": {{", seeds, duration, rate);
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      out += fmt::format("{}\"{}\": {{", v ? ", " : "", variants[v].name);
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        const double x = rows[i].values[v];
+        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rows[i].name, std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
+      }
+      out += "}";
+    }
+    std::printf("%s}}\n", out.c_str());
+    return 0;
+  }
+  std::printf("paper scenario, %d seeds, %.0f s at %.0f Hz; NEES 95%% band for the mean over runs and time is wide "
+              "(time samples correlate): see tests for the chi-square check\n",
+              seeds, duration, rate);
+  std::printf("%-32s", "metric");
+  for (const auto& v : variants) std::printf(" %16s", v.name.c_str());
+  std::printf("\n");
+  for (const auto& r : rows) {
+    std::printf("%-32s", r.name.c_str());
+    for (double x : r.values) std::printf(" %16s", std::isfinite(x) ? fmt::format("{:.4g}", x).c_str() : "-");
+    std::printf("\n");
+  }
+  return 0;
+}

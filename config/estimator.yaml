@@ -1,0 +1,25 @@
+# twinspin estimator configuration: the defaults (MODEL.md Table 1, "after turn-on
+# alignment"). Units are in the key names: _deg degrees, _dps °/s, _s seconds, _m metres.
+# Used by twinspin-replay --config; every key is checked (unknown keys are refused).
+filter:
+  gyro_noise_a_dps: [0.033, 0.033, 0.033]   # white noise per axis, °/s per sample at 100 Hz
+  gyro_noise_b_dps: [0.033, 0.033, 0.033]
+  encoder_sigma_deg: 0.036                  # encoder white noise after calibration
+  encoder_counts_per_rev: 10000             # quantisation 360°/counts
+  theta_dps2_rthz: 6.0e-4                   # bias random-walk intensity, °/s²/√Hz
+  sigma_bias0_dps: 0.01                     # initial σ of the gyro biases
+  sigma_scale0: 0.002                       # initial σ of the scale errors (diagonal of C)
+  sigma_misalignment0_deg: 1.0              # initial σ of the misalignments (off-diagonal of C)
+  sigma_delta0_deg: 1.0                     # initial σ of the assembly angle δ
+  delta_column: corrected                   # corrected | literal (MODEL.md §5 notes)
+  correlated_noise: true                    # handle the noise shared by dynamics and pseudo-measurement
+  smoothing_half_window_s: 0.25             # fit window for the readings inside F; 0 = raw
+attitude:
+  rate_source: both_imus                    # both_imus | thesis_imu_b (MODEL.md §6)
+  coning_correction: true
+  velocity_source: accelerometers           # accelerometers | none | external
+  level_duration_s: 10                      # still time at the start averaged for levelling
+site:
+  latitude_deg: 59.94
+  height_m: 0
+  heading_deg: 0                            # initial heading (no magnetometer on the MPU6050)

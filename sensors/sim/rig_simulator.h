@@ -1,0 +1,103 @@
+// The rig simulator: body motion + two tables + two IMUs with the errors of MODEL.md §4,
+// producing the rows of *.samples.csv and *.truth.csv (DATA-FORMATS.md).
+//
+// Row k (k = 1 .. N) is at t_k = k / rate_hz. Sampling convention of DATA-FORMATS.md:
+//  * gyro and accelerometer values are MEANS over (t_{k-1}, t_k]: the noise-free eq. (1)
+//    readings are integrated over the interval with Gauss-Legendre quadrature (3 nodes per
+//    sub-interval, SimOptions::quadrature_subintervals of them, split at the profile's
+//    breakpoints), then white noise is added once per sample;
+//  * the gyro bias is a Wiener process stepped once per sample; its contribution to the
+//    row is the exact interval mean of that process given the two end values: the average
+//    of the end values plus the Brownian-bridge term N(0, theta^2 dt / 12) per axis;
+//  * encoder values are POINT samples of the true table angle at t_k, plus systematic
+//    error, white noise and quantisation;
+//  * the truth row holds point values at t_k (attitude, table angles, biases, velocity).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "fusion/synced_sample.h"
+#include "sensors/sim/kinematics.h"
+#include "sensors/sim/position_track.h"
+#include "sensors/sim/sim_options.h"
+#include "sensors/truth_types.h"
+
+namespace twinspin::sim {
+
+/// Debug side channel of one row: the exact quantities behind the readings, so tests can
+/// check the readings against independently integrated truth.
+struct TruthRates {
+  double t_begin = 0.0;  // s, t_{k-1}
+  double t_end = 0.0;    // s, t_k
+  // Interval means over (t_{k-1}, t_k]:
+  Vec3 omega_ib_b_mean = Vec3::Zero();  // rad/s, inertial body rate
+  Vec3 f_ib_b_mean = Vec3::Zero();      // m/s^2, specific force, body axes
+  Vec3 gyro_a_clean = Vec3::Zero();  // rad/s, noise-free reading of IMU A (eq. (1) incl. constant errors and bias mean)
+  Vec3 gyro_b_clean = Vec3::Zero();
+  Vec3 acc_a_clean = Vec3::Zero();  // m/s^2, noise-free accelerometer readings (incl. bias)
+  Vec3 acc_b_clean = Vec3::Zero();
+  Vec3 bias_a_mean = Vec3::Zero();  // rad/s, interval mean of eps_A
+  Vec3 bias_b_mean = Vec3::Zero();
+  // Point values at t_k:
+  Vec3 omega_nb_b = Vec3::Zero();  // rad/s
+  Vec3 omega_ib_b = Vec3::Zero();  // rad/s
+  Vec3 f_ib_b = Vec3::Zero();      // m/s^2
+  double phi_a_dot = 0.0;          // rad/s, table rates
+  double phi_b_dot = 0.0;
+  Position position;  // rad, rad, m
+};
+
+class RigSimulator {
+ public:
+  /// Validates the options (std::invalid_argument naming the field) and draws the errors.
+  explicit RigSimulator(const SimOptions& options);
+  ~RigSimulator();
+  RigSimulator(const RigSimulator&) = delete;
+  RigSimulator& operator=(const RigSimulator&) = delete;
+
+  /// The next row; false (outputs untouched) after the last one.
+  bool next(SyncedSample& s, TruthRow& truth);
+  bool next(SyncedSample& s, TruthRow& truth, TruthRates& rates);
+
+  /// The constant true errors (C_A, C_B in the filter's meaning, delta, accel biases, theta).
+  [[nodiscard]] const TruthConstants& constants() const { return constants_; }
+  [[nodiscard]] double rate_hz() const { return options_.rate_hz; }
+  /// N, the number of rows of the run.
+  [[nodiscard]] std::size_t sample_count() const { return n_; }
+  /// Rows produced so far.
+  [[nodiscard]] std::size_t samples_done() const { return k_; }
+  [[nodiscard]] const SimOptions& options() const { return options_; }
+  [[nodiscard]] const MotionProfile& profile() const { return *profile_; }
+  /// The errors in effect (drawn, explicit, or zero with errors disabled).
+  [[nodiscard]] const ImuErrors& imu_a_errors() const { return errors_a_; }
+  [[nodiscard]] const ImuErrors& imu_b_errors() const { return errors_b_; }
+  [[nodiscard]] double delta() const { return delta_; }
+
+ private:
+  struct Means;
+  void integrate_piece(double a, double b, Means& acc) const;
+
+  SimOptions options_;
+  std::unique_ptr<MotionProfile> profile_;
+  ImuErrors errors_a_, errors_b_;
+  double delta_ = 0.0;
+  Mat3 m_a_ = Mat3::Identity(), m_b_ = Mat3::Identity();
+  TruthConstants constants_;
+
+  NormalStream gyro_noise_a_, gyro_noise_b_, accel_noise_a_, accel_noise_b_;
+  NormalStream bias_walk_a_, bias_walk_b_, encoder_a_, encoder_b_;
+  Vec3 sigma_gyro_a_, sigma_gyro_b_, sigma_acc_a_, sigma_acc_b_;  // per sample at rate_hz
+  double theta_ = 0.0, sigma_enc_ = 0.0, resolution_ = 0.0;
+  std::vector<EncoderHarmonic> harmonics_a_, harmonics_b_;
+
+  std::size_t n_ = 0, k_ = 0;
+  std::vector<double> breakpoints_;
+  std::size_t next_breakpoint_ = 0;
+  PositionTrack position_;
+  Vec3 v_prev_ = Vec3::Zero();                          // v_n at t_{k-1}
+  Vec3 bias_a_ = Vec3::Zero(), bias_b_ = Vec3::Zero();  // eps at t_{k-1}
+};
+
+}  // namespace twinspin::sim

@@ -1,0 +1,108 @@
+#include "sensors/sim/sim_options.h"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/LU>
+
+namespace twinspin::sim {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument(field + ": " + what);
+}
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+void require_nonneg(const std::string& field, double v) {
+  if (!std::isfinite(v) || v < 0.0) fail(field, "must be a finite number >= 0, got " + num(v));
+}
+
+void require_nonneg(const std::string& field, const Vec3& v) {
+  for (int i = 0; i < 3; ++i) require_nonneg(field, v[i]);
+}
+
+void require_finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) fail(field, "must be finite, got " + num(v));
+}
+
+void validate_law(const std::string& field, const motor::ModulationLaw& law) {
+  require_finite(field + ".amplitude", law.amplitude);
+  require_finite(field + ".rate", law.rate);
+  require_finite(field + ".phase", law.phase);
+  if (law.kind == motor::ModulationLaw::Kind::kSine && (!std::isfinite(law.period) || law.period <= 0.0)) {
+    fail(field + ".period", "must be > 0 s, got " + num(law.period));
+  }
+}
+
+void validate_errors(const std::string& field, const ImuErrors& e) {
+  for (int i = 0; i < 3; ++i) {
+    require_finite(field + ".gyro_bias0", e.gyro_bias0[i]);
+    require_finite(field + ".scale", e.scale[i]);
+    require_finite(field + ".accel_bias", e.accel_bias[i]);
+  }
+  const Misalignment& m = e.misalignment;
+  for (const double a : {m.x_y, m.x_z, m.y_x, m.y_z, m.z_x, m.z_y}) require_finite(field + ".misalignment", a);
+  if (std::abs(e.forward().determinant()) < 1e-6) fail(field, "forward matrix (E + dK) C_p_s is singular");
+}
+
+void validate_harmonics(const std::string& field, const std::vector<EncoderHarmonic>& hs) {
+  for (const EncoderHarmonic& h : hs) {
+    if (h.k < 1) fail(field, "harmonic number k must be >= 1, got " + std::to_string(h.k));
+    require_finite(field + ".a", h.a);
+    require_finite(field + ".b", h.b);
+  }
+}
+
+}  // namespace
+
+void validate(const SimOptions& o) {
+  if (!std::isfinite(o.rate_hz) || o.rate_hz < 100.0 || o.rate_hz > 1000.0) {
+    fail("rate_hz", "must be in [100, 1000] Hz, got " + num(o.rate_hz));
+  }
+  if (!std::isfinite(o.duration) || o.duration <= 0.0 || o.duration > 1e7) {
+    fail("duration", "must be in (0, 1e7] s, got " + num(o.duration));
+  }
+  if (std::floor(o.duration * o.rate_hz + 1e-6) < 1.0) fail("duration", "shorter than one sample interval");
+  if (!std::isfinite(o.lat) || std::abs(o.lat) > 89.0 * kDeg)
+    fail("lat", "must be within +-89 deg, got " + num(o.lat) + " rad");
+  require_finite("lon", o.lon);
+  if (!std::isfinite(o.height) || o.height < -1e4 || o.height > 1e5) fail("height", "must be in [-1e4, 1e5] m");
+  validate(o.profile);
+  validate_law("table_a", o.table_a);
+  validate_law("table_b", o.table_b);
+
+  require_nonneg("error_sigmas.gyro_bias", o.error_sigmas.gyro_bias);
+  require_nonneg("error_sigmas.misalignment", o.error_sigmas.misalignment);
+  require_nonneg("error_sigmas.scale", o.error_sigmas.scale);
+  require_nonneg("error_sigmas.accel_bias", o.error_sigmas.accel_bias);
+  require_nonneg("delta_sigma", o.delta_sigma);
+  if (o.imu_a_errors) validate_errors("imu_a_errors", *o.imu_a_errors);
+  if (o.imu_b_errors) validate_errors("imu_b_errors", *o.imu_b_errors);
+  if (o.delta) require_finite("delta", *o.delta);
+  require_nonneg("theta", o.theta);
+  require_nonneg("gyro_noise_a", o.gyro_noise_a);
+  require_nonneg("gyro_noise_b", o.gyro_noise_b);
+  require_nonneg("accel_noise_a", o.accel_noise_a);
+  require_nonneg("accel_noise_b", o.accel_noise_b);
+  if (!std::isfinite(o.noise_reference_rate_hz) || o.noise_reference_rate_hz <= 0.0) {
+    fail("noise_reference_rate_hz", "must be > 0 Hz, got " + num(o.noise_reference_rate_hz));
+  }
+  require_nonneg("encoder_noise", o.encoder_noise);
+  require_nonneg("encoder_resolution", o.encoder_resolution);
+  validate_harmonics("encoder_harmonics_a", o.encoder_harmonics_a);
+  validate_harmonics("encoder_harmonics_b", o.encoder_harmonics_b);
+  require_finite("temperature", o.temperature);
+  if (o.quadrature_subintervals < 1 || o.quadrature_subintervals > 64) {
+    fail("quadrature_subintervals", "must be in [1, 64], got " + std::to_string(o.quadrature_subintervals));
+  }
+}
+
+}  // namespace twinspin::sim

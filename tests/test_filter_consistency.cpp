@@ -1,0 +1,169 @@
+// The error filter on the simulator against truth (MODEL.md §5): convergence on a still
+// base, unobservable states held at their prior, Monte Carlo NEES and NIS against the
+// 95 % chi-square bounds.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "fusion/twin_estimator.h"
+#include "sensors/sim/rig_simulator.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+
+StateVec true_state(const TruthRow& t, const TruthConstants& c) {
+  StateVec x;
+  x(kPhiA) = t.phi_a;
+  x(kPhiB) = t.phi_b;
+  x.segment<9>(kCA) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_a.data());
+  x.segment<3>(kEpsA) = t.bias_a;
+  x.segment<9>(kCB) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_b.data());
+  x.segment<3>(kEpsB) = t.bias_b;
+  x(kDelta) = c.delta;
+  return x;
+}
+
+// Runs the estimator over a simulation; calls visit(filter, truth at the filter's time)
+// after every step.
+template <typename Visit>
+void run(const sim::SimOptions& so, const EstimatorOptions& eo, Visit visit) {
+  sim::RigSimulator rig(so);
+  TwinEstimator est(eo);
+  std::vector<TruthRow> truth;
+  SyncedSample s;
+  TruthRow t;
+  Estimate e;
+  while (rig.next(s, t)) {
+    truth.push_back(t);
+    est.process(s, e);
+    if (est.stats().filter_steps > 0) visit(est, truth[truth.size() - 1 - est.lag()], rig.constants());
+  }
+}
+
+// Chi-square quantile by the Wilson–Hilferty approximation (accurate to < 0.5 % for k > 30).
+double chi2_quantile(double k, double z) {
+  const double a = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
+}
+
+struct StillRun {
+  StateVec x_end, x_true;
+  StateMat P_end, P0;
+};
+
+// A vehicle at rest for 600 s with both tables turning (the still part of MODEL.md §10).
+StillRun still_run(double smoothing_half_window) {
+  sim::SimOptions so;
+  so.seed = 3;
+  so.duration = 600.0;
+  so.profile.kind = sim::ProfileKind::kStill;
+  EstimatorOptions eo;
+  eo.smoothing_half_window = smoothing_half_window;
+  StillRun r;
+  r.P0 = ErrorFilter(eo.filter).initial_covariance().topLeftCorner<kN, kN>();
+  run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {
+    r.x_end = est.filter().model_state();
+    r.P_end = est.filter().P().topLeftCorner<kN, kN>();
+    r.x_true = true_state(tr, c);
+  });
+  return r;
+}
+
+// The states that a still base cannot observe (only Earth rate, 7e-5 rad/s, acts on them).
+const std::vector<int> kUnobservableStill = {c_index(kCA, 0, 0), c_index(kCA, 2, 2), c_index(kCA, 0, 2),
+                                             c_index(kCA, 2, 0), c_index(kCB, 1, 1), c_index(kCB, 2, 2),
+                                             c_index(kCB, 1, 2), c_index(kCB, 2, 1), kDelta};
+
+TEST(FilterConsistency, StillBaseBiasesConvergeUnobservableStatesStayAtPrior) {
+  // GIVEN a still base, WHEN the filter runs with smoothed readings inside F
+  const StillRun r = still_run(0.25);
+  // THEN the biases converge to within 3 sigma, sigma far below the prior
+  for (int i : {kEpsA, kEpsA + 1, kEpsA + 2, kEpsB, kEpsB + 1, kEpsB + 2}) {
+    const double sigma = std::sqrt(r.P_end(i, i));
+    EXPECT_LT(sigma, 0.25 * std::sqrt(r.P0(i, i))) << names()[i];
+    EXPECT_LT(std::abs(r.x_end(i) - r.x_true(i)), 3.0 * sigma) << names()[i];
+  }
+  // the rotation-axis scale errors and the misalignments against the rotation axis too
+  for (int i : {c_index(kCA, 1, 1), c_index(kCB, 0, 0), c_index(kCA, 0, 1), c_index(kCA, 2, 1), c_index(kCB, 1, 0),
+                c_index(kCB, 2, 0)}) {
+    const double sigma = std::sqrt(r.P_end(i, i));
+    EXPECT_LT(sigma, 0.5 * std::sqrt(r.P0(i, i))) << names()[i];
+    EXPECT_LT(std::abs(r.x_end(i) - r.x_true(i)), 3.0 * sigma) << names()[i];
+  }
+  // and the unobservable states stay at their prior: sigma close to the prior, and the
+  // estimate moves no further than the information gained allows (an estimate whose
+  // variance fell from s0^2 to s^2 has the variance s0^2 - s^2 itself) plus a fifth of
+  // the prior sigma: smoothed readings remove the errors-in-variables drift of raw
+  // readings (next test: several prior sigma) but a remainder of up to 0.18 s0 in 600 s
+  // was measured (ca_33, seed 3).
+  for (int i : kUnobservableStill) {
+    const double sigma0 = std::sqrt(r.P0(i, i)), sigma = std::sqrt(r.P_end(i, i));
+    EXPECT_GT(sigma, 0.8 * sigma0) << names()[i];
+    EXPECT_LT(std::abs(r.x_end(i)), 3.0 * std::sqrt(sigma0 * sigma0 - sigma * sigma) + 0.2 * sigma0) << names()[i];
+    EXPECT_LT(std::abs(r.x_end(i) - r.x_true(i)), 3.0 * sigma) << names()[i];
+  }
+}
+
+TEST(FilterConsistency, RawReadingsInsideFMakeUnobservableStatesWander) {
+  // MODEL.md §5 "Noisy readings inside F": the same run with raw readings in F.
+  const StillRun r = still_run(0.0);
+  double worst = 0.0;
+  for (int i : kUnobservableStill) worst = std::max(worst, std::abs(r.x_end(i)) / std::sqrt(r.P0(i, i)));
+  std::printf("raw readings in F: worst unobservable state at %.2f prior sigma after 600 s\n", worst);
+  EXPECT_GT(worst, 1.0);
+}
+
+TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
+  // GIVEN 20 seeded runs of 60 s still + 240 s of the paper's motion
+  constexpr int kRuns = 20;
+  const std::vector<double> snapshots = {50.0, 100.0, 200.0, 299.0};
+  std::vector<double> nees_sum(snapshots.size(), 0.0);
+  double nis_sum = 0.0;
+  double nis_n = 0.0;
+  for (int run_i = 0; run_i < kRuns; ++run_i) {
+    sim::SimOptions so;
+    so.seed = 100 + static_cast<std::uint64_t>(run_i);
+    so.duration = 300.0;
+    so.profile.still_duration = 60.0;
+    EstimatorOptions eo;
+    std::size_t next = 0;
+    run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {
+      const StepReport& rep = est.last_report();
+      if (rep.pseudo_variance > 0.0) {
+        nis_sum += rep.pseudo_innovation * rep.pseudo_innovation / rep.pseudo_variance;
+        nis_n += 1.0;
+      }
+      if (next < snapshots.size() && tr.t >= snapshots[next]) {
+        const StateVec err = est.filter().model_state() - true_state(tr, c);
+        const StateMat P = est.filter().P().topLeftCorner<kN, kN>();
+        nees_sum[next] += err.dot(P.ldlt().solve(err));
+        ++next;
+      }
+    });
+  }
+  // THEN the run-averaged NEES at each snapshot lies in the 95 % band of chi2(27 N) / N
+  const double lo = chi2_quantile(27.0 * kRuns, -1.959964) / kRuns;
+  const double hi = chi2_quantile(27.0 * kRuns, 1.959964) / kRuns;
+  for (std::size_t j = 0; j < snapshots.size(); ++j) {
+    const double anees = nees_sum[j] / kRuns;
+    std::printf("ANEES at t = %.0f s: %.2f (95 %% band %.2f .. %.2f)\n", snapshots[j], anees, lo, hi);
+    EXPECT_GT(anees, lo) << "t = " << snapshots[j];
+    EXPECT_LT(anees, hi) << "t = " << snapshots[j];
+  }
+  // and the mean NIS of the pseudo-measurement lies in the 95 % band of chi2(n) / n
+  const double mean_nis = nis_sum / nis_n;
+  const double nis_lo = chi2_quantile(nis_n, -1.959964) / nis_n, nis_hi = chi2_quantile(nis_n, 1.959964) / nis_n;
+  std::printf("mean NIS %.5f over %.0f updates (95 %% band %.5f .. %.5f)\n", mean_nis, nis_n, nis_lo, nis_hi);
+  EXPECT_GT(mean_nis, nis_lo);
+  EXPECT_LT(mean_nis, nis_hi);
+}
+
+}  // namespace
+}  // namespace twinspin

@@ -1,0 +1,28 @@
+// The estimator's YAML configuration (config/estimator.yaml): every key is checked —
+// unknown key, wrong type or out-of-range value raises ConfigError naming file, line and
+// key. Degrees and °/s live only here and are converted to SI on load.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fusion/twin_estimator.h"
+
+namespace twinspin::tools {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Loads options from a YAML file over the defaults in `base`.
+EstimatorOptions load_estimator_config(const std::string& path, EstimatorOptions base = {});
+/// The same from YAML text (`name` stands for the file in messages).
+EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& name,
+                                        EstimatorOptions base = {});
+
+/// Every resolved value with its unit, one "key = value unit" line each (for start-up logs).
+std::vector<std::string> describe(const EstimatorOptions& o);
+
+}  // namespace twinspin::tools

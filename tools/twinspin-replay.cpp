@@ -1,0 +1,112 @@
+// twinspin-replay: run the error filter and the attitude on a samples file.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+
+#include <fmt/format.h>
+
+#include "fusion/twin_estimator.h"
+#include "sensors/csv/estimates_csv.h"
+#include "sensors/csv/samples_csv.h"
+#include "tools/lib/estimator_config.h"
+#include "tools/lib/progress.h"
+
+using namespace twinspin;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Replay a synchronised samples file (DATA-FORMATS.md) through the dual-IMU error filter\n"
+      "(MODEL.md §5) and the attitude (§6); write an estimates row at the time stamp of every\n"
+      "input row. The first seconds must be still (levelling with the given heading).\n"
+      "Exit codes: 0 done, 1 failed while running, 2 bad arguments or bad input file."};
+  std::string samples_path, estimates_path, config_path;
+  std::optional<double> lat_deg, heading_deg, level_s, half_window_s;
+  std::string rate_source, delta_column;
+  int decimate = 1;
+  bool json = false;
+  app.add_option("samples", samples_path, "input *.samples.csv")->required()->check(CLI::ExistingFile);
+  app.add_option("-o,--output", estimates_path, "output *.estimates.csv")->required();
+  app.add_option("--config", config_path, "estimator YAML (config/estimator.yaml); flags below override it")
+      ->check(CLI::ExistingFile);
+  app.add_option("--lat-deg", lat_deg, "site latitude, degrees (default 59.94)");
+  app.add_option("--heading-deg", heading_deg, "initial heading, degrees from North towards East (default 0)");
+  app.add_option("--level-s", level_s, "still time at the start averaged for levelling, s (default 10)");
+  app.add_option("--smoothing-s", half_window_s, "half window of the readings inside F, s; 0 = raw (default 0.25)");
+  app.add_option("--rate-source", rate_source, "body rate from: both_imus | thesis_imu_b (default both_imus)")
+      ->check(CLI::IsMember({"both_imus", "thesis_imu_b"}));
+  app.add_option("--delta-column", delta_column, "delta column of F: corrected | literal (default corrected)")
+      ->check(CLI::IsMember({"corrected", "literal"}));
+  app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
+  app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  EstimatorOptions options;
+  try {
+    if (!config_path.empty()) options = tools::load_estimator_config(config_path);
+  } catch (const tools::ConfigError& e) {
+    std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
+    return 2;
+  }
+  if (lat_deg) options.latitude = *lat_deg * kDeg;
+  if (heading_deg) options.initial_heading = *heading_deg * kDeg;
+  if (level_s) options.level_duration = *level_s;
+  if (half_window_s) options.smoothing_half_window = *half_window_s;
+  if (!rate_source.empty())
+    options.filter.rate_source = rate_source == "thesis_imu_b" ? RateSource::kThesisImuB : RateSource::kBothImus;
+  if (!delta_column.empty())
+    options.filter.delta_column = delta_column == "literal" ? DeltaColumn::kLiteral : DeltaColumn::kCorrected;
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  double t_first = 0.0, t_last = 0.0;
+  std::uint64_t rows = 0, written = 0;
+  TwinEstimator estimator(options);
+  try {
+    csv::SamplesReader reader(samples_path);
+    csv::EstimatesWriter writer(estimates_path);
+    tools::Progress progress("replay", static_cast<double>(tools::count_lines_if_terminal(samples_path)));
+    SyncedSample s;
+    Estimate e;
+    while (reader.next(s)) {
+      if (rows == 0) t_first = s.t;
+      t_last = s.t;
+      const bool have = estimator.process(s, e);
+      if (have && rows % static_cast<std::uint64_t>(decimate) == 0) {
+        writer.write(e);
+        ++written;
+      }
+      ++rows;
+      if (rows % 4096 == 0) progress.update(static_cast<double>(rows));
+    }
+    progress.finish();
+    writer.close();
+  } catch (const csv::FormatError& e) {
+    std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
+    return 1;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const EstimatorStats& st = estimator.stats();
+  const double mean_nis = st.pseudo_updates ? st.nis_sum / static_cast<double>(st.pseudo_updates) : 0.0;
+  const double span = t_last - t_first;
+  if (json) {
+    std::printf("{\"rows\": %llu, \"written\": %llu, \"invalid_samples\": %llu, \"filter_steps\": %llu, "
+                "\"mean_pseudo_nis\": %.6g, \"duration_s\": %.6g, \"wall_s\": %.6g, \"speed_x_realtime\": %.6g}\n",
+                static_cast<unsigned long long>(rows), static_cast<unsigned long long>(written),
+                static_cast<unsigned long long>(st.invalid_samples), static_cast<unsigned long long>(st.filter_steps),
+                mean_nis, span, wall, wall > 0 ? span / wall : 0.0);
+  } else {
+    std::fprintf(stderr, "twinspin-replay: %llu rows (%.1f s of data), %llu invalid, %llu written to %s; mean NIS %.3f "
+                         "(expected 1); %.2f s wall, %.0fx real time\n",
+                 static_cast<unsigned long long>(rows), span, static_cast<unsigned long long>(st.invalid_samples),
+                 static_cast<unsigned long long>(written), estimates_path.c_str(), mean_nis, wall,
+                 wall > 0 ? span / wall : 0.0);
+  }
+  return rows == 0 ? 2 : 0;
+}

@@ -1,0 +1,224 @@
+// twinspin-sim: simulate the rig (two IMUs on two turntables) and write the interchange
+// files of DATA-FORMATS.md.
+//
+//   twinspin-sim -o PREFIX [--scenario paper|still|turns|random] [--duration S] [--rate HZ]
+//                [--seed N] [--lat-deg DEG] [--heading-deg DEG] [--theta DEG/S^2/SQRT(HZ)]
+//                [--no-errors] [--table-a sine|constant|stopped] [--table-b ...]
+//                [--table-rate-dps DEG/S] [--encoder-harmonics-deg K:A:B ...]
+//
+// Writes PREFIX.samples.csv, PREFIX.truth.csv and PREFIX.truth.yaml.
+// Exit codes: 0 ok; 1 an output file could not be written; 2 bad arguments.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "sensors/csv/csv_table.h"
+#include "sensors/csv/samples_csv.h"
+#include "sensors/csv/truth_csv.h"
+#include "sensors/csv/truth_yaml.h"
+#include "sensors/sim/rig_simulator.h"
+#include "tools/lib/progress.h"
+
+namespace {
+
+using twinspin::sim::kDeg;
+using Law = twinspin::motor::ModulationLaw;
+
+constexpr int kExitOk = 0;
+constexpr int kExitWriteError = 1;
+constexpr int kExitBadArguments = 2;
+
+/// "K:A:B" (harmonic number, cosine and sine coefficient in degrees) -> EncoderHarmonic.
+twinspin::sim::EncoderHarmonic parse_harmonic(const std::string& text) {
+  const auto c1 = text.find(':');
+  const auto c2 = c1 == std::string::npos ? std::string::npos : text.find(':', c1 + 1);
+  if (c2 == std::string::npos || text.find(':', c2 + 1) != std::string::npos) {
+    throw std::invalid_argument("--encoder-harmonics-deg: '" + text + "' is not K:A:B");
+  }
+  const std::string ks = text.substr(0, c1), as = text.substr(c1 + 1, c2 - c1 - 1), bs = text.substr(c2 + 1);
+  const auto k = twinspin::csv::parse_double(ks);
+  const auto a = twinspin::csv::parse_double(as);
+  const auto b = twinspin::csv::parse_double(bs);
+  if (!k || !a || !b || *k < 1.0 || *k > 1000.0 || std::floor(*k) != *k) {
+    throw std::invalid_argument("--encoder-harmonics-deg: '" + text +
+                                "' needs an integer K in [1, 1000] and numbers A, B (degrees)");
+  }
+  return twinspin::sim::EncoderHarmonic{static_cast<int>(*k), *a * kDeg, *b * kDeg};
+}
+
+Law make_law(Law::Kind kind, double rate_rad_s) {
+  Law law;  // default sine: (pi/2) sin(2 pi t / 20 s)
+  law.kind = kind;
+  law.rate = rate_rad_s;
+  return law;
+}
+
+const char* law_text(const Law& law, char* buf, std::size_t size) {
+  switch (law.kind) {
+    case Law::Kind::kSine:
+      std::snprintf(buf, size, "sine, amplitude %.4g deg, period %.4g s, phase %.4g deg", law.amplitude / kDeg,
+                    law.period, law.phase / kDeg);
+      break;
+    case Law::Kind::kConstantRate: std::snprintf(buf, size, "constant rate %.6g deg/s", law.rate / kDeg); break;
+    case Law::Kind::kStopped: std::snprintf(buf, size, "stopped"); break;
+  }
+  return buf;
+}
+
+void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& prefix) {
+  const twinspin::sim::SimOptions& o = sim.options();
+  const twinspin::TruthConstants& c = sim.constants();
+  char a[160], b[160];
+  std::printf("twinspin-sim: scenario %s, %zu rows at %.6g Hz (%.6g s), seed %llu\n", sim.profile().name().data(),
+              sim.sample_count(), o.rate_hz, static_cast<double>(sim.sample_count()) / o.rate_hz,
+              static_cast<unsigned long long>(o.seed));
+  std::printf("  site: lat %.6f deg, height %.1f m; initial heading %.4g deg; still for %.6g s\n", o.lat / kDeg,
+              o.height, o.profile.initial.heading / kDeg, o.profile.still_duration);
+  std::printf("  table A: %s\n  table B: %s\n", law_text(o.table_a, a, sizeof a), law_text(o.table_b, b, sizeof b));
+  if (!o.errors_enabled) {
+    std::printf("  sensors: ideal (--no-errors)\n");
+  } else {
+    const double f = std::sqrt(o.rate_hz / o.noise_reference_rate_hz);
+    std::printf("  gyro noise %.4g deg/s, accel noise %.4g m/s^2 per sample at %.6g Hz; theta %.4g deg/s^2/sqrt(Hz)\n",
+                o.gyro_noise_a.x() * f / kDeg, o.accel_noise_a.x() * f, o.rate_hz, c.theta / kDeg);
+    std::printf("  encoder noise %.4g deg, resolution %.4g deg, harmonics A %zu, B %zu\n", o.encoder_noise / kDeg,
+                o.encoder_resolution / kDeg, o.encoder_harmonics_a.size(), o.encoder_harmonics_b.size());
+    std::printf("  drawn: delta %.4f deg; eps_A0 [%.2f %.2f %.2f] deg/h, eps_B0 [%.2f %.2f %.2f] deg/h\n",
+                c.delta / kDeg, sim.imu_a_errors().gyro_bias0.x() / kDeg * 3600.0,
+                sim.imu_a_errors().gyro_bias0.y() / kDeg * 3600.0, sim.imu_a_errors().gyro_bias0.z() / kDeg * 3600.0,
+                sim.imu_b_errors().gyro_bias0.x() / kDeg * 3600.0, sim.imu_b_errors().gyro_bias0.y() / kDeg * 3600.0,
+                sim.imu_b_errors().gyro_bias0.z() / kDeg * 3600.0);
+  }
+  std::printf("  output: %s.samples.csv, %s.truth.csv, %s.truth.yaml\n", prefix.c_str(), prefix.c_str(),
+              prefix.c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Simulate the twinspin rig: two MEMS IMUs on two single-axis turntables (MODEL.md §4, eq. (1)),\n"
+      "with the sensor errors of Table 1 drawn from the seed. Writes PREFIX.samples.csv (gyro and\n"
+      "accelerometer rows are means over (t_{k-1}, t_k], encoders point samples at t_k),\n"
+      "PREFIX.truth.csv and PREFIX.truth.yaml (DATA-FORMATS.md). Rows at t_k = k / rate, k = 1..N.\n"
+      "Exit codes: 0 ok, 1 an output file could not be written, 2 bad arguments.",
+      "twinspin-sim"};
+  std::string prefix;
+  std::string scenario = "paper";
+  double duration_s = 3600.0, rate_hz = 100.0, lat_deg = 59.94, heading_deg = 0.0;
+  double theta_deg = 6e-4, table_rate_dps = 36.0, table_b_phase_deg = 0.0;
+  std::optional<double> still_s;
+  double speed_mps = 0.0;
+  std::uint64_t seed = 1;
+  bool no_errors = false;
+  std::string table_a = "sine", table_b = "sine";
+  std::vector<std::string> harmonics;
+
+  const std::map<std::string, Law::Kind> kinds = {
+      {"sine", Law::Kind::kSine}, {"constant", Law::Kind::kConstantRate}, {"stopped", Law::Kind::kStopped}};
+
+  app.add_option("-o,--output", prefix, "output prefix: writes PREFIX.samples.csv, .truth.csv, .truth.yaml")
+      ->required();
+  app.add_option("--scenario", scenario,
+                 "body motion: paper (MODEL.md §10: still, then 15 deg sines of 14/13/12 s and 30 km/h north), "
+                 "still, turns (+-10 deg/s heading turns of 18 s), random (smooth random sines from the seed)")
+      ->check(CLI::IsMember({"paper", "still", "turns", "random"}))
+      ->capture_default_str();
+  app.add_option("--duration", duration_s, "length of the run, s")->check(CLI::Range(1e-3, 1e7))->capture_default_str();
+  app.add_option("--rate", rate_hz, "sample rate, Hz, in [100, 1000]")
+      ->check(CLI::Range(100.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--seed", seed, "random seed (sensor errors, noise, random profile)")->capture_default_str();
+  app.add_option("--lat-deg", lat_deg, "site latitude, deg")->check(CLI::Range(-89.0, 89.0))->capture_default_str();
+  app.add_option("--heading-deg", heading_deg, "initial heading, deg from North towards East")->capture_default_str();
+  app.add_option("--still-duration", still_s, "still period before the motion starts, s (default 600)")
+      ->check(CLI::Range(0.0, 1e7));
+  app.add_option("--speed", speed_mps, "turns/random: ground speed along the heading, m/s (ramped in over 25 s)")
+      ->capture_default_str();
+  app.add_option("--theta", theta_deg, "gyro bias random-walk intensity, deg/s^2/sqrt(Hz)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  app.add_flag("--no-errors", no_errors, "ideal sensors: no constant errors, bias, noise or encoder error");
+  app.add_option("--table-a", table_a, "table A law: sine ((pi/2) sin(2 pi t / 20 s)), constant (rate), stopped")
+      ->check(CLI::IsMember({"sine", "constant", "stopped"}))
+      ->capture_default_str();
+  app.add_option("--table-b", table_b, "table B law: sine, constant, stopped")
+      ->check(CLI::IsMember({"sine", "constant", "stopped"}))
+      ->capture_default_str();
+  app.add_option("--table-rate-dps", table_rate_dps, "rate of a 'constant' table law, deg/s")->capture_default_str();
+  app.add_option("--table-b-phase-deg", table_b_phase_deg, "phase added to table B's sine argument, deg")
+      ->capture_default_str();
+  app.add_option("--encoder-harmonics-deg", harmonics,
+                 "systematic encoder error of both encoders, harmonics K:A:B meaning A cos(K phi) + B sin(K phi), "
+                 "A and B in deg (e.g. 1:0.2:0.1 2:0:0.05); default none");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadArguments;
+  }
+
+  twinspin::sim::SimOptions o;
+  try {
+    o.seed = seed;
+    o.duration = duration_s;
+    o.rate_hz = rate_hz;
+    o.lat = lat_deg * kDeg;
+    o.profile.kind = *twinspin::sim::profile_kind_from_string(scenario);
+    o.profile.initial.heading = heading_deg * kDeg;
+    if (still_s) o.profile.still_duration = *still_s;
+    o.profile.moving_speed = speed_mps;
+    o.theta = theta_deg * kDeg;
+    o.errors_enabled = !no_errors;
+    o.table_a = make_law(kinds.at(table_a), table_rate_dps * kDeg);
+    o.table_b = make_law(kinds.at(table_b), table_rate_dps * kDeg);
+    o.table_b.phase = table_b_phase_deg * kDeg;
+    for (const std::string& h : harmonics) o.encoder_harmonics_a.push_back(parse_harmonic(h));
+    o.encoder_harmonics_b = o.encoder_harmonics_a;
+    twinspin::sim::validate(o);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twinspin-sim: bad argument: %s\n", e.what());
+    return kExitBadArguments;
+  }
+
+  try {
+    twinspin::sim::RigSimulator sim(o);
+    print_settings(sim, prefix);
+    const auto start = std::chrono::steady_clock::now();
+
+    twinspin::csv::write_truth_yaml(prefix + ".truth.yaml", sim.constants());
+    twinspin::csv::SamplesWriter samples(prefix + ".samples.csv");
+    twinspin::csv::TruthWriter truth(prefix + ".truth.csv", /*with_velocity=*/true);
+    twinspin::tools::Progress progress("twinspin-sim", static_cast<double>(sim.sample_count()));
+    twinspin::SyncedSample s;
+    twinspin::TruthRow r;
+    while (sim.next(s, r)) {
+      samples.write(s);
+      truth.write(r);
+      if ((sim.samples_done() & 1023u) == 0) progress.update(static_cast<double>(sim.samples_done()));
+    }
+    samples.close();
+    truth.close();
+    progress.finish();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("twinspin-sim: wrote %zu rows in %.2f s\n", sim.samples_done(), wall);
+  } catch (const twinspin::csv::FormatError& e) {
+    std::fprintf(stderr, "twinspin-sim: %s\n", e.what());
+    return kExitWriteError;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twinspin-sim: bad argument: %s\n", e.what());
+    return kExitBadArguments;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "twinspin-sim: %s\n", e.what());
+    return kExitWriteError;
+  }
+  return kExitOk;
+}
