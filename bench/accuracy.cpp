@@ -31,7 +31,7 @@ struct Variant {
   std::string name;
   bool baseline = false;
   DeltaColumn delta = DeltaColumn::kCorrected;
-  double smoothing = 0.25;
+  double smoothing = EstimatorOptions{}.smoothing_half_window;  // s
   RateSource rate = RateSource::kBothImus;
 };
 
@@ -169,10 +169,11 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   const double still_end = 600.0;
+  const double kDefaultSmoothing = EstimatorOptions{}.smoothing_half_window;
   std::vector<Variant> variants = {
-      {"corrected+smooth", false, DeltaColumn::kCorrected, 0.25, RateSource::kBothImus},
-      {"thesis-rate", false, DeltaColumn::kCorrected, 0.25, RateSource::kThesisImuB},
-      {"literal-delta", false, DeltaColumn::kLiteral, 0.25, RateSource::kBothImus},
+      {"corrected+smooth", false, DeltaColumn::kCorrected, kDefaultSmoothing, RateSource::kBothImus},
+      {"thesis-rate", false, DeltaColumn::kCorrected, kDefaultSmoothing, RateSource::kThesisImuB},
+      {"literal-delta", false, DeltaColumn::kLiteral, kDefaultSmoothing, RateSource::kBothImus},
       {"raw-F", false, DeltaColumn::kCorrected, 0.0, RateSource::kBothImus},
       {"single-IMU", true},
   };

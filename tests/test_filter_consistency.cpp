@@ -83,7 +83,7 @@ const std::vector<int> kUnobservableStill = {c_index(kCA, 0, 0), c_index(kCA, 2,
 
 TEST(FilterConsistency, StillBaseBiasesConvergeUnobservableStatesStayAtPrior) {
   // GIVEN a still base, WHEN the filter runs with smoothed readings inside F
-  const StillRun r = still_run(0.25);
+  const StillRun r = still_run(EstimatorOptions{}.smoothing_half_window);
   // THEN the biases converge to within 3 sigma, sigma far below the prior
   for (int i : {kEpsA, kEpsA + 1, kEpsA + 2, kEpsB, kEpsB + 1, kEpsB + 2}) {
     const double sigma = std::sqrt(r.P_end(i, i));
