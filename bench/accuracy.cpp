@@ -18,6 +18,7 @@
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
+#include "sensors/truth_state.h"
 #include "tools/lib/progress.h"
 
 namespace twinspin {
@@ -46,18 +47,6 @@ struct RunResult {
   std::size_t nees_still_n = 0, nees_moving_n = 0;
   std::size_t steps = 0;
 };
-
-StateVec true_state(const TruthRow& t, const TruthConstants& c) {
-  StateVec x;
-  x(kPhiA) = t.phi_a;
-  x(kPhiB) = t.phi_b;
-  x.segment<9>(kCA) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_a.data());
-  x.segment<3>(kEpsA) = t.bias_a;
-  x.segment<9>(kCB) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(c.C_b.data());
-  x.segment<3>(kEpsB) = t.bias_b;
-  x(kDelta) = c.delta;
-  return x;
-}
 
 double angle_err(double a, double b) { return wrap_pi(a - b); }
 
@@ -267,26 +256,21 @@ int main(int argc, char** argv) {
       return m;
     });
   }
-  add("NEES still (27 expected)", [&](const Variant& v, const std::vector<RunResult>& rs) {
-    if (v.baseline) return nan;
-    double s = 0;
-    std::size_t n = 0;
-    for (const auto& r : rs) {
-      s += r.nees_still;
-      n += r.nees_still_n;
-    }
-    return s / static_cast<double>(n);
-  });
-  add("NEES moving (27 expected)", [&](const Variant& v, const std::vector<RunResult>& rs) {
-    if (v.baseline) return nan;
-    double s = 0;
-    std::size_t n = 0;
-    for (const auto& r : rs) {
-      s += r.nees_moving;
-      n += r.nees_moving_n;
-    }
-    return s / static_cast<double>(n);
-  });
+  // Mean of a per-run sum over the pooled per-run counts (NEES over all runs and times).
+  auto pooled_mean = [nan](double RunResult::*sum, std::size_t RunResult::*count) {
+    return [=](const Variant& v, const std::vector<RunResult>& rs) {
+      if (v.baseline) return nan;
+      double s = 0;
+      std::size_t n = 0;
+      for (const auto& r : rs) {
+        s += r.*sum;
+        n += r.*count;
+      }
+      return s / static_cast<double>(n);
+    };
+  };
+  add("NEES still (27 expected)", pooled_mean(&RunResult::nees_still, &RunResult::nees_still_n));
+  add("NEES moving (27 expected)", pooled_mean(&RunResult::nees_moving, &RunResult::nees_moving_n));
 
   if (json) {
     std::string out = fmt::format("{{\"seeds\": {}, \"duration_s\": {}, \"rate_hz\": {}, \"variants\": {{", seeds, duration, rate);

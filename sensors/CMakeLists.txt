@@ -2,7 +2,8 @@
 # Hardware drivers (issue 6) join here behind the same interfaces.
 file(GLOB TWINSPIN_SENSORS_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/csv/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(twinspin_sensors STATIC ${TWINSPIN_SENSORS_SOURCES})
 target_include_directories(twinspin_sensors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_sensors PUBLIC twinspin_fusion twinspin_motor yaml-cpp)
