@@ -18,11 +18,18 @@ struct QuadFit {
     ++n;
   }
   bool solve(Vec3& at_zero) const {
+    Eigen::Matrix3d coef;
+    if (!coefficients(coef)) return false;
+    at_zero = coef.row(0).transpose();
+    return at_zero.allFinite();
+  }
+  // Row i: the coefficient of tau^i for each channel.
+  bool coefficients(Eigen::Matrix3d& coef) const {
     if (n < 4) return false;
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(N);
     if (ldlt.info() != Eigen::Success) return false;
-    at_zero = ldlt.solve(b).row(0).transpose();
-    return at_zero.allFinite();
+    coef = ldlt.solve(b);
+    return coef.allFinite();
   }
 };
 
@@ -42,6 +49,27 @@ SmoothedGyro smooth_gyro(const SampleWindow& w, std::size_t first, std::size_t c
   }
   SmoothedGyro out;
   out.ok = fa.solve(out.gyro_a) && fb.solve(out.gyro_b);
+  return out;
+}
+
+EncoderFit fit_encoders(const SampleWindow& w, std::size_t first, std::size_t last, double t_now, double t_prev) {
+  const double scale = std::max(1e-9, 0.5 * (w[last].t - w[first].t));
+  QuadFit f;
+  // Angles relative to the newest reading keep the fit well conditioned for spinning tables.
+  const Vec3 ref(w[last].enc_a, w[last].enc_b, 0.0);
+  for (std::size_t i = first; i <= last; ++i) {
+    const Vec3 y(w[i].enc_a, w[i].enc_b, 0.0);
+    if (y.allFinite()) f.add((w[i].t - t_now) / scale, y - ref);
+  }
+  EncoderFit out;
+  Eigen::Matrix3d c;
+  if (!f.coefficients(c)) return out;
+  const double tau = (t_prev - t_now) / scale;
+  const Vec3 now = c.row(0).transpose();
+  const Vec3 prev = (c.row(0) + tau * c.row(1) + tau * tau * c.row(2)).transpose();
+  out.now = (now + ref).head<2>();
+  out.prev = (prev + ref).head<2>();
+  out.ok = true;
   return out;
 }
 

@@ -28,4 +28,14 @@ struct SmoothedGyro {
 /// out of that IMU's fit. window[first - 1] must exist when first > 0 (for its interval).
 SmoothedGyro smooth_gyro(const SampleWindow& window, std::size_t first, std::size_t center, std::size_t last);
 
+/// Encoder angles [enc_a, enc_b] (rad) at times t_now and t_prev from a quadratic fit
+/// over window[first..last] (point samples at their time stamps; the encoders' noise
+/// and quantisation averaged). Used for the table angles while a gyro row is missing.
+struct EncoderFit {
+  Eigen::Vector2d now = Eigen::Vector2d::Zero();
+  Eigen::Vector2d prev = Eigen::Vector2d::Zero();
+  bool ok = false;
+};
+EncoderFit fit_encoders(const SampleWindow& window, std::size_t first, std::size_t last, double t_now, double t_prev);
+
 }  // namespace twinspin

@@ -115,13 +115,26 @@ void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
   // raw readings (MODEL.md §5 eq. (5)); encoder differences when a gyro row is missing.
   const SyncedSample& prev = window_[window_.size() - 2];
   Eigen::Vector2d inc;
+  head_from_encoders_ = false;
   if (s.valid_a && s.valid_b && filter_started_) {
     const RateReadings j = raw_readings(s);
     const Eigen::Vector2d f0 = filter_.table_rates(head_phi_(0), head_phi_(1), j);
     const Eigen::Vector2d mid = head_phi_ + 0.5 * dt * f0;
     inc = dt * filter_.table_rates(mid(0), mid(1), j);
   } else {
-    inc = Eigen::Vector2d(wrap_pi(s.enc_a - prev.enc_a), wrap_pi(s.enc_b - prev.enc_b));
+    // A gyro row is missing: the table angles come from the encoders alone, smoothed by a
+    // quadratic fit over the last 2L + 1 samples (raw encoder noise times the table rate
+    // would otherwise rotate the remaining IMU's axes by ~1e-3 rad).
+    const std::size_t n = window_.size();
+    const std::size_t span = std::max<std::size_t>(2 * lag_, 8);
+    const EncoderFit fit = fit_encoders(window_, n > span + 1 ? n - 1 - span : 0, n - 1, s.t, prev.t);
+    if (fit.ok) {
+      inc = fit.now - fit.prev;
+      head_phi_ = fit.now - inc;  // so that head_phi_ + inc = the fitted angle now
+    } else {
+      inc = Eigen::Vector2d(wrap_pi(s.enc_a - prev.enc_a), wrap_pi(s.enc_b - prev.enc_b));
+    }
+    head_from_encoders_ = true;
   }
   increments_.push(inc);
   head_phi_ += inc;
@@ -169,7 +182,9 @@ void TwinEstimator::run_filter() {
     ++stats_.pseudo_updates;
     stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
   }
-  // Head = the filter's angles at the centre carried forward by the newer increments.
+  // Head = the filter's angles at the centre carried forward by the newer increments
+  // (while a gyro row is missing the encoder fit of advance_head stands).
+  if (head_from_encoders_) return;
   head_phi_ = Eigen::Vector2d(filter_.x()(kPhiA), filter_.x()(kPhiB));
   for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
 }

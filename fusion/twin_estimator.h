@@ -90,6 +90,7 @@ class TwinEstimator {
   std::size_t lag_ = 0;
   bool filter_started_ = false;
   bool nominal_dt_known_ = false;
+  bool head_from_encoders_ = false;  // the newest sample lacks a gyro row
   Eigen::Vector2d head_phi_ = Eigen::Vector2d::Zero();
   Vec3 last_omega_ = Vec3::Zero();
   AttitudeIntegrator attitude_;

@@ -21,7 +21,7 @@ if [ "$cmd" = test ]; then
   ctest --test-dir build --output-on-failure -j "$jobs"
 else
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-  cmake --build build -j "$jobs"
+  cmake --build build -j "$jobs" --target twinspin-sim twinspin-replay twinspin-eval
   out=$(mktemp -d)
   trap 'rm -rf "$out"' EXIT
   echo "== simulating the paper scenario (MODEL.md §10, 3600 s at 100 Hz)"

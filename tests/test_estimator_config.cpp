@@ -1,0 +1,62 @@
+// The estimator's YAML configuration: the shipped file, and refusals that name the place.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tools/lib/estimator_config.h"
+
+namespace twinspin::tools {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_estimator_config(yaml, "test.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(EstimatorConfig, ShippedFileIsTheDefaults) {
+  const EstimatorOptions loaded = load_estimator_config(std::string(TWINSPIN_SOURCE_DIR) + "/config/estimator.yaml");
+  EXPECT_EQ(describe(loaded), describe(EstimatorOptions{}));
+}
+
+TEST(EstimatorConfig, ValuesAreConvertedToSi) {
+  const EstimatorOptions o = parse_estimator_config(
+      "filter:\n  gyro_noise_a_dps: [0.01, 0.02, 0.03]\n  theta_dps2_rthz: 1.0e-3\n  delta_column: literal\n"
+      "attitude:\n  rate_source: thesis_imu_b\n  velocity_source: none\nsite:\n  latitude_deg: 45\n",
+      "test.yaml");
+  EXPECT_NEAR(o.filter.gyro_noise_density_a.y(), 0.02 * kDeg / 10.0, 1e-15);  // per sample at 100 Hz -> density
+  EXPECT_NEAR(o.filter.theta, 1e-3 * kDeg, 1e-15);
+  EXPECT_EQ(o.filter.delta_column, DeltaColumn::kLiteral);
+  EXPECT_EQ(o.filter.rate_source, RateSource::kThesisImuB);
+  EXPECT_EQ(o.attitude.velocity_source, AttitudeOptions::VelocitySource::kNone);
+  EXPECT_NEAR(o.latitude, 45.0 * kDeg, 1e-15);
+}
+
+TEST(EstimatorConfig, UnknownKeyNamesFileLineAndKey) {
+  const std::string e = error_of("filter:\n  theta_dps2_rthz: 1e-3\n  thetta: 2\n");
+  EXPECT_NE(e.find("test.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("filter.thetta"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
+TEST(EstimatorConfig, WrongTypeAndOutOfRangeAreRefused) {
+  std::string e = error_of("site:\n  latitude_deg: north\n");
+  EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("site.latitude_deg"), std::string::npos) << e;
+  e = error_of("site:\n  latitude_deg: 95\n");
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  e = error_of("filter:\n  gyro_noise_b_dps: [1, 2]\n");
+  EXPECT_NE(e.find("filter.gyro_noise_b_dps"), std::string::npos) << e;
+  e = error_of("attitude:\n  rate_source: imu_c\n");
+  EXPECT_NE(e.find("both_imus"), std::string::npos) << e;
+  e = error_of("filter: [1, 2]\n");
+  EXPECT_NE(e.find("expected a mapping"), std::string::npos) << e;
+  e = error_of("filter:\n  theta_dps2_rthz: [\n");
+  EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace twinspin::tools
