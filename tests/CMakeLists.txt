@@ -8,5 +8,7 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE twinspin_toolkit twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                                              TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Tests may run the tools (tests/support/tool_runner.h): building a test builds them.
+  add_dependencies(${name} twinspin-sim twinspin-replay twinspin-eval)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()

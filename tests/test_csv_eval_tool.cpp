@@ -1,10 +1,6 @@
 // twinspin-eval end to end: exit codes, the JSON output and the messages on bad input.
-// Needs the tool built (target twinspin-eval); skipped when it is not there.
-#include <sys/wait.h>
-#include <unistd.h>
-
+// Needs the tool built (target twinspin-eval, a dependency of this test); fails when it is not there.
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -16,23 +12,22 @@
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
+#include "tests/support/tool_runner.h"
 
 namespace twinspin {
 namespace {
 
-namespace fs = std::filesystem;
+using twinspin::testing::json_value;
+using twinspin::testing::slurp;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-class EvalTool : public ::testing::Test {
+class EvalTool : public twinspin::testing::ToolTest {
  protected:
   void SetUp() override {
-    tool_ = fs::path(TWINSPIN_TOOLS_DIR) / "twinspin-eval";
-    if (!fs::exists(tool_)) GTEST_SKIP() << "twinspin-eval not built: " << tool_;
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("twinspin_test_eval_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    ToolTest::SetUp();
+    if (HasFatalFailure()) return;
+    require_tool("twinspin-eval");
+    if (HasFatalFailure()) return;
 
     // Truth at 10 Hz for 10 s; estimates at 1 Hz with a 1 deg heading error and a
     // 36 deg/h error on eps_b_z, plus one estimates row with no truth row.
@@ -59,36 +54,11 @@ class EvalTool : public ::testing::Test {
     est.close();
     csv::write_truth_yaml(path("r.truth.yaml"), TruthConstants{});
   }
-  void TearDown() override {
-    std::error_code ec;
-    if (!dir_.empty()) fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-
-  /// Runs the tool with args; returns its exit code, stdout and stderr in out/err.
+  /// Runs twinspin-eval with args; returns its exit code, stdout and stderr in out/err.
   int run(const std::string& args, std::string& out, std::string& err) const {
-    const std::string cmd = tool_.string() + " " + args + " >" + path("out.txt") + " 2>" + path("err.txt");
-    const int status = std::system(cmd.c_str());
-    out = slurp(path("out.txt"));
-    err = slurp(path("err.txt"));
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return ToolTest::run("twinspin-eval", args, out, err);
   }
-  static std::string slurp(const std::string& p) {
-    std::ifstream f(p);
-    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  }
-
-  fs::path tool_;
-  fs::path dir_;
 };
-
-/// The number after "key": in a JSON text (NaN when the key is missing).
-double json_value(const std::string& json, const std::string& key) {
-  const std::string k = "\"" + key + "\": ";
-  const std::size_t pos = json.find(k);
-  if (pos == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + pos + k.size(), nullptr);
-}
 
 TEST_F(EvalTool, JsonHasTheNumbers) {
   std::string out, err;
