@@ -6,6 +6,7 @@
 // column); 1 when no estimates row matched a truth row (in the --from window).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <optional>
 #include <string>
@@ -36,18 +37,17 @@ twinspin::tools::ErrorTable evaluate(const std::string& estimates_path, const st
   bool have_truth = truth.next(tr);
   while (estimates.next(e)) {
     while (have_truth && tr.t < e.t - options.match_tolerance_s) have_truth = truth.next(tr);
-    if (have_truth && std::abs(tr.t - e.t) <= options.match_tolerance_s)
+    if (have_truth && std::abs(tr.t - e.t) <= options.match_tolerance_s) {
       acc.add_match(e, tr);
-    else
+    } else {
       acc.add_unmatched();
+    }
   }
   while (have_truth) have_truth = truth.next(tr);  // check the rest of the file too
   return acc.result();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   CLI::App app{
       "Compare a twinspin estimates file with the truth of a simulation.\n"
       "Rows are joined on t (the same time within 1e-9 s; estimates may be decimated;\n"
@@ -109,4 +109,17 @@ int main(int argc, char** argv) {
     return kExitNoMatch;
   }
   return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    // Only a programming error (CLI11 option set-up) or std::bad_alloc gets here: end
+    // abnormally, as std::terminate would, but name the error.
+    std::fprintf(stderr, "twinspin-eval: internal error: %s\n", e.what());
+    std::abort();
+  }
 }

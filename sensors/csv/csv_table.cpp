@@ -213,15 +213,16 @@ bool CsvReader::next(Row& row) {
     row.line_ = line_no_;
   }
   split(row);
-  if (row.fields_.size() != columns_.size())
+  if (row.fields_.size() != columns_.size()) {
     fail(row.line_, "",
          "expected " + std::to_string(columns_.size()) + " fields (as in the header), found " +
              std::to_string(row.fields_.size()));
+  }
   if (time_index_) {
     const double t = number(row, *time_index_);
-    if (last_time_ && !(t > *last_time_))
-      fail(row, *time_index_,
-           "time does not increase: " + format_double(t) + " after " + format_double(*last_time_));
+    if (last_time_ && !(t > *last_time_)) {
+      fail(row, *time_index_, "time does not increase: " + format_double(t) + " after " + format_double(*last_time_));
+    }
     last_time_ = t;
   }
   return true;
@@ -251,10 +252,8 @@ void CsvReader::fail(std::size_t line, std::string column, const std::string& me
 
 CsvWriter::CsvWriter(std::string path, std::vector<std::string> columns,
                      const std::vector<std::string>& comments)
-    : path_(std::move(path)), columns_(std::move(columns)) {
-  file_ = std::fopen(path_.c_str(), "wb");
-  if (file_ == nullptr)
-    throw CsvError(path_, 0, "", std::string("cannot open for writing: ") + std::strerror(errno));
+    : path_(std::move(path)), columns_(std::move(columns)), file_(std::fopen(path_.c_str(), "wb")) {
+  if (file_ == nullptr) throw CsvError(path_, 0, "", std::string("cannot open for writing: ") + std::strerror(errno));
   buffer_.reserve(kWriteBuffer + 4096);
   for (const auto& c : comments) {
     buffer_ += "# ";
@@ -284,10 +283,11 @@ void CsvWriter::separator() {
 }
 
 void CsvWriter::time(double t) {
-  if (!std::isfinite(t) || (last_time_ && !(t > *last_time_)))
+  if (!std::isfinite(t) || (last_time_ && !(t > *last_time_))) {
     throw CsvError(path_, next_line(), columns_.empty() ? std::string() : columns_.front(),
                    "time must be finite and strictly increasing: " + format_double(t) +
                        (last_time_ ? " after " + format_double(*last_time_) : std::string()));
+  }
   last_time_ = t;
   number(t);
 }
@@ -304,17 +304,18 @@ void CsvWriter::number(double v) {
 }
 
 void CsvWriter::text(std::string_view s) {
-  if (s.find_first_of(",\"\r\n") != std::string_view::npos)
-    throw std::invalid_argument("CSV text field must not contain , \" or a line break: " +
-                                std::string(s));
+  if (s.find_first_of(",\"\r\n") != std::string_view::npos) {
+    throw std::invalid_argument("CSV text field must not contain , \" or a line break: " + std::string(s));
+  }
   separator();
   buffer_ += s;
 }
 
 void CsvWriter::end_row() {
-  if (fields_in_row_ != columns_.size())
-    throw std::logic_error(path_ + ": row has " + std::to_string(fields_in_row_) +
-                           " fields, header has " + std::to_string(columns_.size()));
+  if (fields_in_row_ != columns_.size()) {
+    throw std::logic_error(path_ + ": row has " + std::to_string(fields_in_row_) + " fields, header has " +
+                           std::to_string(columns_.size()));
+  }
   buffer_ += '\n';
   fields_in_row_ = 0;
   ++line_no_;

@@ -64,9 +64,10 @@ EstimatesWriter::EstimatesWriter(const std::string& path, std::vector<std::strin
       n_extra_(extra_columns.size()) {}
 
 void EstimatesWriter::write(const Estimate& e, std::span<const double> extra) {
-  if (extra.size() != n_extra_)
+  if (extra.size() != n_extra_) {
     throw std::invalid_argument("estimates: " + std::to_string(extra.size()) + " extra values for " +
                                 std::to_string(n_extra_) + " extra columns");
+  }
   writer_.time(e.t);
   writer_.number(e.euler.heading);
   writer_.number(e.euler.pitch);
@@ -121,9 +122,10 @@ bool EstimatesReader::next(Estimate& e) {
   e.sigma_theta = num(kSigmaTheta);
   const std::string_view mode_text = r.field(index_[kMode]);
   const auto mode = parse_mode(mode_text);
-  if (!mode)
+  if (!mode) {
     reader_.fail(r, index_[kMode],
                  "unknown mode \"" + std::string(mode_text) + "\" (expected alignment, autonomous or gnss_aided)");
+  }
   e.mode = *mode;
   for (std::size_t i = 0; i < extra_index_.size(); ++i) extra_values_[i] = reader_.number_or_nan(r, extra_index_[i]);
   return true;

@@ -27,13 +27,14 @@ bool read_flag(const CsvReader& reader, const Row& row, std::size_t col) {
 
 }  // namespace
 
-SamplesReader::SamplesReader(const std::string& path) : reader_(path, "t") {
-  t_ = reader_.require("t");
+SamplesReader::SamplesReader(const std::string& path) : reader_(path, "t"), t_(reader_.require("t")) {
   for (auto [group, index] : {std::pair<const char*, std::size_t*>{"gyro_a_", gyro_a_}, {"acc_a_", acc_a_},
                               {"gyro_b_", gyro_b_}, {"acc_b_", acc_b_}})
     for (std::size_t i = 0; i < 3; ++i) index[i] = reader_.require(std::string(group) + kAxes[i]);
-  enc_a_ = reader_.require("enc_a");
-  enc_b_ = reader_.require("enc_b");
+  // Columns are required in file order so that the first missing one is reported: these
+  // two cannot move into the member initializers, ahead of the loop above.
+  enc_a_ = reader_.require("enc_a");  // NOLINT(cppcoreguidelines-prefer-member-initializer)
+  enc_b_ = reader_.require("enc_b");  // NOLINT(cppcoreguidelines-prefer-member-initializer)
   temp_a_ = reader_.find("temp_a");
   temp_b_ = reader_.find("temp_b");
   valid_a_ = reader_.find("valid_a");

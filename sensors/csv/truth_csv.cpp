@@ -22,8 +22,7 @@ std::vector<std::string> truth_columns(bool with_velocity) {
 
 }  // namespace
 
-TruthReader::TruthReader(const std::string& path) : reader_(path, "t") {
-  t_ = reader_.require("t");
+TruthReader::TruthReader(const std::string& path) : reader_(path, "t"), t_(reader_.require("t")) {
   for (std::size_t i = 0; i < 3; ++i) euler_[i] = reader_.require(kEuler[i]);
   for (std::size_t i = 0; i < 4; ++i) q_[i] = reader_.require(kQuat[i]);
   phi_a_ = reader_.require("phi_a");
@@ -35,9 +34,10 @@ TruthReader::TruthReader(const std::string& path) : reader_(path, "t") {
     v_[i] = reader_.find(kVel[i]);
     any_velocity = any_velocity || v_[i].has_value();
   }
-  if (any_velocity)  // the velocity columns come as a set
+  if (any_velocity) {  // the velocity columns come as a set
     for (std::size_t i = 0; i < 3; ++i)
       if (!v_[i]) reader_.require(kVel[i]);
+  }
 }
 
 bool TruthReader::next(TruthRow& row) {

@@ -92,29 +92,35 @@ TruthConstants read_truth_yaml(const std::string& path) {
 
   TruthConstants c;
   // Keys are taken in the order the writer puts them, so the first fault is reported.
-  for (auto [prefix, m] : {std::pair<const char*, Mat3*>{"ca", &c.C_a}, {"cb", &c.C_b}})
-    for (int r = 0; r < 3; ++r)
+  for (auto [prefix, m] : {std::pair<const char*, Mat3*>{"ca", &c.C_a}, {"cb", &c.C_b}}) {
+    for (int r = 0; r < 3; ++r) {
       for (int col = 0; col < 3; ++col) {
         const std::string key = matrix_key(prefix, r, col);
         (*m)(r, col) = get(path, map, key, key);
       }
+    }
+  }
   c.delta = get(path, map, "delta", "delta");
-  for (auto [prefix, v] : {std::pair<const char*, Vec3*>{"acc_bias_a_", &c.acc_bias_a}, {"acc_bias_b_", &c.acc_bias_b}})
+  for (auto [prefix, v] :
+       {std::pair<const char*, Vec3*>{"acc_bias_a_", &c.acc_bias_a}, {"acc_bias_b_", &c.acc_bias_b}}) {
     for (Eigen::Index i = 0; i < 3; ++i) {
       const std::string key = std::string(prefix) + kAxes[i];
       (*v)[i] = get(path, map, key, key);
     }
+  }
   c.theta = get(path, map, "theta", "theta");
 
   const YAML::Node forward = map["forward"];
   if (forward) {
     if (!forward.IsMap()) throw YamlError(path, line_of(forward), "forward", "expected a map");
-    for (auto [prefix, m] : {std::pair<const char*, Mat3*>{"fa", &c.forward_a}, {"fb", &c.forward_b}})
-      for (int r = 0; r < 3; ++r)
+    for (auto [prefix, m] : {std::pair<const char*, Mat3*>{"fa", &c.forward_a}, {"fb", &c.forward_b}}) {
+      for (int r = 0; r < 3; ++r) {
         for (int col = 0; col < 3; ++col) {
           const std::string key = matrix_key(prefix, r, col);
           (*m)(r, col) = get(path, forward, key, "forward." + key);
         }
+      }
+    }
   }
   return c;
 }

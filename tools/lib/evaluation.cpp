@@ -79,7 +79,7 @@ ErrorTable ErrorAccumulator::result() const {
   t.window_rows = window_;
   t.t_first = t_first_;
   t.t_final = t_final_;
-  const double n = static_cast<double>(window_);
+  const auto n = static_cast<double>(window_);
   auto stat = [n](std::string name, const Sum& s) {
     ErrorStat out;
     out.name = std::move(name);
@@ -102,21 +102,24 @@ ErrorTable ErrorAccumulator::result() const {
 
 ErrorTable compute_errors(std::span<const Estimate> estimates, std::span<const TruthRow> truth,
                           const std::optional<TruthConstants>& constants, const EvalOptions& options) {
-  for (std::size_t i = 1; i < estimates.size(); ++i)
+  for (std::size_t i = 1; i < estimates.size(); ++i) {
     if (!(estimates[i].t > estimates[i - 1].t))
       throw std::invalid_argument("compute_errors: estimates not sorted by strictly increasing t");
-  for (std::size_t i = 1; i < truth.size(); ++i)
+  }
+  for (std::size_t i = 1; i < truth.size(); ++i) {
     if (!(truth[i].t > truth[i - 1].t))
       throw std::invalid_argument("compute_errors: truth not sorted by strictly increasing t");
+  }
 
   ErrorAccumulator acc(constants, options);
   std::size_t j = 0;
   for (const Estimate& e : estimates) {
     while (j < truth.size() && truth[j].t < e.t - options.match_tolerance_s) ++j;
-    if (j < truth.size() && std::abs(truth[j].t - e.t) <= options.match_tolerance_s)
+    if (j < truth.size() && std::abs(truth[j].t - e.t) <= options.match_tolerance_s) {
       acc.add_match(e, truth[j]);
-    else
+    } else {
       acc.add_unmatched();
+    }
   }
   return acc.result();
 }
@@ -180,10 +183,11 @@ std::string format_error_table(const ErrorTable& t) {
                 "estimates rows: %zu, matched with truth: %zu, skipped (no truth row at that t): %zu\n",
                 t.estimate_rows, t.matched_rows, t.unmatched_rows);
   out += line;
-  if (std::isfinite(t.from_s))
+  if (std::isfinite(t.from_s)) {
     std::snprintf(line, sizeof line, "window t >= %.6g s: %zu rows", t.from_s, t.window_rows);
-  else
+  } else {
     std::snprintf(line, sizeof line, "window: all %zu matched rows", t.window_rows);
+  }
   out += line;
   if (t.window_rows > 0) {
     std::snprintf(line, sizeof line, ", t = %.6g ... %.6g s", t.t_first, t.t_final);

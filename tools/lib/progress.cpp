@@ -14,13 +14,13 @@ std::size_t count_lines_if_terminal(const std::string& path) {
   char buf[1 << 16];
   std::size_t n = 0;
   while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
-    for (std::size_t i = 0; i < n; ++i) lines += buf[i] == '\n';
+    for (std::size_t i = 0; i < n; ++i) lines += static_cast<std::size_t>(buf[i] == '\n');
   std::fclose(f);
   return lines;
 }
 
 Progress::Progress(std::string label, double total)
-    : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) == 1), last_() {}
+    : label_(std::move(label)), total_(total), enabled_(isatty(STDERR_FILENO) == 1) {}
 
 Progress::~Progress() { finish(); }
 
