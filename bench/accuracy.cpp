@@ -2,8 +2,6 @@
 // the dual-IMU system in its variants and the single-IMU baseline. Prints a table (and
 // --json): RMS bias errors for t >= 100 s, rotation-axis scale errors and delta against
 // their reported sigma, attitude errors after the run, Monte Carlo NEES still and moving.
-#include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include <CLI/CLI.hpp>
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
@@ -141,10 +140,13 @@ RunResult run_baseline(const Data& d, double still_end) {
 }  // namespace
 }  // namespace twinspin
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   using namespace twinspin;
-  CLI::App app{"Accuracy of the dual-IMU system on the paper scenario (MODEL.md §10) against the simulator's truth.\n"
-               "Prints a table of errors (bias °/h, scale ppm, delta arcmin, attitude °) and NEES; --json for programs."};
+  CLI::App app{
+      "Accuracy of the dual-IMU system on the paper scenario (MODEL.md §10) against the simulator's truth.\n"
+      "Prints a table of errors (bias °/h, scale ppm, delta arcmin, attitude °) and NEES; --json for programs."};
   int seeds = 10, threads = 2;
   double duration = 3600.0, rate = 100.0;
   bool json = false;
@@ -167,7 +169,8 @@ int main(int argc, char** argv) {
       {"single-IMU", true},
   };
   if (!only.empty())
-    std::erase_if(variants, [&](const Variant& v) { return std::find(only.begin(), only.end(), v.name) == only.end(); });
+    std::erase_if(variants,
+                  [&](const Variant& v) { return std::find(only.begin(), only.end(), v.name) == only.end(); });
 
   std::vector<std::vector<RunResult>> results(variants.size(), std::vector<RunResult>(seeds));
   std::mutex mu;
@@ -175,14 +178,14 @@ int main(int argc, char** argv) {
   tools::Progress progress("accuracy", seeds);
   auto worker = [&] {
     for (;;) {
-      int seed;
+      int seed = 0;
       {
         std::lock_guard lock(mu);
         if (next_seed >= seeds) return;
         seed = next_seed++;
       }
       sim::SimOptions so;
-      so.seed = static_cast<std::uint64_t>(seed + 1);
+      so.seed = static_cast<std::uint64_t>(seed) + 1;
       so.duration = duration;
       so.rate_hz = rate;
       const Data d = simulate(so);
@@ -213,12 +216,13 @@ int main(int argc, char** argv) {
   std::vector<Row> rows;
   auto add = [&](const std::string& name, auto f) {
     Row r{name, {}};
+    r.values.reserve(variants.size());
     for (std::size_t v = 0; v < variants.size(); ++v) r.values.push_back(f(variants[v], results[v]));
     rows.push_back(r);
   };
   const char* bias_names[6] = {"eps_a_x", "eps_a_y", "eps_a_z", "eps_b_x", "eps_b_y", "eps_b_z"};
   const double nan = std::nan("");
-  for (int i = 0; i < 6; ++i)
+  for (int i = 0; i < 6; ++i) {
     add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), [&](const Variant& v, const std::vector<RunResult>& rs) {
       if (v.baseline) return nan;
       double s = 0;
@@ -229,6 +233,7 @@ int main(int argc, char** argv) {
       }
       return std::sqrt(s / static_cast<double>(n)) / kDph;
     });
+  }
   auto rms_over_seeds = [&](auto get) {
     return [get, nan](const Variant& v, const std::vector<RunResult>& rs) {
       if (v.baseline) return nan;
@@ -273,21 +278,24 @@ int main(int argc, char** argv) {
   add("NEES moving (27 expected)", pooled_mean(&RunResult::nees_moving, &RunResult::nees_moving_n));
 
   if (json) {
-    std::string out = fmt::format("{{\"seeds\": {}, \"duration_s\": {}, \"rate_hz\": {}, \"variants\": {{", seeds, duration, rate);
+    std::string out =
+        fmt::format("{{\"seeds\": {}, \"duration_s\": {}, \"rate_hz\": {}, \"variants\": {{", seeds, duration, rate);
     for (std::size_t v = 0; v < variants.size(); ++v) {
       out += fmt::format("{}\"{}\": {{", v ? ", " : "", variants[v].name);
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const double x = rows[i].values[v];
-        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rows[i].name, std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
+        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rows[i].name,
+                           std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
       }
       out += "}";
     }
     std::printf("%s}}\n", out.c_str());
     return 0;
   }
-  std::printf("paper scenario, %d seeds, %.0f s at %.0f Hz; NEES 95%% band for the mean over runs and time is wide "
-              "(time samples correlate): see tests for the chi-square check\n",
-              seeds, duration, rate);
+  std::printf(
+      "paper scenario, %d seeds, %.0f s at %.0f Hz; NEES 95%% band for the mean over runs and time is wide "
+      "(time samples correlate): see tests for the chi-square check\n",
+      seeds, duration, rate);
   std::printf("%-32s", "metric");
   for (const auto& v : variants) std::printf(" %16s", v.name.c_str());
   std::printf("\n");
@@ -297,4 +305,15 @@ int main(int argc, char** argv) {
     std::printf("\n");
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_accuracy: %s\n", e.what());
+    return 1;
+  }
 }

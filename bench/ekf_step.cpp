@@ -1,9 +1,9 @@
 // Google Benchmark: one error-filter step, structured (fusion/) against the dense
 // reference (tests/support/dense_step.h); one estimator step (filter + smoother +
 // attitude) on simulated paper-scenario samples.
-#include <benchmark/benchmark.h>
-
 #include <random>
+
+#include <benchmark/benchmark.h>
 
 #include "fusion/error_filter.h"
 #include "tests/support/dense_step.h"
@@ -44,7 +44,7 @@ StepCase make_case() {
 void BM_StructuredStep(benchmark::State& state) {
   const StepCase c = make_case();
   ErrorFilter f(c.options);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     f.reset(c.x, c.P);
     benchmark::DoNotOptimize(f.step(c.in));
   }
@@ -55,7 +55,7 @@ void BM_DenseStep(benchmark::State& state) {
   const StepCase c = make_case();
   FilterVec x;
   FilterMat P;
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     testing::dense_step(c.x, c.P, c.in, c.options, x, P);
     benchmark::DoNotOptimize(P.data());
   }
@@ -66,7 +66,7 @@ void BM_ResetOnly(benchmark::State& state) {
   // The cost of copying x and P that BM_StructuredStep includes.
   const StepCase c = make_case();
   ErrorFilter f(c.options);
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     f.reset(c.x, c.P);
     benchmark::DoNotOptimize(f.P().data());
   }

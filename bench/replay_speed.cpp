@@ -56,7 +56,7 @@ void BM_ReplayHour(benchmark::State& state) {
   Estimate out;
   std::size_t produced = 0;
   double seconds = 0.0;  // wall time of the replays themselves
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     TwinEstimator estimator(options);
     for (const SyncedSample& s : rec.samples) {
@@ -90,7 +90,7 @@ void BM_ProcessSteadyState(benchmark::State& state) {
     for (k = 0; k < warm_up; ++k) estimator->process(rec.samples[k], out);
   };
   restart();
-  for (auto _ : state) {
+  for ([[maybe_unused]] auto _ : state) {
     if (k == rec.samples.size()) {  // the hour is used up: start over (untimed)
       state.PauseTiming();
       restart();

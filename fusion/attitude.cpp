@@ -44,16 +44,12 @@ void AttitudeIntegrator::init(const Quat& q_b_n, double lat, double h, const Vec
 
 void AttitudeIntegrator::set_velocity(const Vec3& v_n) {
   switch (options_.velocity_source) {
-    case AttitudeOptions::VelocitySource::kNone:
-      v_n_.setZero();
-      break;
+    case AttitudeOptions::VelocitySource::kNone: v_n_.setZero(); break;
     case AttitudeOptions::VelocitySource::kAccelerometers:
       // Height is held: the vertical channel is not integrated (see step()).
       v_n_ = Vec3(v_n.x(), v_n.y(), 0.0);
       break;
-    case AttitudeOptions::VelocitySource::kExternal:
-      v_n_ = v_n;
-      break;
+    case AttitudeOptions::VelocitySource::kExternal: v_n_ = v_n; break;
   }
 }
 

@@ -6,12 +6,12 @@
 
 namespace twinspin::earth {
 
-inline constexpr double kA = 6378137.0;                 // semi-major axis, m
-inline constexpr double kF = 1.0 / 298.257223563;       // flattening
-inline constexpr double kE2 = kF * (2.0 - kF);          // first eccentricity squared
-inline constexpr double kOmega = 7.292115e-5;           // Earth rate, rad/s
-inline constexpr double kGm = 3.986004418e14;           // m^3/s^2
-inline constexpr double kGammaE = 9.7803253359;         // normal gravity at the equator, m/s^2
+inline constexpr double kA = 6378137.0;            // semi-major axis, m
+inline constexpr double kF = 1.0 / 298.257223563;  // flattening
+inline constexpr double kE2 = kF * (2.0 - kF);     // first eccentricity squared
+inline constexpr double kOmega = 7.292115e-5;      // Earth rate, rad/s
+inline constexpr double kGm = 3.986004418e14;      // m^3/s^2
+inline constexpr double kGammaE = 9.7803253359;    // normal gravity at the equator, m/s^2
 inline constexpr double kSomiglianaK = 0.00193185265241;
 
 /// Meridian radius of curvature R_phi (north-south), m.

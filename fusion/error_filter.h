@@ -38,11 +38,11 @@ namespace twinspin {
 
 /// One interval's input to the filter.
 struct FilterInput {
-  double dt = 0.0;            // s, t_k - t_{k-1}
-  RateReadings gyro;          // raw and F readings of (t_{k-1}, t_k]
-  double enc_a = 0.0;         // rad, encoder A at t_k
+  double dt = 0.0;     // s, t_k - t_{k-1}
+  RateReadings gyro;   // raw and F readings of (t_{k-1}, t_k]
+  double enc_a = 0.0;  // rad, encoder A at t_k
   double enc_b = 0.0;
-  bool gyro_valid = true;     // both IMUs' gyro rows usable
+  bool gyro_valid = true;  // both IMUs' gyro rows usable
   bool enc_a_valid = true;
   bool enc_b_valid = true;
   // The attitude-error states: whether the attitude runs, its C_b_n at this sample and
@@ -110,15 +110,15 @@ class ErrorFilter {
 /// The pieces of one step that do not depend on the current covariance, shared by the
 /// structured step and the dense reference (tests) so both implement the same model.
 struct StepModel {
-  Eigen::Vector2d phi_next;                          // predicted table angles
-  Vec3 psi_shift = Vec3::Zero();                     // predicted psi_k - psi_{k-1}
+  Eigen::Vector2d phi_next;                            // predicted table angles
+  Vec3 psi_shift = Vec3::Zero();                       // predicted psi_k - psi_{k-1}
   Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
   Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
-  double q_bias = 0.0;                               // theta^2 dt on each bias state
-  FilterRow H_pseudo;                                // dr_z/dx at phi_mid
-  double pseudo_residual = 0.0;                      // r_z at the prediction
-  double R_pseudo = 0.0;                             // G(3,:) R_v G(3,:)^T
-  Eigen::Matrix<double, kDynRows, 1> S_cross;        // Cov(w, e) on the rows kDynIndex
+  double q_bias = 0.0;                                 // theta^2 dt on each bias state
+  FilterRow H_pseudo;                                  // dr_z/dx at phi_mid
+  double pseudo_residual = 0.0;                        // r_z at the prediction
+  double R_pseudo = 0.0;                               // G(3,:) R_v G(3,:)^T
+  Eigen::Matrix<double, kDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
 };
 
 /// Builds the StepModel at state x for one interval.

@@ -22,10 +22,10 @@ struct ErrorFilterOptions {
   /// Bias random-walk intensity theta, rad/s^2/sqrt(Hz): eps_dot = theta * w (MODEL.md §4).
   double theta = 6e-4 * kDeg;
   /// Initial 1-sigma of the error states (Table 1, "after turn-on alignment").
-  double sigma_bias0 = 0.01 * kDeg;          // rad/s
-  double sigma_scale0 = 0.002;               // diagonal of C
-  double sigma_misalignment0 = 1.0 * kDeg;   // off-diagonal of C, rad
-  double sigma_delta0 = 1.0 * kDeg;          // rad
+  double sigma_bias0 = 0.01 * kDeg;         // rad/s
+  double sigma_scale0 = 0.002;              // diagonal of C
+  double sigma_misalignment0 = 1.0 * kDeg;  // off-diagonal of C, rad
+  double sigma_delta0 = 1.0 * kDeg;         // rad
   /// The delta column of F (MODEL.md §5 notes): corrected (default) or as in the thesis.
   DeltaColumn delta_column = DeltaColumn::kCorrected;
   /// Account for the gyro noise that drives phiA, phiB and also enters the

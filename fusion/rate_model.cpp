@@ -15,7 +15,10 @@ struct Blocks {
   Vec3 eps_b;
   double delta;
   explicit Blocks(const StateVec& x)
-      : C_a(x.data() + kCA), C_b(x.data() + kCB), eps_a(x.segment<3>(kEpsA)), eps_b(x.segment<3>(kEpsB)),
+      : C_a(x.data() + kCA),
+        C_b(x.data() + kCB),
+        eps_a(x.segment<3>(kEpsA)),
+        eps_b(x.segment<3>(kEpsB)),
         delta(x(kDelta)) {}
 };
 
@@ -122,7 +125,8 @@ Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateRead
 
 Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
                             Mat3xN& dr_dx, Mat3x6& G) {
-  return mode == DeltaColumn::kLiteral ? literal(x, phi_a, phi_b, j, &dr_dx, &G) : exact(x, phi_a, phi_b, j, &dr_dx, &G);
+  return mode == DeltaColumn::kLiteral ? literal(x, phi_a, phi_b, j, &dr_dx, &G)
+                                       : exact(x, phi_a, phi_b, j, &dr_dx, &G);
 }
 
 Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src) {

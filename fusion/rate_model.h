@@ -42,7 +42,7 @@ using Mat3x6 = Eigen::Matrix<double, 3, 6>;
 
 /// Readings of one interval that the model needs (rad/s, sensor axes).
 struct RateReadings {
-  Vec3 gyro_a = Vec3::Zero();    // raw interval means, data term
+  Vec3 gyro_a = Vec3::Zero();  // raw interval means, data term
   Vec3 gyro_b = Vec3::Zero();
   Vec3 gyro_a_f = Vec3::Zero();  // readings inside F (smoothed or raw)
   Vec3 gyro_b_f = Vec3::Zero();
@@ -50,13 +50,12 @@ struct RateReadings {
 
 /// r = e - D at table angles (phi_a, phi_b) and the error states of x (its table-angle
 /// entries are not used: the caller passes the angles of the interval midpoint).
-Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
-                   DeltaColumn mode);
+Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode);
 
 /// As rate_residual, with its Jacobian dr/dx (3 x 27; the phi columns are d/dphi_a,
 /// d/dphi_b) and the noise rows G = -dr/dv for the gyro noise v = [v_A; v_B].
-Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
-                            DeltaColumn mode, Mat3xN& dr_dx, Mat3x6& G);
+Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
+                            Mat3xN& dr_dx, Mat3x6& G);
 
 /// The corrected inertial body rate omega_ib_b (rad/s) for the readings j (MODEL.md §6).
 Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src);
@@ -71,7 +70,6 @@ Mat3x6 noise_rows(double phi_a, double phi_b);
 
 /// F(1..3,:) exactly as printed in MODEL.md §5 (25 columns over x~), built from the
 /// readings J_A, J_B. Kept as the reference the tests check the model against.
-Eigen::Matrix<double, 3, state::kNErr> printed_F_rows(double phi_a, double phi_b, const Vec3& J_a,
-                                                       const Vec3& J_b);
+Eigen::Matrix<double, 3, state::kNErr> printed_F_rows(double phi_a, double phi_b, const Vec3& J_a, const Vec3& J_b);
 
 }  // namespace twinspin

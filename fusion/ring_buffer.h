@@ -9,7 +9,10 @@ namespace twinspin {
 template <typename T, std::size_t Capacity>
 class RingBuffer {
  public:
-  void clear() { size_ = 0; head_ = 0; }
+  void clear() {
+    size_ = 0;
+    head_ = 0;
+  }
   void push(const T& v) {
     data_[head_] = v;
     head_ = (head_ + 1) % Capacity;

@@ -4,13 +4,9 @@
 
 namespace twinspin {
 
-SingleImuBaseline::SingleImuBaseline(const AttitudeOptions& options, double lat, double h,
-                                     double heading, double still_duration_s)
-    : integrator_(options),
-      lat_(lat),
-      h_(h),
-      heading_(heading),
-      still_duration_s_(still_duration_s) {
+SingleImuBaseline::SingleImuBaseline(const AttitudeOptions& options, double lat, double h, double heading,
+                                     double still_duration_s)
+    : integrator_(options), lat_(lat), h_(h), heading_(heading), still_duration_s_(still_duration_s) {
   integrator_.init(q_b_n_from_euler(Euler{heading, 0.0, 0.0}), lat, h);
 }
 

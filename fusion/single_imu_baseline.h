@@ -18,8 +18,7 @@ class SingleImuBaseline {
  public:
   /// lat (rad), h (m), heading (rad, from config: the MPU6050 has no magnetometer),
   /// still_duration_s: length of the initial still period (s).
-  SingleImuBaseline(const AttitudeOptions& options, double lat, double h, double heading,
-                    double still_duration_s);
+  SingleImuBaseline(const AttitudeOptions& options, double lat, double h, double heading, double still_duration_s);
 
   /// One interval of length dt (s) with the interval-mean gyro (rad/s) and accelerometer
   /// (m/s^2) readings in body axes. The sample that reaches the end of the still period

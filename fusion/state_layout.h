@@ -12,20 +12,20 @@ namespace twinspin::state {
 
 inline constexpr int kPhiA = 0;
 inline constexpr int kPhiB = 1;
-inline constexpr int kErr = 2;            // first state of x~
-inline constexpr int kCA = 2;             // 9: C_A column-stacked
-inline constexpr int kEpsA = 11;          // 3
-inline constexpr int kCB = 14;            // 9
-inline constexpr int kEpsB = 23;          // 3
-inline constexpr int kDelta = 26;         // 1
+inline constexpr int kErr = 2;     // first state of x~
+inline constexpr int kCA = 2;      // 9: C_A column-stacked
+inline constexpr int kEpsA = 11;   // 3
+inline constexpr int kCB = 14;     // 9
+inline constexpr int kEpsB = 23;   // 3
+inline constexpr int kDelta = 26;  // 1
 inline constexpr int kN = 27;
-inline constexpr int kNErr = kN - kErr;   // 25: length of x~ and of the rows F(i,:)
+inline constexpr int kNErr = kN - kErr;  // 25: length of x~ and of the rows F(i,:)
 // The filter carries three more states after the 27 of MODEL.md §5: the attitude error
 // psi (rad, n frame) of the attitude computed from the corrected rates, C^_b_n =
 // (E + [[psi]]) C_b_n, so that better estimates of past gyro errors correct the attitude
 // (docs/filter.md). The GNSS-aided mode's phi^n of MODEL.md §8 are the same quantity.
-inline constexpr int kPsi = 27;           // 3
-inline constexpr int kNF = 30;            // filter dimension
+inline constexpr int kPsi = 27;  // 3
+inline constexpr int kNF = 30;   // filter dimension
 
 /// Offset of C(r, c) (0-based row and column) of a column-stacked block starting at base.
 constexpr int c_index(int base, int row, int col) { return base + 3 * col + row; }

@@ -35,11 +35,10 @@ Mat3 filter_C_from_forward(const Mat3& M);
 Mat3 forward_from_filter_C(const Mat3& C);
 
 /// IMU A gyro: J_A = M_A C_b_pA (omega_ib_b + [0, phiA_dot, 0]) + eps_A   (eq. (1), noise-free).
-Vec3 gyro_a_reading(const Vec3& omega_ib_b, double phi_a, double phi_a_dot, const Mat3& M_a,
-                    const Vec3& eps_a);
+Vec3 gyro_a_reading(const Vec3& omega_ib_b, double phi_a, double phi_a_dot, const Mat3& M_a, const Vec3& eps_a);
 /// IMU B gyro: J_B = M_B C~_b_pB C_delta (omega_ib_b + C_delta^T [phiB_dot, 0, 0]) + eps_B.
-Vec3 gyro_b_reading(const Vec3& omega_ib_b, double phi_b, double phi_b_dot, double delta,
-                    const Mat3& M_b, const Vec3& eps_b);
+Vec3 gyro_b_reading(const Vec3& omega_ib_b, double phi_b, double phi_b_dot, double delta, const Mat3& M_b,
+                    const Vec3& eps_b);
 /// Accelerometers: f_A = C_b_pA f_ib_b + da_A; f_B = C_b_pB f_ib_b + da_B (no misalignment,
 /// no lever arm, MODEL.md §4). f_ib_b is the specific force a - g in body axes, m/s^2.
 Vec3 accel_a_reading(const Vec3& f_ib_b, double phi_a, const Vec3& bias_a);

@@ -41,7 +41,8 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   if (!s.valid_a || !s.valid_b) ++stats_.invalid_samples;
   if (have_prev && !nominal_dt_known_) {
     // The filter's lag follows from the first interval (the nominal sample rate).
-    const auto max_lag = static_cast<double>((kMaxSmoothingWindow - 2) / 2);
+    constexpr std::size_t kMaxLag = (kMaxSmoothingWindow - 2) / 2;  // rounds down: 2 L + 2 samples must fit
+    const auto max_lag = static_cast<double>(kMaxLag);
     lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
     nominal_dt_known_ = true;
   }

@@ -23,8 +23,6 @@
 
 namespace twinspin {
 
-
-
 struct EstimatorOptions {
   ErrorFilterOptions filter;
   AttitudeOptions attitude;
@@ -47,7 +45,7 @@ struct EstimatorStats {
   std::uint64_t invalid_samples = 0;  // a sample with an IMU flagged or non-finite
   std::uint64_t filter_steps = 0;
   std::uint64_t pseudo_updates = 0;
-  double nis_sum = 0.0;               // sum of the pseudo-measurement NIS
+  double nis_sum = 0.0;  // sum of the pseudo-measurement NIS
 };
 
 class TwinEstimator {

@@ -8,6 +8,6 @@ namespace twinspin {
 
 /// x = [phi_a, phi_b, cs(C_A), eps_A, cs(C_B), eps_B, delta] from a truth row and the
 /// constant errors (C in the filter's meaning, DATA-FORMATS.md).
-StateVec true_state(const TruthRow& row, const TruthConstants& constants);
+StateVec true_state(const TruthRow& t, const TruthConstants& c);
 
 }  // namespace twinspin

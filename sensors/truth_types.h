@@ -9,14 +9,14 @@ namespace twinspin {
 
 /// One row of *.truth.csv, at the same time stamp as the matching samples row.
 struct TruthRow {
-  double t = 0.0;                  // s
-  Euler euler;                     // rad
-  Quat q_b_n = Quat::Identity();   // true q_b_n
-  double phi_a = 0.0;              // rad, true table angles
+  double t = 0.0;                 // s
+  Euler euler;                    // rad
+  Quat q_b_n = Quat::Identity();  // true q_b_n
+  double phi_a = 0.0;             // rad, true table angles
   double phi_b = 0.0;
-  Vec3 bias_a = Vec3::Zero();      // rad/s, true gyro biases eps_A, eps_B
+  Vec3 bias_a = Vec3::Zero();  // rad/s, true gyro biases eps_A, eps_B
   Vec3 bias_b = Vec3::Zero();
-  std::optional<Vec3> v_n;         // m/s ENU, optional column set v_e, v_n, v_u
+  std::optional<Vec3> v_n;  // m/s ENU, optional column set v_e, v_n, v_u
 };
 
 /// The constant true errors (*.truth.yaml). C_A, C_B are in the filter's meaning
@@ -29,7 +29,7 @@ struct TruthConstants {
   double delta = 0.0;              // rad
   Vec3 acc_bias_a = Vec3::Zero();  // m/s^2
   Vec3 acc_bias_b = Vec3::Zero();
-  double theta = 0.0;              // rad/s^2/sqrt(Hz), bias random-walk intensity
+  double theta = 0.0;  // rad/s^2/sqrt(Hz), bias random-walk intensity
 };
 
 }  // namespace twinspin

@@ -1,11 +1,11 @@
 // Attitude integration of MODEL.md §6 and the single-IMU baseline, in GIVEN / WHEN / THEN
 // form. Every motion here has a closed-form truth; rates are fed as exact interval means.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "fusion/attitude.h"
 #include "fusion/earth.h"
@@ -30,9 +30,7 @@ AttitudeOptions options(Source source, bool coning = true) {
 }
 
 /// Angle of the rotation between two attitudes, rad.
-double angle_between(const Quat& a, const Quat& b) {
-  return rotvec_from_quat(a.conjugate() * b).norm();
-}
+double angle_between(const Quat& a, const Quat& b) { return rotvec_from_quat(a.conjugate() * b).norm(); }
 
 /// Mean over (t0, t1] of R_k(-r t) w0 (body turning about the fixed unit body axis k at
 /// rate r, so that a fixed n-frame vector seen in body axes is R_k(-r t) C_n_b(0) w_n).
@@ -51,8 +49,7 @@ Vec3 mean_of_rotating(const Vec3& k, double r, const Vec3& w0, double t0, double
 /// GIVEN a body at attitude q0 turning about body axis k at rate r relative to the n frame
 /// (a vehicle at rest at lat, h), WHEN integrated for `steps` intervals of dt, THEN return
 /// the angle between the integrated and the true attitude at the end.
-double turning_body_error(const Quat& q0, const Vec3& k, double r, double dt, int steps,
-                          bool coning = true) {
+double turning_body_error(const Quat& q0, const Vec3& k, double r, double dt, int steps, bool coning = true) {
   AttitudeIntegrator att(options(Source::kNone, coning));
   att.init(q0, kLat, kH);
   const Vec3 w_ie_b0 = q0.conjugate() * earth::omega_ie_n(kLat);
@@ -155,8 +152,7 @@ TEST(Attitude, PitchRateRaisesTheNose) {
   const Vec3 w_ie_b0 = q0.conjugate() * earth::omega_ie_n(kLat);
   const double r = 5.0 * kDeg, dt = 0.01;
   for (int i = 0; i < 400; ++i) {
-    att.step(r * Vec3::UnitX() + mean_of_rotating(Vec3::UnitX(), r, w_ie_b0, i * dt, (i + 1) * dt),
-             Vec3::Zero(), dt);
+    att.step(r * Vec3::UnitX() + mean_of_rotating(Vec3::UnitX(), r, w_ie_b0, i * dt, (i + 1) * dt), Vec3::Zero(), dt);
   }
   // WHEN 4 s have passed THEN pitch is +20°, heading still East
   const Euler e = att.euler();
@@ -181,8 +177,7 @@ double coning_error(bool coning_correction, double a, double Omega, double dt, i
   for (int i = 0; i < steps; ++i) {
     const double t0 = i * dt, t1 = (i + 1) * dt;
     const Vec3 dtheta(std::sin(a) * (std::cos(Omega * t1) - std::cos(Omega * t0)),
-                      std::sin(a) * (std::sin(Omega * t1) - std::sin(Omega * t0)),
-                      -Omega * (1.0 - std::cos(a)) * dt);
+                      std::sin(a) * (std::sin(Omega * t1) - std::sin(Omega * t0)), -Omega * (1.0 - std::cos(a)) * dt);
     att.step(dtheta / dt, Vec3::Zero(), dt);
   }
   const double t = steps * dt;
@@ -292,8 +287,7 @@ TEST(Attitude, AccelerometerVelocityCoriolisSign) {
   // THEN velocity, latitude and attitude are kept, longitude grows at v / (R_N + h) / cos(lat)
   EXPECT_LT((att.v_n() - v).norm(), 1e-6);
   EXPECT_NEAR(att.lat(), kLat, 1e-12);
-  EXPECT_NEAR(att.lon(), 20.0 * 100.0 / ((earth::prime_vertical_radius(kLat) + kH) * std::cos(kLat)),
-              1e-12);
+  EXPECT_NEAR(att.lon(), 20.0 * 100.0 / ((earth::prime_vertical_radius(kLat) + kH) * std::cos(kLat)), 1e-12);
   EXPECT_LT(angle_between(att.q_b_n(), q0), 1e-9);
   // and by default the vertical transport rate v_E tan(lat) / R is left out: the heading
   // then drifts by exactly that rate times 100 s.

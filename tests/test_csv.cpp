@@ -34,8 +34,7 @@ class CsvTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("twinspin_test_csv_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("twinspin_test_csv_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -407,15 +406,15 @@ std::string row(const std::string& t, const std::string& gyro_a_x = "0.5") {
 }
 
 TEST_F(CsvTest, ColumnsInAnyOrderAndUnknownColumnsIgnored) {
-  const std::string p = write_file(
-      "o.samples.csv",
-      "# a comment\n"
-      "enc_b, acc_b_z,acc_b_y,acc_b_x,gyro_b_z,gyro_b_y,gyro_b_x,foo,acc_a_z,acc_a_y,acc_a_x,"
-      "gyro_a_z,gyro_a_y,gyro_a_x,enc_a,valid_b,t,temp_b\r\n"
-      "15,14,13,12,11,10,9,hello,8,7,6,5,4,3,2,0,0.01,nan\r\n"
-      "# a comment between rows\n"
-      "\n"
-      "-15,14,13,12,11,10,9,x,8,7,6,5,4,3,2,1,0.02,21.5\n");
+  const std::string p =
+      write_file("o.samples.csv",
+                 "# a comment\n"
+                 "enc_b, acc_b_z,acc_b_y,acc_b_x,gyro_b_z,gyro_b_y,gyro_b_x,foo,acc_a_z,acc_a_y,acc_a_x,"
+                 "gyro_a_z,gyro_a_y,gyro_a_x,enc_a,valid_b,t,temp_b\r\n"
+                 "15,14,13,12,11,10,9,hello,8,7,6,5,4,3,2,0,0.01,nan\r\n"
+                 "# a comment between rows\n"
+                 "\n"
+                 "-15,14,13,12,11,10,9,x,8,7,6,5,4,3,2,1,0.02,21.5\n");
   const auto s = csv::read_all_samples(p);
   ASSERT_EQ(s.size(), 2u);
   EXPECT_EQ(s[0].t, 0.01);
@@ -477,8 +476,7 @@ TEST_F(CsvTest, NanInARequiredColumnIsRejected) {
 }
 
 TEST_F(CsvTest, TimeMustStrictlyIncrease) {
-  const std::string p =
-      write_file("t.samples.csv", "# comment\n" + kHeader + row("0.01") + row("0.02") + row("0.02"));
+  const std::string p = write_file("t.samples.csv", "# comment\n" + kHeader + row("0.01") + row("0.02") + row("0.02"));
   try {
     csv::read_all_samples(p);
     FAIL() << "no error";
@@ -529,13 +527,12 @@ TEST_F(CsvTest, PointSampledImuIsConvertedToIntervalMeans) {
   header.insert(header.size() - 1, ",valid_b");
   // gyro_a_x point samples 0, 2, 6, 10 -> interval means 0 (first row as is), 1, 4, 8.
   // acc_b_z: 12, 14, 18, 10 -> 12, 13, 16, 14. Encoders stay point samples.
-  const std::string p = write_file(
-      "p.samples.csv",
-      "# recorded by a logger that samples instants\n# imu_sampling: point\n" + header +
-          "0.00,0,1,1,1,1,1,1,1,1,1,1,12,100,200,1\n"
-          "0.01,2,1,1,1,1,1,1,1,1,1,1,14,101,201,0\n"
-          "0.02,6,1,1,1,1,1,1,1,1,1,1,18,102,202,1\n"
-          "0.03,10,1,1,1,1,1,1,1,1,1,1,10,103,203,1\n");
+  const std::string p =
+      write_file("p.samples.csv", "# recorded by a logger that samples instants\n# imu_sampling: point\n" + header +
+                                      "0.00,0,1,1,1,1,1,1,1,1,1,1,12,100,200,1\n"
+                                      "0.01,2,1,1,1,1,1,1,1,1,1,1,14,101,201,0\n"
+                                      "0.02,6,1,1,1,1,1,1,1,1,1,1,18,102,202,1\n"
+                                      "0.03,10,1,1,1,1,1,1,1,1,1,1,10,103,203,1\n");
   csv::SamplesReader reader(p);
   EXPECT_TRUE(reader.point_sampled());
   std::vector<SyncedSample> s;

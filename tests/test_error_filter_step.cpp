@@ -3,12 +3,11 @@
 //    3-dimensional update with the cross-covariance of the correlated noise;
 //  * the augmented step: the gyro noise v of the interval made part of the state, so
 //    the correlation is explicit and a textbook update without cross terms applies.
-#include <gtest/gtest.h>
-
 #include <random>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <gtest/gtest.h>
 
 #include "fusion/error_filter.h"
 #include "tests/support/dense_step.h"
@@ -95,14 +94,15 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
     Eigen::Matrix<double, 6, 1> rv;
     rv << c.options.gyro_noise_density_a.array().square() / dt, c.options.gyro_noise_density_b.array().square() / dt;
     Eigen::Matrix<double, kNF, 6> Gamma = Eigen::Matrix<double, kNF, 6>::Zero();
-    Gamma.row(kPhiA) = -dt * G.row(1);  // phiA_dot = ... - G(2,:) v
-    Gamma.row(kPhiB) = dt * G.row(0);   // phiB_dot = ... + G(1,:) v
+    Gamma.row(kPhiA) = -dt * G.row(1);                  // phiA_dot = ... - G(2,:) v
+    Gamma.row(kPhiB) = dt * G.row(0);                   // phiB_dot = ... + G(1,:) v
     Gamma.block<3, 6>(kPsi, 0) = dt * c.in.C_b_n * Wv;  // psi_dot = C_b_n (omega_used - omega_true)
 
     FilterMat Phi = FilterMat::Identity();
     for (int i = 0; i < kDynRows; ++i) Phi.row(kDynIndex[i]) = m.A_rows.row(i);
     FilterMat Qeps = FilterMat::Zero();
-    for (int i = 0; i < 3; ++i) Qeps(kEpsA + i, kEpsA + i) = Qeps(kEpsB + i, kEpsB + i) = c.options.theta * c.options.theta * dt;
+    for (int i = 0; i < 3; ++i)
+      Qeps(kEpsA + i, kEpsA + i) = Qeps(kEpsB + i, kEpsB + i) = c.options.theta * c.options.theta * dt;
 
     Eigen::Matrix<double, kA, kA> Pa = Eigen::Matrix<double, kA, kA>::Zero();
     const Eigen::Matrix<double, 6, 6> Rv = rv.asDiagonal();

@@ -1,7 +1,7 @@
 // The estimator's YAML configuration: the shipped file, and refusals that name the place.
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "tools/lib/estimator_config.h"
 

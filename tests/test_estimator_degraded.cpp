@@ -1,9 +1,9 @@
 // The estimator when an IMU drops out: flagged samples are skipped by the filter, the
 // attitude continues on the other IMU, and the filter resumes when the IMU returns.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
@@ -15,8 +15,8 @@ namespace {
 using namespace state;
 
 double max_attitude_error(const Estimate& e, const TruthRow& t) {
-  return std::max({std::abs(wrap_pi(e.euler.heading - t.euler.heading)), std::abs(wrap_pi(e.euler.pitch - t.euler.pitch)),
-                   std::abs(wrap_pi(e.euler.roll - t.euler.roll))});
+  return std::max({std::abs(wrap_pi(e.euler.heading - t.euler.heading)),
+                   std::abs(wrap_pi(e.euler.pitch - t.euler.pitch)), std::abs(wrap_pi(e.euler.roll - t.euler.roll))});
 }
 
 class Degraded : public ::testing::TestWithParam<bool> {};  // true: IMU A drops, false: IMU B

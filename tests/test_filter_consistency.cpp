@@ -1,14 +1,13 @@
 // The error filter on the simulator against truth (MODEL.md §5): convergence on a still
 // base, unobservable states held at their prior, Monte Carlo NEES and NIS against the
 // 95 % chi-square bounds.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include <Eigen/Cholesky>
+#include <gtest/gtest.h>
 
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"

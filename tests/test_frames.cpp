@@ -1,10 +1,10 @@
 // Conventions of MODEL.md §2, platform kinematics of §3 and the WGS-84 model, checked on
 // hand-worked cases and random round trips (fixed seeds).
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <numbers>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "fusion/earth.h"
 #include "fusion/frames.h"
@@ -36,8 +36,7 @@ TEST(Frames, Heading90MapsForwardToEast) {
 TEST(Frames, PositivePitchRaisesTheNose) {
   const Mat3 C_b_n = C_b_n_from_euler({0.0, 30.0 * kDeg, 0.0});
   const Vec3 forward_n = C_b_n * Vec3(0.0, 1.0, 0.0);
-  EXPECT_NEAR((forward_n - Vec3(0.0, std::cos(30.0 * kDeg), std::sin(30.0 * kDeg))).norm(), 0.0,
-              1e-15);
+  EXPECT_NEAR((forward_n - Vec3(0.0, std::cos(30.0 * kDeg), std::sin(30.0 * kDeg))).norm(), 0.0, 1e-15);
 }
 
 TEST(Frames, PositiveRollPutsTheRightSideDown) {
@@ -50,9 +49,7 @@ TEST(Frames, PositiveRollPutsTheRightSideDown) {
   EXPECT_NEAR((C_b_n * Vec3(0.0, 1.0, 0.0) - Vec3(0.0, 1.0, 0.0)).norm(), 0.0, 1e-15);
 }
 
-TEST(Frames, ZeroAnglesAreENU) {
-  EXPECT_NEAR(max_abs_diff(C_b_n_from_euler({}), Mat3::Identity()), 0.0, 0.0);
-}
+TEST(Frames, ZeroAnglesAreENU) { EXPECT_NEAR(max_abs_diff(C_b_n_from_euler({}), Mat3::Identity()), 0.0, 0.0); }
 
 TEST(Frames, ActiveRotationsAreRightHanded) {
   const double a = 0.3;
@@ -146,9 +143,7 @@ TEST(Frames, RotvecQuatRoundTripRandom) {
     EXPECT_NEAR(q.norm(), 1.0, 1e-15);
     EXPECT_LT((rotvec_from_quat(q) - rv).norm(), 1e-13);
     // Agrees with Eigen's angle-axis (Hamilton, active).
-    EXPECT_LT(max_abs_diff(q.toRotationMatrix(),
-                           Eigen::AngleAxisd(rv.norm(), axis).toRotationMatrix()),
-              1e-14);
+    EXPECT_LT(max_abs_diff(q.toRotationMatrix(), Eigen::AngleAxisd(rv.norm(), axis).toRotationMatrix()), 1e-14);
   }
 }
 
@@ -198,8 +193,8 @@ TEST(Frames, SkewIsTheCrossProduct) {
 
 TEST(Frames, WrapPiEdgeCases) {
   EXPECT_DOUBLE_EQ(wrap_pi(0.0), 0.0);
-  EXPECT_DOUBLE_EQ(wrap_pi(kPi), kPi);    // +pi stays
-  EXPECT_DOUBLE_EQ(wrap_pi(-kPi), kPi);   // -pi maps to +pi: the interval is (-pi, pi]
+  EXPECT_DOUBLE_EQ(wrap_pi(kPi), kPi);   // +pi stays
+  EXPECT_DOUBLE_EQ(wrap_pi(-kPi), kPi);  // -pi maps to +pi: the interval is (-pi, pi]
   EXPECT_NEAR(wrap_pi(2.0 * kPi), 0.0, 1e-15);
   EXPECT_NEAR(wrap_pi(-2.0 * kPi), 0.0, 1e-15);
   EXPECT_NEAR(wrap_pi(3.0 * kPi / 2.0), -kPi / 2.0, 1e-15);

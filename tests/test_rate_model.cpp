@@ -1,9 +1,9 @@
 // MODEL.md §5: the F and G rows against the truth model of §4, and the Jacobian of the
 // implemented (corrected) model against numerical derivatives.
-#include <gtest/gtest.h>
-
 #include <cstdio>
 #include <random>
+
+#include <gtest/gtest.h>
 
 #include "fusion/rate_model.h"
 #include "fusion/truth_model.h"

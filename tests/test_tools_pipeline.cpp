@@ -90,8 +90,8 @@ class ToolsPipeline : public twinspin::testing::ToolTest {
   void simulate(const std::string& prefix, unsigned seed = 7, double duration_s = 180.0) {
     std::string out, err;
     const int code = run("twinspin-sim",
-                         "--scenario paper --duration " + std::to_string(duration_s) +
-                             " --rate 100 --seed " + std::to_string(seed) + " --still-duration 60 -o " + path(prefix),
+                         "--scenario paper --duration " + std::to_string(duration_s) + " --rate 100 --seed " +
+                             std::to_string(seed) + " --still-duration 60 -o " + path(prefix),
                          out, err);
     ASSERT_EQ(code, 0) << err;
   }
@@ -104,12 +104,12 @@ TEST_F(ToolsPipeline, GoldenReplayMeetsTheAccuracy) {
 
   // WHEN it is replayed through the estimator and the estimates evaluated against the truth
   std::string replay_out, replay_err, eval_out, eval_err;
-  const int replay_code = run("twinspin-replay", path("p.samples.csv") + " -o " + path("p.est.csv") + " --json",
-                              replay_out, replay_err);
-  const int eval_code = run("twinspin-eval",
-                            path("p.est.csv") + " " + path("p.truth.csv") + " --truth-yaml " + path("p.truth.yaml") +
-                                " --json",
-                            eval_out, eval_err);
+  const int replay_code =
+      run("twinspin-replay", path("p.samples.csv") + " -o " + path("p.est.csv") + " --json", replay_out, replay_err);
+  const int eval_code =
+      run("twinspin-eval",
+          path("p.est.csv") + " " + path("p.truth.csv") + " --truth-yaml " + path("p.truth.yaml") + " --json", eval_out,
+          eval_err);
 
   // THEN both tools succeed
   ASSERT_EQ(replay_code, 0) << replay_err;
@@ -155,7 +155,8 @@ TEST_F(ToolsPipeline, DecimateWritesOneRowInTen) {
 
   // WHEN it is replayed in full and with --decimate 10
   std::string out_full, err_full, out_dec, err_dec;
-  ASSERT_EQ(run("twinspin-replay", path("p.samples.csv") + " -o " + path("full.csv") + " --json", out_full, err_full), 0)
+  ASSERT_EQ(run("twinspin-replay", path("p.samples.csv") + " -o " + path("full.csv") + " --json", out_full, err_full),
+            0)
       << err_full;
   ASSERT_EQ(run("twinspin-replay", path("p.samples.csv") + " -o " + path("dec.csv") + " --decimate 10 --json", out_dec,
                 err_dec),
@@ -257,8 +258,9 @@ TEST_F(ToolsPipeline, UnknownConfigKeyIsReportedWithItsLine) {
 
   // WHEN it is replayed with that configuration
   std::string out, err;
-  const int code = run("twinspin-replay",
-                       path("s.samples.csv") + " -o " + path("s.est.csv") + " --config " + path("bogus.yaml"), out, err);
+  const int code =
+      run("twinspin-replay", path("s.samples.csv") + " -o " + path("s.est.csv") + " --config " + path("bogus.yaml"),
+          out, err);
 
   // THEN the exit code is 2 and stderr names the file, line 2 and the key
   EXPECT_EQ(code, 2) << err;

@@ -63,8 +63,7 @@ int run(int argc, char** argv) {
   bool json = false;
   app.add_option("ESTIMATES", estimates_path, "estimates file (*.estimates.csv)")->required();
   app.add_option("TRUTH", truth_path, "truth file (*.truth.csv)")->required();
-  app.add_option("--truth-yaml", yaml_path,
-                 "truth constants (*.truth.yaml): adds C_A, C_B (ppm) and delta (arcmin)");
+  app.add_option("--truth-yaml", yaml_path, "truth constants (*.truth.yaml): adds C_A, C_B (ppm) and delta (arcmin)");
   CLI::Option* from_opt =
       app.add_option("--from", from_s, "start of the RMS window, in seconds of t (default: all rows)");
   app.add_flag("--json", json, "print one JSON object instead of the table");

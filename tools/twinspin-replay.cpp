@@ -1,9 +1,9 @@
 // twinspin-replay: run the error filter and the attitude on a samples file.
-#include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 
+#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "fusion/twin_estimator.h"
@@ -14,7 +14,9 @@
 
 using namespace twinspin;
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   CLI::App app{
       "Replay a synchronised samples file (DATA-FORMATS.md) through the dual-IMU error filter\n"
       "(MODEL.md §5) and the attitude (§6); write an estimates row at the time stamp of every\n"
@@ -93,20 +95,34 @@ int main(int argc, char** argv) {
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const EstimatorStats& st = estimator.stats();
-  const double mean_nis = st.pseudo_updates ? st.nis_sum / static_cast<double>(st.pseudo_updates) : 0.0;
+  const double mean_nis = st.pseudo_updates > 0 ? st.nis_sum / static_cast<double>(st.pseudo_updates) : 0.0;
   const double span = t_last - t_first;
   if (json) {
-    std::printf("{\"rows\": %llu, \"written\": %llu, \"invalid_samples\": %llu, \"filter_steps\": %llu, "
-                "\"mean_pseudo_nis\": %.6g, \"duration_s\": %.6g, \"wall_s\": %.6g, \"speed_x_realtime\": %.6g}\n",
-                static_cast<unsigned long long>(rows), static_cast<unsigned long long>(written),
-                static_cast<unsigned long long>(st.invalid_samples), static_cast<unsigned long long>(st.filter_steps),
-                mean_nis, span, wall, wall > 0 ? span / wall : 0.0);
+    std::printf(
+        "{\"rows\": %llu, \"written\": %llu, \"invalid_samples\": %llu, \"filter_steps\": %llu, "
+        "\"mean_pseudo_nis\": %.6g, \"duration_s\": %.6g, \"wall_s\": %.6g, \"speed_x_realtime\": %.6g}\n",
+        static_cast<unsigned long long>(rows), static_cast<unsigned long long>(written),
+        static_cast<unsigned long long>(st.invalid_samples), static_cast<unsigned long long>(st.filter_steps), mean_nis,
+        span, wall, wall > 0 ? span / wall : 0.0);
   } else {
-    std::fprintf(stderr, "twinspin-replay: %llu rows (%.1f s of data), %llu invalid, %llu written to %s; mean NIS %.3f "
-                         "(expected 1); %.2f s wall, %.0fx real time\n",
+    std::fprintf(stderr,
+                 "twinspin-replay: %llu rows (%.1f s of data), %llu invalid, %llu written to %s; mean NIS %.3f "
+                 "(expected 1); %.2f s wall, %.0fx real time\n",
                  static_cast<unsigned long long>(rows), span, static_cast<unsigned long long>(st.invalid_samples),
                  static_cast<unsigned long long>(written), estimates_path.c_str(), mean_nis, wall,
                  wall > 0 ? span / wall : 0.0);
   }
   return rows == 0 ? 2 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    // Only a programming error (CLI11 option set-up) or std::bad_alloc gets here.
+    std::fprintf(stderr, "twinspin-replay: internal error: %s\n", e.what());
+    std::abort();
+  }
 }

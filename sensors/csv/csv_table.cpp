@@ -1,9 +1,9 @@
 #include "sensors/csv/csv_table.h"
 
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cerrno>
 #include <cstring>
 #include <system_error>
 #include <unordered_set>
@@ -52,8 +52,8 @@ constexpr std::size_t kWriteBuffer = 1 << 16;
 
 // ---- errors ----------------------------------------------------------------------------
 
-FormatError::FormatError(std::string file, std::size_t line, std::string field,
-                         std::string message, std::string_view field_kind)
+FormatError::FormatError(std::string file, std::size_t line, std::string field, std::string message,
+                         std::string_view field_kind)
     : std::runtime_error(compose_what(file, line, field, message, field_kind)),
       file_(std::move(file)),
       line_(line),
@@ -250,8 +250,7 @@ void CsvReader::fail(std::size_t line, std::string column, const std::string& me
 
 // ---- writer ----------------------------------------------------------------------------
 
-CsvWriter::CsvWriter(std::string path, std::vector<std::string> columns,
-                     const std::vector<std::string>& comments)
+CsvWriter::CsvWriter(std::string path, std::vector<std::string> columns, const std::vector<std::string>& comments)
     : path_(std::move(path)), columns_(std::move(columns)), file_(std::fopen(path_.c_str(), "wb")) {
   if (file_ == nullptr) throw CsvError(path_, 0, "", std::string("cannot open for writing: ") + std::strerror(errno));
   buffer_.reserve(kWriteBuffer + 4096);
@@ -331,8 +330,7 @@ void CsvWriter::flush() {
   const std::size_t size = buffer_.size();
   const std::size_t n = std::fwrite(buffer_.data(), 1, size, file_);
   buffer_.clear();
-  if (n != size)
-    throw CsvError(path_, 0, "", std::string("write error: ") + std::strerror(errno));
+  if (n != size) throw CsvError(path_, 0, "", std::string("write error: ") + std::strerror(errno));
 }
 
 void CsvWriter::close() {
@@ -346,8 +344,7 @@ void CsvWriter::close() {
     throw;
   }
   file_ = nullptr;
-  if (std::fclose(f) != 0)
-    throw CsvError(path_, 0, "", std::string("write error on close: ") + std::strerror(errno));
+  if (std::fclose(f) != 0) throw CsvError(path_, 0, "", std::string("write error on close: ") + std::strerror(errno));
 }
 
 }  // namespace twinspin::csv

@@ -58,8 +58,7 @@ class CsvError : public FormatError {
 /// ignored, one leading '+' allowed) must be a decimal floating-point number. "nan"
 /// (any case, optionally signed) is accepted only when allow_nan; infinities never.
 /// Returns nullopt when the text is not such a number; *why gets a short reason.
-std::optional<double> parse_double(std::string_view text, bool allow_nan = false,
-                                   std::string* why = nullptr);
+std::optional<double> parse_double(std::string_view text, bool allow_nan = false, std::string* why = nullptr);
 
 /// Text of a double that reads back bit-exactly (std::to_chars shortest round trip);
 /// every NaN is written "nan".
@@ -152,8 +151,7 @@ class CsvWriter {
  public:
   /// Throws CsvError (line 0) when the file cannot be opened. comments are written as
   /// "# <text>" lines before the header.
-  CsvWriter(std::string path, std::vector<std::string> columns,
-            const std::vector<std::string>& comments = {});
+  CsvWriter(std::string path, std::vector<std::string> columns, const std::vector<std::string>& comments = {});
   ~CsvWriter();  // flushes and closes; errors there are lost, call close() to see them
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;

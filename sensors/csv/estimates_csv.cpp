@@ -25,8 +25,8 @@ constexpr std::array<Mode, 3> kModes = {Mode::kAlignment, Mode::kAutonomous, Mod
 
 const std::vector<std::string>& estimates_columns() {
   static const std::vector<std::string> columns = [] {
-    std::vector<std::string> c{"t",   "heading", "pitch", "roll", "sigma_heading", "sigma_pitch",
-                               "sigma_roll", "q_w", "q_x", "q_y", "q_z"};
+    std::vector<std::string> c{"t",   "heading", "pitch", "roll", "sigma_heading", "sigma_pitch", "sigma_roll",
+                               "q_w", "q_x",     "q_y",   "q_z"};
     for (const auto name : state::names()) c.emplace_back(name);
     for (const auto name : state::names()) c.push_back("sigma_" + std::string(name));
     c.emplace_back("theta");
@@ -90,8 +90,7 @@ void EstimatesWriter::write(const Estimate& e, std::span<const double> extra) {
 
 // ---- reader ----------------------------------------------------------------------------
 
-EstimatesReader::EstimatesReader(const std::string& path, std::vector<std::string> extra_columns)
-    : reader_(path, "t") {
+EstimatesReader::EstimatesReader(const std::string& path, std::vector<std::string> extra_columns) : reader_(path, "t") {
   const auto& names = estimates_columns();
   index_.reserve(kNColumns);
   for (const auto& n : names) index_.push_back(reader_.require(n));

@@ -28,8 +28,10 @@ bool read_flag(const CsvReader& reader, const Row& row, std::size_t col) {
 }  // namespace
 
 SamplesReader::SamplesReader(const std::string& path) : reader_(path, "t"), t_(reader_.require("t")) {
-  for (auto [group, index] : {std::pair<const char*, std::size_t*>{"gyro_a_", gyro_a_}, {"acc_a_", acc_a_},
-                              {"gyro_b_", gyro_b_}, {"acc_b_", acc_b_}})
+  for (auto [group, index] : {std::pair<const char*, std::size_t*>{"gyro_a_", gyro_a_},
+                              {"acc_a_", acc_a_},
+                              {"gyro_b_", gyro_b_},
+                              {"acc_b_", acc_b_}})
     for (std::size_t i = 0; i < 3; ++i) index[i] = reader_.require(std::string(group) + kAxes[i]);
   // Columns are required in file order so that the first missing one is reported: these
   // two cannot move into the member initializers, ahead of the loop above.
@@ -50,8 +52,7 @@ SamplesReader::SamplesReader(const std::string& path) : reader_(path, "t"), t_(r
     } else if (value == "interval") {
       point_sampled_ = false;
     } else {
-      reader_.fail(c.line, "",
-                   "imu_sampling must be 'point' or 'interval', not \"" + std::string(value) + "\"");
+      reader_.fail(c.line, "", "imu_sampling must be 'point' or 'interval', not \"" + std::string(value) + "\"");
     }
   }
 }

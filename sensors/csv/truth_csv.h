@@ -45,7 +45,6 @@ class TruthWriter {
 };
 
 std::vector<TruthRow> read_all_truth(const std::string& path);
-void write_all_truth(const std::string& path, const std::vector<TruthRow>& rows,
-                     bool with_velocity = true);
+void write_all_truth(const std::string& path, const std::vector<TruthRow>& rows, bool with_velocity = true);
 
 }  // namespace twinspin::csv

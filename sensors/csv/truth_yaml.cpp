@@ -33,8 +33,7 @@ std::size_t line_of(const YAML::Node& node) {
   return m.line >= 0 ? static_cast<std::size_t>(m.line) + 1 : 0;
 }
 
-double get(const std::string& path, const YAML::Node& map, const std::string& key,
-           const std::string& label) {
+double get(const std::string& path, const YAML::Node& map, const std::string& key, const std::string& label) {
   const YAML::Node node = map[key];
   if (!node) throw YamlError(path, line_of(map), label, "missing key");
   if (!node.IsScalar()) throw YamlError(path, line_of(node), label, "not a number");

@@ -10,8 +10,8 @@ namespace twinspin::testing {
 
 /// P^- = Phi P Phi^T + Q with the full 30x30 Phi, then one joint update of
 /// z = [0 (pseudo-measurement), enc_a, enc_b] with the cross-covariance S.
-inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInput& in, const ErrorFilterOptions& options,
-                       FilterVec& x, FilterMat& P) {
+inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInput& in,
+                       const ErrorFilterOptions& options, FilterVec& x, FilterMat& P) {
   using namespace state;
   const StepModel m = build_step_model(x0, in, options);
   FilterMat Phi = FilterMat::Identity();

@@ -7,9 +7,6 @@
 // the tool targets, so building a test builds the tools it runs.
 #pragma once
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -20,6 +17,8 @@
 #include <system_error>
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #ifndef TWINSPIN_TOOLS_DIR
 #error "TWINSPIN_TOOLS_DIR must be defined (the build directory of the tools; see tests/CMakeLists.txt)"
@@ -68,8 +67,7 @@ class ToolTest : public ::testing::Test {
   /// A fatal failure (not a skip) when the tool has not been built.
   static void require_tool(const std::string& name) {
     const std::filesystem::path p = tool_path(name);
-    ASSERT_TRUE(std::filesystem::exists(p)) << name << " not built: " << p
-                                            << " (build the target " << name << ")";
+    ASSERT_TRUE(std::filesystem::exists(p)) << name << " not built: " << p << " (build the target " << name << ")";
   }
 
   /// path of a file inside this test's temp directory.

@@ -1,7 +1,5 @@
 #include "tools/lib/estimator_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -10,6 +8,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 
 namespace twinspin::tools {
 
@@ -18,7 +17,8 @@ namespace {
 constexpr double kDps = kDeg;             // °/s -> rad/s
 constexpr double kPer100Hz = 1.0 / 10.0;  // sigma per sample at 100 Hz -> density (1/sqrt(100 Hz))
 
-[[noreturn]] void fail(const std::string& file, const YAML::Node& node, const std::string& key, const std::string& why) {
+[[noreturn]] void fail(const std::string& file, const YAML::Node& node, const std::string& key,
+                       const std::string& why) {
   const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
   throw ConfigError(fmt::format("{}:{}: key '{}': {}", file, line, key, why));
 }
@@ -53,11 +53,14 @@ Vec3 vec3(const std::string& file, const YAML::Node& n, const std::string& key, 
 std::string choice(const std::string& file, const YAML::Node& n, const std::string& key,
                    const std::vector<std::string>& allowed) {
   if (!n.IsScalar()) fail(file, n, key, "expected a word");
-  const std::string v = n.Scalar();
+  const std::string& v = n.Scalar();
   for (const auto& a : allowed)
     if (a == v) return v;
   std::string list;
-  for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+  for (const auto& a : allowed) {
+    if (!list.empty()) list += ", ";
+    list += a;
+  }
   fail(file, n, key, fmt::format("'{}' is not one of: {}", v, list));
 }
 
@@ -67,7 +70,7 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
           const std::map<std::string, Handler>& handlers) {
   if (!map.IsMap()) fail(file, map, prefix.empty() ? "(top level)" : prefix, "expected a mapping");
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    const auto key = kv.first.as<std::string>();
     const std::string full = prefix.empty() ? key : prefix + "." + key;
     const auto it = handlers.find(key);
     if (it == handlers.end()) fail(file, kv.first, full, "unknown key");
@@ -77,41 +80,51 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
 
 }  // namespace
 
-EstimatorOptions parse_estimator_config(const std::string& text, const std::string& file, EstimatorOptions o) {
+EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file, EstimatorOptions o) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(fmt::format("{}:{}: {}", file, e.mark.line + 1, e.msg));
   }
   if (root.IsNull()) return o;
   ErrorFilterOptions& f = o.filter;
   const std::map<std::string, Handler> filter = {
-      {"gyro_noise_a_dps", [&](auto& n, auto& k) { f.gyro_noise_density_a = vec3(file, n, k, 0.0, 10.0) * kDps * kPer100Hz; }},
-      {"gyro_noise_b_dps", [&](auto& n, auto& k) { f.gyro_noise_density_b = vec3(file, n, k, 0.0, 10.0) * kDps * kPer100Hz; }},
+      {"gyro_noise_a_dps",
+       [&](auto& n, auto& k) { f.gyro_noise_density_a = vec3(file, n, k, 0.0, 10.0) * kDps * kPer100Hz; }},
+      {"gyro_noise_b_dps",
+       [&](auto& n, auto& k) { f.gyro_noise_density_b = vec3(file, n, k, 0.0, 10.0) * kDps * kPer100Hz; }},
       {"encoder_sigma_deg", [&](auto& n, auto& k) { f.encoder_sigma = number(file, n, k, 0.0, 10.0) * kDeg; }},
-      {"encoder_counts_per_rev", [&](auto& n, auto& k) { f.encoder_quantum = 2.0 * std::numbers::pi / number(file, n, k, 1.0, 1e9); }},
+      {"encoder_counts_per_rev",
+       [&](auto& n, auto& k) { f.encoder_quantum = 2.0 * std::numbers::pi / number(file, n, k, 1.0, 1e9); }},
       {"theta_dps2_rthz", [&](auto& n, auto& k) { f.theta = number(file, n, k, 0.0, 1.0) * kDps; }},
       {"sigma_bias0_dps", [&](auto& n, auto& k) { f.sigma_bias0 = number(file, n, k, 1e-9, 100.0) * kDps; }},
       {"sigma_scale0", [&](auto& n, auto& k) { f.sigma_scale0 = number(file, n, k, 1e-9, 1.0); }},
-      {"sigma_misalignment0_deg", [&](auto& n, auto& k) { f.sigma_misalignment0 = number(file, n, k, 1e-9, 30.0) * kDeg; }},
+      {"sigma_misalignment0_deg",
+       [&](auto& n, auto& k) { f.sigma_misalignment0 = number(file, n, k, 1e-9, 30.0) * kDeg; }},
       {"sigma_delta0_deg", [&](auto& n, auto& k) { f.sigma_delta0 = number(file, n, k, 1e-9, 30.0) * kDeg; }},
-      {"delta_column", [&](auto& n, auto& k) {
-         f.delta_column = choice(file, n, k, {"corrected", "literal"}) == "literal" ? DeltaColumn::kLiteral : DeltaColumn::kCorrected;
+      {"delta_column",
+       [&](auto& n, auto& k) {
+         f.delta_column = choice(file, n, k, {"corrected", "literal"}) == "literal" ? DeltaColumn::kLiteral
+                                                                                    : DeltaColumn::kCorrected;
        }},
       {"correlated_noise", [&](auto& n, auto& k) { f.correlated_noise = boolean(file, n, k); }},
       {"smoothing_half_window_s", [&](auto& n, auto& k) { o.smoothing_half_window = number(file, n, k, 0.0, 0.5); }},
   };
   const std::map<std::string, Handler> attitude = {
-      {"rate_source", [&](auto& n, auto& k) {
-         o.filter.rate_source = choice(file, n, k, {"both_imus", "thesis_imu_b"}) == "both_imus" ? RateSource::kBothImus : RateSource::kThesisImuB;
+      {"rate_source",
+       [&](auto& n, auto& k) {
+         o.filter.rate_source = choice(file, n, k, {"both_imus", "thesis_imu_b"}) == "both_imus"
+                                    ? RateSource::kBothImus
+                                    : RateSource::kThesisImuB;
        }},
       {"coning_correction", [&](auto& n, auto& k) { o.attitude.coning_correction = boolean(file, n, k); }},
-      {"velocity_source", [&](auto& n, auto& k) {
+      {"velocity_source",
+       [&](auto& n, auto& k) {
          const std::string v = choice(file, n, k, {"accelerometers", "none", "external"});
-         o.attitude.velocity_source = v == "none" ? AttitudeOptions::VelocitySource::kNone
-                                    : v == "external" ? AttitudeOptions::VelocitySource::kExternal
-                                                      : AttitudeOptions::VelocitySource::kAccelerometers;
+         o.attitude.velocity_source = v == "none"       ? AttitudeOptions::VelocitySource::kNone
+                                      : v == "external" ? AttitudeOptions::VelocitySource::kExternal
+                                                        : AttitudeOptions::VelocitySource::kAccelerometers;
        }},
       {"level_duration_s", [&](auto& n, auto& k) { o.level_duration = number(file, n, k, 0.0, 3600.0); }},
   };
@@ -127,7 +140,7 @@ EstimatorOptions parse_estimator_config(const std::string& text, const std::stri
   return o;
 }
 
-EstimatorOptions load_estimator_config(const std::string& path, EstimatorOptions base) {
+EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", path));
   std::stringstream ss;
@@ -140,8 +153,10 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
   auto dps100 = [](const Vec3& d) { return d / kDps / kPer100Hz; };
   const Vec3 na = dps100(f.gyro_noise_density_a), nb = dps100(f.gyro_noise_density_b);
   return {
-      fmt::format("filter.gyro_noise_a_dps = [{:.4g}, {:.4g}, {:.4g}] deg/s per sample at 100 Hz", na.x(), na.y(), na.z()),
-      fmt::format("filter.gyro_noise_b_dps = [{:.4g}, {:.4g}, {:.4g}] deg/s per sample at 100 Hz", nb.x(), nb.y(), nb.z()),
+      fmt::format("filter.gyro_noise_a_dps = [{:.4g}, {:.4g}, {:.4g}] deg/s per sample at 100 Hz", na.x(), na.y(),
+                  na.z()),
+      fmt::format("filter.gyro_noise_b_dps = [{:.4g}, {:.4g}, {:.4g}] deg/s per sample at 100 Hz", nb.x(), nb.y(),
+                  nb.z()),
       fmt::format("filter.encoder_sigma_deg = {:.4g} deg", f.encoder_sigma / kDeg),
       fmt::format("filter.encoder_counts_per_rev = {:.0f}", 2.0 * std::numbers::pi / f.encoder_quantum),
       fmt::format("filter.theta_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", f.theta / kDps),
@@ -152,12 +167,13 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("filter.delta_column = {}", f.delta_column == DeltaColumn::kLiteral ? "literal" : "corrected"),
       fmt::format("filter.correlated_noise = {}", f.correlated_noise),
       fmt::format("filter.smoothing_half_window_s = {:.4g} s", o.smoothing_half_window),
-      fmt::format("attitude.rate_source = {}", o.filter.rate_source == RateSource::kBothImus ? "both_imus" : "thesis_imu_b"),
+      fmt::format("attitude.rate_source = {}",
+                  o.filter.rate_source == RateSource::kBothImus ? "both_imus" : "thesis_imu_b"),
       fmt::format("attitude.coning_correction = {}", o.attitude.coning_correction),
       fmt::format("attitude.velocity_source = {}",
                   o.attitude.velocity_source == AttitudeOptions::VelocitySource::kNone       ? "none"
                   : o.attitude.velocity_source == AttitudeOptions::VelocitySource::kExternal ? "external"
-                                                                                              : "accelerometers"),
+                                                                                             : "accelerometers"),
       fmt::format("attitude.level_duration_s = {:.4g} s", o.level_duration),
       fmt::format("site.latitude_deg = {:.6g} deg", o.latitude / kDeg),
       fmt::format("site.height_m = {:.4g} m", o.height),

@@ -17,9 +17,9 @@ class ConfigError : public std::runtime_error {
 };
 
 /// Loads options from a YAML file over the defaults in `base`.
-EstimatorOptions load_estimator_config(const std::string& path, EstimatorOptions base = {});
-/// The same from YAML text (`name` stands for the file in messages).
-EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& name,
+EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base = {});
+/// The same from YAML text (`file` names it in messages).
+EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file,
                                         EstimatorOptions base = {});
 
 /// Every resolved value with its unit, one "key = value unit" line each (for start-up logs).

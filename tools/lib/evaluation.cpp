@@ -23,9 +23,7 @@ constexpr double kPpm = 1e6;
 constexpr std::array<const char*, 3> kAttitudeNames = {"heading", "pitch", "roll"};
 
 /// State indices of the 18 C entries, in state::names() order.
-int c_state(std::size_t i) {
-  return i < 9 ? state::kCA + static_cast<int>(i) : state::kCB + static_cast<int>(i - 9);
-}
+int c_state(std::size_t i) { return i < 9 ? state::kCA + static_cast<int>(i) : state::kCB + static_cast<int>(i - 9); }
 
 /// State indices of the six biases eps_a_x ... eps_b_z.
 int bias_state(std::size_t i) {
@@ -51,8 +49,7 @@ void ErrorAccumulator::add_match(const Estimate& e, const TruthRow& truth) {
   if (window_ == 1) t_first_ = e.t;
   t_final_ = e.t;
 
-  attitude_[0].add(kRad2Deg * wrap_pi(e.euler.heading - truth.euler.heading),
-                   kRad2Deg * e.sigma_euler.heading);
+  attitude_[0].add(kRad2Deg * wrap_pi(e.euler.heading - truth.euler.heading), kRad2Deg * e.sigma_euler.heading);
   attitude_[1].add(kRad2Deg * wrap_pi(e.euler.pitch - truth.euler.pitch), kRad2Deg * e.sigma_euler.pitch);
   attitude_[2].add(kRad2Deg * wrap_pi(e.euler.roll - truth.euler.roll), kRad2Deg * e.sigma_euler.roll);
   for (std::size_t i = 0; i < 6; ++i) {
@@ -159,9 +156,8 @@ std::string json_number(double v) {
 
 void json_group(std::string& out, const std::vector<ErrorStat>& stats, const char* unit) {
   for (const auto& s : stats) {
-    for (const auto& [what, v] : {std::pair<const char*, double>{"rms", s.rms},
-                                  {"final_err", s.final_err},
-                                  {"final_sigma", s.final_sigma}}) {
+    for (const auto& [what, v] :
+         {std::pair<const char*, double>{"rms", s.rms}, {"final_err", s.final_err}, {"final_sigma", s.final_sigma}}) {
       out += ",\n  \"";
       out += s.name;
       out += '_';

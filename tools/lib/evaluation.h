@@ -21,7 +21,7 @@ namespace twinspin::tools {
 
 struct EvalOptions {
   double from_s = -std::numeric_limits<double>::infinity();  // start of the RMS window, s
-  double match_tolerance_s = 1e-9;  // an estimate and a truth row match when |dt| <= this
+  double match_tolerance_s = 1e-9;                           // an estimate and a truth row match when |dt| <= this
 };
 
 /// Statistics of one quantity, in the unit of the group it sits in.
@@ -34,10 +34,10 @@ struct ErrorStat {
 
 struct ErrorTable {
   double from_s = 0.0;
-  std::size_t estimate_rows = 0;   // estimates rows seen
-  std::size_t matched_rows = 0;    // estimates rows with a truth row at the same t
-  std::size_t unmatched_rows = 0;  // estimates rows skipped for want of a truth row
-  std::size_t window_rows = 0;     // matched rows with t >= from_s (the RMS window)
+  std::size_t estimate_rows = 0;                              // estimates rows seen
+  std::size_t matched_rows = 0;                               // estimates rows with a truth row at the same t
+  std::size_t unmatched_rows = 0;                             // estimates rows skipped for want of a truth row
+  std::size_t window_rows = 0;                                // matched rows with t >= from_s (the RMS window)
   double t_first = std::numeric_limits<double>::quiet_NaN();  // first and last t in the window
   double t_final = std::numeric_limits<double>::quiet_NaN();
 
@@ -51,8 +51,7 @@ struct ErrorTable {
 /// Accumulates matched (estimate, truth) pairs; for streaming over large files.
 class ErrorAccumulator {
  public:
-  explicit ErrorAccumulator(std::optional<TruthConstants> constants = std::nullopt,
-                            EvalOptions options = {});
+  explicit ErrorAccumulator(std::optional<TruthConstants> constants = std::nullopt, EvalOptions options = {});
   /// One estimate and the truth row at the same time.
   void add_match(const Estimate& estimate, const TruthRow& truth);
   /// One estimate row that had no truth row.

@@ -1,8 +1,8 @@
 #include "tools/lib/progress.h"
 
-#include <unistd.h>
-
 #include <cstdio>
+
+#include <unistd.h>
 
 namespace twinspin::tools {
 
