@@ -37,7 +37,8 @@ struct Variant {
 
 // Per run (one seed, one variant).
 struct RunResult {
-  double bias_sq[6] = {};  // sum of squared bias errors over t >= 100 s, (rad/s)^2
+  double bias_sq[6] = {};         // sum of squared bias errors over t >= 100 s, (rad/s)^2, output time
+  double bias_sq_lagged[6] = {};  // the same at the filter's own time (lag() samples earlier)
   std::size_t bias_n = 0;
   double scale_err[2] = {}, scale_sigma[2] = {};  // ca_22, cb_11 at the end
   double delta_err = 0, delta_sigma = 0;
@@ -82,9 +83,12 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
     est.process(d.samples[k], e);
     const TruthRow& tr = d.truth[k];
     if (tr.t >= 100.0) {
+      const TruthRow& tl = d.truth[k - est.lag()];
       for (int i = 0; i < 3; ++i) {
         r.bias_sq[i] += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2);
         r.bias_sq[3 + i] += std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
+        r.bias_sq_lagged[i] += std::pow(e.x(kEpsA + i) - tl.bias_a(i), 2);
+        r.bias_sq_lagged[3 + i] += std::pow(e.x(kEpsB + i) - tl.bias_b(i), 2);
       }
       ++r.bias_n;
     }
@@ -222,18 +226,25 @@ int run(int argc, char** argv) {
   };
   const char* bias_names[6] = {"eps_a_x", "eps_a_y", "eps_a_z", "eps_b_x", "eps_b_y", "eps_b_z"};
   const double nan = std::nan("");
-  for (int i = 0; i < 6; ++i) {
-    add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), [&](const Variant& v, const std::vector<RunResult>& rs) {
+  // Bias RMS over t >= 100 s: against the truth at the output time (what a user gets
+  // now) and at the filter's own time, 0.25 s earlier (the bias random walk in between
+  // adds theta sqrt(0.25 s) = 1.1 deg/h in quadrature).
+  auto bias_rms = [nan](double(RunResult::*sums)[6], int i) {
+    return [=](const Variant& v, const std::vector<RunResult>& rs) {
       if (v.baseline) return nan;
       double s = 0;
       std::size_t n = 0;
       for (const auto& r : rs) {
-        s += r.bias_sq[i];
+        s += (r.*sums)[i];
         n += r.bias_n;
       }
       return std::sqrt(s / static_cast<double>(n)) / kDph;
-    });
-  }
+    };
+  };
+  for (int i = 0; i < 6; ++i)
+    add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), bias_rms(&RunResult::bias_sq, i));
+  for (int i = 0; i < 6; ++i)
+    add(fmt::format("{} RMS at filter time [deg/h]", bias_names[i]), bias_rms(&RunResult::bias_sq_lagged, i));
   auto rms_over_seeds = [&](auto get) {
     return [get, nan](const Variant& v, const std::vector<RunResult>& rs) {
       if (v.baseline) return nan;

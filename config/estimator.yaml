@@ -19,7 +19,9 @@ attitude:
   coning_correction: true
   velocity_source: accelerometers           # accelerometers | none | external
   level_duration_s: 10                      # still time at the start averaged for levelling
+  level_tilt_sigma_deg: 0.292               # 1-σ tilt after levelling: accelerometer bias / g (0.05 m/s²)
 site:
   latitude_deg: 59.94
   height_m: 0
   heading_deg: 0                            # initial heading (no magnetometer on the MPU6050)
+  heading_sigma_deg: 1.0                    # its 1-σ

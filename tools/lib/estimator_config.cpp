@@ -127,11 +127,13 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
                                                         : AttitudeOptions::VelocitySource::kAccelerometers;
        }},
       {"level_duration_s", [&](auto& n, auto& k) { o.level_duration = number(file, n, k, 0.0, 3600.0); }},
+      {"level_tilt_sigma_deg", [&](auto& n, auto& k) { o.level_tilt_sigma = number(file, n, k, 0.0, 45.0) * kDeg; }},
   };
   const std::map<std::string, Handler> site = {
       {"latitude_deg", [&](auto& n, auto& k) { o.latitude = number(file, n, k, -90.0, 90.0) * kDeg; }},
       {"height_m", [&](auto& n, auto& k) { o.height = number(file, n, k, -1000.0, 20000.0); }},
       {"heading_deg", [&](auto& n, auto& k) { o.initial_heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
+      {"heading_sigma_deg", [&](auto& n, auto& k) { o.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
   walk(file, root, "",
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
@@ -175,9 +177,11 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
                   : o.attitude.velocity_source == AttitudeOptions::VelocitySource::kExternal ? "external"
                                                                                              : "accelerometers"),
       fmt::format("attitude.level_duration_s = {:.4g} s", o.level_duration),
+      fmt::format("attitude.level_tilt_sigma_deg = {:.4g} deg", o.level_tilt_sigma / kDeg),
       fmt::format("site.latitude_deg = {:.6g} deg", o.latitude / kDeg),
       fmt::format("site.height_m = {:.4g} m", o.height),
       fmt::format("site.heading_deg = {:.4g} deg", o.initial_heading / kDeg),
+      fmt::format("site.heading_sigma_deg = {:.4g} deg", o.initial_heading_sigma / kDeg),
   };
 }
 
