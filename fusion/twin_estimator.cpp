@@ -68,7 +68,7 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
       level_sum_f_ += body_specific_force(s, head_phi_);
       ++level_n_;
     }
-    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) start_attitude(s);
+    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) start_attitude();
     out.mode = Mode::kAlignment;
   } else {
     const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
@@ -80,20 +80,30 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   }
   trace.C_b_n = attitude_.q_b_n().toRotationMatrix();
   trace_.push(trace);
-  out.q_b_n = attitude_.q_b_n();
-  out.euler = attitude_.euler();
-  out.sigma_euler = attitude_sigma();
-  return levelled_;
+  if (out.mode == Mode::kAlignment) {
+    // Still levelling: the attitude levelled from the mean so far, with the prior sigmas.
+    out.euler = levelled_attitude();
+    out.q_b_n = q_b_n_from_euler(out.euler);
+    out.sigma_euler = Euler{options_.initial_heading_sigma, options_.level_tilt_sigma, options_.level_tilt_sigma};
+  } else {
+    out.q_b_n = attitude_.q_b_n();
+    out.euler = attitude_.euler();
+    out.sigma_euler = attitude_sigma();
+  }
+  return true;
 }
 
-void TwinEstimator::start_attitude(const SyncedSample& s) {
-  const Euler e = level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
-  attitude_.init(q_b_n_from_euler(e), options_.latitude, options_.height);
+Euler TwinEstimator::levelled_attitude() const {
+  if (level_n_ == 0) return Euler{options_.initial_heading, 0.0, 0.0};
+  return level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
+}
+
+void TwinEstimator::start_attitude() {
+  attitude_.init(q_b_n_from_euler(levelled_attitude()), options_.latitude, options_.height);
   const double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
   const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
   filter_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
   levelled_ = true;
-  (void)s;
 }
 
 Euler TwinEstimator::attitude_sigma() const {

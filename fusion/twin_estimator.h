@@ -52,9 +52,10 @@ class TwinEstimator {
  public:
   explicit TwinEstimator(const EstimatorOptions& options = {});
 
-  /// Feeds one sample (strictly increasing t). Returns true when `out` holds the
-  /// estimate at sample.t (false only during levelling; `out` then has mode alignment
-  /// and the error states, but no attitude).
+  /// Feeds one sample (strictly increasing t) and puts the estimate at sample.t into
+  /// `out`. During the levelling period `out` has mode alignment and the attitude
+  /// levelled from the accelerometers so far. Returns false only for a sample that
+  /// cannot be placed (time not increasing; counted as invalid, nothing else changes).
   bool process(const SyncedSample& sample, Estimate& out);
 
   [[nodiscard]] const ErrorFilter& filter() const { return filter_; }
@@ -69,7 +70,8 @@ class TwinEstimator {
   void run_filter();
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
-  void start_attitude(const SyncedSample& s);
+  void start_attitude();
+  Euler levelled_attitude() const;
   Euler attitude_sigma() const;
 
   // What the attitude integrated at each sample of the window (for the psi states).

@@ -57,9 +57,9 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
     }
     x_true = true_state(t, rig.constants());
   }
-  // THEN an estimate comes out for every sample after levelling, the dropped samples are
+  // THEN an estimate comes out for every sample, the dropped samples are
   // counted, the attitude stays within a fraction of a degree through and after the gap,
-  EXPECT_GE(produced, rig.sample_count() - static_cast<std::uint64_t>(10.0 * so.rate_hz) - 1);
+  EXPECT_EQ(produced, rig.sample_count());
   EXPECT_EQ(est.stats().invalid_samples, dropped);
   EXPECT_LT(worst_in_gap, 0.2 * kDeg);
   EXPECT_LT(worst_after, 0.3 * kDeg);

@@ -120,8 +120,7 @@ TEST_F(ToolsPipeline, GoldenReplayMeetsTheAccuracy) {
   const double rows = json_value(replay_out, "rows");
   const double written = json_value(replay_out, "written");
   EXPECT_EQ(rows, 18000.0) << replay_out;
-  EXPECT_GE(written, 17000.0) << replay_out;
-  EXPECT_LT(written, rows) << "the levelling rows are not written: " << replay_out;
+  EXPECT_EQ(written, rows) << "a row for every input row, levelling included: " << replay_out;
 
   // AND the estimates file has the documented header and as many data lines as reported
   const CsvText est = parse_csv_text(slurp(path("p.est.csv")));
