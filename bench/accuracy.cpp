@@ -18,6 +18,7 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 namespace twinspin {
@@ -320,11 +321,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench_accuracy: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return twinspin::tools::guarded_main("bench_accuracy", run, argc, argv); }

@@ -21,10 +21,6 @@ Eigen::Matrix<double, 6, 1> gyro_noise_variance(const ErrorFilterOptions& o, dou
 // Table-angle rates f = [-r_y, r_x] (MODEL.md §5, eq. (5)).
 Eigen::Vector2d rates_of(const Vec3& r) { return {-r.y(), r.x()}; }
 
-// A variance floor for a table angle whose gyro rows are missing: the angle is then
-// held and the encoder alone carries it; (0.5 rad/s * dt)^2 covers the modulation law.
-constexpr double kHeldRateSigma = 0.5;  // rad/s
-
 void add_bias_noise(FilterMat& P, double q_bias) {
   for (int i = 0; i < 3; ++i) {
     P(kEpsA + i, kEpsA + i) += q_bias;
@@ -185,7 +181,7 @@ StepReport ErrorFilter::step(const FilterInput& in) {
     rep.pseudo_innovation = nu;
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
-    const double q = kHeldRateSigma * in.dt;
+    const double q = options_.held_rate_sigma * in.dt;
     P_(kPhiA, kPhiA) += q * q;
     P_(kPhiB, kPhiB) += q * q;
     add_bias_noise(P_, options_.theta * options_.theta * in.dt);

@@ -31,6 +31,10 @@ struct ErrorFilterOptions {
   /// Account for the gyro noise that drives phiA, phiB and also enters the
   /// pseudo-measurement (MODEL.md §5 "Correlated noise"). Off only for comparison.
   bool correlated_noise = true;
+  /// While a gyro row is missing the table angles are held and carried by the encoders;
+  /// their variance grows by (held_rate_sigma dt)^2 per step (0.5 rad/s covers the
+  /// modulation law's peak rate of 0.49 rad/s), rad/s.
+  double held_rate_sigma = 0.5;
   /// Body rate for the attitude (MODEL.md §6); the attitude-error states follow it.
   RateSource rate_source = RateSource::kBothImus;
 };

@@ -18,6 +18,7 @@
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
 #include "tools/lib/evaluation.h"
+#include "tools/lib/guarded_main.h"
 
 namespace {
 
@@ -112,13 +113,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    // Only a programming error (CLI11 option set-up) or std::bad_alloc gets here: end
-    // abnormally, as std::terminate would, but name the error.
-    std::fprintf(stderr, "twinspin-eval: internal error: %s\n", e.what());
-    std::abort();
-  }
-}
+int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-eval", run, argc, argv); }

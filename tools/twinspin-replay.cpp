@@ -10,6 +10,7 @@
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/samples_csv.h"
 #include "tools/lib/estimator_config.h"
+#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 using namespace twinspin;
@@ -117,12 +118,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const std::exception& e) {
-    // Only a programming error (CLI11 option set-up) or std::bad_alloc gets here.
-    std::fprintf(stderr, "twinspin-replay: internal error: %s\n", e.what());
-    std::abort();
-  }
-}
+int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-replay", run, argc, argv); }

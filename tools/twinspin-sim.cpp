@@ -25,6 +25,7 @@
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
 #include "sensors/sim/rig_simulator.h"
+#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 namespace {
@@ -104,7 +105,7 @@ void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& p
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int run(int argc, char** argv) {
   CLI::App app{
       "Simulate the twinspin rig: two MEMS IMUs on two single-axis turntables (MODEL.md §4, eq. (1)),\n"
       "with the sensor errors of Table 1 drawn from the seed. Writes PREFIX.samples.csv (gyro and\n"
@@ -222,3 +223,5 @@ int main(int argc, char** argv) {
   }
   return kExitOk;
 }
+
+int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-sim", run, argc, argv); }
