@@ -60,6 +60,7 @@ void state_update(FilterVec& x, FilterMat& P, int index, double innovation, doub
 
 StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o) {
   StepModel m;
+  m.x_lin = xf;
   const StateVec x = xf.head<kN>();
   const double dt = in.dt;
   const Eigen::Vector2d phi0(x(kPhiA), x(kPhiB));
@@ -152,9 +153,19 @@ Vec3 ErrorFilter::body_rate(double phi_a, double phi_b, const RateReadings& j) c
 }
 
 StepReport ErrorFilter::step(const FilterInput& in) {
+  if (!in.gyro_valid) return apply(nullptr, in);
+  const StepModel m = build_step_model(x_, in, options_);
+  return apply(&m, in);
+}
+
+StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   StepReport rep;
-  if (in.gyro_valid) {
-    const StepModel m = build_step_model(x_, in, options_);
+  if (model != nullptr) {
+    const StepModel& m = *model;
+    // A model linearised elsewhere (a bank's shared point): first-order shift of the
+    // predicted means to this filter's state. dx is exactly zero for its own model.
+    const FilterVec dx = x_ - m.x_lin;
+    const Eigen::Matrix<double, kDynRows, 1> shift = m.A_rows * dx;
     // Covariance prediction P^- = Phi P Phi^T + Q with Phi = I except the rows kDynIndex
     // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
     // and N A_rows^T the corner where both meet.
@@ -166,17 +177,17 @@ StepReport ErrorFilter::step(const FilterInput& in) {
     }
     for (int i = 0; i < kDynRows; ++i)
       for (int j = 0; j < kDynRows; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
-    add_bias_noise(P_, m.q_bias);
-    x_(kPhiA) = m.phi_next(0);
-    x_(kPhiB) = m.phi_next(1);
-    x_.segment<3>(kPsi) += m.psi_shift;
+    add_bias_noise(P_, options_.theta * options_.theta * in.dt);  // this filter's own theta
+    x_(kPhiA) = m.phi_next(0) + shift(0);
+    x_(kPhiB) = m.phi_next(1) + shift(1);
+    x_.segment<3>(kPsi) = m.x_lin.segment<3>(kPsi) + m.psi_shift + shift.tail<3>();
 
     // Pseudo-measurement 0 = r_z + G(3,:) v with the correlated-noise gain. The residual
     // was evaluated at the prior state; to first order the innovation at the predicted
     // state is the same (x~ is not changed by the prediction, phi_mid is the same point).
     FilterVec s = FilterVec::Zero();
     for (int i = 0; i < kDynRows; ++i) s(kDynIndex[i]) = m.S_cross(i);
-    const double nu = -m.pseudo_residual;
+    const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
     rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep);
     rep.pseudo_innovation = nu;
   } else {

@@ -65,6 +65,21 @@ inline constexpr int kDynRows = 5;  // phiA, phiB, psi_x, psi_y, psi_z
 inline constexpr std::array<int, kDynRows> kDynIndex = {state::kPhiA, state::kPhiB, state::kPsi, state::kPsi + 1,
                                                         state::kPsi + 2};
 
+/// The pieces of one step that do not depend on the current covariance, shared by the
+/// structured step and the dense reference (tests) so both implement the same model.
+struct StepModel {
+  FilterVec x_lin;                                     // the linearisation point
+  Eigen::Vector2d phi_next;                            // predicted table angles
+  Vec3 psi_shift = Vec3::Zero();                       // predicted psi_k - psi_{k-1}
+  Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
+  Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
+  double q_bias = 0.0;                                 // theta^2 dt on each bias state
+  FilterRow H_pseudo;                                  // dr_z/dx at phi_mid
+  double pseudo_residual = 0.0;                        // r_z at the prediction
+  double R_pseudo = 0.0;                               // G(3,:) R_v G(3,:)^T
+  Eigen::Matrix<double, kDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
+};
+
 class ErrorFilter {
  public:
   explicit ErrorFilter(const ErrorFilterOptions& options = {});
@@ -79,8 +94,14 @@ class ErrorFilter {
   /// The caller has removed psi from its attitude: psi = 0 (covariance unchanged).
   void clear_attitude_error();
 
-  /// One predict + update step over an interval (structured, allocation-free).
+  /// One predict + update step over an interval (structured, allocation-free):
+  /// apply(build_step_model(x(), in, options()), in).
   StepReport step(const FilterInput& in);
+  /// The step with a model built elsewhere — at this filter's state it is step(); at a
+  /// point shared by several filters (a grid bank: the model does not depend on theta)
+  /// the predicted means are shifted to this filter's state to first order. The bias
+  /// process noise is always this filter's theta. nullptr: the gyro rows are missing.
+  StepReport apply(const StepModel* model, const FilterInput& in);
 
   /// Table-angle rates [phiA_dot, phiB_dot] (rad/s) of the current error estimate for
   /// the readings j at angles (phi_a, phi_b): f = [-r_y, r_x].
@@ -105,20 +126,6 @@ class ErrorFilter {
   ErrorFilterOptions options_;
   FilterVec x_ = FilterVec::Zero();
   FilterMat P_ = FilterMat::Identity();
-};
-
-/// The pieces of one step that do not depend on the current covariance, shared by the
-/// structured step and the dense reference (tests) so both implement the same model.
-struct StepModel {
-  Eigen::Vector2d phi_next;                            // predicted table angles
-  Vec3 psi_shift = Vec3::Zero();                       // predicted psi_k - psi_{k-1}
-  Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
-  Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
-  double q_bias = 0.0;                                 // theta^2 dt on each bias state
-  FilterRow H_pseudo;                                  // dr_z/dx at phi_mid
-  double pseudo_residual = 0.0;                        // r_z at the prediction
-  double R_pseudo = 0.0;                               // G(3,:) R_v G(3,:)^T
-  Eigen::Matrix<double, kDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
 };
 
 /// Builds the StepModel at state x for one interval.

@@ -168,3 +168,61 @@ TEST(ErrorFilterStep, CovarianceStaysSymmetricPositive) {
 
 }  // namespace
 }  // namespace twinspin
+
+namespace twinspin {
+namespace {
+
+TEST(ErrorFilterApply, OwnModelIsStepBitForBit) {
+  std::mt19937_64 rng(31);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Case c = random_case(rng);
+    ErrorFilter a(c.options), b(c.options);
+    a.reset(c.x, c.P);
+    b.reset(c.x, c.P);
+    a.step(c.in);
+    const StepModel m = build_step_model(c.x, c.in, c.options);
+    b.apply(&m, c.in);
+    EXPECT_EQ(a.x(), b.x());
+    EXPECT_EQ(a.P(), b.P());
+  }
+}
+
+TEST(ErrorFilterApply, SharedLinearisationShiftsTheMeansToFirstOrder) {
+  // A bank may build one model at a shared point x_bar and apply it to filters at x_j:
+  // the predicted means then differ from the filter's own step at second order in
+  // x_j - x_bar, the covariance at first order; a theta that differs from the builder's is
+  // used. (The gain depends on P, so the updates are made negligible here to look at the
+  // prediction: no encoders, gyro noise so large that the pseudo-measurement weighs ~0.)
+  std::mt19937_64 rng(32);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    Case c = random_case(rng);
+    c.in.enc_a_valid = c.in.enc_b_valid = false;
+    c.options.gyro_noise_density_a = c.options.gyro_noise_density_b = Vec3::Constant(1e4);
+    c.options.correlated_noise = false;  // else the (equally huge) cross term keeps the gain
+    // The Jacobian's coefficients come from the F readings; where they equal the data it
+    // is the exact derivative of the prediction (else they differ by the reading noise).
+    c.in.gyro.gyro_a_f = c.in.gyro.gyro_a;
+    c.in.gyro.gyro_b_f = c.in.gyro.gyro_b;
+    FilterVec x_bar = c.x;
+    for (int i = 0; i < kNF; ++i) x_bar(i) += 1e-6 * n(rng);
+    ErrorFilterOptions own = c.options;
+    own.theta = 3.0 * c.options.theta;
+    ErrorFilter a(own), b(own);
+    a.reset(c.x, c.P);
+    b.reset(c.x, c.P);
+    a.step(c.in);
+    const StepModel shared = build_step_model(x_bar, c.in, c.options);
+    b.apply(&shared, c.in);
+    Eigen::Index worst = 0;
+    (a.x() - b.x()).cwiseAbs().maxCoeff(&worst);
+    EXPECT_LT((a.x() - b.x()).cwiseAbs().maxCoeff(), 1e-10) << "trial " << trial << " state " << worst;
+    const Eigen::Matrix<double, kN, kN> Pa = a.P().topLeftCorner<kN, kN>(), Pb = b.P().topLeftCorner<kN, kN>();
+    EXPECT_LT(rel_diff(Pb, Pa), 1e-4) << "trial " << trial;
+    // Without the shift the means would be off at first order.
+    EXPECT_GT((shared.phi_next - build_step_model(c.x, c.in, c.options).phi_next).cwiseAbs().maxCoeff(), 1e-8);
+  }
+}
+
+}  // namespace
+}  // namespace twinspin
