@@ -173,9 +173,10 @@ int run(int argc, char** argv) {
       {"raw-F", false, DeltaColumn::kCorrected, 0.0, RateSource::kBothImus},
       {"single-IMU", true},
   };
-  if (!only.empty())
+  if (!only.empty()) {
     std::erase_if(variants,
                   [&](const Variant& v) { return std::find(only.begin(), only.end(), v.name) == only.end(); });
+  }
 
   std::vector<std::vector<RunResult>> results(variants.size(), std::vector<RunResult>(seeds));
   std::mutex mu;
@@ -209,6 +210,7 @@ int run(int argc, char** argv) {
     }
   };
   std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads));
   for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   progress.finish();
@@ -291,12 +293,12 @@ int run(int argc, char** argv) {
 
   if (json) {
     std::string out =
-        fmt::format("{{\"seeds\": {}, \"duration_s\": {}, \"rate_hz\": {}, \"variants\": {{", seeds, duration, rate);
+        fmt::format(R"({{"seeds": {}, "duration_s": {}, "rate_hz": {}, "variants": {{)", seeds, duration, rate);
     for (std::size_t v = 0; v < variants.size(); ++v) {
-      out += fmt::format("{}\"{}\": {{", v ? ", " : "", variants[v].name);
+      out += fmt::format("{}\"{}\": {{", v != 0 ? ", " : "", variants[v].name);
       for (std::size_t i = 0; i < rows.size(); ++i) {
         const double x = rows[i].values[v];
-        out += fmt::format("{}\"{}\": {}", i ? ", " : "", rows[i].name,
+        out += fmt::format("{}\"{}\": {}", i != 0 ? ", " : "", rows[i].name,
                            std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
       }
       out += "}";

@@ -1,6 +1,6 @@
 // Google Benchmark: one error-filter step, structured (fusion/) against the dense
-// reference (tests/support/dense_step.h); one estimator step (filter + smoother +
-// attitude) on simulated paper-scenario samples.
+// reference (tests/support/dense_step.h), and its two halves (model building, applying).
+// The whole estimator per sample: bench/replay_speed.cpp.
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -61,6 +61,25 @@ void BM_DenseStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DenseStep);
+
+void BM_BuildModelOnly(benchmark::State& state) {
+  // The covariance-free, theta-free part of a step (shareable across a bank).
+  const StepCase c = make_case();
+  for ([[maybe_unused]] auto _ : state) benchmark::DoNotOptimize(build_step_model(c.x, c.in, c.options));
+}
+BENCHMARK(BM_BuildModelOnly);
+
+void BM_ApplyOnly(benchmark::State& state) {
+  // The per-filter part of a step with a prebuilt model (what each bank member costs).
+  const StepCase c = make_case();
+  const StepModel m = build_step_model(c.x, c.in, c.options);
+  ErrorFilter f(c.options);
+  for ([[maybe_unused]] auto _ : state) {
+    f.reset(c.x, c.P);
+    benchmark::DoNotOptimize(f.apply(&m, c.in));
+  }
+}
+BENCHMARK(BM_ApplyOnly);
 
 void BM_ResetOnly(benchmark::State& state) {
   // The cost of copying x and P that BM_StructuredStep includes.

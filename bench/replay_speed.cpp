@@ -81,7 +81,7 @@ BENCHMARK(BM_ReplayHour)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealT
 void BM_ProcessSteadyState(benchmark::State& state) {
   const Recording& rec = paper_hour();
   const EstimatorOptions options;
-  const std::size_t warm_up = static_cast<std::size_t>(0.2 * static_cast<double>(rec.samples.size()));  // 720 s
+  const auto warm_up = static_cast<std::size_t>(0.2 * static_cast<double>(rec.samples.size()));  // 720 s
   Estimate out;
   auto estimator = std::make_unique<TwinEstimator>(options);
   std::size_t k = 0;

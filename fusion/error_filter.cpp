@@ -34,27 +34,34 @@ void accumulate(StepReport& rep, double innovation, double S) {
   rep.log_likelihood += -0.5 * (std::log(2.0 * std::numbers::pi * S) + innovation * innovation / S);
 }
 
+// The updates keep only the lower triangle of P current (symmetric rank-1 updates at half
+// the cost); restore_symmetry() copies it to the upper one at the end of the step.
+
 // Scalar update with the cross-covariance vector s between the prediction error and the
-// measurement noise (zero for independent noise); c = P h^T + s.
+// measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
 double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
                          double R, StepReport& rep) {
   const FilterVec Pht = P * h.transpose();
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
-  P.noalias() -= (c / S) * c.transpose();
+  P.selfadjointView<Eigen::Lower>().rankUpdate(c, -1.0 / S);
   accumulate(rep, innovation, S);
   return S;
 }
 
-// A measurement of one state (encoder), without the dense product.
+// A measurement of one state (encoder), without the dense product; reads P's lower triangle.
 void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep) {
-  const FilterVec c = P.col(index);
+  FilterVec c;
+  c.head(index) = P.row(index).head(index).transpose();
+  c.tail(kNF - index) = P.col(index).tail(kNF - index);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
-  P.noalias() -= (c / S) * c.transpose();
+  P.selfadjointView<Eigen::Lower>().rankUpdate(c, -1.0 / S);
   accumulate(rep, innovation, S);
 }
+
+void restore_symmetry(FilterMat& P) { P.triangularView<Eigen::StrictlyUpper>() = P.transpose(); }
 
 }  // namespace
 
@@ -169,11 +176,12 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // Covariance prediction P^- = Phi P Phi^T + Q with Phi = I except the rows kDynIndex
     // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
     // and N A_rows^T the corner where both meet.
-    const Eigen::Matrix<double, kDynRows, kNF> N = m.A_rows * P_;
-    const Eigen::Matrix<double, kDynRows, kDynRows> corner = N * m.A_rows.transpose() + m.Q_dyn;
+    // Computed as P A_rows^T (P is symmetric): column-major matrix-vector products.
+    const Eigen::Matrix<double, kNF, kDynRows> Nt = P_ * m.A_rows.transpose();
+    const Eigen::Matrix<double, kDynRows, kDynRows> corner = m.A_rows * Nt + m.Q_dyn;
     for (int i = 0; i < kDynRows; ++i) {
-      P_.row(kDynIndex[i]) = N.row(i);
-      P_.col(kDynIndex[i]) = N.row(i).transpose();
+      P_.col(kDynIndex[i]) = Nt.col(i);
+      P_.row(kDynIndex[i]) = Nt.col(i).transpose();
     }
     for (int i = 0; i < kDynRows; ++i)
       for (int j = 0; j < kDynRows; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
@@ -201,7 +209,7 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   const double R_enc = encoder_variance();
   if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep);
   if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep);
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  restore_symmetry(P_);
   return rep;
 }
 

@@ -201,13 +201,14 @@ TEST_F(CsvTest, TruthRoundTripIsBitExact) {
 TEST_F(CsvTest, TruthYamlRoundTripIsBitExact) {
   ValueSource v;
   TruthConstants in;
-  for (int r = 0; r < 3; ++r)
+  for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       in.C_a(r, c) = v.next();
       in.C_b(r, c) = v.next();
       in.forward_a(r, c) = v.next();
       in.forward_b(r, c) = v.next();
     }
+  }
   in.delta = 0.0174532925199432957;
   in.acc_bias_a = v.vec();
   in.acc_bias_b = v.vec();
@@ -215,13 +216,14 @@ TEST_F(CsvTest, TruthYamlRoundTripIsBitExact) {
   const std::string p = path("x.truth.yaml");
   csv::write_truth_yaml(p, in);
   const TruthConstants out = csv::read_truth_yaml(p);
-  for (int r = 0; r < 3; ++r)
+  for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) {
       expect_same(out.C_a(r, c), in.C_a(r, c), "C_a");
       expect_same(out.C_b(r, c), in.C_b(r, c), "C_b");
       expect_same(out.forward_a(r, c), in.forward_a(r, c), "forward_a");
       expect_same(out.forward_b(r, c), in.forward_b(r, c), "forward_b");
     }
+  }
   expect_same(out.delta, in.delta, "delta");
   expect_same(out.acc_bias_a, in.acc_bias_a, "acc_bias_a");
   expect_same(out.acc_bias_b, in.acc_bias_b, "acc_bias_b");
@@ -663,6 +665,7 @@ TEST(Evaluation, HeadingErrorWrapsAround) {
 
 TEST(Evaluation, RmsOverTheWindowFromAndDecimatedEstimates) {
   std::vector<TruthRow> truth;
+  truth.reserve(10);
   for (int k = 0; k < 10; ++k) truth.push_back(truth_at(k));
   // Estimates at t = 0, 2, 4, 6, 8 and one at 8.5 that has no truth row.
   std::vector<Estimate> est;

@@ -233,7 +233,10 @@ TEST(SimProfiles, PaperAnglesFollowEquation10AndStayStillFor600s) {
 void expect_consistent_derivatives(const MotionProfile& p, double t_end) {
   const std::vector<double> bps = p.breakpoints(t_end);
   const double h = 1e-5;
-  for (double t = 0.37; t < t_end; t += 1.713) {
+  // t = 0.37, 0.37 + 1.713, ... below t_end (an integer counter: no accumulated rounding).
+  const double t0 = 0.37, dt = 1.713;
+  for (int k = 0; t0 + k * dt < t_end; ++k) {
+    const double t = t0 + k * dt;
     bool near_bp = false;
     for (double b : bps) near_bp = near_bp || std::abs(t - b) < 2.0 * h;
     if (near_bp) continue;
@@ -281,7 +284,8 @@ TEST(SimProfiles, RandomProfileIsSeededAndStartsContinuously) {
   EXPECT_EQ(a->at(77.7).euler.heading, b->at(77.7).euler.heading);
   EXPECT_NE(a->at(77.7).euler.heading, c->at(77.7).euler.heading);
   EXPECT_NEAR(a->at(10.0 + 1e-9).euler.pitch, 0.0, 1e-8);
-  for (double t = 0.0; t < 2000.0; t += 0.77) {
+  for (int k = 0; k * 0.77 < 2000.0; ++k) {  // t = 0, 0.77, 1.54, ... below 2000 s
+    const double t = k * 0.77;
     EXPECT_LE(std::abs(a->at(t).euler.pitch), po.random_max_amplitude.y() + 1e-12);
     EXPECT_LE(std::abs(a->at(t).euler.heading), po.random_max_amplitude.x() + 1e-12);
   }

@@ -40,7 +40,7 @@ std::vector<std::string> split_fields(const std::string& line) {
 
 std::string join_fields(const std::vector<std::string>& fields) {
   std::string s;
-  for (std::size_t i = 0; i < fields.size(); ++i) s += (i ? "," : "") + fields[i];
+  for (std::size_t i = 0; i < fields.size(); ++i) s += (i != 0 ? "," : "") + fields[i];
   return s;
 }
 

@@ -186,7 +186,7 @@ std::size_t CsvReader::require(std::string_view name) const {
   throw CsvError(path_, header_line_, std::string(name), "required column missing from the header");
 }
 
-void CsvReader::split(Row& row) const {
+void CsvReader::split(Row& row) {
   row.fields_.clear();
   const std::string& s = row.text_;
   std::size_t begin = 0;

@@ -129,7 +129,7 @@ class CsvReader {
  private:
   bool read_line(std::string& line);
   bool read_data_line(std::string& line);
-  void split(Row& row) const;
+  static void split(Row& row);
 
   std::string path_;
   std::string time_column_;

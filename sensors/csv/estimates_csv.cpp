@@ -57,7 +57,7 @@ std::vector<std::string> with_extra(std::vector<std::string> extra) {
 }
 }  // namespace
 
-EstimatesWriter::EstimatesWriter(const std::string& path, std::vector<std::string> extra_columns)
+EstimatesWriter::EstimatesWriter(const std::string& path, const std::vector<std::string>& extra_columns)
     : writer_(path, with_extra(extra_columns),
               {"twinspin estimates (DATA-FORMATS.md); SI units: s, rad, rad/s, theta rad/s^2/sqrt(Hz); "
                "sigma_* = 1-sigma"}),
@@ -90,7 +90,8 @@ void EstimatesWriter::write(const Estimate& e, std::span<const double> extra) {
 
 // ---- reader ----------------------------------------------------------------------------
 
-EstimatesReader::EstimatesReader(const std::string& path, std::vector<std::string> extra_columns) : reader_(path, "t") {
+EstimatesReader::EstimatesReader(const std::string& path, const std::vector<std::string>& extra_columns)
+    : reader_(path, "t") {
   const auto& names = estimates_columns();
   index_.reserve(kNColumns);
   for (const auto& n : names) index_.push_back(reader_.require(n));

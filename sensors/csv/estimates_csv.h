@@ -29,7 +29,7 @@ std::optional<Mode> parse_mode(std::string_view text);
 class EstimatesWriter {
  public:
   /// extra_columns: names of additional numeric columns after mode (e.g. bank weights).
-  explicit EstimatesWriter(const std::string& path, std::vector<std::string> extra_columns = {});
+  explicit EstimatesWriter(const std::string& path, const std::vector<std::string>& extra_columns = {});
   /// One row. extra must have one value per extra column (std::invalid_argument
   /// otherwise). CsvError when t does not strictly increase.
   void write(const Estimate& estimate, std::span<const double> extra = {});
@@ -43,7 +43,7 @@ class EstimatesWriter {
 class EstimatesReader {
  public:
   /// extra_columns: additional numeric columns to read (required when listed; "nan" ok).
-  explicit EstimatesReader(const std::string& path, std::vector<std::string> extra_columns = {});
+  explicit EstimatesReader(const std::string& path, const std::vector<std::string>& extra_columns = {});
   /// Next row; false at end of file. CsvError on bad rows or an unknown mode.
   bool next(Estimate& estimate);
   /// The extra columns' values of the row last read by next(), in the constructor's order.

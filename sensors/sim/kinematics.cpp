@@ -6,14 +6,14 @@
 
 namespace twinspin::sim {
 
-Vec3 omega_nb_b_from_euler_rates(const Euler& e, const Euler& r) {
+Vec3 omega_nb_b_from_euler_rates(const Euler& euler, const Euler& euler_rate) {
   // The product of the header written out:
   //   u = R_x(theta)^T [0, 0, -psi_dot] + [theta_dot, 0, 0] = [theta_dot, -s_th psi_dot, -c_th psi_dot],
   //   omega = R_y(gamma)^T u + [0, gamma_dot, 0],  R_y(gamma)^T = [c_g 0 -s_g; 0 1 0; s_g 0 c_g].
-  const double sg = std::sin(e.roll), cg = std::cos(e.roll);
-  const double st = std::sin(e.pitch), ct = std::cos(e.pitch);
-  const Vec3 u(r.pitch, -st * r.heading, -ct * r.heading);
-  return Vec3(cg * u.x() - sg * u.z(), u.y() + r.roll, sg * u.x() + cg * u.z());
+  const double sg = std::sin(euler.roll), cg = std::cos(euler.roll);
+  const double st = std::sin(euler.pitch), ct = std::cos(euler.pitch);
+  const Vec3 u(euler_rate.pitch, -st * euler_rate.heading, -ct * euler_rate.heading);
+  return Vec3(cg * u.x() - sg * u.z(), u.y() + euler_rate.roll, sg * u.x() + cg * u.z());
 }
 
 Vec3 position_rate(const Position& p, const Vec3& v_n) {

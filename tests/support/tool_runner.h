@@ -54,7 +54,7 @@ class ToolTest : public ::testing::Test {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = std::string(info->test_suite_name()) + "_" + info->name();
     for (char& c : name)
-      if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';  // parameterised names have '/'
+      if (std::isalnum(static_cast<unsigned char>(c)) == 0) c = '_';  // parameterised names have '/'
     dir_ = std::filesystem::temp_directory_path() / ("twinspin_test_" + std::to_string(::getpid()) + "_" + name);
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);

@@ -71,7 +71,9 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
   if (!map.IsMap()) fail(file, map, prefix.empty() ? "(top level)" : prefix, "expected a mapping");
   for (const auto& kv : map) {
     const auto key = kv.first.as<std::string>();
-    const std::string full = prefix.empty() ? key : prefix + "." + key;
+    std::string full = prefix;  // "prefix.key", or "key" at the top level
+    if (!full.empty()) full += '.';
+    full += key;
     const auto it = handlers.find(key);
     if (it == handlers.end()) fail(file, kv.first, full, "unknown key");
     it->second(kv.second, full);
@@ -80,15 +82,15 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
 
 }  // namespace
 
-EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file, EstimatorOptions o) {
+EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file, EstimatorOptions base) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(fmt::format("{}:{}: {}", file, e.mark.line + 1, e.msg));
   }
-  if (root.IsNull()) return o;
-  ErrorFilterOptions& f = o.filter;
+  if (root.IsNull()) return base;
+  ErrorFilterOptions& f = base.filter;
   const std::map<std::string, Handler> filter = {
       {"gyro_noise_a_dps",
        [&](auto& n, auto& k) { f.gyro_noise_density_a = vec3(file, n, k, 0.0, 10.0) * kDps * kPer100Hz; }},
@@ -109,37 +111,38 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
                                                                                     : DeltaColumn::kCorrected;
        }},
       {"correlated_noise", [&](auto& n, auto& k) { f.correlated_noise = boolean(file, n, k); }},
-      {"smoothing_half_window_s", [&](auto& n, auto& k) { o.smoothing_half_window = number(file, n, k, 0.0, 0.5); }},
+      {"smoothing_half_window_s", [&](auto& n, auto& k) { base.smoothing_half_window = number(file, n, k, 0.0, 0.5); }},
   };
   const std::map<std::string, Handler> attitude = {
       {"rate_source",
        [&](auto& n, auto& k) {
-         o.filter.rate_source = choice(file, n, k, {"both_imus", "thesis_imu_b"}) == "both_imus"
-                                    ? RateSource::kBothImus
-                                    : RateSource::kThesisImuB;
+         base.filter.rate_source = choice(file, n, k, {"both_imus", "thesis_imu_b"}) == "both_imus"
+                                       ? RateSource::kBothImus
+                                       : RateSource::kThesisImuB;
        }},
-      {"coning_correction", [&](auto& n, auto& k) { o.attitude.coning_correction = boolean(file, n, k); }},
+      {"coning_correction", [&](auto& n, auto& k) { base.attitude.coning_correction = boolean(file, n, k); }},
       {"velocity_source",
        [&](auto& n, auto& k) {
          const std::string v = choice(file, n, k, {"accelerometers", "none", "external"});
-         o.attitude.velocity_source = v == "none"       ? AttitudeOptions::VelocitySource::kNone
-                                      : v == "external" ? AttitudeOptions::VelocitySource::kExternal
-                                                        : AttitudeOptions::VelocitySource::kAccelerometers;
+         base.attitude.velocity_source = v == "none"       ? AttitudeOptions::VelocitySource::kNone
+                                         : v == "external" ? AttitudeOptions::VelocitySource::kExternal
+                                                           : AttitudeOptions::VelocitySource::kAccelerometers;
        }},
-      {"level_duration_s", [&](auto& n, auto& k) { o.level_duration = number(file, n, k, 0.0, 3600.0); }},
-      {"level_tilt_sigma_deg", [&](auto& n, auto& k) { o.level_tilt_sigma = number(file, n, k, 0.0, 45.0) * kDeg; }},
+      {"level_duration_s", [&](auto& n, auto& k) { base.level_duration = number(file, n, k, 0.0, 3600.0); }},
+      {"level_tilt_sigma_deg", [&](auto& n, auto& k) { base.level_tilt_sigma = number(file, n, k, 0.0, 45.0) * kDeg; }},
   };
   const std::map<std::string, Handler> site = {
-      {"latitude_deg", [&](auto& n, auto& k) { o.latitude = number(file, n, k, -90.0, 90.0) * kDeg; }},
-      {"height_m", [&](auto& n, auto& k) { o.height = number(file, n, k, -1000.0, 20000.0); }},
-      {"heading_deg", [&](auto& n, auto& k) { o.initial_heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
-      {"heading_sigma_deg", [&](auto& n, auto& k) { o.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
+      {"latitude_deg", [&](auto& n, auto& k) { base.latitude = number(file, n, k, -90.0, 90.0) * kDeg; }},
+      {"height_m", [&](auto& n, auto& k) { base.height = number(file, n, k, -1000.0, 20000.0); }},
+      {"heading_deg", [&](auto& n, auto& k) { base.initial_heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
+      {"heading_sigma_deg",
+       [&](auto& n, auto& k) { base.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
   walk(file, root, "",
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }}});
-  return o;
+  return base;
 }
 
 EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base) {
