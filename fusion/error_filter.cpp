@@ -74,9 +74,11 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   const Eigen::Vector2d f0 = rates_of(rate_residual(x, phi0(0), phi0(1), in.gyro, o.delta_column));
   const Eigen::Vector2d phi_mid = phi0 + 0.5 * dt * f0;
 
-  Mat3xN R;
-  Mat3x6 G;
-  const Vec3 r = rate_residual_jacobian(x, phi_mid(0), phi_mid(1), in.gyro, o.delta_column, R, G);
+  RateJacobians J;
+  rate_model_jacobians(x, phi_mid(0), phi_mid(1), in.gyro, o.delta_column, o.rate_source, in.attitude_active, J);
+  const Mat3xN& R = J.dr_dx;
+  const Mat3x6& G = J.G;
+  const Vec3& r = J.r;
   m.phi_next = phi0 + dt * rates_of(r);
 
   // Rows of Phi (I + dt A) and of Gamma for phiA, phiB, psi.
@@ -87,12 +89,9 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   Gamma.row(0) = -dt * G.row(1);
   Gamma.row(1) = dt * G.row(0);
   if (in.attitude_active) {
-    Mat3xN W;
-    Mat3x6 Wv;
-    const Vec3 omega = body_rate_jacobian(x, phi_mid(0), phi_mid(1), in.gyro, o.rate_source, W, Wv);
-    m.psi_shift = dt * in.C_b_n * (in.omega_used - omega);
-    m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * W;
-    Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * Wv;
+    m.psi_shift = dt * in.C_b_n * (in.omega_used - J.omega);
+    m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * J.dw_dx;
+    Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * J.dw_dv;
   }
   for (int i = 0; i < kDynRows; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
 

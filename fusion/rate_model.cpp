@@ -62,22 +62,25 @@ Vec3 exact_residual(const Vec3& a, const Vec3& b, double delta) {
   return Vec3(b.x() - (a.x() + s * b.y()) / c, -a.y() + (s * a.x() + b.y()) / c, b.z() - a.z());
 }
 
-Vec3 exact(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, Mat3xN* dr_dx, Mat3x6* G) {
-  ImuRates m;
-  imu_rates(x, phi_a, phi_b, j, dr_dx != nullptr, m);
-  const double delta = x(kDelta);
-  const Vec3 r = exact_residual(m.a, m.b, delta);
-  if (dr_dx == nullptr) return r;
+// r and its Jacobians from the IMU rates (exact model).
+Vec3 exact_from(const ImuRates& m, double delta, Mat3xN& dr_dx, Mat3x6& G) {
   const double c = std::cos(delta), s = std::sin(delta);
   Mat3 Ma, Mb;  // dr/da, dr/db
   Ma << -1.0 / c, 0.0, 0.0, s / c, -1.0, 0.0, 0.0, 0.0, -1.0;
   Mb << 1.0, -s / c, 0.0, 0.0, 1.0 / c, 0.0, 0.0, 0.0, 1.0;
-  dr_dx->noalias() = Ma * m.da;
-  dr_dx->noalias() += Mb * m.db;
-  dr_dx->col(kDelta) = Vec3(-(m.b_f.y() + s * m.a_f.x()) / (c * c), (m.a_f.x() + s * m.b_f.y()) / (c * c), 0.0);
-  G->block<3, 3>(0, 0) = -Ma * m.C_pA_b;
-  G->block<3, 3>(0, 3) = -Mb * m.C_pB_b;
-  return r;
+  dr_dx.noalias() = Ma * m.da;
+  dr_dx.noalias() += Mb * m.db;
+  dr_dx.col(kDelta) = Vec3(-(m.b_f.y() + s * m.a_f.x()) / (c * c), (m.a_f.x() + s * m.b_f.y()) / (c * c), 0.0);
+  G.block<3, 3>(0, 0) = -Ma * m.C_pA_b;
+  G.block<3, 3>(0, 3) = -Mb * m.C_pB_b;
+  return exact_residual(m.a, m.b, delta);
+}
+
+Vec3 exact(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, Mat3xN* dr_dx, Mat3x6* G) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, dr_dx != nullptr, m);
+  if (dr_dx == nullptr) return exact_residual(m.a, m.b, x(kDelta));
+  return exact_from(m, x(kDelta), *dr_dx, *G);
 }
 
 // omega_ib_b from a and b (header of rate_model.h): x from A, y from B, z weighted.
@@ -136,11 +139,11 @@ Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings
   return Vec3(m.a.x(), (std::sin(delta) * m.a.x() + m.b.y()) / std::cos(delta), w * m.a.z() + (1.0 - w) * m.b.z());
 }
 
-Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
-                        Mat3xN& dw_dx, Mat3x6& dw_dv) {
-  ImuRates m;
-  imu_rates(x, phi_a, phi_b, j, true, m);
-  const double delta = x(kDelta), w = z_weight_a(src);
+namespace {
+
+// omega and its Jacobians from the IMU rates.
+Vec3 body_rate_from(const ImuRates& m, double delta, RateSource src, Mat3xN& dw_dx, Mat3x6& dw_dv) {
+  const double w = z_weight_a(src);
   const double c = std::cos(delta), s = std::sin(delta);
   dw_dx.row(0) = m.da.row(0);
   dw_dx.row(1) = (s * m.da.row(0) + m.db.row(1)) / c;
@@ -153,6 +156,24 @@ Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const Rat
   dw_dv.block<1, 3>(2, 0) = w * m.C_pA_b.row(2);
   dw_dv.block<1, 3>(2, 3) = (1.0 - w) * m.C_pB_b.row(2);
   return Vec3(m.a.x(), (s * m.a.x() + m.b.y()) / c, w * m.a.z() + (1.0 - w) * m.b.z());
+}
+
+}  // namespace
+
+Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
+                        Mat3xN& dw_dx, Mat3x6& dw_dv) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, true, m);
+  return body_rate_from(m, x(kDelta), src, dw_dx, dw_dv);
+}
+
+void rate_model_jacobians(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
+                          RateSource src, bool with_body_rate, RateJacobians& out) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, true, m);
+  out.r = mode == DeltaColumn::kLiteral ? literal(x, phi_a, phi_b, j, &out.dr_dx, &out.G)
+                                        : exact_from(m, x(kDelta), out.dr_dx, out.G);
+  if (with_body_rate) out.omega = body_rate_from(m, x(kDelta), src, out.dw_dx, out.dw_dv);
 }
 
 Mat3x6 noise_rows(double phi_a, double phi_b) {

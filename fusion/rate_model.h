@@ -64,6 +64,18 @@ Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings
 Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
                         Mat3xN& dw_dx, Mat3x6& dw_dv);
 
+/// Both of the above from one evaluation of the IMU rates (the filter step needs both).
+struct RateJacobians {
+  Vec3 r = Vec3::Zero();
+  Mat3xN dr_dx;
+  Mat3x6 G;
+  Vec3 omega = Vec3::Zero();  // only with with_body_rate
+  Mat3xN dw_dx;
+  Mat3x6 dw_dv;
+};
+void rate_model_jacobians(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
+                          RateSource src, bool with_body_rate, RateJacobians& out);
+
 /// G(1..3,:) exactly as printed in MODEL.md §5 (the kLiteral noise rows; kCorrected
 /// differs from them by terms of order delta).
 Mat3x6 noise_rows(double phi_a, double phi_b);
