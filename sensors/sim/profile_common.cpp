@@ -18,4 +18,12 @@ void velocity_along_heading(const RampedSpeed& s, double psi, double psi_dot, Ve
   v_n_dot = Vec3(s.speed_dot * sp + s.speed * psi_dot * cp, s.speed_dot * cp - s.speed * psi_dot * sp, 0.0);
 }
 
+std::vector<double> start_breakpoints(const ProfileOptions& o, double t_end) {
+  std::vector<double> b;
+  const double t0 = o.still_duration;
+  if (t0 > 0.0 && t0 <= t_end) b.push_back(t0);
+  if (o.moving_speed != 0.0 && t0 + o.speed_ramp_time <= t_end) b.push_back(t0 + o.speed_ramp_time);
+  return b;
+}
+
 }  // namespace twinspin::sim

@@ -49,10 +49,7 @@ MotionState RandomProfile::at(double t) const {
 }
 
 std::vector<double> RandomProfile::breakpoints(double t_end) const {
-  std::vector<double> b;
-  const double t0 = o_.still_duration;
-  if (t0 > 0.0 && t0 <= t_end) b.push_back(t0);
-  if (o_.moving_speed != 0.0 && t0 + o_.speed_ramp_time <= t_end) b.push_back(t0 + o_.speed_ramp_time);
+  std::vector<double> b = start_breakpoints(o_, t_end);
   return b;
 }
 

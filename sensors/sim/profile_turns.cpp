@@ -32,10 +32,8 @@ MotionState TurnsProfile::at(double t) const {
 }
 
 std::vector<double> TurnsProfile::breakpoints(double t_end) const {
-  std::vector<double> b;
+  std::vector<double> b = start_breakpoints(o_, t_end);
   const double t0 = o_.still_duration;
-  if (t0 > 0.0 && t0 <= t_end) b.push_back(t0);
-  if (o_.moving_speed != 0.0 && t0 + o_.speed_ramp_time <= t_end) b.push_back(t0 + o_.speed_ramp_time);
   const double segment = o_.turn_duration + o_.turn_pause;
   for (double n = 0.0;; n += 1.0) {
     const double start = t0 + n * segment;

@@ -20,6 +20,10 @@ struct RampedSpeed {
 /// psi_dot: v = s [sin psi, cos psi, 0].
 void velocity_along_heading(const RampedSpeed& s, double psi, double psi_dot, Vec3& v_n, Vec3& v_n_dot);
 
+/// The breakpoints every moving profile has in (0, t_end]: the end of the still period and,
+/// with a ramped speed, the end of the ramp.
+[[nodiscard]] std::vector<double> start_breakpoints(const ProfileOptions& o, double t_end);
+
 class StillProfile final : public MotionProfile {
  public:
   explicit StillProfile(const ProfileOptions& options);
