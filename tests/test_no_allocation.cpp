@@ -1,0 +1,63 @@
+// fusion/ allocates nothing per step: malloc is interposed in this test executable and
+// counted while the estimator (smoother, error filter, attitude) processes samples.
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fusion/twin_estimator.h"
+#include "sensors/sim/rig_simulator.h"
+
+extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier): glibc's own
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_mallocs{0};
+}  // namespace
+
+// Every allocation of the process goes through here (operator new calls malloc).
+extern "C" void* malloc(std::size_t size) {  // NOLINT(readability-inconsistent-declaration-parameter-name)
+  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(size);
+}
+
+namespace twinspin {
+namespace {
+
+TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
+  // GIVEN 60 s still + 60 s of the paper's motion, simulated up front
+  sim::SimOptions so;
+  so.duration = 120.0;
+  so.profile.still_duration = 60.0;
+  sim::RigSimulator rig(so);
+  std::vector<SyncedSample> samples;
+  SyncedSample s;
+  TruthRow t;
+  while (rig.next(s, t)) samples.push_back(s);
+  auto est = std::make_unique<TwinEstimator>();
+  Estimate e;
+  // (the first 70 s warm up: levelling done, filter and attitude running)
+  const std::size_t warm = 7000;
+  for (std::size_t k = 0; k < warm; ++k) est->process(samples[k], e);
+  // WHEN the remaining samples are processed, one flagged invalid now and then
+  g_mallocs = 0;
+  g_counting = true;
+  for (std::size_t k = warm; k < samples.size(); ++k) {
+    SyncedSample x = samples[k];
+    if (k % 997 == 0) x.valid_b = false;
+    est->process(x, e);
+  }
+  g_counting = false;
+  // THEN nothing was allocated, and the counter itself works
+  EXPECT_EQ(g_mallocs.load(), 0);
+  g_counting = true;
+  auto probe = std::make_unique<std::vector<double>>(1000);
+  g_counting = false;
+  EXPECT_GE(g_mallocs.load(), 1);
+  EXPECT_EQ(probe->size(), 1000u);
+}
+
+}  // namespace
+}  // namespace twinspin
