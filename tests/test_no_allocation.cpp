@@ -13,8 +13,9 @@
 extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier): glibc's own
 
 namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_mallocs{0};
+// Global by necessity: malloc() below has no other way to reach them.
+std::atomic<bool> g_counting{false};  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
+std::atomic<long> g_mallocs{0};       // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
 }  // namespace
 
 // Every allocation of the process goes through here (operator new calls malloc).
