@@ -97,7 +97,6 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
 
   const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
   m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
-  m.q_bias = o.theta * o.theta * dt;
   m.H_pseudo.setZero();
   m.H_pseudo.head<kN>() = R.row(2);
   m.pseudo_residual = r.z();

@@ -73,7 +73,6 @@ struct StepModel {
   Vec3 psi_shift = Vec3::Zero();                       // predicted psi_k - psi_{k-1}
   Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
   Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
-  double q_bias = 0.0;                                 // theta^2 dt on each bias state
   FilterRow H_pseudo;                                  // dr_z/dx at phi_mid
   double pseudo_residual = 0.0;                        // r_z at the prediction
   double R_pseudo = 0.0;                               // G(3,:) R_v G(3,:)^T

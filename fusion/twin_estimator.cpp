@@ -78,7 +78,8 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
     trace.omega = omega_ib_b;
     out.mode = Mode::kAutonomous;
   }
-  trace.C_b_n = attitude_.q_b_n().toRotationMatrix();
+  const Quat q_b_n = attitude_.q_b_n();
+  trace.C_b_n = q_b_n.toRotationMatrix();
   trace_.push(trace);
   if (out.mode == Mode::kAlignment) {
     // Still levelling: the attitude levelled from the mean so far, with the prior sigmas.
@@ -86,9 +87,9 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
     out.q_b_n = q_b_n_from_euler(out.euler);
     out.sigma_euler = Euler{options_.initial_heading_sigma, options_.level_tilt_sigma, options_.level_tilt_sigma};
   } else {
-    out.q_b_n = attitude_.q_b_n();
-    out.euler = attitude_.euler();
-    out.sigma_euler = attitude_sigma();
+    out.q_b_n = q_b_n;
+    out.euler = euler_from_C_b_n(trace.C_b_n);
+    out.sigma_euler = attitude_sigma(out.euler.heading);
   }
   return true;
 }
@@ -106,12 +107,10 @@ void TwinEstimator::start_attitude() {
   levelled_ = true;
 }
 
-Euler TwinEstimator::attitude_sigma() const {
-  if (!levelled_) return {};
+Euler TwinEstimator::attitude_sigma(double h) const {
   // psi is a small rotation in n: heading error = -psi_U; pitch and roll from the
   // horizontal part resolved along the heading (exact only at small pitch and roll).
   const Eigen::Matrix3d P = filter_.P().block<3, 3>(kPsi, kPsi);
-  const double h = attitude_.euler().heading;
   const Eigen::Vector2d fwd(std::sin(h), std::cos(h)), right(std::cos(h), -std::sin(h));
   const Eigen::Matrix2d Ph = P.topLeftCorner<2, 2>();
   Euler sig;
@@ -203,20 +202,13 @@ void TwinEstimator::run_filter() {
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
                               const Eigen::Vector2d& phi_rate) const {
   if (s.valid_a && s.valid_b) return filter_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s));
+  if (!s.valid_a && !s.valid_b) return last_omega_;
   // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
-  // here from the encoder differences.
+  // here from the encoder fit; the missing IMU's values are not used.
   const StateVec x = filter_.model_state();
-  if (s.valid_a) {
-    const Eigen::Map<const Mat3> C_a(x.data() + kCA);
-    const Vec3 j_a = (Mat3::Identity() - C_a) * (s.gyro_a - x.segment<3>(kEpsA));
-    return C_b_pA(phi_mid(0)).transpose() * j_a - Vec3(0.0, phi_rate(0), 0.0);
-  }
-  if (s.valid_b) {
-    const Eigen::Map<const Mat3> C_b(x.data() + kCB);
-    const Vec3 j_b = (Mat3::Identity() - C_b) * (s.gyro_b - x.segment<3>(kEpsB));
-    return C_delta(x(kDelta)).transpose() * (C_b_pB_tilde(phi_mid(1)).transpose() * j_b - Vec3(phi_rate(1), 0.0, 0.0));
-  }
-  return last_omega_;
+  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s));
+  if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
+  return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
 }
 
 Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const {

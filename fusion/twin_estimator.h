@@ -72,7 +72,8 @@ class TwinEstimator {
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
   Euler levelled_attitude() const;
-  Euler attitude_sigma() const;
+  /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
+  Euler attitude_sigma(double h) const;
 
   // What the attitude integrated at each sample of the window (for the psi states).
   struct AttitudeTrace {

@@ -20,7 +20,7 @@ inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInp
     Phi.row(kDynIndex[i]) = m.A_rows.row(i);
     for (int j = 0; j < kDynRows; ++j) Q(kDynIndex[i], kDynIndex[j]) = m.Q_dyn(i, j);
   }
-  for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = m.q_bias;
+  for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = options.theta * options.theta * in.dt;
   const FilterMat Pm = Phi * P0 * Phi.transpose() + Q;
   FilterVec xm = x0;
   xm(kPhiA) = m.phi_next(0);
