@@ -11,4 +11,14 @@ std::string_view mode_name(Mode m) {
   return "unknown";
 }
 
+std::string_view bank_status_name(BankStatus s) {
+  switch (s) {
+    case BankStatus::kSingle: return "single";
+    case BankStatus::kConverging: return "converging";
+    case BankStatus::kLocked: return "locked";
+    case BankStatus::kReset: return "reset";
+  }
+  return "unknown";
+}
+
 }  // namespace twinspin

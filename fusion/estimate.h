@@ -1,6 +1,8 @@
 // What the estimator says at one time stamp (DATA-FORMATS.md, *.estimates.csv).
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <string_view>
 
 #include "fusion/frames.h"
@@ -13,6 +15,16 @@ enum class Mode { kAlignment, kAutonomous, kGnssAided };
 /// "alignment", "autonomous", "gnss_aided".
 std::string_view mode_name(Mode m);
 
+/// The grid bank's state (MODEL.md §7): a single filter (no bank), weights settling,
+/// weights concentrated, or a reset this step after every filter's likelihood collapsed.
+enum class BankStatus { kSingle, kConverging, kLocked, kReset };
+
+/// "single", "converging", "locked", "reset".
+std::string_view bank_status_name(BankStatus s);
+
+/// Largest grid bank (fixed-size arrays in the estimate and on the bus).
+inline constexpr std::size_t kMaxBankSize = 32;
+
 struct Estimate {
   double t = 0.0;  // s
   Quat q_b_n = Quat::Identity();
@@ -23,6 +35,12 @@ struct Estimate {
   double theta = 0.0;  // rad/s^2/sqrt(Hz): the filter's (or bank's) theta
   double sigma_theta = 0.0;
   Mode mode = Mode::kAutonomous;
+  /// Grid bank: number of filters (1 = single EKF), their theta and normalised weights
+  /// (entries past bank_size are 0), and the bank's status.
+  std::size_t bank_size = 1;
+  std::array<double, kMaxBankSize> bank_theta{};
+  std::array<double, kMaxBankSize> bank_weights{};
+  BankStatus bank_status = BankStatus::kSingle;
 };
 
 }  // namespace twinspin

@@ -58,6 +58,9 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   out.x(kPhiB) = head_phi_(1);
   out.sigma = filter_.P().diagonal().head<kN>().cwiseMax(0.0).cwiseSqrt();
   out.theta = filter_.options().theta;
+  out.bank_size = 1;
+  out.bank_theta[0] = out.theta;
+  out.bank_weights[0] = 1.0;
 
   AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
