@@ -96,8 +96,8 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
     // NEES of the filter's own state at its own (lagged) time.
     if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
       const TruthRow& tc = d.truth[k - est.lag()];
-      const StateVec err = est.filter().model_state() - true_state(tc, d.constants);
-      const StateMat P = est.filter().P().topLeftCorner<kN, kN>();
+      const StateVec err = est.bank().model_state() - true_state(tc, d.constants);
+      const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
       const double nees = err.dot(P.ldlt().solve(err));
       if (tc.t < still_end) {
         r.nees_still += nees;
@@ -112,8 +112,8 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   r.att_err[0] = angle_err(e.euler.heading, tr.euler.heading);
   r.att_err[1] = angle_err(e.euler.pitch, tr.euler.pitch);
   r.att_err[2] = angle_err(e.euler.roll, tr.euler.roll);
-  const FilterMat& P = est.filter().P();
-  const FilterVec& x = est.filter().x();
+  const FilterMat& P = est.bank().covariance();
+  const FilterVec& x = est.bank().x();
   r.scale_err[0] = x(c_index(kCA, 1, 1)) - d.constants.C_a(1, 1);
   r.scale_sigma[0] = std::sqrt(P(c_index(kCA, 1, 1), c_index(kCA, 1, 1)));
   r.scale_err[1] = x(c_index(kCB, 0, 0)) - d.constants.C_b(0, 0);

@@ -9,6 +9,8 @@ add_library(twinspin_fusion STATIC
   single_imu_baseline.cpp
   rate_model.cpp
   error_filter.cpp
+  grid_bank.cpp
+  theta_posterior.cpp
   reading_smoother.cpp
   twin_estimator.cpp
 )

@@ -147,14 +147,16 @@ void ErrorFilter::start_attitude(const Mat3& P_psi) {
   P_.block<3, 3>(kPsi, kPsi) = P_psi;
 }
 
-void ErrorFilter::clear_attitude_error() { x_.segment<3>(kPsi).setZero(); }
+void ErrorFilter::remove_attitude_error(const Vec3& psi_hat) { x_.segment<3>(kPsi) -= psi_hat; }
 
-Eigen::Vector2d ErrorFilter::table_rates(double phi_a, double phi_b, const RateReadings& j) const {
-  return rates_of(rate_residual(model_state(), phi_a, phi_b, j, options_.delta_column));
+Eigen::Vector2d ErrorFilter::table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
+                                         const ErrorFilterOptions& o) {
+  return rates_of(rate_residual(x, phi_a, phi_b, j, o.delta_column));
 }
 
-Vec3 ErrorFilter::body_rate(double phi_a, double phi_b, const RateReadings& j) const {
-  return twinspin::body_rate(model_state(), phi_a, phi_b, j, options_.rate_source);
+Vec3 ErrorFilter::body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
+                            const ErrorFilterOptions& o) {
+  return twinspin::body_rate(x, phi_a, phi_b, j, o.rate_source);
 }
 
 StepReport ErrorFilter::step(const FilterInput& in) {

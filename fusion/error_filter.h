@@ -90,8 +90,9 @@ class ErrorFilter {
   void reset(const FilterVec& x, const FilterMat& P);
   /// The attitude starts: psi = 0 with covariance P_psi (rad^2, n frame).
   void start_attitude(const Mat3& P_psi);
-  /// The caller has removed psi from its attitude: psi = 0 (covariance unchanged).
-  void clear_attitude_error();
+  /// The caller has removed psi_hat from its attitude: psi <- psi - psi_hat (covariance
+  /// unchanged; psi_hat = this filter's psi leaves psi = 0).
+  void remove_attitude_error(const Vec3& psi_hat);
 
   /// One predict + update step over an interval (structured, allocation-free):
   /// apply(build_step_model(x(), in, options()), in).
@@ -104,9 +105,18 @@ class ErrorFilter {
 
   /// Table-angle rates [phiA_dot, phiB_dot] (rad/s) of the current error estimate for
   /// the readings j at angles (phi_a, phi_b): f = [-r_y, r_x].
-  [[nodiscard]] Eigen::Vector2d table_rates(double phi_a, double phi_b, const RateReadings& j) const;
+  [[nodiscard]] Eigen::Vector2d table_rates(double phi_a, double phi_b, const RateReadings& j) const {
+    return table_rates(model_state(), phi_a, phi_b, j, options_);
+  }
   /// The corrected body rate (MODEL.md §6) of the current estimate.
-  [[nodiscard]] Vec3 body_rate(double phi_a, double phi_b, const RateReadings& j) const;
+  [[nodiscard]] Vec3 body_rate(double phi_a, double phi_b, const RateReadings& j) const {
+    return body_rate(model_state(), phi_a, phi_b, j, options_);
+  }
+  /// The same for an error estimate x (a grid bank's combined estimate).
+  static Eigen::Vector2d table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
+                                     const ErrorFilterOptions& o);
+  static Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
+                        const ErrorFilterOptions& o);
 
   [[nodiscard]] const FilterVec& x() const { return x_; }
   [[nodiscard]] const FilterMat& P() const { return P_; }

@@ -27,7 +27,7 @@ SyncedSample sanitised(const SyncedSample& s) {
 }  // namespace
 
 TwinEstimator::TwinEstimator(const EstimatorOptions& options)
-    : options_(options), filter_(options.filter), attitude_(options.attitude) {}
+    : options_(options), bank_(options.filter, options.bank), attitude_(options.attitude) {}
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const SyncedSample s = sanitised(sample);
@@ -53,14 +53,11 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
 
   out = Estimate{};
   out.t = s.t;
-  out.x = filter_.model_state();
+  out.x = bank_.model_state();
   out.x(kPhiA) = head_phi_(0);
   out.x(kPhiB) = head_phi_(1);
-  out.sigma = filter_.P().diagonal().head<kN>().cwiseMax(0.0).cwiseSqrt();
-  out.theta = filter_.options().theta;
-  out.bank_size = 1;
-  out.bank_theta[0] = out.theta;
-  out.bank_weights[0] = 1.0;
+  out.sigma = bank_.variance().head<kN>().cwiseMax(0.0).cwiseSqrt();
+  bank_.fill(out);
 
   AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
@@ -106,14 +103,14 @@ void TwinEstimator::start_attitude() {
   attitude_.init(q_b_n_from_euler(levelled_attitude()), options_.latitude, options_.height);
   const double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
   const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
-  filter_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
+  bank_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
   levelled_ = true;
 }
 
 Euler TwinEstimator::attitude_sigma(double h) const {
   // psi is a small rotation in n: heading error = -psi_U; pitch and roll from the
   // horizontal part resolved along the heading (exact only at small pitch and roll).
-  const Eigen::Matrix3d P = filter_.P().block<3, 3>(kPsi, kPsi);
+  const Eigen::Matrix3d& P = bank_.psi_covariance();
   const Eigen::Vector2d fwd(std::sin(h), std::cos(h)), right(std::cos(h), -std::sin(h));
   const Eigen::Matrix2d Ph = P.topLeftCorner<2, 2>();
   Euler sig;
@@ -131,9 +128,9 @@ void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
   head_from_encoders_ = false;
   if (s.valid_a && s.valid_b && filter_started_) {
     const RateReadings j = raw_readings(s);
-    const Eigen::Vector2d f0 = filter_.table_rates(head_phi_(0), head_phi_(1), j);
+    const Eigen::Vector2d f0 = bank_.table_rates(head_phi_(0), head_phi_(1), j);
     const Eigen::Vector2d mid = head_phi_ + 0.5 * dt * f0;
-    inc = dt * filter_.table_rates(mid(0), mid(1), j);
+    inc = dt * bank_.table_rates(mid(0), mid(1), j);
   } else {
     // A gyro row is missing: the table angles come from the encoders alone, smoothed by a
     // quadratic fit over the last 2L + 1 samples (raw encoder noise times the table rate
@@ -163,7 +160,7 @@ void TwinEstimator::run_filter() {
   const SyncedSample& c = window_[center];
   const SyncedSample& p = window_[center - 1];
   if (!filter_started_) {
-    filter_.reset(p.enc_a, p.enc_b);
+    bank_.reset(p.enc_a, p.enc_b);
     filter_started_ = true;
   }
   FilterInput in;
@@ -184,13 +181,17 @@ void TwinEstimator::run_filter() {
   in.attitude_active = tr.active && in.gyro_valid;
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
-  last_report_ = filter_.step(in);
+  const BankReport rep = bank_.step(in);
+  last_report_ = rep.best;
   if (levelled_) {
-    // What the filter now knows of the attitude error goes into the attitude.
-    attitude_.correct(filter_.x().segment<3>(kPsi));
-    filter_.clear_attitude_error();
+    // What the filters now know of the attitude error goes into the attitude.
+    const Vec3 psi_hat = bank_.x().segment<3>(kPsi);
+    attitude_.correct(psi_hat);
+    bank_.remove_attitude_error(psi_hat);
   }
   ++stats_.filter_steps;
+  stats_.bank_outliers += rep.outlier ? 1 : 0;
+  stats_.bank_resets = bank_.resets();
   if (in.gyro_valid) {
     ++stats_.pseudo_updates;
     stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
@@ -198,17 +199,17 @@ void TwinEstimator::run_filter() {
   // Head = the filter's angles at the centre carried forward by the newer increments
   // (while a gyro row is missing the encoder fit of advance_head stands).
   if (head_from_encoders_) return;
-  head_phi_ = Eigen::Vector2d(filter_.x()(kPhiA), filter_.x()(kPhiB));
+  head_phi_ = Eigen::Vector2d(bank_.x()(kPhiA), bank_.x()(kPhiB));
   for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
 }
 
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
                               const Eigen::Vector2d& phi_rate) const {
-  if (s.valid_a && s.valid_b) return filter_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s));
+  if (s.valid_a && s.valid_b) return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s));
   if (!s.valid_a && !s.valid_b) return last_omega_;
   // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
   // here from the encoder fit; the missing IMU's values are not used.
-  const StateVec x = filter_.model_state();
+  const StateVec x = bank_.model_state();
   const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s));
   if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
   return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
@@ -216,7 +217,7 @@ Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_
 
 Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const {
   // MODEL.md §4: f_A = C_b_pA f_b, f_B = C_b_pB f_b; the mean of the valid IMUs.
-  const double delta = filter_.x()(kDelta);
+  const double delta = bank_.x()(kDelta);
   Vec3 sum = Vec3::Zero();
   int n = 0;
   if (s.valid_a) {

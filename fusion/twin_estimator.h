@@ -19,12 +19,15 @@
 #include "fusion/attitude.h"
 #include "fusion/error_filter.h"
 #include "fusion/estimate.h"
+#include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
 
 namespace twinspin {
 
 struct EstimatorOptions {
   ErrorFilterOptions filter;
+  /// The grid bank over theta (MODEL.md §7); size 1 = the single EKF at filter.theta.
+  BankOptions bank;
   AttitudeOptions attitude;
   /// Half width of the fit window for the readings inside F, s; 0 = raw readings in F.
   double smoothing_half_window = 0.25;
@@ -46,6 +49,8 @@ struct EstimatorStats {
   std::uint64_t filter_steps = 0;
   std::uint64_t pseudo_updates = 0;
   double nis_sum = 0.0;  // sum of the pseudo-measurement NIS
+  std::uint64_t bank_outliers = 0;  // steps that were outliers in every filter of the bank
+  std::uint64_t bank_resets = 0;    // bank resets after every filter's likelihood collapsed
 };
 
 class TwinEstimator {
@@ -58,10 +63,11 @@ class TwinEstimator {
   /// cannot be placed (time not increasing; counted as invalid, nothing else changes).
   bool process(const SyncedSample& sample, Estimate& out);
 
-  [[nodiscard]] const ErrorFilter& filter() const { return filter_; }
+  /// The error filters: the grid bank (a single filter when options().bank.size == 1).
+  [[nodiscard]] const GridBank& bank() const { return bank_; }
   [[nodiscard]] const EstimatorStats& stats() const { return stats_; }
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
-  /// The last step's report of the error filter.
+  /// The last step's report of the error filter (the bank's filter of largest weight).
   [[nodiscard]] const StepReport& last_report() const { return last_report_; }
   /// Lag of the error filter behind the newest sample, samples.
   [[nodiscard]] std::size_t lag() const { return lag_; }
@@ -84,7 +90,7 @@ class TwinEstimator {
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
 
   EstimatorOptions options_;
-  ErrorFilter filter_;
+  GridBank bank_;
   SampleWindow window_;
   RingBuffer<Eigen::Vector2d, kMaxSmoothingWindow> increments_;  // head table-angle increments
   RingBuffer<AttitudeTrace, kMaxSmoothingWindow> trace_;         // aligned with window_

@@ -48,7 +48,7 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
     }
     if (est.process(s, e)) ++produced;
     ASSERT_TRUE(e.q_b_n.coeffs().allFinite()) << "t = " << s.t;
-    ASSERT_TRUE(est.filter().x().allFinite()) << "t = " << s.t;
+    ASSERT_TRUE(est.bank().x().allFinite()) << "t = " << s.t;
     if (gap) worst_in_gap = std::max(worst_in_gap, max_attitude_error(e, t));
     if (s.t > 160.0) worst_after = std::max(worst_after, max_attitude_error(e, t));
     if (std::abs(s.t - 150.0) < 1e-9) {
@@ -70,9 +70,9 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
   EXPECT_GT(steps, pseudo + 900);
   EXPECT_GT(pseudo, 12000u);
   // and the biases end within 3 sigma of the truth.
-  const FilterMat& P = est.filter().P();
+  const FilterMat& P = est.bank().covariance();
   for (int i : {kEpsA, kEpsA + 1, kEpsA + 2, kEpsB, kEpsB + 1, kEpsB + 2})
-    EXPECT_LT(std::abs(est.filter().x()(i) - x_true(i)), 3.0 * std::sqrt(P(i, i)) + 1e-5) << names()[i];
+    EXPECT_LT(std::abs(est.bank().x()(i) - x_true(i)), 3.0 * std::sqrt(P(i, i)) + 1e-5) << names()[i];
 }
 
 INSTANTIATE_TEST_SUITE_P(OneImuDrops, Degraded, ::testing::Values(true, false),

@@ -57,8 +57,8 @@ StillRun still_run(double smoothing_half_window) {
   StillRun r;
   r.P0 = ErrorFilter(eo.filter).initial_covariance().topLeftCorner<kN, kN>();
   run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {
-    r.x_end = est.filter().model_state();
-    r.P_end = est.filter().P().topLeftCorner<kN, kN>();
+    r.x_end = est.bank().model_state();
+    r.P_end = est.bank().covariance().topLeftCorner<kN, kN>();
     r.x_true = true_state(tr, c);
   });
   return r;
@@ -129,8 +129,8 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
         nis_n += 1.0;
       }
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
-        const StateVec err = est.filter().model_state() - true_state(tr, c);
-        const StateMat P = est.filter().P().topLeftCorner<kN, kN>();
+        const StateVec err = est.bank().model_state() - true_state(tr, c);
+        const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
         nees_sum[next] += err.dot(P.ldlt().solve(err));
         ++next;
       }

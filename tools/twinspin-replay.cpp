@@ -1,7 +1,9 @@
-// twinspin-replay: run the error filter and the attitude on a samples file.
+// twinspin-replay: run the error filter (or the grid bank) and the attitude on a samples file.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -27,6 +29,7 @@ int run(int argc, char** argv) {
   std::optional<double> lat_deg, heading_deg, level_s, half_window_s;
   std::string rate_source, delta_column;
   int decimate = 1;
+  std::optional<std::size_t> bank_size;
   bool json = false;
   app.add_option("samples", samples_path, "input *.samples.csv")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", estimates_path, "output *.estimates.csv")->required();
@@ -40,6 +43,10 @@ int run(int argc, char** argv) {
       ->check(CLI::IsMember({"both_imus", "thesis_imu_b"}));
   app.add_option("--delta-column", delta_column, "delta column of F: corrected | literal (default corrected)")
       ->check(CLI::IsMember({"corrected", "literal"}));
+  app.add_option("--bank", bank_size,
+                 "grid bank of M filters over theta (MODEL.md §7), 1..32; 1 = single EKF (default: config, else 1); "
+                 "adds the columns weight_0 .. weight_<M-1>")
+      ->check(CLI::Range(std::size_t{1}, kMaxBankSize));
   app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
   try {
@@ -63,6 +70,17 @@ int run(int argc, char** argv) {
     options.filter.rate_source = rate_source == "thesis_imu_b" ? RateSource::kThesisImuB : RateSource::kBothImus;
   if (!delta_column.empty())
     options.filter.delta_column = delta_column == "literal" ? DeltaColumn::kLiteral : DeltaColumn::kCorrected;
+  if (bank_size) options.bank.size = *bank_size;
+  try {
+    validate(options.bank);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
+    return 2;
+  }
+  // One weight column per filter of a bank; their theta are in the summary.
+  std::vector<std::string> weight_columns;
+  if (options.bank.size > 1)
+    for (std::size_t j = 0; j < options.bank.size; ++j) weight_columns.push_back("weight_" + std::to_string(j));
 
   const auto wall0 = std::chrono::steady_clock::now();
   double t_first = 0.0, t_last = 0.0;
@@ -70,7 +88,7 @@ int run(int argc, char** argv) {
   TwinEstimator estimator(options);
   try {
     csv::SamplesReader reader(samples_path);
-    csv::EstimatesWriter writer(estimates_path);
+    csv::EstimatesWriter writer(estimates_path, weight_columns);
     tools::Progress progress("replay", static_cast<double>(tools::count_lines_if_terminal(samples_path)));
     SyncedSample s;
     Estimate e;
@@ -79,7 +97,7 @@ int run(int argc, char** argv) {
       t_last = s.t;
       const bool have = estimator.process(s, e);
       if (have && rows % static_cast<std::uint64_t>(decimate) == 0) {
-        writer.write(e);
+        writer.write(e, std::span<const double>(e.bank_weights.data(), weight_columns.size()));
         ++written;
       }
       ++rows;
@@ -98,14 +116,26 @@ int run(int argc, char** argv) {
   const EstimatorStats& st = estimator.stats();
   const double mean_nis = st.pseudo_updates > 0 ? st.nis_sum / static_cast<double>(st.pseudo_updates) : 0.0;
   const double span = t_last - t_first;
+  const GridBank& bank = estimator.bank();
+  const ThetaPosterior theta = bank.theta_estimate();
   if (json) {
-    std::printf(
-        "{\"rows\": %llu, \"written\": %llu, \"invalid_samples\": %llu, \"filter_steps\": %llu, "
-        "\"mean_pseudo_nis\": %.6g, \"duration_s\": %.6g, \"wall_s\": %.6g, \"speed_x_realtime\": %.6g}\n",
-        static_cast<unsigned long long>(rows), static_cast<unsigned long long>(written),
-        static_cast<unsigned long long>(st.invalid_samples), static_cast<unsigned long long>(st.filter_steps), mean_nis,
-        span, wall, wall > 0 ? span / wall : 0.0);
+    std::string grid;
+    for (std::size_t j = 0; j < bank.size(); ++j) grid += fmt::format("{}{:.6g}", j ? ", " : "", bank.theta(j) / kDeg);
+    std::printf("%s\n", fmt::format("{{\"rows\": {}, \"written\": {}, \"invalid_samples\": {}, \"filter_steps\": {}, "
+                                    "\"mean_pseudo_nis\": {:.6g}, \"duration_s\": {:.6g}, \"wall_s\": {:.6g}, "
+                                    "\"speed_x_realtime\": {:.6g}, \"bank_size\": {}, \"bank_theta_dps2_rthz\": [{}], "
+                                    "\"theta_dps2_rthz\": {:.6g}, \"sigma_theta_dps2_rthz\": {:.6g}, "
+                                    "\"bank_status\": \"{}\", \"bank_resets\": {}}}",
+                                    rows, written, st.invalid_samples, st.filter_steps, mean_nis, span, wall,
+                                    wall > 0 ? span / wall : 0.0, bank.size(), grid, theta.theta / kDeg,
+                                    theta.sigma_theta / kDeg, bank_status_name(bank.status()), bank.resets())
+                             .c_str());
   } else {
+    if (bank.size() > 1) {
+      std::fprintf(stderr, "twinspin-replay: bank of %zu over [%.4g, %.4g] deg/s^2/sqrt(Hz): theta %.4g +- %.2g, %s\n",
+                   bank.size(), bank.theta(0) / kDeg, bank.theta(bank.size() - 1) / kDeg, theta.theta / kDeg,
+                   theta.sigma_theta / kDeg, std::string(bank_status_name(bank.status())).c_str());
+    }
     std::fprintf(stderr,
                  "twinspin-replay: %llu rows (%.1f s of data), %llu invalid, %llu written to %s; mean NIS %.3f "
                  "(expected 1); %.2f s wall, %.0fx real time\n",

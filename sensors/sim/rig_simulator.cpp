@@ -135,8 +135,9 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   const double inv_dt = 1.0 / dt;
 
   // Bias random walk: step to t1, and the exact interval mean given both ends.
-  const double step_sigma = theta_ * std::sqrt(dt);
-  const double bridge_sigma = theta_ * std::sqrt(dt / 12.0);
+  const double theta = t0 >= options_.theta_step_time && options_.errors_enabled ? options_.theta_after_step : theta_;
+  const double step_sigma = theta * std::sqrt(dt);
+  const double bridge_sigma = theta * std::sqrt(dt / 12.0);
   auto walk = [&](NormalStream& rng, Vec3& bias, Vec3& mean) {
     for (int i = 0; i < 3; ++i) {
       const double n_step = rng.normal();

@@ -88,6 +88,10 @@ void validate(const SimOptions& o) {
   if (o.imu_b_errors) validate_errors("imu_b_errors", *o.imu_b_errors);
   if (o.delta) require_finite("delta", *o.delta);
   require_nonneg("theta", o.theta);
+  require_nonneg("theta_after_step", o.theta_after_step);
+  if (std::isnan(o.theta_step_time) || o.theta_step_time < 0.0) {
+    fail("theta_step_time", "must be >= 0 s (infinity = no step), got " + num(o.theta_step_time));
+  }
   require_nonneg("gyro_noise_a", o.gyro_noise_a);
   require_nonneg("gyro_noise_b", o.gyro_noise_b);
   require_nonneg("accel_noise_a", o.accel_noise_a);

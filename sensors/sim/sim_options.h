@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <vector>
@@ -48,6 +49,10 @@ struct SimOptions {
   /// Bias random-walk intensity theta, rad/s^2/sqrt(Hz) = rad/s^(3/2) (default
   /// 6e-4 deg/s^2/sqrt(Hz)): d eps/dt = theta w, so eps_k - eps_{k-1} ~ N(0, theta^2 dt) per axis.
   double theta = 6e-4 * kDeg;
+  /// A step of theta (a temperature step changes MEMS drift): from theta_step_time on
+  /// (s; infinity = never) the intensity is theta_after_step.
+  double theta_step_time = std::numeric_limits<double>::infinity();
+  double theta_after_step = 6e-4 * kDeg;
 
   /// White noise per sample at noise_reference_rate_hz, per axis: gyro rad/s (default
   /// 0.033 deg/s), accelerometer m/s^2 (default 0.056). At rate f the simulator uses

@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -33,6 +34,13 @@ double number(const std::string& file, const YAML::Node& n, const std::string& k
   }
   if (!std::isfinite(v) || v < lo || v > hi) fail(file, n, key, fmt::format("{} is out of range [{}, {}]", v, lo, hi));
   return v;
+}
+
+long long integer(const std::string& file, const YAML::Node& n, const std::string& key, long long lo,
+                  std::size_t hi) {
+  const double v = number(file, n, key, static_cast<double>(lo), static_cast<double>(hi));
+  if (v != std::floor(v)) fail(file, n, key, fmt::format("expected a whole number, got {}", v));
+  return static_cast<long long>(v);
 }
 
 bool boolean(const std::string& file, const YAML::Node& n, const std::string& key) {
@@ -138,8 +146,38 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"heading_sigma_deg",
        [&](auto& n, auto& k) { base.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
+  BankOptions& b = base.bank;
+  const std::map<std::string, Handler> bank = {
+      {"size", [&](auto& n, auto& k) { b.size = static_cast<std::size_t>(integer(file, n, k, 1, kMaxBankSize)); }},
+      {"theta_min_dps2_rthz", [&](auto& n, auto& k) { b.theta_min = number(file, n, k, 0.0, 1.0) * kDps; }},
+      {"theta_max_dps2_rthz", [&](auto& n, auto& k) { b.theta_max = number(file, n, k, 0.0, 1.0) * kDps; }},
+      {"spacing",
+       [&](auto& n, auto& k) {
+         b.spacing = choice(file, n, k, {"uniform", "geometric"}) == "geometric" ? GridSpacing::kGeometric
+                                                                                : GridSpacing::kUniform;
+       }},
+      {"linearisation",
+       [&](auto& n, auto& k) {
+         b.linearisation = choice(file, n, k, {"combined", "own"}) == "own" ? BankLinearisation::kOwn
+                                                                            : BankLinearisation::kCombined;
+       }},
+      {"forgetting_time_s", [&](auto& n, auto& k) { b.forgetting_time = number(file, n, k, 0.0, 1e7); }},
+      {"weight_floor", [&](auto& n, auto& k) { b.weight_floor = number(file, n, k, 0.0, 0.01); }},
+      {"outlier_nis", [&](auto& n, auto& k) { b.outlier_nis = number(file, n, k, 1.0, 1e6); }},
+      {"collapse_time_s", [&](auto& n, auto& k) { b.collapse_time = number(file, n, k, 0.01, 3600.0); }},
+      {"locked_effective_count", [&](auto& n, auto& k) { b.locked_effective_count = number(file, n, k, 1.0, 32.0); }},
+  };
   walk(file, root, "",
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
+        {"bank",
+         [&](auto& n, auto& k) {
+           walk(file, n, k, bank);
+           try {
+             validate(b);  // the keys that constrain each other (theta_min < theta_max, ...)
+           } catch (const std::invalid_argument& e) {
+             fail(file, n, k, e.what());
+           }
+         }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }}});
   return base;
@@ -172,6 +210,17 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("filter.delta_column = {}", f.delta_column == DeltaColumn::kLiteral ? "literal" : "corrected"),
       fmt::format("filter.correlated_noise = {}", f.correlated_noise),
       fmt::format("filter.smoothing_half_window_s = {:.4g} s", o.smoothing_half_window),
+      fmt::format("bank.size = {}", o.bank.size),
+      fmt::format("bank.theta_min_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_min / kDps),
+      fmt::format("bank.theta_max_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_max / kDps),
+      fmt::format("bank.spacing = {}", o.bank.spacing == GridSpacing::kGeometric ? "geometric" : "uniform"),
+      fmt::format("bank.linearisation = {}",
+                  o.bank.linearisation == BankLinearisation::kOwn ? "own" : "combined"),
+      fmt::format("bank.forgetting_time_s = {:.4g} s", o.bank.forgetting_time),
+      fmt::format("bank.weight_floor = {:.4g}", o.bank.weight_floor),
+      fmt::format("bank.outlier_nis = {:.4g}", o.bank.outlier_nis),
+      fmt::format("bank.collapse_time_s = {:.4g} s", o.bank.collapse_time),
+      fmt::format("bank.locked_effective_count = {:.4g}", o.bank.locked_effective_count),
       fmt::format("attitude.rate_source = {}",
                   o.filter.rate_source == RateSource::kBothImus ? "both_imus" : "thesis_imu_b"),
       fmt::format("attitude.coning_correction = {}", o.attitude.coning_correction),

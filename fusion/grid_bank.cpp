@@ -1,0 +1,233 @@
+#include "fusion/grid_bank.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace twinspin {
+
+using namespace state;
+
+namespace {
+
+[[noreturn]] void bad(const std::string& option, const std::string& why) {
+  throw std::invalid_argument("grid bank option " + option + ": " + why);
+}
+
+// log-sum-exp normalisation in place: sum exp(l) = 1 afterwards.
+void normalise_log(std::vector<double>& l) {
+  const double m = *std::max_element(l.begin(), l.end());
+  double s = 0.0;
+  for (double v : l) s += std::exp(v - m);
+  const double lse = m + std::log(s);
+  for (double& v : l) v -= lse;
+}
+
+}  // namespace
+
+void validate(const BankOptions& b) {
+  if (b.size < 1 || b.size > kMaxBankSize) bad("size", "must be 1.." + std::to_string(kMaxBankSize));
+  if (!std::isfinite(b.theta_min) || b.theta_min < 0.0) bad("theta_min", "must be finite and >= 0");
+  if (!std::isfinite(b.theta_max) || (b.size > 1 && !(b.theta_max > b.theta_min))) {
+    bad("theta_max", "must be finite and > theta_min");
+  }
+  if (b.spacing == GridSpacing::kGeometric && b.size > 1 && !(b.theta_min > 0.0)) {
+    bad("theta_min", "must be > 0 for a geometric grid");
+  }
+  if (!std::isfinite(b.forgetting_time) || b.forgetting_time < 0.0) bad("forgetting_time", "must be >= 0 s");
+  if (!(b.weight_floor >= 0.0) || !(b.weight_floor * static_cast<double>(b.size) < 1.0)) {
+    bad("weight_floor", "must be >= 0 and below 1 / size");
+  }
+  if (!(b.outlier_nis > 0.0)) bad("outlier_nis", "must be > 0");
+  if (!(b.collapse_time > 0.0) || !std::isfinite(b.collapse_time)) bad("collapse_time", "must be > 0 s");
+  if (!(b.locked_effective_count >= 1.0)) bad("locked_effective_count", "must be >= 1");
+}
+
+std::vector<double> theta_grid(const BankOptions& b, double single_theta) {
+  validate(b);
+  if (b.size == 1) return {single_theta};
+  std::vector<double> grid(b.size);
+  for (std::size_t j = 0; j < b.size; ++j) {
+    const double f = static_cast<double>(j) / static_cast<double>(b.size - 1);
+    grid[j] = b.spacing == GridSpacing::kUniform ? b.theta_min + f * (b.theta_max - b.theta_min)
+                                                 : b.theta_min * std::pow(b.theta_max / b.theta_min, f);
+  }
+  grid.back() = b.theta_max;  // exact end points
+  return grid;
+}
+
+GridBank::GridBank(const ErrorFilterOptions& filter, const BankOptions& bank)
+    : options_(bank), theta_(theta_grid(bank, filter.theta)) {
+  const std::size_t m = theta_.size();
+  filters_.reserve(m);
+  for (double th : theta_) {
+    ErrorFilterOptions o = filter;
+    o.theta = th;
+    filters_.emplace_back(o);
+  }
+  log_weight_.assign(m, -std::log(static_cast<double>(m)));
+  log_posterior_ = log_weight_;
+  weight_.assign(m, 1.0 / static_cast<double>(m));
+  reports_.assign(m, StepReport{});
+  status_ = m == 1 ? BankStatus::kSingle : BankStatus::kConverging;
+  combine();
+}
+
+void GridBank::reset(double phi_a, double phi_b) {
+  for (ErrorFilter& f : filters_) f.reset(phi_a, phi_b);
+  uniform_weights();
+  outlier_run_time_ = 0.0;
+  status_ = size() == 1 ? BankStatus::kSingle : BankStatus::kConverging;
+  combine();
+}
+
+void GridBank::start_attitude(const Mat3& P_psi) {
+  for (ErrorFilter& f : filters_) f.start_attitude(P_psi);
+  combine();
+}
+
+void GridBank::remove_attitude_error(const Vec3& psi_hat) {
+  for (ErrorFilter& f : filters_) f.remove_attitude_error(psi_hat);
+  combine();
+}
+
+BankReport GridBank::step(const FilterInput& in) {
+  if (options_.linearisation == BankLinearisation::kCombined && in.gyro_valid) {
+    // One model at the combined estimate for every filter (it does not depend on theta).
+    const StepModel m = build_step_model(x_, in, filter_options());
+    for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].apply(&m, in);
+  } else {
+    for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].step(in);
+  }
+  BankReport rep;
+  const bool reset = update_weights(rep, in.dt, in.gyro_valid);
+  combine();
+  status_ = reset ? BankStatus::kReset : settled_status();
+  rep.best_index = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
+  rep.best = reports_[rep.best_index];
+  rep.status = status_;
+  return rep;
+}
+
+bool GridBank::update_weights(BankReport& rep, double dt, bool pseudo_used) {
+  if (size() == 1) return false;  // the single EKF: weight 1, exactly
+  // MODEL.md §7: mu^j <- mu^j N(nu^j; 0, S^j), in log space. A step that no filter
+  // explains (pseudo NIS above the gate in all) or a likelihood that is not finite
+  // carries no usable evidence about theta.
+  bool all_outliers = pseudo_used;
+  bool finite = true;
+  for (const StepReport& r : reports_) {
+    finite = finite && std::isfinite(r.log_likelihood);
+    const double nis = r.pseudo_variance > 0.0 ? r.pseudo_innovation * r.pseudo_innovation / r.pseudo_variance
+                                               : std::numeric_limits<double>::infinity();
+    all_outliers = all_outliers && !(nis <= options_.outlier_nis);
+  }
+  if (all_outliers || !finite) {
+    rep.outlier = true;
+    ++outlier_steps_;
+    outlier_run_time_ += dt;
+    if (outlier_run_time_ < options_.collapse_time) return false;
+    collapse_reset();
+    return true;
+  }
+  outlier_run_time_ = 0.0;
+  const double alpha = options_.forgetting_time > 0.0 ? std::exp(-dt / options_.forgetting_time) : 1.0;
+  for (std::size_t j = 0; j < size(); ++j) log_posterior_[j] = alpha * log_posterior_[j] + reports_[j].log_likelihood;
+  normalise_log(log_posterior_);
+  // The mixing weights: the posterior with the floor (the posterior itself stays
+  // unfloored for theta_posterior, which needs the log-weights near the maximum).
+  log_weight_ = log_posterior_;
+  if (options_.weight_floor > 0.0) {
+    const double floor = std::log(options_.weight_floor);
+    for (double& l : log_weight_) l = std::max(l, floor);
+    normalise_log(log_weight_);
+  }
+  for (std::size_t j = 0; j < size(); ++j) weight_[j] = std::exp(log_weight_[j]);
+  return false;
+}
+
+void GridBank::collapse_reset() {
+  // Every filter restarts from what the bank knows as a whole, the evidence about theta
+  // is discarded.
+  const FilterMat P = covariance();
+  const FilterVec x = x_;
+  for (ErrorFilter& f : filters_) f.reset(x, P);
+  uniform_weights();
+  outlier_run_time_ = 0.0;
+  ++resets_;
+}
+
+void GridBank::uniform_weights() {
+  std::fill(log_weight_.begin(), log_weight_.end(), -std::log(static_cast<double>(size())));
+  log_posterior_ = log_weight_;
+  std::fill(weight_.begin(), weight_.end(), 1.0 / static_cast<double>(size()));
+}
+
+BankStatus GridBank::settled_status() const {
+  if (size() == 1) return BankStatus::kSingle;
+  double s = 0.0;
+  for (double w : weight_) s += w * w;
+  return 1.0 / s <= options_.locked_effective_count ? BankStatus::kLocked : BankStatus::kConverging;
+}
+
+void GridBank::combine() {
+  // MODEL.md §7: x^ = sum mu^j x^j; the diagonal and the attitude block of
+  // P^x = sum mu^j (P^j + d^j d^jT), d^j = x^j - x^.
+  if (size() == 1) {
+    x_ = filters_[0].x();
+    variance_ = filters_[0].P().diagonal();
+    P_psi_ = filters_[0].P().block<3, 3>(kPsi, kPsi);
+    return;
+  }
+  x_.setZero();
+  for (std::size_t j = 0; j < size(); ++j) x_.noalias() += weight_[j] * filters_[j].x();
+  variance_.setZero();
+  P_psi_.setZero();
+  for (std::size_t j = 0; j < size(); ++j) {
+    const FilterVec d = filters_[j].x() - x_;
+    variance_.noalias() += weight_[j] * (filters_[j].P().diagonal() + d.cwiseAbs2());
+    const Vec3 dp = d.segment<3>(kPsi);
+    P_psi_.noalias() += weight_[j] * (filters_[j].P().block<3, 3>(kPsi, kPsi) + dp * dp.transpose());
+  }
+}
+
+FilterMat GridBank::covariance() const {
+  if (size() == 1) return filters_[0].P();
+  FilterMat P = FilterMat::Zero();
+  for (std::size_t j = 0; j < size(); ++j) {
+    const FilterVec d = filters_[j].x() - x_;
+    P.noalias() += weight_[j] * (filters_[j].P() + d * d.transpose());
+  }
+  return P;
+}
+
+ThetaPosterior GridBank::theta_estimate() const {
+  if (size() == 1) return ThetaPosterior{theta_[0], 0.0, false};
+  return theta_posterior(theta_.data(), log_posterior_.data(), size());
+}
+
+void GridBank::fill(Estimate& e) const {
+  const ThetaPosterior p = theta_estimate();
+  e.theta = p.theta;
+  e.sigma_theta = p.sigma_theta;
+  e.bank_size = size();
+  e.bank_theta.fill(0.0);
+  e.bank_weights.fill(0.0);
+  for (std::size_t j = 0; j < size(); ++j) {
+    e.bank_theta[j] = theta_[j];
+    e.bank_weights[j] = weight_[j];
+  }
+  e.bank_status = status_;
+}
+
+Eigen::Vector2d GridBank::table_rates(double phi_a, double phi_b, const RateReadings& j) const {
+  return ErrorFilter::table_rates(model_state(), phi_a, phi_b, j, filter_options());
+}
+
+Vec3 GridBank::body_rate(double phi_a, double phi_b, const RateReadings& j) const {
+  return ErrorFilter::body_rate(model_state(), phi_a, phi_b, j, filter_options());
+}
+
+}  // namespace twinspin

@@ -1,0 +1,121 @@
+// The adaptive grid bank of MODEL.md §7: M error filters (error_filter.h), filter j tuned
+// to the bias drift intensity theta^j on a grid over the prior; each step updates the
+// weights by the filters' innovation likelihoods and combines
+//   x^ = sum mu^j x^j,  P^x = sum mu^j (P^j + (x^j - x^)(x^j - x^)^T),
+// theta^ and sigma_theta from theta_posterior.h.
+//
+// Cost. The step model (the rows of Phi, G, the pseudo-measurement) does not depend on
+// theta: with BankLinearisation::kCombined it is built once per step at the combined
+// estimate and each filter only applies it (ErrorFilter::apply shifts its predicted mean
+// to first order), so a step costs one model build + M covariance updates, less than M
+// separate EKF steps. The combined covariance is formed only when asked for (its
+// diagonal and attitude block are cheap and formed per step).
+//
+// Weights, in log space: log mu^j <- alpha log mu^j + log N(nu^j; 0, S^j), alpha =
+// exp(-dt / forgetting_time), then log-sum-exp normalisation: the posterior of theta on
+// the grid. The mixing weights are that posterior with a floor (no filter is written
+// off numerically); theta^ comes from the unfloored posterior. A step that
+// is an outlier in every filter does not move the weights; outliers in every filter for
+// collapse_time reset the bank.
+//
+// No heap allocation per step: the filters live in a vector sized at construction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "fusion/error_filter.h"
+#include "fusion/estimate.h"
+#include "fusion/grid_bank_options.h"
+#include "fusion/theta_posterior.h"
+
+namespace twinspin {
+
+/// What one bank step reports.
+struct BankReport {
+  StepReport best;       // the step report of the filter with the largest weight
+  std::size_t best_index = 0;
+  bool outlier = false;  // an outlier in every filter: the weights did not move
+  BankStatus status = BankStatus::kSingle;
+};
+
+/// The grid points for the options (theta of the single filter when size == 1).
+/// Throws std::invalid_argument naming the option when the options are out of range.
+std::vector<double> theta_grid(const BankOptions& bank, double single_theta);
+
+/// Checks the options; throws std::invalid_argument naming the bad one.
+void validate(const BankOptions& bank);
+
+class GridBank {
+ public:
+  explicit GridBank(const ErrorFilterOptions& filter = {}, const BankOptions& bank = {});
+
+  /// Every filter starts at the table angles with the Table 1 covariance; uniform weights.
+  void reset(double phi_a, double phi_b);
+  /// The attitude starts: psi = 0 with covariance P_psi in every filter.
+  void start_attitude(const Mat3& P_psi);
+  /// The caller has removed psi_hat (the combined attitude error) from its attitude:
+  /// every filter's psi estimate is now relative to the corrected attitude.
+  void remove_attitude_error(const Vec3& psi_hat);
+
+  /// One step of every filter and of the weights.
+  BankReport step(const FilterInput& in);
+
+  [[nodiscard]] std::size_t size() const { return filters_.size(); }
+  [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }
+  [[nodiscard]] double theta(std::size_t j) const { return theta_[j]; }
+  [[nodiscard]] double weight(std::size_t j) const { return weight_[j]; }
+  /// The normalised log-posterior of theta^j (MODEL.md §7's weights before the floor).
+  [[nodiscard]] double log_posterior(std::size_t j) const { return log_posterior_[j]; }
+  [[nodiscard]] const BankOptions& options() const { return options_; }
+  [[nodiscard]] const ErrorFilterOptions& filter_options() const { return filters_.front().options(); }
+
+  /// The combined estimate x^ (all 30 filter states) and the 27 of MODEL.md §5.
+  [[nodiscard]] const FilterVec& x() const { return x_; }
+  [[nodiscard]] StateVec model_state() const { return x_.head<state::kN>(); }
+  /// The diagonal of the combined covariance P^x.
+  [[nodiscard]] const FilterVec& variance() const { return variance_; }
+  /// The combined covariance of the attitude-error states (rad^2, n frame).
+  [[nodiscard]] const Mat3& psi_covariance() const { return P_psi_; }
+  /// The full combined covariance P^x with the spread term (formed on request).
+  [[nodiscard]] FilterMat covariance() const;
+  [[nodiscard]] ThetaPosterior theta_estimate() const;
+  [[nodiscard]] BankStatus status() const { return status_; }
+  /// Resets after a collapse of every filter's likelihood so far.
+  [[nodiscard]] std::uint64_t resets() const { return resets_; }
+  /// Steps that were outliers in every filter (the weights did not move).
+  [[nodiscard]] std::uint64_t outlier_steps() const { return outlier_steps_; }
+  /// Puts the bank's theta, grid, weights and status into an estimate.
+  void fill(Estimate& e) const;
+
+  /// Table-angle rates and the corrected body rate of the combined estimate (as
+  /// ErrorFilter::table_rates / body_rate of a single filter).
+  [[nodiscard]] Eigen::Vector2d table_rates(double phi_a, double phi_b, const RateReadings& j) const;
+  [[nodiscard]] Vec3 body_rate(double phi_a, double phi_b, const RateReadings& j) const;
+
+ private:
+  /// Returns true when the step reset the bank.
+  bool update_weights(BankReport& rep, double dt, bool pseudo_used);
+  void combine();
+  void collapse_reset();
+  void uniform_weights();
+  [[nodiscard]] BankStatus settled_status() const;
+
+  BankOptions options_;
+  std::vector<ErrorFilter> filters_;
+  std::vector<double> theta_;
+  std::vector<double> log_posterior_;  // log p(theta^j | innovations so far), normalised
+  std::vector<double> log_weight_;     // the mixing weights: the posterior with the floor
+  std::vector<double> weight_;
+  std::vector<StepReport> reports_;
+  FilterVec x_ = FilterVec::Zero();
+  FilterVec variance_ = FilterVec::Zero();
+  Mat3 P_psi_ = Mat3::Zero();
+  BankStatus status_ = BankStatus::kSingle;
+  double outlier_run_time_ = 0.0;  // s of outliers in every filter without a break
+  std::uint64_t resets_ = 0;
+  std::uint64_t outlier_steps_ = 0;
+};
+
+}  // namespace twinspin
