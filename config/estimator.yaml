@@ -14,6 +14,17 @@ filter:
   delta_column: corrected                   # corrected | literal (MODEL.md §5 notes)
   correlated_noise: true                    # handle the noise shared by dynamics and pseudo-measurement
   smoothing_half_window_s: 0.25             # fit window for the readings inside F; 0 = raw
+bank:                                       # the adaptive grid bank over theta (MODEL.md §7)
+  size: 1                                   # filters M, 1..32; 1 = the single EKF at filter.theta_dps2_rthz
+  theta_min_dps2_rthz: 0.0                  # grid over the prior of theta, °/s²/√Hz
+  theta_max_dps2_rthz: 3.0e-3
+  spacing: uniform                          # uniform | geometric (geometric needs theta_min > 0)
+  linearisation: combined                   # combined: one step model at the combined estimate | own: per filter
+  forgetting_time_s: 0                      # log-weight decay time so theta^ can follow a change; 0 = none
+  weight_floor: 1.0e-12                     # no mixing weight below this
+  outlier_nis: 30                           # a step above this NIS in every filter does not move the weights
+  collapse_time_s: 1.0                      # outliers in every filter this long: the bank resets
+  locked_effective_count: 3                 # status "locked" when 1/sum(mu^2) is at most this
 attitude:
   rate_source: both_imus                    # both_imus | thesis_imu_b (MODEL.md §6)
   coning_correction: true

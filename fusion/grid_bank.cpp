@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-#include <string>
 
 namespace twinspin {
 
@@ -12,9 +10,7 @@ using namespace state;
 
 namespace {
 
-[[noreturn]] void bad(const std::string& option, const std::string& why) {
-  throw std::invalid_argument("grid bank option " + option + ": " + why);
-}
+[[noreturn]] void bad(const std::string& option, const std::string& why) { throw BankOptionError(option, why); }
 
 // log-sum-exp normalisation in place: sum exp(l) = 1 afterwards.
 void normalise_log(std::vector<double>& l) {
@@ -149,9 +145,10 @@ bool GridBank::update_weights(BankReport& rep, double dt, bool pseudo_used) {
 }
 
 void GridBank::collapse_reset() {
-  // Every filter restarts from what the bank knows as a whole, the evidence about theta
-  // is discarded.
-  const FilterMat P = covariance();
+  // Every filter restarts from what the bank knows as a whole, with the prior covariance
+  // added (what was learnt while no filter explained the data is suspect); the evidence
+  // about theta is discarded.
+  const FilterMat P = covariance() + filters_.front().initial_covariance();
   const FilterVec x = x_;
   for (ErrorFilter& f : filters_) f.reset(x, P);
   uniform_weights();

@@ -23,6 +23,9 @@
 
 #include <array>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "fusion/error_filter.h"
@@ -40,11 +43,22 @@ struct BankReport {
   BankStatus status = BankStatus::kSingle;
 };
 
+/// A bank option out of range; option() names it (as in BankOptions).
+class BankOptionError : public std::invalid_argument {
+ public:
+  BankOptionError(std::string option, const std::string& why)
+      : std::invalid_argument("grid bank option " + option + ": " + why), option_(std::move(option)) {}
+  [[nodiscard]] const std::string& option() const { return option_; }
+
+ private:
+  std::string option_;
+};
+
 /// The grid points for the options (theta of the single filter when size == 1).
-/// Throws std::invalid_argument naming the option when the options are out of range.
+/// Throws BankOptionError when the options are out of range.
 std::vector<double> theta_grid(const BankOptions& bank, double single_theta);
 
-/// Checks the options; throws std::invalid_argument naming the bad one.
+/// Checks the options; throws BankOptionError naming the bad one.
 void validate(const BankOptions& bank);
 
 class GridBank {

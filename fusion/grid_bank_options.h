@@ -39,7 +39,7 @@ struct BankOptions {
   double outlier_nis = 30.0;
   /// Outliers in every filter for this long without a break = the likelihoods have
   /// collapsed (a fault): the bank resets (uniform weights, every filter restarts from
-  /// the combined estimate and its covariance), s.
+  /// the combined estimate with its covariance plus the initial one), s.
   double collapse_time = 1.0;
   /// The weights count as locked when their effective number 1 / sum(mu^2) is at most
   /// this (about two or three neighbouring grid points carry them).

@@ -8,8 +8,10 @@
 // the maximum and its two neighbours gives the mean (vertex) and variance (-1 / second
 // derivative) of a Gaussian posterior in u, i.e. interpolates between grid points, on
 // any spacing. That estimate replaces the moments when the posterior is concentrated
-// (sigma_u below the smaller neighbouring step), the maximum is inside the grid and its
-// neighbours are > 0.
+// (sigma_u below the smaller step of the three points). At an end of the grid, or next
+// to theta = 0 where log theta does not exist, the three nearest positive points on one
+// side are used; the estimate stays within half a step of the largest weight and never
+// leaves the grid.
 #pragma once
 
 #include <cstddef>

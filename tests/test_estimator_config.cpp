@@ -58,5 +58,29 @@ TEST(EstimatorConfig, WrongTypeAndOutOfRangeAreRefused) {
   EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
 }
 
+TEST(EstimatorConfig, BankKeysAreReadAndCheckedTogether) {
+  const EstimatorOptions o = parse_estimator_config(
+      "bank:\n  size: 16\n  theta_min_dps2_rthz: 1.0e-4\n  spacing: geometric\n  linearisation: own\n"
+      "  forgetting_time_s: 600\n",
+      "test.yaml");
+  EXPECT_EQ(o.bank.size, 16u);
+  EXPECT_NEAR(o.bank.theta_min, 1e-4 * kDeg, 1e-18);
+  EXPECT_EQ(o.bank.spacing, GridSpacing::kGeometric);
+  EXPECT_EQ(o.bank.linearisation, BankLinearisation::kOwn);
+  EXPECT_EQ(o.bank.forgetting_time, 600.0);
+  // a fractional or too large size names the key and the line
+  std::string e = error_of("bank:\n  size: 2.5\n");
+  EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("bank.size"), std::string::npos) << e;
+  e = error_of("bank:\n  size: 33\n");
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  // keys that constrain each other: the message names the one at fault
+  e = error_of("bank:\n  size: 8\n  theta_min_dps2_rthz: 3.0e-3\n  theta_max_dps2_rthz: 1.0e-3\n");
+  EXPECT_NE(e.find("bank.theta_max_dps2_rthz"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.yaml:4"), std::string::npos) << e;
+  e = error_of("bank:\n  size: 8\n  spacing: geometric\n");
+  EXPECT_NE(e.find("geometric"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace twinspin::tools

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sensors/csv/estimates_csv.h"
+
 #include "tests/support/tool_runner.h"
 
 namespace twinspin {
@@ -169,6 +171,38 @@ TEST_F(ToolsPipeline, DecimateWritesOneRowInTen) {
   EXPECT_EQ(dec_lines, (full_lines + 9) / 10) << "full " << full_lines << ", decimated " << dec_lines;
   EXPECT_EQ(static_cast<double>(dec_lines), json_value(out_dec, "written")) << out_dec;
   EXPECT_EQ(json_value(out_dec, "rows"), json_value(out_full, "rows")) << "all rows are still read";
+}
+
+TEST_F(ToolsPipeline, BankWritesThetaAndNormalisedWeights) {
+  // GIVEN the golden samples file
+  simulate("p");
+  ASSERT_FALSE(HasFatalFailure());
+  // WHEN it is replayed through a grid bank of 4
+  std::string out, err;
+  ASSERT_EQ(run("twinspin-replay", path("p.samples.csv") + " -o " + path("bank.csv") + " --bank 4 --json", out, err), 0)
+      << err;
+  // THEN the summary names the bank and theta lies inside the grid
+  EXPECT_EQ(json_value(out, "bank_size"), 4.0) << out;
+  const double theta = json_value(out, "theta_dps2_rthz");
+  EXPECT_GT(theta, 0.0) << out;
+  EXPECT_LT(theta, 3e-3) << out;
+  // and every row carries theta, sigma_theta and four weights that sum to 1
+  twinspin::csv::EstimatesReader reader(path("bank.csv"), {"weight_0", "weight_1", "weight_2", "weight_3"});
+  twinspin::Estimate e;
+  std::size_t rows = 0;
+  while (reader.next(e)) {
+    double sum = 0.0;
+    for (double w : reader.extra()) {
+      ASSERT_GE(w, 0.0);
+      sum += w;
+    }
+    ASSERT_NEAR(sum, 1.0, 1e-9) << "row " << rows;
+    ASSERT_GE(e.sigma_theta, 0.0);
+    ++rows;
+  }
+  EXPECT_EQ(static_cast<double>(rows), json_value(out, "written"));
+  // and a bank beyond 32 filters is refused as a bad argument
+  EXPECT_EQ(run("twinspin-replay", path("p.samples.csv") + " -o " + path("x.csv") + " --bank 33", out, err), 2);
 }
 
 TEST_F(ToolsPipeline, BadNumberIsReportedWithFileLineAndColumn) {

@@ -170,11 +170,16 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
   walk(file, root, "",
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
         {"bank",
-         [&](auto& n, auto& k) {
+         [&](const YAML::Node& n, const std::string& k) {
            walk(file, n, k, bank);
            try {
              validate(b);  // the keys that constrain each other (theta_min < theta_max, ...)
-           } catch (const std::invalid_argument& e) {
+           } catch (const BankOptionError& e) {
+             // Point at the key of the option at fault when the file sets it.
+             for (const auto& kv : n) {
+               const auto key = kv.first.as<std::string>();
+               if (key.rfind(e.option(), 0) == 0) fail(file, kv.first, k + "." + key, e.what());
+             }
              fail(file, n, k, e.what());
            }
          }},
