@@ -14,10 +14,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TWINSPIN_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(TWINSPIN_BUILD_TESTS "Build the unit tests" ON)
 option(TWINSPIN_BUILD_BENCH "Build the benchmarks" ON)
+# Off: binaries for any x86-64 (Debian's baseline). On: for the CPU that builds them (a
+# vehicle computer building its own daemon); the filter step is ~1.4x faster with AVX2/FMA.
+option(TWINSPIN_NATIVE "Optimise for the building machine's CPU (-march=native)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(TWINSPIN_WERROR)
   add_compile_options(-Werror)
+endif()
+if(TWINSPIN_NATIVE)
+  add_compile_options(-march=native)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

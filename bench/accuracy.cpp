@@ -5,21 +5,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
+#include "bench/support/simulated_runs.h"
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
-#include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
 #include "tools/lib/guarded_main.h"
-#include "tools/lib/progress.h"
 
 namespace twinspin {
 namespace {
@@ -51,26 +48,8 @@ struct RunResult {
 
 double angle_err(double a, double b) { return wrap_pi(a - b); }
 
-struct Data {
-  std::vector<SyncedSample> samples;
-  std::vector<TruthRow> truth;
-  TruthConstants constants;
-};
-
-Data simulate(const sim::SimOptions& o) {
-  sim::RigSimulator rig(o);
-  Data d;
-  d.samples.reserve(rig.sample_count());
-  d.truth.reserve(rig.sample_count());
-  SyncedSample s;
-  TruthRow t;
-  while (rig.next(s, t)) {
-    d.samples.push_back(s);
-    d.truth.push_back(t);
-  }
-  d.constants = rig.constants();
-  return d;
-}
+using Data = bench::SimulatedRun;
+using bench::simulate;
 
 RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   EstimatorOptions o;
@@ -179,41 +158,23 @@ int run(int argc, char** argv) {
   }
 
   std::vector<std::vector<RunResult>> results(variants.size(), std::vector<RunResult>(seeds));
-  std::mutex mu;
-  int next_seed = 0, done = 0;
-  tools::Progress progress("accuracy", seeds);
-  auto worker = [&] {
-    for (;;) {
-      int seed = 0;
-      {
-        std::lock_guard lock(mu);
-        if (next_seed >= seeds) return;
-        seed = next_seed++;
+  bench::for_each_seed(seeds, threads, "accuracy", [&](int seed) {
+    sim::SimOptions so;
+    so.seed = static_cast<std::uint64_t>(seed) + 1;
+    so.duration = duration;
+    so.rate_hz = rate;
+    const Data d = simulate(so);
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      if (variants[v].baseline) {
+        sim::SimOptions sb = so;
+        sb.table_a.kind = motor::ModulationLaw::Kind::kStopped;
+        sb.table_b.kind = motor::ModulationLaw::Kind::kStopped;
+        results[v][seed] = run_baseline(simulate(sb), still_end);
+      } else {
+        results[v][seed] = run_dual(d, variants[v], still_end);
       }
-      sim::SimOptions so;
-      so.seed = static_cast<std::uint64_t>(seed) + 1;
-      so.duration = duration;
-      so.rate_hz = rate;
-      const Data d = simulate(so);
-      for (std::size_t v = 0; v < variants.size(); ++v) {
-        if (variants[v].baseline) {
-          sim::SimOptions sb = so;
-          sb.table_a.kind = motor::ModulationLaw::Kind::kStopped;
-          sb.table_b.kind = motor::ModulationLaw::Kind::kStopped;
-          results[v][seed] = run_baseline(simulate(sb), still_end);
-        } else {
-          results[v][seed] = run_dual(d, variants[v], still_end);
-        }
-      }
-      std::lock_guard lock(mu);
-      progress.update(++done);
     }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  progress.finish();
+  });
 
   // Aggregate over seeds.
   struct Row {

@@ -1,11 +1,16 @@
 // Google Benchmark: one error-filter step, structured (fusion/) against the dense
 // reference (tests/support/dense_step.h), and its two halves (model building, applying).
-// The whole estimator per sample: bench/replay_speed.cpp.
+// The grid bank (MODEL.md §7) of M = 8, 16, 32 filters against M single steps, both
+// over the same simulated minute of inputs. The whole estimator per sample:
+// bench/replay_speed.cpp.
 #include <random>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "fusion/error_filter.h"
+#include "fusion/grid_bank.h"
+#include "sensors/sim/rig_simulator.h"
 #include "tests/support/dense_step.h"
 
 namespace twinspin {
@@ -91,6 +96,78 @@ void BM_ResetOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ResetOnly);
+
+}  // namespace
+}  // namespace twinspin
+
+namespace twinspin {
+namespace {
+
+// A minute of the paper's motion as filter inputs (raw readings, attitude states on).
+const std::vector<FilterInput>& minute_of_inputs() {
+  static const std::vector<FilterInput> inputs = [] {
+    sim::SimOptions so;
+    so.duration = 60.0;
+    so.profile.still_duration = 10.0;
+    sim::RigSimulator rig(so);
+    std::vector<FilterInput> v;
+    SyncedSample s;
+    TruthRow t;
+    double t_prev = 0.0;
+    while (rig.next(s, t)) {
+      FilterInput in;
+      in.dt = s.t - t_prev;
+      t_prev = s.t;
+      in.gyro.gyro_a = in.gyro.gyro_a_f = s.gyro_a;
+      in.gyro.gyro_b = in.gyro.gyro_b_f = s.gyro_b;
+      in.enc_a = s.enc_a;
+      in.enc_b = s.enc_b;
+      in.attitude_active = true;
+      in.C_b_n = t.q_b_n.toRotationMatrix();
+      v.push_back(in);
+    }
+    return v;
+  }();
+  return inputs;
+}
+
+// Steps `filter` (ErrorFilter or GridBank) through the minute, starting over (untimed) at
+// its end.
+template <typename Filter>
+void step_through_minute(benchmark::State& state, Filter& filter) {
+  const std::vector<FilterInput>& inputs = minute_of_inputs();
+  std::size_t k = 1;
+  filter.reset(inputs[0].enc_a, inputs[0].enc_b);
+  for ([[maybe_unused]] auto _ : state) {
+    if (k == inputs.size()) {
+      state.PauseTiming();
+      filter.reset(inputs[0].enc_a, inputs[0].enc_b);
+      k = 1;
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(filter.step(inputs[k++]));
+  }
+}
+
+void BM_SingleOnInputs(benchmark::State& state) {
+  ErrorFilter f{ErrorFilterOptions{}};
+  step_through_minute(state, f);
+}
+BENCHMARK(BM_SingleOnInputs)->Unit(benchmark::kMicrosecond);
+
+// Arguments: M, linearisation (0 combined, 1 own). The counter us_per_filter is the time
+// per filter; compare it with BM_SingleOnInputs.
+void BM_BankOnInputs(benchmark::State& state) {
+  BankOptions bo;
+  bo.size = static_cast<std::size_t>(state.range(0));
+  bo.linearisation = state.range(1) == 0 ? BankLinearisation::kCombined : BankLinearisation::kOwn;
+  GridBank bank(ErrorFilterOptions{}, bo);
+  step_through_minute(state, bank);
+  // kIsRate | kInvert prints CPU time / value: with value = steps M 1e-6 that is us per filter.
+  state.counters["us_per_filter"] = benchmark::Counter(1e-6 * static_cast<double>(state.iterations() * state.range(0)),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_BankOnInputs)->ArgsProduct({{8, 16, 32}, {0, 1}})->ArgNames({"M", "own"})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace twinspin

@@ -2,8 +2,8 @@
 // paper scenario (MODEL.md §10, 100 Hz, default errors) is simulated once into memory,
 // outside every timed region; the benchmarks then time only TwinEstimator::process.
 //
-//  * BM_ReplayHour: a fresh estimator (default EstimatorOptions) processes all 360 000
-//    samples; x_realtime = 3600 s / wall time per replay, us_per_sample = the mean cost
+//  * BM_ReplayHour/M: a fresh estimator (default EstimatorOptions, a grid bank of M)
+//    processes all 360 000 samples; x_realtime = 3600 s / wall time per replay, us_per_sample = the mean cost
 //    of one process() call over the whole hour (levelling period included).
 //  * BM_ProcessSteadyState: one process() call per iteration, after a warm-up past the
 //    600 s still period (filter and attitude running, tables and body moving).
@@ -50,9 +50,11 @@ const Recording& paper_hour() {
   return rec;
 }
 
+// Argument: the grid bank's size M (1 = the single EKF).
 void BM_ReplayHour(benchmark::State& state) {
   const Recording& rec = paper_hour();
-  const EstimatorOptions options;  // defaults
+  EstimatorOptions options;  // defaults
+  options.bank.size = static_cast<std::size_t>(state.range(0));
   Estimate out;
   std::size_t produced = 0;
   double seconds = 0.0;  // wall time of the replays themselves
@@ -76,7 +78,7 @@ void BM_ReplayHour(benchmark::State& state) {
   state.counters["samples"] = n;
   state.counters["estimates"] = static_cast<double>(produced) / iterations;
 }
-BENCHMARK(BM_ReplayHour)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayHour)->Arg(1)->Arg(16)->ArgName("M")->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ProcessSteadyState(benchmark::State& state) {
   const Recording& rec = paper_hour();

@@ -37,7 +37,7 @@ namespace twinspin {
 
 /// What one bank step reports.
 struct BankReport {
-  StepReport best;       // the step report of the filter with the largest weight
+  StepReport best;  // the step report of the filter with the largest weight
   std::size_t best_index = 0;
   bool outlier = false;  // an outlier in every filter: the weights did not move
   BankStatus status = BankStatus::kSingle;

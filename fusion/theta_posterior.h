@@ -19,8 +19,8 @@
 namespace twinspin {
 
 struct ThetaPosterior {
-  double theta = 0.0;        // rad/s^2/sqrt(Hz)
-  double sigma_theta = 0.0;  // 1-sigma
+  double theta = 0.0;         // rad/s^2/sqrt(Hz)
+  double sigma_theta = 0.0;   // 1-sigma
   bool interpolated = false;  // from the parabola, not the moments
 };
 

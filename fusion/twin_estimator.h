@@ -48,7 +48,7 @@ struct EstimatorStats {
   std::uint64_t invalid_samples = 0;  // a sample with an IMU flagged or non-finite
   std::uint64_t filter_steps = 0;
   std::uint64_t pseudo_updates = 0;
-  double nis_sum = 0.0;  // sum of the pseudo-measurement NIS
+  double nis_sum = 0.0;             // sum of the pseudo-measurement NIS
   std::uint64_t bank_outliers = 0;  // steps that were outliers in every filter of the bank
   std::uint64_t bank_resets = 0;    // bank resets after every filter's likelihood collapsed
 };

@@ -13,7 +13,6 @@
 #include <gtest/gtest.h>
 
 #include "sensors/csv/estimates_csv.h"
-
 #include "tests/support/tool_runner.h"
 
 namespace twinspin {

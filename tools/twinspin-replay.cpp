@@ -129,7 +129,7 @@ int run(int argc, char** argv) {
                                     rows, written, st.invalid_samples, st.filter_steps, mean_nis, span, wall,
                                     wall > 0 ? span / wall : 0.0, bank.size(), grid, theta.theta / kDeg,
                                     theta.sigma_theta / kDeg, bank_status_name(bank.status()), bank.resets())
-                             .c_str());
+                            .c_str());
   } else {
     if (bank.size() > 1) {
       std::fprintf(stderr, "twinspin-replay: bank of %zu over [%.4g, %.4g] deg/s^2/sqrt(Hz): theta %.4g +- %.2g, %s\n",

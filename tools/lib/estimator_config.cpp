@@ -36,8 +36,7 @@ double number(const std::string& file, const YAML::Node& n, const std::string& k
   return v;
 }
 
-long long integer(const std::string& file, const YAML::Node& n, const std::string& key, long long lo,
-                  std::size_t hi) {
+long long integer(const std::string& file, const YAML::Node& n, const std::string& key, long long lo, std::size_t hi) {
   const double v = number(file, n, key, static_cast<double>(lo), static_cast<double>(hi));
   if (v != std::floor(v)) fail(file, n, key, fmt::format("expected a whole number, got {}", v));
   return static_cast<long long>(v);
@@ -154,12 +153,12 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"spacing",
        [&](auto& n, auto& k) {
          b.spacing = choice(file, n, k, {"uniform", "geometric"}) == "geometric" ? GridSpacing::kGeometric
-                                                                                : GridSpacing::kUniform;
+                                                                                 : GridSpacing::kUniform;
        }},
       {"linearisation",
        [&](auto& n, auto& k) {
-         b.linearisation = choice(file, n, k, {"combined", "own"}) == "own" ? BankLinearisation::kOwn
-                                                                            : BankLinearisation::kCombined;
+         b.linearisation =
+             choice(file, n, k, {"combined", "own"}) == "own" ? BankLinearisation::kOwn : BankLinearisation::kCombined;
        }},
       {"forgetting_time_s", [&](auto& n, auto& k) { b.forgetting_time = number(file, n, k, 0.0, 1e7); }},
       {"weight_floor", [&](auto& n, auto& k) { b.weight_floor = number(file, n, k, 0.0, 0.01); }},
@@ -219,8 +218,7 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("bank.theta_min_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_min / kDps),
       fmt::format("bank.theta_max_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_max / kDps),
       fmt::format("bank.spacing = {}", o.bank.spacing == GridSpacing::kGeometric ? "geometric" : "uniform"),
-      fmt::format("bank.linearisation = {}",
-                  o.bank.linearisation == BankLinearisation::kOwn ? "own" : "combined"),
+      fmt::format("bank.linearisation = {}", o.bank.linearisation == BankLinearisation::kOwn ? "own" : "combined"),
       fmt::format("bank.forgetting_time_s = {:.4g} s", o.bank.forgetting_time),
       fmt::format("bank.weight_floor = {:.4g}", o.bank.weight_floor),
       fmt::format("bank.outlier_nis = {:.4g}", o.bank.outlier_nis),
