@@ -16,6 +16,7 @@
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/consistency.h"
 #include "tools/lib/guarded_main.h"
 
 namespace twinspin {
@@ -63,21 +64,14 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
     est.process(d.samples[k], e);
     const TruthRow& tr = d.truth[k];
     if (tr.t >= 100.0) {
-      const TruthRow& tl = d.truth[k - est.lag()];
-      for (int i = 0; i < 3; ++i) {
-        r.bias_sq[i] += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2);
-        r.bias_sq[3 + i] += std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
-        r.bias_sq_lagged[i] += std::pow(e.x(kEpsA + i) - tl.bias_a(i), 2);
-        r.bias_sq_lagged[3 + i] += std::pow(e.x(kEpsB + i) - tl.bias_b(i), 2);
-      }
+      bench::add_bias_errors(e, tr, r.bias_sq);
+      bench::add_bias_errors(e, d.truth[k - est.lag()], r.bias_sq_lagged);
       ++r.bias_n;
     }
     // NEES of the filter's own state at its own (lagged) time.
     if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
       const TruthRow& tc = d.truth[k - est.lag()];
-      const StateVec err = est.bank().model_state() - true_state(tc, d.constants);
-      const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
-      const double nees = err.dot(P.ldlt().solve(err));
+      const double nees = testing::nees_27(est, tc, d.constants);
       if (tc.t < still_end) {
         r.nees_still += nees;
         ++r.nees_still_n;

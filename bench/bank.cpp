@@ -19,6 +19,7 @@
 #include "bench/support/simulated_runs.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/consistency.h"
 #include "tools/lib/guarded_main.h"
 
 namespace twinspin {
@@ -61,16 +62,10 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o, const Ste
     est.process(d.samples[k], e);
     const TruthRow& tr = d.truth[k];
     if (tr.t >= 100.0) {
-      for (int i = 0; i < 3; ++i) {
-        r.bias_sq[i] += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2);
-        r.bias_sq[3 + i] += std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
-      }
+      bench::add_bias_errors(e, tr, r.bias_sq);
       ++r.bias_n;
       if (k % 100 == 0 && k >= est.lag()) {
-        const TruthRow& tc = d.truth[k - est.lag()];
-        const StateVec err = est.bank().model_state() - true_state(tc, d.constants);
-        const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
-        r.nees += err.dot(P.ldlt().solve(err));
+        r.nees += testing::nees_27(est, d.truth[k - est.lag()], d.constants);
         ++r.nees_n;
       }
     }
@@ -82,9 +77,9 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o, const Ste
       const double covered = (e.theta - step.theta_before) / (step.theta_after - step.theta_before);
       if (std::isnan(r.follow_time) && covered >= 0.9) r.follow_time = tr.t - step.time;
       if (tr.t >= step.time + 300.0) {
-        for (int i = 0; i < 3; ++i) {
-          r.bias_sq_after += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2) + std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
-        }
+        double sq[6] = {};
+        bench::add_bias_errors(e, tr, sq);
+        for (double v : sq) r.bias_sq_after += v;
         r.bias_after_n += 6;
       }
     }
@@ -135,6 +130,24 @@ struct Table {
     }
   }
 };
+
+// A per-run sum over the pooled per-run counts.
+double pooled(const std::vector<RunResult>& rs, double RunResult::*sum, std::size_t RunResult::*count) {
+  double s = 0;
+  std::size_t n = 0;
+  for (const auto& r : rs) {
+    s += r.*sum;
+    n += r.*count;
+  }
+  return s / static_cast<double>(n);
+}
+
+// Mean of theta^ at 1000 s (w = 0) or at the end (w = 1), in 1e-4 deg/s^2/sqrt(Hz).
+double mean_theta_1e4(const std::vector<RunResult>& rs, int w) {
+  double s = 0;
+  for (const auto& r : rs) s += r.theta_at[w];
+  return s / static_cast<double>(rs.size()) / kThetaUnit * 1e4;
+}
 
 double rms_of(const std::vector<RunResult>& rs, const std::function<double(const RunResult&)>& get) {
   double s = 0.0;
@@ -234,11 +247,8 @@ int run_main(int argc, char** argv) {
     }
     const char* at_names[2] = {"1000s", "end"};
     for (int w = 0; w < 2; ++w) {
-      t.add(fmt::format("theta^ at {} mean [1e-4]", at_names[w]), res, [w](const std::vector<RunResult>& rs) {
-        double s = 0;
-        for (const auto& r : rs) s += r.theta_at[w];
-        return s / static_cast<double>(rs.size()) / kThetaUnit * 1e4;
-      });
+      t.add(fmt::format("theta^ at {} mean [1e-4]", at_names[w]), res,
+            [w](const std::vector<RunResult>& rs) { return mean_theta_1e4(rs, w); });
       t.add(fmt::format("theta^ at {} RMS rel err [%]", at_names[w]), res,
             [w, theta_true](const std::vector<RunResult>& rs) {
               return 100.0 * rms_of(rs, [w, theta_true](const RunResult& r) {
@@ -262,15 +272,8 @@ int run_main(int argc, char** argv) {
               return 100.0 * rms_of(rs, [w, theta_true](const RunResult& r) { return r.sigma_at[w] / theta_true; });
             });
     }
-    t.add("NEES combined (27 expected)", res, [](const std::vector<RunResult>& rs) {
-      double s = 0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        s += r.nees;
-        n += r.nees_n;
-      }
-      return s / static_cast<double>(n);
-    });
+    t.add("NEES combined (27 expected)", res,
+          [](const std::vector<RunResult>& rs) { return pooled(rs, &RunResult::nees, &RunResult::nees_n); });
     if (!json) {
       std::printf(
           "paper scenario, theta_true %.3g deg/s^2/sqrt(Hz), %d seeds, %.0f s at 100 Hz; bank of %zu over "
@@ -299,16 +302,8 @@ int run_main(int argc, char** argv) {
     });
     Table st;
     for (const auto& v : sv) st.columns.push_back(v.name);
-    st.add("theta^ at 1000s mean [1e-4]", sres, [](const std::vector<RunResult>& rs) {
-      double s = 0;
-      for (const auto& r : rs) s += r.theta_at[0];
-      return s / static_cast<double>(rs.size()) / kThetaUnit * 1e4;
-    });
-    st.add("theta^ at end mean [1e-4]", sres, [](const std::vector<RunResult>& rs) {
-      double s = 0;
-      for (const auto& r : rs) s += r.theta_at[1];
-      return s / static_cast<double>(rs.size()) / kThetaUnit * 1e4;
-    });
+    st.add("theta^ at 1000s mean [1e-4]", sres, [](const std::vector<RunResult>& rs) { return mean_theta_1e4(rs, 0); });
+    st.add("theta^ at end mean [1e-4]", sres, [](const std::vector<RunResult>& rs) { return mean_theta_1e4(rs, 1); });
     st.add("theta^ at end RMS rel err [%]", sres, [&step](const std::vector<RunResult>& rs) {
       return 100.0 *
              rms_of(rs, [&step](const RunResult& r) { return (r.theta_at[1] - step.theta_after) / step.theta_after; });
@@ -327,13 +322,7 @@ int run_main(int argc, char** argv) {
       return m;
     });
     st.add("biases RMS from step+300s [deg/h]", sres, [](const std::vector<RunResult>& rs) {
-      double s = 0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        s += r.bias_sq_after;
-        n += r.bias_after_n;
-      }
-      return std::sqrt(s / static_cast<double>(n)) / kDph;
+      return std::sqrt(pooled(rs, &RunResult::bias_sq_after, &RunResult::bias_after_n)) / kDph;
     });
     if (!json) {
       std::printf(

@@ -10,8 +10,8 @@
 
 #include "fusion/error_filter.h"
 #include "fusion/grid_bank.h"
-#include "sensors/sim/rig_simulator.h"
 #include "tests/support/dense_step.h"
+#include "tests/support/simulated_inputs.h"
 
 namespace twinspin {
 namespace {
@@ -103,31 +103,9 @@ BENCHMARK(BM_ResetOnly);
 namespace twinspin {
 namespace {
 
-// A minute of the paper's motion as filter inputs (raw readings, attitude states on).
+// A minute of the paper's motion as filter inputs.
 const std::vector<FilterInput>& minute_of_inputs() {
-  static const std::vector<FilterInput> inputs = [] {
-    sim::SimOptions so;
-    so.duration = 60.0;
-    so.profile.still_duration = 10.0;
-    sim::RigSimulator rig(so);
-    std::vector<FilterInput> v;
-    SyncedSample s;
-    TruthRow t;
-    double t_prev = 0.0;
-    while (rig.next(s, t)) {
-      FilterInput in;
-      in.dt = s.t - t_prev;
-      t_prev = s.t;
-      in.gyro.gyro_a = in.gyro.gyro_a_f = s.gyro_a;
-      in.gyro.gyro_b = in.gyro.gyro_b_f = s.gyro_b;
-      in.enc_a = s.enc_a;
-      in.enc_b = s.enc_b;
-      in.attitude_active = true;
-      in.C_b_n = t.q_b_n.toRotationMatrix();
-      v.push_back(in);
-    }
-    return v;
-  }();
+  static const std::vector<FilterInput> inputs = testing::simulated_inputs(60.0, 1, 10.0 / 60.0);
   return inputs;
 }
 

@@ -12,6 +12,7 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/consistency.h"
 
 namespace twinspin {
 namespace {
@@ -33,12 +34,6 @@ void run(const sim::SimOptions& so, const EstimatorOptions& eo, Visit visit) {
     est.process(s, e);
     if (est.stats().filter_steps > 0) visit(est, truth[truth.size() - 1 - est.lag()], rig.constants());
   }
-}
-
-// Chi-square quantile by the Wilson–Hilferty approximation (accurate to < 0.5 % for k > 30).
-double chi2_quantile(double k, double z) {
-  const double a = 2.0 / (9.0 * k);
-  return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
 }
 
 struct StillRun {
@@ -129,25 +124,19 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
         nis_n += 1.0;
       }
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
-        const StateVec err = est.bank().model_state() - true_state(tr, c);
-        const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
-        nees_sum[next] += err.dot(P.ldlt().solve(err));
+        nees_sum[next] += testing::nees_27(est, tr, c);
         ++next;
       }
     });
   }
   // THEN the run-averaged NEES at each snapshot lies in the 95 % band of chi2(27 N) / N
-  const double lo = chi2_quantile(27.0 * kRuns, -1.959964) / kRuns;
-  const double hi = chi2_quantile(27.0 * kRuns, 1.959964) / kRuns;
-  for (std::size_t j = 0; j < snapshots.size(); ++j) {
-    const double anees = nees_sum[j] / kRuns;
-    std::printf("ANEES at t = %.0f s: %.2f (95 %% band %.2f .. %.2f)\n", snapshots[j], anees, lo, hi);
-    EXPECT_GT(anees, lo) << "t = " << snapshots[j];
-    EXPECT_LT(anees, hi) << "t = " << snapshots[j];
-  }
+  int bad = -1;
+  EXPECT_TRUE(testing::anees_within_band("filter", nees_sum, snapshots, kRuns, bad))
+      << "first outside at t = " << (bad >= 0 ? snapshots[bad] : 0.0);
   // and the mean NIS of the pseudo-measurement lies in the 95 % band of chi2(n) / n
   const double mean_nis = nis_sum / nis_n;
-  const double nis_lo = chi2_quantile(nis_n, -1.959964) / nis_n, nis_hi = chi2_quantile(nis_n, 1.959964) / nis_n;
+  const double nis_lo = testing::chi2_quantile(nis_n, -1.959964) / nis_n;
+  const double nis_hi = testing::chi2_quantile(nis_n, 1.959964) / nis_n;
   std::printf("mean NIS %.5f over %.0f updates (95 %% band %.5f .. %.5f)\n", mean_nis, nis_n, nis_lo, nis_hi);
   EXPECT_GT(mean_nis, nis_lo);
   EXPECT_LT(mean_nis, nis_hi);

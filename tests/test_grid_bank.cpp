@@ -13,38 +13,15 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/consistency.h"
+#include "tests/support/simulated_inputs.h"
 
 namespace twinspin {
 namespace {
 
 using namespace state;
 
-// Filter inputs straight from the simulator (raw readings, attitude states active with
-// the true attitude).
-std::vector<FilterInput> simulated_inputs(double duration, std::uint64_t seed) {
-  sim::SimOptions so;
-  so.seed = seed;
-  so.duration = duration;
-  so.profile.still_duration = 0.3 * duration;
-  sim::RigSimulator rig(so);
-  std::vector<FilterInput> inputs;
-  SyncedSample s;
-  TruthRow t;
-  double t_prev = 0.0;
-  while (rig.next(s, t)) {
-    FilterInput in;
-    in.dt = s.t - t_prev;
-    t_prev = s.t;
-    in.gyro.gyro_a = in.gyro.gyro_a_f = s.gyro_a;
-    in.gyro.gyro_b = in.gyro.gyro_b_f = s.gyro_b;
-    in.enc_a = s.enc_a;
-    in.enc_b = s.enc_b;
-    in.attitude_active = true;
-    in.C_b_n = t.q_b_n.toRotationMatrix();
-    inputs.push_back(in);
-  }
-  return inputs;
-}
+using testing::simulated_inputs;
 
 double weight_sum(const GridBank& b) {
   double s = 0.0;
@@ -234,12 +211,6 @@ TEST(GridBank, CombinedAndOwnLinearisationAgree) {
   for (std::size_t j = 0; j < combined.size(); ++j) EXPECT_NEAR(combined.weight(j), own.weight(j), 0.02) << j;
 }
 
-// Chi-square quantile by the Wilson–Hilferty approximation (accurate to < 0.5 % for k > 30).
-double chi2_quantile(double k, double z) {
-  const double a = 2.0 / (9.0 * k);
-  return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
-}
-
 TEST(GridBank, MonteCarloNeesOfTheCombinedEstimateWithinChiSquareBounds) {
   // GIVEN 20 seeded runs of 60 s still + 240 s of the paper's motion with theta_true drawn
   // from the bank's prior, a grid of 4 over [3e-4, 1.2e-3] deg/s^2/sqrt(Hz) (the combined
@@ -275,22 +246,15 @@ TEST(GridBank, MonteCarloNeesOfTheCombinedEstimateWithinChiSquareBounds) {
       const TruthRow& tr = truth[truth.size() - 1 - est.lag()];
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
         // WHEN the combined estimate with the spread term is compared with the truth
-        const StateVec err = est.bank().model_state() - true_state(tr, rig.constants());
-        const StateMat P = est.bank().covariance().topLeftCorner<kN, kN>();
-        nees_sum[next] += err.dot(P.ldlt().solve(err));
+        nees_sum[next] += testing::nees_27(est, tr, rig.constants());
         ++next;
       }
     }
   }
   // THEN the run-averaged NEES at each snapshot lies in the 95 % band of chi2(27 N) / N
-  const double lo = chi2_quantile(27.0 * kRuns, -1.959964) / kRuns;
-  const double hi = chi2_quantile(27.0 * kRuns, 1.959964) / kRuns;
-  for (std::size_t j = 0; j < snapshots.size(); ++j) {
-    const double anees = nees_sum[j] / kRuns;
-    std::printf("bank ANEES at t = %.0f s: %.2f (95 %% band %.2f .. %.2f)\n", snapshots[j], anees, lo, hi);
-    EXPECT_GT(anees, lo) << "t = " << snapshots[j];
-    EXPECT_LT(anees, hi) << "t = " << snapshots[j];
-  }
+  int bad = -1;
+  EXPECT_TRUE(testing::anees_within_band("bank", nees_sum, snapshots, kRuns, bad))
+      << "first outside at t = " << (bad >= 0 ? snapshots[bad] : 0.0);
 }
 
 }  // namespace

@@ -2,11 +2,13 @@
 // worker threads over Monte Carlo seeds with a progress line on a terminal.
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <mutex>
 #include <thread>
 #include <vector>
 
+#include "fusion/estimate.h"
 #include "fusion/synced_sample.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_types.h"
@@ -33,6 +35,15 @@ inline SimulatedRun simulate(const sim::SimOptions& o) {
   }
   d.constants = rig.constants();
   return d;
+}
+
+/// Adds the squared errors of the six bias estimates (eps_A, eps_B) against the truth
+/// row to sums[0..6), (rad/s)^2.
+inline void add_bias_errors(const Estimate& e, const TruthRow& tr, double (&sums)[6]) {
+  for (int i = 0; i < 3; ++i) {
+    sums[i] += std::pow(e.x(state::kEpsA + i) - tr.bias_a(i), 2);
+    sums[3 + i] += std::pow(e.x(state::kEpsB + i) - tr.bias_b(i), 2);
+  }
 }
 
 /// Calls work(seed_index) for seed_index = 0..seeds-1 on `threads` threads, with a
