@@ -12,6 +12,8 @@ add_library(twinspin_fusion STATIC
   grid_bank.cpp
   theta_posterior.cpp
   reading_smoother.cpp
+  encoder_harmonics.cpp
+  encoder_calibration.cpp
   twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})

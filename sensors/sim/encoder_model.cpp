@@ -4,15 +4,6 @@
 
 namespace twinspin::sim {
 
-double encoder_systematic_error(const std::vector<EncoderHarmonic>& harmonics, double phi) {
-  double e = 0.0;
-  for (const EncoderHarmonic& h : harmonics) {
-    const double kphi = h.k * phi;
-    e += h.a * std::cos(kphi) + h.b * std::sin(kphi);
-  }
-  return e;
-}
-
 double encoder_reading(double phi, const std::vector<EncoderHarmonic>& harmonics, double sigma, double n,
                        double resolution) {
   const double raw = phi + encoder_systematic_error(harmonics, phi) + sigma * n;

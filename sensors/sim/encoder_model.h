@@ -5,17 +5,12 @@
 #include <numbers>
 #include <vector>
 
+#include "fusion/encoder_harmonics.h"
+
 namespace twinspin::sim {
 
-/// One harmonic of the systematic encoder error: a cos(k phi) + b sin(k phi).
-struct EncoderHarmonic {
-  int k = 1;       // harmonic number, >= 1
-  double a = 0.0;  // rad, cosine coefficient
-  double b = 0.0;  // rad, sine coefficient
-};
-
-/// dphi0(phi) = sum_k (a_k cos k phi + b_k sin k phi), rad.
-[[nodiscard]] double encoder_systematic_error(const std::vector<EncoderHarmonic>& harmonics, double phi);
+using twinspin::encoder_systematic_error;
+using twinspin::EncoderHarmonic;
 
 /// The reading from the true angle phi (rad) and one standard normal n:
 /// quantise(phi + dphi0(phi) + sigma n). quantise rounds to the nearest multiple of

@@ -1,0 +1,35 @@
+#include "fusion/encoder_harmonics.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace twinspin {
+
+double encoder_systematic_error(const std::vector<EncoderHarmonic>& harmonics, double phi) {
+  return EncoderCorrection(harmonics).error(phi);
+}
+
+EncoderCorrection::EncoderCorrection(const std::vector<EncoderHarmonic>& harmonics) {
+  if (harmonics.size() > kMaxEncoderHarmonics) {
+    throw std::invalid_argument("encoder correction: at most " + std::to_string(kMaxEncoderHarmonics) +
+                                " harmonics, got " + std::to_string(harmonics.size()));
+  }
+  for (const EncoderHarmonic& h : harmonics) {
+    if (h.k < 1) throw std::invalid_argument("encoder correction: harmonic number k must be >= 1");
+    h_[n_++] = h;
+  }
+}
+
+double EncoderCorrection::error(double phi) const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < n_; ++i) {
+    const double kphi = h_[i].k * phi;
+    e += h_[i].a * std::cos(kphi) + h_[i].b * std::sin(kphi);
+  }
+  return e;
+}
+
+std::vector<EncoderHarmonic> EncoderCorrection::harmonics() const { return {h_.begin(), h_.begin() + n_}; }
+
+}  // namespace twinspin
