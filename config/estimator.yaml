@@ -36,3 +36,6 @@ site:
   height_m: 0
   heading_deg: 0                            # initial heading (no magnetometer on the MPU6050)
   heading_sigma_deg: 1.0                    # its 1-σ
+encoders:                                   # calibration tables (MODEL.md §9) from twinspin-calibrate
+  a: []                                     # [[k, a_deg, b_deg], ...]: error a cos(k phi) + b sin(k phi)
+  b: []

@@ -16,9 +16,12 @@ RateReadings raw_readings(const SyncedSample& s) {
   return j;
 }
 
-// A sample whose IMU values are not finite is treated as flagged invalid.
-SyncedSample sanitised(const SyncedSample& s) {
+// A sample whose IMU values are not finite is treated as flagged invalid; the encoder
+// readings are corrected by their calibration tables.
+SyncedSample sanitised(const SyncedSample& s, const EstimatorOptions& o) {
   SyncedSample c = s;
+  c.enc_a = o.encoder_a.correct(s.enc_a);
+  c.enc_b = o.encoder_b.correct(s.enc_b);
   c.valid_a = s.valid_a && s.gyro_a.allFinite() && s.acc_a.allFinite();
   c.valid_b = s.valid_b && s.gyro_b.allFinite() && s.acc_b.allFinite();
   return c;
@@ -30,7 +33,7 @@ TwinEstimator::TwinEstimator(const EstimatorOptions& options)
     : options_(options), bank_(options.filter, options.bank), attitude_(options.attitude) {}
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
-  const SyncedSample s = sanitised(sample);
+  const SyncedSample s = sanitised(sample, options_);
   const bool have_prev = window_.size() > 0;
   const double dt = have_prev ? s.t - window_.newest().t : 0.0;
   if (have_prev && !(dt > 0.0)) {

@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "fusion/attitude.h"
+#include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
 #include "fusion/estimate.h"
 #include "fusion/grid_bank.h"
@@ -40,6 +41,10 @@ struct EstimatorOptions {
   /// Table 1: 0.05 m/s^2) and the given heading, rad.
   double level_tilt_sigma = 0.05 / 9.81;
   double initial_heading_sigma = 1.0 * kDeg;
+  /// Encoder calibration tables (MODEL.md §9, encoder_calibration.h), applied to every raw
+  /// reading before anything else sees it; empty = uncalibrated.
+  EncoderCorrection encoder_a;
+  EncoderCorrection encoder_b;
 };
 
 /// Counters for health and for the tools' reports.

@@ -58,6 +58,20 @@ TEST(EstimatorConfig, WrongTypeAndOutOfRangeAreRefused) {
   EXPECT_NE(e.find("test.yaml:"), std::string::npos) << e;
 }
 
+TEST(EstimatorConfig, EncoderTablesAreReadInDegrees) {
+  const EstimatorOptions o =
+      parse_estimator_config("encoders:\n  a: [[1, 0.2, -0.1], [3, 0.0, 0.05]]\n  b: []\n", "test.yaml");
+  ASSERT_EQ(o.encoder_a.size(), 2u);
+  EXPECT_EQ(o.encoder_a.harmonics()[1].k, 3);
+  EXPECT_NEAR(o.encoder_a.error(0.0), 0.2 * kDeg, 1e-15);
+  EXPECT_EQ(o.encoder_b.size(), 0u);
+  std::string e = error_of("encoders:\n  a: [[1, 0.2]]\n");
+  EXPECT_NE(e.find("encoders.a"), std::string::npos) << e;
+  EXPECT_NE(e.find("[k, a_deg, b_deg]"), std::string::npos) << e;
+  e = error_of("encoders:\n  c: []\n");
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+}
+
 TEST(EstimatorConfig, BankKeysAreReadAndCheckedTogether) {
   const EstimatorOptions o = parse_estimator_config(
       "bank:\n  size: 16\n  theta_min_dps2_rthz: 1.0e-4\n  spacing: geometric\n  linearisation: own\n"

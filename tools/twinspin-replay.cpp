@@ -25,7 +25,7 @@ int run(int argc, char** argv) {
       "(MODEL.md §5) and the attitude (§6); write an estimates row at the time stamp of every\n"
       "input row. The first seconds must be still (levelling with the given heading).\n"
       "Exit codes: 0 done, 1 failed while running, 2 bad arguments or bad input file."};
-  std::string samples_path, estimates_path, config_path;
+  std::string samples_path, estimates_path, config_path, calibration_path;
   std::optional<double> lat_deg, heading_deg, level_s, half_window_s;
   std::string rate_source, delta_column;
   int decimate = 1;
@@ -34,6 +34,9 @@ int run(int argc, char** argv) {
   app.add_option("samples", samples_path, "input *.samples.csv")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", estimates_path, "output *.estimates.csv")->required();
   app.add_option("--config", config_path, "estimator YAML (config/estimator.yaml); flags below override it")
+      ->check(CLI::ExistingFile);
+  app.add_option("--calibration", calibration_path,
+                 "encoder tables from twinspin-calibrate (a config fragment, read after --config)")
       ->check(CLI::ExistingFile);
   app.add_option("--lat-deg", lat_deg, "site latitude, degrees (default 59.94)");
   app.add_option("--heading-deg", heading_deg, "initial heading, degrees from North towards East (default 0)");
@@ -58,6 +61,7 @@ int run(int argc, char** argv) {
   EstimatorOptions options;
   try {
     if (!config_path.empty()) options = tools::load_estimator_config(config_path);
+    if (!calibration_path.empty()) options = tools::load_estimator_config(calibration_path, options);
   } catch (const tools::ConfigError& e) {
     std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
     return 2;

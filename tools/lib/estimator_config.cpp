@@ -145,6 +145,23 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"heading_sigma_deg",
        [&](auto& n, auto& k) { base.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
+  // encoders: a: [[k, a_deg, b_deg], ...] — the harmonic tables of twinspin-calibrate.
+  auto table = [&](const YAML::Node& n, const std::string& k) {
+    if (!n.IsSequence()) fail(file, n, k, "expected a list of [k, a_deg, b_deg]");
+    std::vector<EncoderHarmonic> hs;
+    for (const auto& h : n) {
+      if (!h.IsSequence() || h.size() != 3) fail(file, h, k, "expected [k, a_deg, b_deg]");
+      hs.push_back(EncoderHarmonic{static_cast<int>(integer(file, h[0], k, 1, 64)),
+                                   number(file, h[1], k, -10.0, 10.0) * kDeg,
+                                   number(file, h[2], k, -10.0, 10.0) * kDeg});
+    }
+    if (hs.size() > kMaxEncoderHarmonics) fail(file, n, k, fmt::format("at most {} harmonics", kMaxEncoderHarmonics));
+    return EncoderCorrection(hs);
+  };
+  const std::map<std::string, Handler> encoders = {
+      {"a", [&](auto& n, auto& k) { base.encoder_a = table(n, k); }},
+      {"b", [&](auto& n, auto& k) { base.encoder_b = table(n, k); }},
+  };
   BankOptions& b = base.bank;
   const std::map<std::string, Handler> bank = {
       {"size", [&](auto& n, auto& k) { b.size = static_cast<std::size_t>(integer(file, n, k, 1, kMaxBankSize)); }},
@@ -183,7 +200,8 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
            }
          }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
-        {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }}});
+        {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }},
+        {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }}});
   return base;
 }
 
@@ -194,6 +212,17 @@ EstimatorOptions load_estimator_config(const std::string& path, const EstimatorO
   ss << in.rdbuf();
   return parse_estimator_config(ss.str(), path, base);
 }
+
+namespace {
+
+std::string describe_table(const EncoderCorrection& c) {
+  std::string out = "[";
+  for (const EncoderHarmonic& h : c.harmonics())
+    out += fmt::format("{}[{}, {:.5g}, {:.5g}]", out.size() > 1 ? ", " : "", h.k, h.a / kDeg, h.b / kDeg);
+  return out + "]";
+}
+
+}  // namespace
 
 std::vector<std::string> describe(const EstimatorOptions& o) {
   const ErrorFilterOptions& f = o.filter;
@@ -237,6 +266,8 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("site.height_m = {:.4g} m", o.height),
       fmt::format("site.heading_deg = {:.4g} deg", o.initial_heading / kDeg),
       fmt::format("site.heading_sigma_deg = {:.4g} deg", o.initial_heading_sigma / kDeg),
+      fmt::format("encoders.a = {} [k, deg, deg]", describe_table(o.encoder_a)),
+      fmt::format("encoders.b = {} [k, deg, deg]", describe_table(o.encoder_b)),
   };
 }
 
