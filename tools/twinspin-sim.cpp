@@ -21,9 +21,11 @@
 #include <CLI/CLI.hpp>
 
 #include "sensors/csv/csv_table.h"
+#include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
+#include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
@@ -123,6 +125,8 @@ static int run(int argc, char** argv) {
   bool no_errors = false;
   std::string table_a = "sine", table_b = "sine";
   std::vector<std::string> harmonics;
+  twinspin::sim::GnssOptions gnss;
+  std::vector<std::string> gnss_outages;
 
   const std::map<std::string, Law::Kind> kinds = {
       {"sine", Law::Kind::kSine}, {"constant", Law::Kind::kConstantRate}, {"stopped", Law::Kind::kStopped}};
@@ -161,6 +165,17 @@ static int run(int argc, char** argv) {
   app.add_option("--encoder-harmonics-deg", harmonics,
                  "systematic encoder error of both encoders, harmonics K:A:B meaning A cos(K phi) + B sin(K phi), "
                  "A and B in deg (e.g. 1:0.2:0.1 2:0:0.05); default none");
+  app.add_option("--gnss-rate", gnss.rate_hz, "GNSS fixes per second into PREFIX.gnss.csv; 0 = none")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  app.add_option("--gnss-sigma-v", gnss.sigma_v, "GNSS velocity noise per component, m/s")->capture_default_str();
+  app.add_option("--gnss-sigma-p", gnss.sigma_p, "GNSS horizontal position error per axis (wanders over 60 s), m")
+      ->capture_default_str();
+  app.add_option("--gnss-outage", gnss_outages, "GNSS outage START:END, s (repeatable)");
+  app.add_option("--gnss-outlier-prob", gnss.outlier_probability,
+                 "probability of an outlier fix (+5 m/s, +50 m 1-sigma)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -185,6 +200,12 @@ static int run(int argc, char** argv) {
     for (const std::string& h : harmonics) o.encoder_harmonics_a.push_back(parse_harmonic(h));
     o.encoder_harmonics_b = o.encoder_harmonics_a;
     twinspin::sim::validate(o);
+    for (const std::string& text : gnss_outages) {
+      const auto colon = text.find(':');
+      if (colon == std::string::npos) throw std::invalid_argument("--gnss-outage: '" + text + "' is not START:END");
+      gnss.outages.emplace_back(std::stod(text.substr(0, colon)), std::stod(text.substr(colon + 1)));
+    }
+    twinspin::sim::validate(gnss);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "twinspin-sim: bad argument: %s\n", e.what());
     return kExitBadArguments;
@@ -199,15 +220,28 @@ static int run(int argc, char** argv) {
     twinspin::csv::SamplesWriter samples(prefix + ".samples.csv");
     twinspin::csv::TruthWriter truth(prefix + ".truth.csv", /*with_velocity=*/true);
     twinspin::tools::Progress progress("twinspin-sim", static_cast<double>(sim.sample_count()));
+    std::optional<twinspin::csv::GnssWriter> gnss_out;
+    if (gnss.rate_hz > 0.0) gnss_out.emplace(prefix + ".gnss.csv");
+    twinspin::sim::GnssSimulator receiver(gnss, seed);
     twinspin::SyncedSample s;
     twinspin::TruthRow r;
-    while (sim.next(s, r)) {
+    twinspin::sim::TruthRates rates;
+    twinspin::GnssFix fix;
+    while (sim.next(s, r, rates)) {
       samples.write(s);
       truth.write(r);
+      if (gnss_out && receiver.sample(s.t, rates.position, r.v_n.value_or(twinspin::Vec3::Zero()), fix))
+        gnss_out->write(fix);
       if ((sim.samples_done() & 1023u) == 0) progress.update(static_cast<double>(sim.samples_done()));
     }
     samples.close();
     truth.close();
+    if (gnss_out) {
+      gnss_out->close();
+      std::printf("twinspin-sim: %llu GNSS fixes (%llu outliers) in %s.gnss.csv\n",
+                  static_cast<unsigned long long>(receiver.fixes()),
+                  static_cast<unsigned long long>(receiver.outliers()), prefix.c_str());
+    }
     progress.finish();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("twinspin-sim: wrote %zu rows in %.2f s\n", sim.samples_done(), wall);

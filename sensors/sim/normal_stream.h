@@ -28,6 +28,7 @@ enum class NoiseSource : std::uint64_t {
   kEncoderB = 0x9a1f3c5e00000008ULL,
   kErrorDraws = 0x9a1f3c5e00000009ULL,
   kProfile = 0x9a1f3c5e0000000aULL,  // the random motion profile's parameters
+  kGnss = 0x9a1f3c5e0000000bULL,     // GNSS fix errors, outliers
 };
 
 class NormalStream {
