@@ -682,3 +682,33 @@ TEST(SimOptionsValidation, BadFieldsThrowNamingTheField) {
 
 }  // namespace
 }  // namespace twinspin::sim
+
+namespace twinspin::sim {
+namespace {
+
+TEST(SimTemperature, RampAddsTheCoefficientTimesTheRiseToTheBias) {
+  // GIVEN a still run with no bias random walk, a 20 degC/h ramp and 30 deg/h/degC on IMU A's z
+  SimOptions o;
+  o.duration = 360.0;
+  o.profile.kind = ProfileKind::kStill;
+  o.theta = 0.0;
+  o.temperature_rate = 20.0 / 3600.0;
+  o.gyro_temp_coeff_a = Vec3(0.0, 0.0, 30.0 * kDeg / 3600.0);
+  RigSimulator rig(o);
+  SyncedSample s;
+  TruthRow t, first;
+  bool have_first = false;
+  while (rig.next(s, t)) {
+    if (!have_first) first = t;
+    have_first = true;
+  }
+  // THEN the temperature rose by 2 degC and IMU A's z bias by 60 deg/h; the others did not move
+  EXPECT_NEAR(s.temp_a, 25.0 + 2.0, 1e-9);
+  const Vec3 d_a = t.bias_a - first.bias_a;
+  EXPECT_NEAR(d_a.z() / (kDeg / 3600.0), 60.0 * (360.0 - 0.01) / 360.0, 1e-6);
+  EXPECT_NEAR(d_a.x(), 0.0, 1e-15);
+  EXPECT_NEAR((t.bias_b - first.bias_b).norm(), 0.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace twinspin::sim

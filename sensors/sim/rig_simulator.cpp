@@ -149,6 +149,12 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   };
   walk(bias_walk_a_, bias_a_, rates.bias_a_mean);
   walk(bias_walk_b_, bias_b_, rates.bias_b_mean);
+  // Temperature ramp: the bias's thermal part k (T - T0), linear in t, so its interval
+  // mean is its value at the midpoint.
+  const double on_k = options_.errors_enabled ? 1.0 : 0.0;
+  const double dT_mid = options_.temperature_rate * 0.5 * (t0 + t1), dT_end = options_.temperature_rate * t1;
+  rates.bias_a_mean += on_k * dT_mid * options_.gyro_temp_coeff_a;
+  rates.bias_b_mean += on_k * dT_mid * options_.gyro_temp_coeff_b;
 
   rates.t_begin = t0;
   rates.t_end = t1;
@@ -169,8 +175,8 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   s.acc_b = rates.acc_b_clean + sigma_acc_b_.cwiseProduct(accel_noise_b_.normal3());
   s.enc_a = encoder_reading(phi_a, harmonics_a_, sigma_enc_, encoder_a_.normal(), resolution_);
   s.enc_b = encoder_reading(phi_b, harmonics_b_, sigma_enc_, encoder_b_.normal(), resolution_);
-  s.temp_a = options_.temperature;
-  s.temp_b = options_.temperature;
+  s.temp_a = options_.temperature + dT_end;
+  s.temp_b = options_.temperature + dT_end;
   s.valid_a = true;
   s.valid_b = true;
 
@@ -188,8 +194,8 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   truth.q_b_n = q_b_n_from_euler(m1.euler);
   truth.phi_a = phi_a;
   truth.phi_b = phi_b;
-  truth.bias_a = bias_a_;
-  truth.bias_b = bias_b_;
+  truth.bias_a = bias_a_ + on_k * dT_end * options_.gyro_temp_coeff_a;
+  truth.bias_b = bias_b_ + on_k * dT_end * options_.gyro_temp_coeff_b;
   truth.v_n = m1.v_n;
 
   v_prev_ = m1.v_n;

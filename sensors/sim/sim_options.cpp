@@ -104,6 +104,9 @@ void validate(const SimOptions& o) {
   validate_harmonics("encoder_harmonics_a", o.encoder_harmonics_a);
   validate_harmonics("encoder_harmonics_b", o.encoder_harmonics_b);
   require_finite("temperature", o.temperature);
+  require_finite("temperature_rate", o.temperature_rate);
+  if (!o.gyro_temp_coeff_a.allFinite()) fail("gyro_temp_coeff_a", "must be finite");
+  if (!o.gyro_temp_coeff_b.allFinite()) fail("gyro_temp_coeff_b", "must be finite");
   if (o.quadrature_subintervals < 1 || o.quadrature_subintervals > 64) {
     fail("quadrature_subintervals", "must be in [1, 64], got " + std::to_string(o.quadrature_subintervals));
   }

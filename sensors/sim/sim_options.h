@@ -71,7 +71,13 @@ struct SimOptions {
   std::vector<EncoderHarmonic> encoder_harmonics_a;
   std::vector<EncoderHarmonic> encoder_harmonics_b;
 
-  double temperature = 25.0;  // degC, both IMUs (constant for now)
+  double temperature = 25.0;  // degC, both IMUs at t = 0
+  /// Temperature ramp, degC/s (both IMUs): T(t) = temperature + temperature_rate t.
+  double temperature_rate = 0.0;
+  /// Gyro bias temperature coefficient per axis, rad/s/degC: the bias gains
+  /// k (T(t) - temperature) on top of its random walk (truth bias columns include it).
+  Vec3 gyro_temp_coeff_a = Vec3::Zero();
+  Vec3 gyro_temp_coeff_b = Vec3::Zero();
 
   // ---- numerics --------------------------------------------------------------------
   /// Gauss-Legendre 3-node sub-intervals per sample interval for the interval means.
