@@ -14,6 +14,7 @@ add_library(twinspin_fusion STATIC
   reading_smoother.cpp
   encoder_harmonics.cpp
   encoder_calibration.cpp
+  accel_bias_alignment.cpp
   twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
