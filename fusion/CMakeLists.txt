@@ -15,6 +15,7 @@ add_library(twinspin_fusion STATIC
   encoder_harmonics.cpp
   encoder_calibration.cpp
   accel_bias_alignment.cpp
+  stillness_detector.cpp
   twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,10 @@ class RingBuffer {
     head_ = (head_ + 1) % Capacity;
     if (size_ < Capacity) ++size_;
   }
+  /// Drops the oldest element (none when empty).
+  void pop_oldest() {
+    if (size_ > 0) --size_;
+  }
   [[nodiscard]] std::size_t size() const { return size_; }
   [[nodiscard]] static constexpr std::size_t capacity() { return Capacity; }
   /// i-th element counted from the oldest (0) to the newest (size() - 1).

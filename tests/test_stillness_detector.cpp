@@ -1,0 +1,71 @@
+// The stillness detector (stillness_detector.h) on the simulator's body-frame truth plus
+// Table 1 noise: still through the paper scenario's still part, moving in its motion.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "fusion/earth.h"
+#include "fusion/error_filter_options.h"
+#include "fusion/stillness_detector.h"
+#include "sensors/sim/rig_simulator.h"
+
+namespace twinspin {
+namespace {
+
+TEST(StillnessDetector, StillPartIsStillAndMotionIsNot) {
+  // GIVEN the paper scenario: 60 s still, then the 15 deg sines and the drive
+  sim::SimOptions so;
+  so.duration = 120.0;
+  so.profile.still_duration = 60.0;
+  sim::RigSimulator rig(so);
+  StillnessDetector det;
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double g = earth::normal_gravity(so.lat, so.height);
+  SyncedSample s;
+  TruthRow t;
+  sim::TruthRates rates;
+  int still_in_still = 0, still_in_motion = 0, checked_still = 0, checked_motion = 0;
+  while (rig.next(s, t, rates)) {
+    const double dt = 0.01;
+    const Vec3 w = rates.omega_ib_b_mean + 0.033 * kDeg * Vec3(n(rng), n(rng), n(rng));
+    const Vec3 f = rates.f_ib_b_mean + 0.056 * Vec3(n(rng), n(rng), n(rng));
+    const Stillness st = det.add(dt, w, f, g);
+    if (s.t > 3.0 && s.t < 60.0) {
+      ++checked_still;
+      still_in_still += st.still ? 1 : 0;
+    }
+    if (s.t > 65.0) {
+      ++checked_motion;
+      still_in_motion += st.still ? 1 : 0;
+    }
+  }
+  // THEN every window of the still part is still and no window of the motion is
+  EXPECT_EQ(still_in_still, checked_still);
+  EXPECT_EQ(still_in_motion, 0);
+  EXPECT_GT(checked_motion, 5000);
+}
+
+TEST(StillnessDetector, ASmallTurnOrAKnockIsMotion) {
+  StillnessDetector det;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Vec3 f_still(0.0, 0.0, 9.81);
+  auto noisy = [&](const Vec3& w, const Vec3& f, double dt) {
+    return det.add(dt, w + 0.033 * kDeg * Vec3(n(rng), n(rng), n(rng)), f + 0.056 * Vec3(n(rng), n(rng), n(rng)), 9.81);
+  };
+  Stillness st;
+  for (int k = 0; k < 300; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
+  ASSERT_TRUE(st.still);
+  // a slow 0.2 deg/s turn
+  for (int k = 0; k < 300; ++k) st = noisy(Vec3(0.0, 0.0, 0.2 * kDeg), f_still, 0.01);
+  EXPECT_FALSE(st.still);
+  for (int k = 0; k < 300; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
+  ASSERT_TRUE(st.still);
+  // a knock: 1 m/s^2 for 50 ms
+  for (int k = 0; k < 5; ++k) st = noisy(Vec3::Zero(), f_still + Vec3(1.0, 0.0, 0.0), 0.01);
+  EXPECT_FALSE(st.still);
+}
+
+}  // namespace
+}  // namespace twinspin
