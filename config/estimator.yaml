@@ -39,3 +39,7 @@ site:
 encoders:                                   # calibration tables (MODEL.md §9) from twinspin-calibrate
   a: []                                     # [[k, a_deg, b_deg], ...]: error a cos(k phi) + b sin(k phi)
   b: []
+temperature:                                # gyro bias temperature model from twinspin-calibrate temperature
+  ref_c: 25                                 # reference temperature, °C
+  gyro_a_dph_per_c: [0, 0, 0]               # bias change per °C, °/h/°C, sensor axes
+  gyro_b_dph_per_c: [0, 0, 0]

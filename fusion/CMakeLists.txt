@@ -16,6 +16,7 @@ add_library(twinspin_fusion STATIC
   encoder_calibration.cpp
   accel_bias_alignment.cpp
   stillness_detector.cpp
+  temperature_calibration.cpp
   twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})

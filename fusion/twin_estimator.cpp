@@ -17,11 +17,13 @@ RateReadings raw_readings(const SyncedSample& s) {
 }
 
 // A sample whose IMU values are not finite is treated as flagged invalid; the encoder
-// readings are corrected by their calibration tables.
+// readings are corrected by their calibration tables, the gyros by their temperature model.
 SyncedSample sanitised(const SyncedSample& s, const EstimatorOptions& o) {
   SyncedSample c = s;
   c.enc_a = o.encoder_a.correct(s.enc_a);
   c.enc_b = o.encoder_b.correct(s.enc_b);
+  if (std::isfinite(s.temp_a)) c.gyro_a -= (s.temp_a - o.temp_ref) * o.gyro_temp_coeff_a;
+  if (std::isfinite(s.temp_b)) c.gyro_b -= (s.temp_b - o.temp_ref) * o.gyro_temp_coeff_b;
   c.valid_a = s.valid_a && s.gyro_a.allFinite() && s.acc_a.allFinite();
   c.valid_b = s.valid_b && s.gyro_b.allFinite() && s.acc_b.allFinite();
   return c;

@@ -45,6 +45,12 @@ struct EstimatorOptions {
   /// reading before anything else sees it; empty = uncalibrated.
   EncoderCorrection encoder_a;
   EncoderCorrection encoder_b;
+  /// Gyro bias temperature model (a calibration table, temperature_calibration.h): the
+  /// readings lose k (T - temp_ref) before anything else sees them, rad/s/degC per axis
+  /// (sensor axes); a sample without a temperature is used as it is.
+  Vec3 gyro_temp_coeff_a = Vec3::Zero();
+  Vec3 gyro_temp_coeff_b = Vec3::Zero();
+  double temp_ref = 25.0;  // degC
 };
 
 /// Counters for health and for the tools' reports.

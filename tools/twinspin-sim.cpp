@@ -168,8 +168,9 @@ static int run(int argc, char** argv) {
                  "A and B in deg (e.g. 1:0.2:0.1 2:0:0.05); default none");
   app.add_option("--temp-ramp", temp_rate_c_per_h, "IMU temperature ramp, degC per hour (from 25 degC)")
       ->capture_default_str();
-  app.add_option("--gyro-temp-coeff", gyro_temp_coeff_dph_per_c,
-                 "gyro bias temperature coefficient, deg/h per degC, all axes of both IMUs (signs drawn per axis)")
+  app.add_option(
+         "--gyro-temp-coeff", gyro_temp_coeff_dph_per_c,
+         "gyro bias temperature coefficient, deg/h per degC, all axes of both IMUs (signs + - + on A, - + + on B)")
       ->capture_default_str();
   app.add_option("--gnss-rate", gnss.rate_hz, "GNSS fixes per second into PREFIX.gnss.csv; 0 = none")
       ->check(CLI::Range(0.0, 100.0))
@@ -206,11 +207,10 @@ static int run(int argc, char** argv) {
     for (const std::string& h : harmonics) o.encoder_harmonics_a.push_back(parse_harmonic(h));
     o.encoder_harmonics_b = o.encoder_harmonics_a;
     o.temperature_rate = temp_rate_c_per_h / 3600.0;
-    // Per-axis signs of the temperature coefficient from the seed (reproducible).
+    // Fixed per-axis signs (one rig: the same coefficients whatever the seed).
     const double k = gyro_temp_coeff_dph_per_c * kDeg / 3600.0;
-    const auto sign = [&](int i) { return ((seed >> i) & 1u) != 0 ? -1.0 : 1.0; };
-    o.gyro_temp_coeff_a = k * twinspin::Vec3(sign(0), sign(1), sign(2));
-    o.gyro_temp_coeff_b = k * twinspin::Vec3(sign(3), sign(4), sign(5));
+    o.gyro_temp_coeff_a = k * twinspin::Vec3(1.0, -1.0, 1.0);
+    o.gyro_temp_coeff_b = k * twinspin::Vec3(-1.0, 1.0, 1.0);
     twinspin::sim::validate(o);
     for (const std::string& text : gnss_outages) {
       const auto colon = text.find(':');

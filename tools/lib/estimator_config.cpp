@@ -158,6 +158,12 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
     if (hs.size() > kMaxEncoderHarmonics) fail(file, n, k, fmt::format("at most {} harmonics", kMaxEncoderHarmonics));
     return EncoderCorrection(hs);
   };
+  constexpr double kDphPerC = kDeg / 3600.0;  // deg/h per degC -> rad/s per degC
+  const std::map<std::string, Handler> temperature = {
+      {"ref_c", [&](auto& n, auto& k) { base.temp_ref = number(file, n, k, -60.0, 120.0); }},
+      {"gyro_a_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_a = vec3(file, n, k, -1e4, 1e4) * kDphPerC; }},
+      {"gyro_b_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_b = vec3(file, n, k, -1e4, 1e4) * kDphPerC; }},
+  };
   const std::map<std::string, Handler> encoders = {
       {"a", [&](auto& n, auto& k) { base.encoder_a = table(n, k); }},
       {"b", [&](auto& n, auto& k) { base.encoder_b = table(n, k); }},
@@ -201,7 +207,8 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
          }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }},
-        {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }}});
+        {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }},
+        {"temperature", [&](auto& n, auto& k) { walk(file, n, k, temperature); }}});
   return base;
 }
 
@@ -268,6 +275,13 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("site.heading_sigma_deg = {:.4g} deg", o.initial_heading_sigma / kDeg),
       fmt::format("encoders.a = {} [k, deg, deg]", describe_table(o.encoder_a)),
       fmt::format("encoders.b = {} [k, deg, deg]", describe_table(o.encoder_b)),
+      fmt::format("temperature.ref_c = {:.4g} degC", o.temp_ref),
+      fmt::format("temperature.gyro_a_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC",
+                  o.gyro_temp_coeff_a.x() * 3600.0 / kDeg, o.gyro_temp_coeff_a.y() * 3600.0 / kDeg,
+                  o.gyro_temp_coeff_a.z() * 3600.0 / kDeg),
+      fmt::format("temperature.gyro_b_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC",
+                  o.gyro_temp_coeff_b.x() * 3600.0 / kDeg, o.gyro_temp_coeff_b.y() * 3600.0 / kDeg,
+                  o.gyro_temp_coeff_b.z() * 3600.0 / kDeg),
   };
 }
 
