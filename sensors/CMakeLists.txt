@@ -7,3 +7,4 @@ file(GLOB TWINSPIN_SENSORS_SOURCES CONFIGURE_DEPENDS
 add_library(twinspin_sensors STATIC ${TWINSPIN_SENSORS_SOURCES})
 target_include_directories(twinspin_sensors PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_sensors PUBLIC twinspin_fusion twinspin_motor yaml-cpp)
+add_subdirectory(hw)
