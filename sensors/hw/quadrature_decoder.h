@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "sensors/hw/angle_source.h"
 #include "sensors/hw/edge_events.h"
 
 namespace twinspin::hw {
@@ -41,7 +42,7 @@ struct EncoderHealth {
   bool index_seen = false;
 };
 
-class QuadratureDecoder {
+class QuadratureDecoder final : public AngleSource {
  public:
   static constexpr std::size_t kHistory = 8192;  // edges kept for angle_at (0.8 s at 10 k edges/s)
 
@@ -61,8 +62,8 @@ class QuadratureDecoder {
   /// Angle (rad) at time t (s): interpolated between the edges around t; after the newest
   /// edge, extrapolated at the last rate but kept inside the current count. Empty when t
   /// is older than the history or later than mark_complete() said.
-  [[nodiscard]] std::optional<double> angle_at(double t) const;
-  [[nodiscard]] double complete_until() const { return complete_until_; }
+  [[nodiscard]] std::optional<double> angle_at(double t) const override;
+  [[nodiscard]] double complete_until() const override { return complete_until_; }
   [[nodiscard]] const EncoderHealth& health() const { return health_; }
   [[nodiscard]] double radians_per_count() const;
 

@@ -52,13 +52,14 @@ double SampleClock::stamp(double t_read, std::int64_t n, std::optional<double> e
   n = std::max<std::int64_t>(n, 1);
   const std::int64_t k = k_newest_ + n;
   last_from_edge_ = false;
-  if (edge && *edge <= t_read && *edge > t_read - static_cast<double>(n + 1) * period_ &&
-      (!have_phase_ || *edge > t_newest_ + 0.5 * period_)) {
-    // The edge is one of the n samples: the one nearest to where the phase puts it.
-    double j = 0.0;  // position relative to the newest, <= 0
-    if (have_phase_) j = std::round((*edge - (t_newest_ + static_cast<double>(n) * period_)) / period_);
-    j = std::clamp(j, -static_cast<double>(n - 1), 0.0);
-    observe({*edge, k + static_cast<std::int64_t>(j)});
+  // No sample can follow the edge before t_read when t_read - edge < P: the edge is then
+  // the newest sample, exactly. An older edge could belong to any sample of the batch;
+  // placing it by the phase goes wrong by a whole period whenever the phase is off by
+  // half of one (before the period is measured), so it is not used: the read time is.
+  const bool edge_is_newest = edge && *edge <= t_read && t_read - *edge < opt_.newest_edge_fraction * period_ &&
+                              (!have_phase_ || *edge > t_newest_ + 0.5 * period_);
+  if (edge_is_newest) {
+    observe({*edge, k});
     last_from_edge_ = true;
   } else {
     observe({t_read, k});

@@ -4,7 +4,8 @@
 //
 // Every read is an observation (t, k): sample number k (counted since the last break) came
 // at or before t. A read time is an upper bound (the FIFO count was read at t); a
-// data-ready edge (the INT line's libgpiod event time, CLOCK_MONOTONIC) is exact. With
+// data-ready edge (the INT line's libgpiod event time, CLOCK_MONOTONIC) is exact when
+// it is the newest sample's (read soon after the edge, as the sensor thread does). With
 // the period P, each observation bounds the phase: t0 <= t - k P. The clock keeps the
 // tightest bound (the lower envelope) of each window of `window_reads` observations and
 // of a few past windows:
@@ -23,10 +24,11 @@
 namespace twinspin::hw {
 
 struct SampleClockOptions {
-  int window_reads = 32;              // observations per envelope window
-  int history_windows = 8;            // past windows kept for the period (1..16)
-  std::int64_t min_period_span = 50;  // samples between envelope points before the period is measured
-  double max_period_error = 0.1;      // relative to nominal: further measurements are rejected
+  int window_reads = 32;               // observations per envelope window
+  int history_windows = 8;             // past windows kept for the period (1..16)
+  std::int64_t min_period_span = 50;   // samples between envelope points before the period is measured
+  double max_period_error = 0.1;       // relative to nominal: further measurements are rejected
+  double newest_edge_fraction = 0.85;  // an edge closer than this × P before the read is the newest sample
 };
 
 class SampleClock {
@@ -39,10 +41,10 @@ class SampleClock {
   void reset(double nominal_period_s);
 
   /// Stamps a batch of n >= 1 new consecutive samples whose count was read at t_read.
-  /// `edge`: time of the latest data-ready edge seen before the count was read, if any
-  /// (it belongs to one of the n samples; an edge not after the last stamped sample is
-  /// stale and ignored). Returns the time of the newest sample; sample i (0 oldest) is at
-  /// newest - (n - 1 - i) * period().
+  /// `edge`: time of the latest data-ready edge seen before the count was read, if any;
+  /// it is used when it must be the newest sample (less than a period before t_read and
+  /// after the last stamped sample), else the read time is. Returns the time of the newest sample; sample i (0 oldest)
+  /// is at newest - (n - 1 - i) * period().
   double stamp(double t_read, std::int64_t n, std::optional<double> edge);
   /// The newest `m` samples of the last batch were not delivered (the read took fewer
   /// frames than the FIFO held): the next batch starts with them.
