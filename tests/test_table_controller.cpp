@@ -1,0 +1,188 @@
+// The tables: the limited profile of the modulation law, the simulated table (inertia,
+// missed steps on overload), and the controller on it — homing on the index, following
+// the law smoothly with the encoder's correction, stall detection.
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "motor/simulated_table.h"
+#include "motor/table_controller.h"
+#include "motor/table_profile.h"
+
+namespace twinspin::motor {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kCount = 2.0 * kPi / 10000.0;  // encoder resolution
+
+ModulationLaw paper_law() {
+  return {};  // A = pi/2, T = 20 s (MODEL.md §1)
+}
+
+TEST(TableProfile, StaysWithinTheRateAndAccelerationLimits) {
+  ProfileLimits lim;
+  lim.max_rate_rad_s = 0.3;    // below the law's peak pi/2 * 2 pi / 20 = 0.494 rad/s
+  lim.max_accel_rad_s2 = 0.1;  // below its peak pi/2 * (2 pi / 20)^2 = 0.155 rad/s^2
+  TableProfile p(paper_law(), lim);
+  p.reset(0.0, 0.0, 0.0);
+  const double dt = 0.002;
+  Reference prev = p.update(dt);
+  double peak_rate = 0.0, peak_accel = 0.0;
+  for (double t = 2 * dt; t < 60.0; t += dt) {
+    const Reference r = p.update(t);
+    peak_rate = std::max(peak_rate, std::abs(r.rate));
+    peak_accel = std::max(peak_accel, std::abs(r.rate - prev.rate) / dt);
+    EXPECT_NEAR(r.angle - prev.angle, 0.5 * (r.rate + prev.rate) * dt, 1e-12);
+    prev = r;
+  }
+  EXPECT_LE(peak_rate, 0.3 + 1e-12);
+  EXPECT_LE(peak_accel, 0.1 + 1e-9);
+  EXPECT_GT(peak_rate, 0.29) << "the limit is used, not avoided";
+  EXPECT_GT(peak_accel, 0.099);
+}
+
+TEST(TableProfile, ConvergesOntoTheLawWithoutOvershootWhenTheLimitsAllowIt) {
+  ProfileLimits lim;
+  lim.max_rate_rad_s = 1.5;
+  lim.max_accel_rad_s2 = 1.0;
+  ModulationLaw law = paper_law();
+  TableProfile p(law, lim);
+  p.reset(0.0, 0.6, 0.0);  // the table is 0.6 rad off the law's start
+  double worst_late = 0.0;
+  for (double t = 0.002; t < 40.0; t += 0.002) {
+    const Reference r = p.update(t);
+    if (t > 5.0) worst_late = std::max(worst_late, std::abs(r.angle - law.angle(t)));
+  }
+  EXPECT_LT(worst_late, 1e-3);
+
+  // A constant-rate law from standstill: the rate ramps at the acceleration limit.
+  ModulationLaw spin;
+  spin.kind = ModulationLaw::Kind::kConstantRate;
+  spin.rate = 1.0;
+  TableProfile q(spin, lim);
+  q.reset(0.0, 0.0, 0.0);
+  double t_reach = -1.0, peak = 0.0;
+  for (double t = 0.001; t < 10.0; t += 0.001) {
+    const Reference r = q.update(t);
+    if (t_reach < 0.0 && r.rate >= 0.999) t_reach = t;
+    peak = std::max(peak, r.rate);
+  }
+  EXPECT_NEAR(t_reach, 1.0, 0.01);  // 1 rad/s at 1 rad/s^2
+  EXPECT_LE(peak, 1.5 + 1e-12);
+}
+
+TEST(SimulatedTable, FollowsStepsAndMissesThemWhenOverloaded) {
+  SimulatedTable table;
+  table.enable(true);
+  table.set_rate(1600.0);  // half a revolution per second
+  table.advance_to(2.0);
+  EXPECT_EQ(table.position(), 3200);
+  EXPECT_NEAR(table.angle(), 2.0 * kPi, 2.0 * table.step_angle());
+  EXPECT_EQ(table.missed_steps(), 0);
+
+  SimulatedTable loaded;
+  loaded.enable(true);
+  loaded.set_load_torque(0.6);  // more than the 0.4 N m holding torque
+  loaded.set_rate(1600.0);
+  loaded.advance_to(1.0);
+  EXPECT_GT(loaded.missed_steps(), 1000);
+  EXPECT_LT(std::abs(loaded.angle()), 0.2) << "it cannot turn against the load";
+}
+
+// The controller on the simulated table, with an encoder of 10 000 counts a revolution
+// and its index at table angle 0.
+struct Rig {
+  explicit Rig(TableControllerOptions o = {}, SimulatedTableOptions so = {}) : table(so), controller(table, o) {}
+  EncoderReading read() {
+    const double a = table.angle();
+    if (!index_seen && a >= index_angle) index_seen = true;  // crossed upwards
+    return {table.time(), std::round(a / kCount) * kCount, index_seen};
+  }
+  void run(double until, double dt = 0.002) {
+    while (table.time() < until - 1e-12) {
+      table.advance_to(table.time() + dt);
+      controller.update(read());
+      peak_step_rate = std::max(peak_step_rate, std::abs(table.rate()));
+    }
+  }
+  SimulatedTable table;
+  TableController controller;
+  double index_angle = 0.0;  // the index is at table angle 0 (the encoder's zero)
+  bool index_seen = false;
+  double peak_step_rate = 0.0;
+};
+
+TEST(TableController, HomesOnTheIndexThenFollowsTheLawSmoothly) {
+  SimulatedTableOptions so;
+  so.start_angle_rad = -0.4;  // 23° short of the index
+  Rig rig({}, so);
+  rig.controller.start(rig.read(), /*home=*/true);
+  EXPECT_EQ(rig.controller.status().state, TableState::kHoming);
+  rig.run(3.0);
+  ASSERT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
+  const double t_law = rig.table.time();
+  double worst = 0.0, peak_correction = 0.0;
+  for (double until = t_law + 0.002; until < t_law + 60.0; until += 0.002) {
+    rig.run(until);
+    const double t = rig.table.time();
+    if (t > t_law + 10.0) worst = std::max(worst, std::abs(rig.table.angle() - rig.controller.law_angle(t)));
+    peak_correction = std::max(peak_correction, std::abs(rig.controller.status().correction));
+  }
+  EXPECT_EQ(rig.controller.status().state, TableState::kRunning);
+  EXPECT_EQ(rig.table.missed_steps(), 0);
+  // The law starts where homing left the table (at the index, at the homing rate), so
+  // the reference converges onto it within a few seconds; then the table follows it to a
+  // few encoder counts plus the reference's own lag.
+  RecordProperty("law_tracking_worst_deg", std::to_string(worst * 180.0 / kPi));
+  EXPECT_LT(worst, 0.01) << "worst " << worst * 180.0 / kPi << " deg";
+  EXPECT_LE(peak_correction, rig.controller.options().max_correction_rad_s + 1e-12);
+  EXPECT_LT(rig.controller.status().peak_following_error, rig.controller.options().stall_threshold_rad);
+  // Never beyond the profile's rate limit (plus the correction), in steps.
+  EXPECT_LE(rig.peak_step_rate * rig.table.step_angle(), 1.0 + 0.05 + 1e-9);
+}
+
+TEST(TableController, AJammedTableIsStoppedAndReported) {
+  Rig rig;
+  rig.index_seen = true;
+  rig.controller.start(rig.read(), /*home=*/false);
+  rig.run(10.0);  // half a period of the law: the table passes zero at its peak rate
+  ASSERT_EQ(rig.controller.status().state, TableState::kRunning);
+  rig.table.set_jammed(true);
+  const double t_jam = rig.table.time();
+  rig.run(13.0);
+  const TableStatus& s = rig.controller.status();
+  EXPECT_EQ(s.state, TableState::kStalled);
+  EXPECT_EQ(s.stalls, 1u);
+  EXPECT_FALSE(rig.table.enabled()) << "the motor is freed";
+  EXPECT_EQ(rig.table.rate(), 0.0);
+  EXPECT_NE(s.message.find("stalled"), std::string::npos);
+  // Detected: the steps go on at ~0.49 rad/s, 2° take ~70 ms, then 0.3 s must pass.
+  EXPECT_LT(s.t - t_jam, 0.6);
+  EXPECT_GE(s.t - t_jam, 0.3);
+}
+
+TEST(TableController, MissedStepsUnderOverloadAreAStall) {
+  Rig rig;
+  rig.index_seen = true;
+  rig.controller.start(rig.read(), /*home=*/false);
+  rig.run(3.0);
+  rig.table.set_load_torque(0.45);  // beyond the holding torque: the rotor slips
+  rig.run(6.0);
+  EXPECT_GT(rig.table.missed_steps(), 0);
+  EXPECT_EQ(rig.controller.status().state, TableState::kStalled) << rig.controller.status().message;
+}
+
+TEST(TableController, HomingWithoutAnIndexFails) {
+  TableControllerOptions o;
+  o.homing_timeout_s = 2.0;
+  Rig r2(o);
+  r2.index_angle = 10.0;  // the index is never reached in 2 s at 0.3 rad/s
+  r2.controller.start(r2.read(), true);
+  r2.run(2.5);
+  EXPECT_EQ(r2.controller.status().state, TableState::kHomingFailed);
+  EXPECT_FALSE(r2.table.enabled());
+}
+
+}  // namespace
+}  // namespace twinspin::motor
