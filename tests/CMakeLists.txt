@@ -9,6 +9,6 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                                              TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Tests may run the tools (tests/support/tool_runner.h): building a test builds them.
-  add_dependencies(${name} twinspin-sim twinspin-replay twinspin-eval)
+  add_dependencies(${name} twinspin-sim twinspin-replay twinspin-eval twinspin-hwcheck)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()

@@ -19,6 +19,7 @@ EncoderEmulator::EncoderEmulator(EncoderEmulatorOptions options)
 std::uint8_t EncoderEmulator::state_of(std::int64_t cell) const { return kGray[((cell % 4) + 4) % 4]; }
 
 bool EncoderEmulator::index_of(std::int64_t cell) const {
+  if (!opt_.has_index) return false;
   const std::int64_t n = opt_.counts_per_rev;
   return ((cell - opt_.index_count) % n + n) % n == 0;
 }

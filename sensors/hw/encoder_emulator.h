@@ -18,6 +18,7 @@ namespace twinspin::hw {
 struct EncoderEmulatorOptions {
   int counts_per_rev = 10000;
   int index_count = 0;              // the count (mod counts_per_rev) where the index is high
+  bool has_index = true;            // false: the index line never rises (broken, not wired)
   double jitter_s = 0.0;            // standard deviation of the time stamps' error
   double drop_probability = 0.0;    // per edge, never delivered
   double bounce_probability = 0.0;  // per edge, followed by a back-and-forth pair

@@ -64,9 +64,9 @@ Mpu6050Driver::Mpu6050Driver(I2cBus& bus, const Clock& clock, Mpu6050Options opt
               {kUserCtrl, kUserCtrlFifoEnable}}};
 }
 
-double Mpu6050Driver::nominal_period() const {
-  return (1.0 + opt_.sample_rate_div) / gyro_output_rate_hz(opt_.dlpf_cfg);
-}
+double nominal_period_s(const Mpu6050Options& o) { return (1.0 + o.sample_rate_div) / gyro_output_rate_hz(o.dlpf_cfg); }
+
+double Mpu6050Driver::nominal_period() const { return nominal_period_s(opt_); }
 
 double Mpu6050Driver::gyro_lsb_per_rad_s() const {
   return kGyroLsbPerDps[index_of(kGyroRangesDps, opt_.gyro_range_dps)] * 180.0 / std::numbers::pi;

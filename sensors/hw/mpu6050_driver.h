@@ -57,6 +57,9 @@ struct Mpu6050Options {
   SampleClockOptions clock;
 };
 
+/// The sample period the options ask for: (1 + SMPLRT_DIV) / gyro output rate, s.
+double nominal_period_s(const Mpu6050Options& o);
+
 enum class Mpu6050State { kUninitialised, kResetting, kRunning, kBackoff, kLost };
 const char* to_string(Mpu6050State s);
 

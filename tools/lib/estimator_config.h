@@ -3,18 +3,13 @@
 // key. Degrees and °/s live only here and are converted to SI on load.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "fusion/twin_estimator.h"
+#include "tools/lib/yaml_fields.h"  // ConfigError
 
 namespace twinspin::tools {
-
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Loads options from a YAML file over the defaults in `base`.
 EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base = {});
