@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -11,7 +12,6 @@
 #include <pthread.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
-#include <time.h>
 
 namespace twinspin::motor {
 
@@ -90,9 +90,10 @@ void GpiodStepGenerator::run() {
   sp.sched_priority = rt_priority_;
   const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
   realtime_ = rc == 0;
-  if (rc != 0 && log_)
+  if (rc != 0 && log_) {
     log_->warn("step generator: SCHED_FIFO {} refused ({}): step timing will jitter with the load", rt_priority_,
                std::strerror(rc));
+  }
   constexpr std::int64_t kIdleNs = 1000000;     // re-check the rate every 1 ms when idle
   constexpr std::int64_t kMaxWaitNs = 5000000;  // and at least every 5 ms between slow steps
   const std::int64_t pulse = ns(timing_.min_pulse_s);
@@ -106,7 +107,7 @@ void GpiodStepGenerator::run() {
       sleep_until_ns(last_step + kIdleNs);
       continue;
     }
-    const std::int64_t period = static_cast<std::int64_t>(1e9 / std::abs(r));
+    const auto period = static_cast<std::int64_t>(1e9 / std::abs(r));
     std::int64_t due = last_step + period;
     const std::int64_t now = now_ns();
     if (due - now > kMaxWaitNs) {  // a slow rate: wake up to see whether it changed

@@ -80,8 +80,8 @@ TEST(HardwareConfig, HexAndDecimalNumbersAndPartialFilesOverTheDefaults) {
 TEST(AxisRemap, TheTwentyFourProperRotations) {
   const char* axes[] = {"x", "y", "z", "-x", "-y", "-z"};
   std::set<std::string> proper;
-  for (const char* a : axes)
-    for (const char* b : axes)
+  for (const char* a : axes) {
+    for (const char* b : axes) {
       for (const char* c : axes) {
         std::string why;
         const auto r = hw::AxisRemap::parse({a, b, c}, &why);
@@ -98,22 +98,28 @@ TEST(AxisRemap, TheTwentyFourProperRotations) {
         EXPECT_EQ(r->words()[0], words[0]);
         proper.insert(std::string(a) + b + c);
       }
+    }
+  }
   EXPECT_EQ(proper.size(), 24u);
   // Every quarter-turn composition R_z^i R_y^j R_x^k is one of them, and all 24 appear.
   std::set<std::string> generated;
   const double q = std::numbers::pi / 2.0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
       for (int k = 0; k < 4; ++k) {
         const Mat3 R = R_z(i * q) * R_y(j * q) * R_x(k * q);
         std::string key;
-        for (int row = 0; row < 3; ++row)
-          for (int col = 0; col < 3; ++col)
-            if (std::abs(R(row, col)) > 0.5)
-              key += std::string(R(row, col) < 0 ? "-" : "") + static_cast<char>('x' + col);
+        for (int row = 0; row < 3; ++row) {
+          for (int col = 0; col < 3; ++col) {
+            if (std::abs(R(row, col)) < 0.5) continue;
+            key += std::string(R(row, col) < 0 ? "-" : "") + static_cast<char>('x' + col);
+          }
+        }
         EXPECT_EQ(proper.count(key), 1u) << key;
         generated.insert(key);
       }
+    }
+  }
   EXPECT_EQ(generated.size(), 24u);
 }
 

@@ -14,7 +14,7 @@ class HwCheckTool : public ToolTest {
  protected:
   // The item's "pass" value in the JSON output: 1, 0, or -1 when the item is missing.
   static int item(const std::string& json, const std::string& name) {
-    const std::string key = "\"name\": \"" + name + "\", \"pass\": ";
+    const std::string key = R"("name": ")" + name + R"(", "pass": )";
     const std::size_t p = json.find(key);
     if (p == std::string::npos) return -1;
     return json.compare(p + key.size(), 4, "true") == 0 ? 1 : 0;

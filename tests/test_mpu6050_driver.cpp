@@ -40,7 +40,7 @@ ImuTruth ramp_truth(double t0, double t1) {
 
 struct Rig {
   explicit Rig(
-      Mpu6050EmulatorOptions emu_opt = {}, Mpu6050Options drv_opt = {},
+      Mpu6050EmulatorOptions emu_opt = {}, const Mpu6050Options& drv_opt = {},
       ImuTruthFn truth = [](double, double) { return still_truth(); })
       : bus(clock), emu(clock, emu_opt, std::move(truth)), driver(bus, clock, drv_opt) {
     bus.attach(drv_opt.address, emu);

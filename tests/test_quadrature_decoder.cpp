@@ -95,13 +95,16 @@ struct EncoderRun {
     d.start(e.levels());
     std::array<EdgeEvent, 256> buf{};
     double next_read = read_interval_s;
-    for (double t = feed_dt_s; t <= duration; t += feed_dt_s) {
+    const auto steps = static_cast<long>(std::floor(duration / feed_dt_s + 1e-9));
+    for (long k = 1; k <= steps; ++k) {
+      const double t = static_cast<double>(k) * feed_dt_s;
       e.feed(t, angle(t));
       if (t < next_read) continue;
       next_read += read_interval_s;
       if (stalled && stalled(t)) continue;
-      for (std::size_t n; (n = e.read(buf, std::chrono::nanoseconds(0))) > 0;)
+      for (std::size_t n = 0; (n = e.read(buf, std::chrono::nanoseconds(0))) > 0;) {
         for (std::size_t i = 0; i < n; ++i) d.on_event(buf[i]);
+      }
       d.on_levels(e.levels());
       if (d.health().index_seen) {
         const int err = static_cast<int>(d.count() - (e.true_count() - emu.index_count));
@@ -116,8 +119,9 @@ struct EncoderRun {
         }
       }
     }
-    for (std::size_t n; (n = e.read(buf, std::chrono::nanoseconds(0))) > 0;)  // what is left at the end
+    for (std::size_t n = 0; (n = e.read(buf, std::chrono::nanoseconds(0))) > 0;) {  // what is left at the end
       for (std::size_t i = 0; i < n; ++i) d.on_event(buf[i]);
+    }
     if (out_emu != nullptr) *out_emu = e;
     return d;
   }

@@ -11,8 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include "sensors/hw/encoder_emulator.h"
 #include "sensors/hw/mpu6050_driver.h"
 #include "sensors/hw/mpu6050_emulator.h"
+#include "sensors/hw/quadrature_decoder.h"
 #include "sensors/hw/sample_aligner.h"
 
 namespace twinspin::hw {
@@ -63,7 +65,11 @@ ImuSample sample(double t, double dt) {
 // The instants of a chip clock: period p0, drifting by `drift` (relative per second).
 std::vector<double> instants(double t_start, double p0, double drift, double duration) {
   std::vector<double> t;
-  for (double x = t_start; x < t_start + duration; x += p0 * (1.0 - drift * (x - t_start))) t.push_back(x);
+  double x = t_start;
+  while (x < t_start + duration) {
+    t.push_back(x);
+    x += p0 * (1.0 - drift * (x - t_start));
+  }
   return t;
 }
 
@@ -90,9 +96,9 @@ std::vector<SyncedSample> align(SampleAligner& al, const Feed& f, double t_end_n
       if (!f.drop_b(t)) al.push_b(sample(t, dt));
       ++ib;
     }
-    for (std::size_t n; (n = al.pop(t, buf)) > 0;) rows.insert(rows.end(), buf.begin(), buf.begin() + n);
+    for (std::size_t n = 0; (n = al.pop(t, buf)) > 0;) rows.insert(rows.end(), buf.begin(), buf.begin() + n);
   }
-  for (std::size_t n; (n = al.pop(t_end_now, buf)) > 0;) rows.insert(rows.end(), buf.begin(), buf.begin() + n);
+  for (std::size_t n = 0; (n = al.pop(t_end_now, buf)) > 0;) rows.insert(rows.end(), buf.begin(), buf.begin() + n);
   return rows;
 }
 
@@ -203,8 +209,16 @@ TEST(SampleAligner, TwoEmulatedImusWithDifferentClocksEndToEnd) {
   Mpu6050Driver a(bus, clock, da), b(bus, clock, db);
   ASSERT_TRUE(a.start());
   ASSERT_TRUE(b.start());
-  FakeEncoder enc;
-  SampleAligner al(enc, enc);
+  // Encoder A from its emulator through the decoder (the table on encoder_truth); B fake.
+  EncoderEmulatorOptions eo;
+  eo.jitter_s = 2e-6;
+  EncoderEmulator enc_emu(eo);
+  enc_emu.feed(clock.now(), encoder_truth(clock.now()));
+  QuadratureDecoder dec;
+  dec.start(enc_emu.levels());
+  FakeEncoder enc_b;
+  SampleAligner al(dec, enc_b);
+  std::array<EdgeEvent, 256> edges{};
   std::vector<SyncedSample> rows;
   std::array<ImuSample, 32> buf{};
   std::array<SyncedSample, 64> out{};
@@ -212,13 +226,18 @@ TEST(SampleAligner, TwoEmulatedImusWithDifferentClocksEndToEnd) {
     clock.advance(0.004);
     emu_a.catch_up();  // the INT edges happen in real time, not when the bus is next used
     emu_b.catch_up();
+    enc_emu.feed(clock.now(), encoder_truth(clock.now()));
+    for (std::size_t n = 0; (n = enc_emu.read(edges, std::chrono::nanoseconds(0))) > 0;) {
+      for (std::size_t i = 0; i < n; ++i) dec.on_event(edges[i]);
+    }
+    dec.on_levels(enc_emu.levels());
     for (std::size_t i = 0, n = a.poll(emu_a.last_data_ready(), buf); i < n; ++i) al.push_a(buf[i]);
     for (std::size_t i = 0, n = b.poll(emu_b.last_data_ready(), buf); i < n; ++i) al.push_b(buf[i]);
-    for (std::size_t n; (n = al.pop(clock.now(), out)) > 0;) rows.insert(rows.end(), out.begin(), out.begin() + n);
+    for (std::size_t n = 0; (n = al.pop(clock.now(), out)) > 0;) rows.insert(rows.end(), out.begin(), out.begin() + n);
   }
   ASSERT_GT(rows.size(), 1900u);
   const double lsb = 1.0 / 65.5 * kPi / 180.0;  // 500 deg/s range
-  double worst = 0.0;
+  double worst = 0.0, worst_enc = 0.0;
   std::size_t valid = 0;
   for (std::size_t k = 1; k < rows.size(); ++k) {
     const SyncedSample& r = rows[k];
@@ -230,7 +249,16 @@ TEST(SampleAligner, TwoEmulatedImusWithDifferentClocksEndToEnd) {
     const Vec3 exact = gyro_mean(rows[k - 1].t, r.t);
     EXPECT_LT((r.gyro_a - exact).cwiseAbs().maxCoeff(), 0.5 * lsb + 1e-9);
     worst = std::max(worst, (r.gyro_b - exact).cwiseAbs().maxCoeff());
+    ASSERT_TRUE(std::isfinite(r.enc_a)) << "t = " << r.t;
+    worst_enc = std::max(worst_enc, std::abs(r.enc_a - encoder_truth(r.t)));
+    EXPECT_DOUBLE_EQ(r.enc_b, encoder_truth(r.t));
   }
+  // The decoded encoder at the rows' instants: within a count (quantisation is half).
+  const double count = 2.0 * kPi / 10000.0;
+  RecordProperty("encoder_at_row_worst_error_counts", num(worst_enc / count));
+  EXPECT_LT(worst_enc, count);
+  EXPECT_EQ(dec.health().illegal_transitions, 0u);
+  EXPECT_EQ(dec.health().lost_count_events, 0u);
   EXPECT_GT(valid, 1800u);
   RecordProperty("end_to_end_gyro_b_worst_error_lsb", num(worst / lsb));
   // B's samples carry half an LSB of rounding each; the resampled mean mixes neighbours.

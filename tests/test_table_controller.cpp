@@ -3,6 +3,7 @@
 // the law smoothly with the encoder's correction, stall detection.
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -29,7 +30,8 @@ TEST(TableProfile, StaysWithinTheRateAndAccelerationLimits) {
   const double dt = 0.002;
   Reference prev = p.update(dt);
   double peak_rate = 0.0, peak_accel = 0.0;
-  for (double t = 2 * dt; t < 60.0; t += dt) {
+  for (int k = 2; k < 30000; ++k) {  // 60 s
+    const double t = k * dt;
     const Reference r = p.update(t);
     peak_rate = std::max(peak_rate, std::abs(r.rate));
     peak_accel = std::max(peak_accel, std::abs(r.rate - prev.rate) / dt);
@@ -50,7 +52,8 @@ TEST(TableProfile, ConvergesOntoTheLawWithoutOvershootWhenTheLimitsAllowIt) {
   TableProfile p(law, lim);
   p.reset(0.0, 0.6, 0.0);  // the table is 0.6 rad off the law's start
   double worst_late = 0.0;
-  for (double t = 0.002; t < 40.0; t += 0.002) {
+  for (int k = 1; k < 20000; ++k) {  // 40 s
+    const double t = k * 0.002;
     const Reference r = p.update(t);
     if (t > 5.0) worst_late = std::max(worst_late, std::abs(r.angle - law.angle(t)));
   }
@@ -63,7 +66,8 @@ TEST(TableProfile, ConvergesOntoTheLawWithoutOvershootWhenTheLimitsAllowIt) {
   TableProfile q(spin, lim);
   q.reset(0.0, 0.0, 0.0);
   double t_reach = -1.0, peak = 0.0;
-  for (double t = 0.001; t < 10.0; t += 0.001) {
+  for (int k = 1; k < 10000; ++k) {  // 10 s
+    const double t = k * 0.001;
     const Reference r = q.update(t);
     if (t_reach < 0.0 && r.rate >= 0.999) t_reach = t;
     peak = std::max(peak, r.rate);
@@ -93,7 +97,8 @@ TEST(SimulatedTable, FollowsStepsAndMissesThemWhenOverloaded) {
 // The controller on the simulated table, with an encoder of 10 000 counts a revolution
 // and its index at table angle 0.
 struct Rig {
-  explicit Rig(TableControllerOptions o = {}, SimulatedTableOptions so = {}) : table(so), controller(table, o) {}
+  explicit Rig(TableControllerOptions o = {}, SimulatedTableOptions so = {})
+      : table(so), controller(table, std::move(o)) {}
   EncoderReading read() {
     const double a = table.angle();
     if (!index_seen && a >= index_angle) index_seen = true;  // crossed upwards
@@ -123,8 +128,8 @@ TEST(TableController, HomesOnTheIndexThenFollowsTheLawSmoothly) {
   ASSERT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
   const double t_law = rig.table.time();
   double worst = 0.0, peak_correction = 0.0;
-  for (double until = t_law + 0.002; until < t_law + 60.0; until += 0.002) {
-    rig.run(until);
+  for (int k = 1; k < 30000; ++k) {  // 60 s of the law
+    rig.run(t_law + k * 0.002);
     const double t = rig.table.time();
     if (t > t_law + 10.0) worst = std::max(worst, std::abs(rig.table.angle() - rig.controller.law_angle(t)));
     peak_correction = std::max(peak_correction, std::abs(rig.controller.status().correction));

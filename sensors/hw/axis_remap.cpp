@@ -14,19 +14,19 @@ std::optional<AxisRemap> AxisRemap::parse(const std::array<std::string, 3>& word
     const bool positive = w.size() == 1 || (w.size() == 2 && w[0] == '+');
     const char axis = w.empty() ? '?' : w.back();
     if ((!negative && !positive) || axis < 'x' || axis > 'z') {
-      if (why) *why = "'" + w + "' is not an axis (x, y, z, -x, -y, -z)";
+      if (why != nullptr) *why = "'" + w + "' is not an axis (x, y, z, -x, -y, -z)";
       return std::nullopt;
     }
     const int j = axis - 'x';
     if (used[j]) {
-      if (why) *why = std::string("chip axis ") + axis + " is named twice";
+      if (why != nullptr) *why = std::string("chip axis ") + axis + " is named twice";
       return std::nullopt;
     }
     used[j] = true;
     r.C_chip_s_(i, j) = negative ? -1.0 : 1.0;
   }
   if (r.C_chip_s_.determinant() < 0.0) {
-    if (why) *why = "the axes form a mirror image (determinant -1), not a mounting";
+    if (why != nullptr) *why = "the axes form a mirror image (determinant -1), not a mounting";
     return std::nullopt;
   }
   return r;
@@ -34,9 +34,11 @@ std::optional<AxisRemap> AxisRemap::parse(const std::array<std::string, 3>& word
 
 std::array<std::string, 3> AxisRemap::words() const {
   std::array<std::string, 3> w;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
       if (C_chip_s_(i, j) != 0.0) w[i] = std::string(C_chip_s_(i, j) < 0.0 ? "-" : "") + static_cast<char>('x' + j);
+    }
+  }
   return w;
 }
 

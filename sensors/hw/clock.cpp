@@ -1,6 +1,6 @@
 #include "sensors/hw/clock.h"
 
-#include <time.h>
+#include <ctime>
 
 namespace twinspin::hw {
 

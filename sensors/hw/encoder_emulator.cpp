@@ -16,7 +16,7 @@ EncoderEmulator::EncoderEmulator(EncoderEmulatorOptions options)
   opt_.line_buffer = std::clamp<std::size_t>(opt_.line_buffer, 1, kMaxBuffer);
 }
 
-std::uint8_t EncoderEmulator::state_of(std::int64_t cell) const { return kGray[((cell % 4) + 4) % 4]; }
+std::uint8_t EncoderEmulator::state_of(std::int64_t cell) { return kGray[((cell % 4) + 4) % 4]; }
 
 bool EncoderEmulator::index_of(std::int64_t cell) const {
   if (!opt_.has_index) return false;
@@ -63,7 +63,7 @@ void EncoderEmulator::feed(double t, double angle) {
     cell_ = static_cast<std::int64_t>(std::llround(x));
     return;
   }
-  const std::int64_t target = static_cast<std::int64_t>(std::llround(x));
+  const auto target = static_cast<std::int64_t>(std::llround(x));
   while (cell_ != target) {
     const int dir = target > cell_ ? 1 : -1;
     const double boundary = static_cast<double>(cell_) + 0.5 * dir;  // between cell_ and cell_ + dir

@@ -63,7 +63,7 @@ class EncoderEmulator final : public EdgeEventSource {
   };
   void emit(std::uint8_t line, double t_true, bool level);
   void edge(std::uint8_t line, double t_true, bool level);
-  [[nodiscard]] std::uint8_t state_of(std::int64_t cell) const;
+  [[nodiscard]] static std::uint8_t state_of(std::int64_t cell);
   [[nodiscard]] bool index_of(std::int64_t cell) const;
 
   EncoderEmulatorOptions opt_;

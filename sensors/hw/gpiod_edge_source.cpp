@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -10,7 +11,6 @@
 #include <gpiod.hpp>
 #include <poll.h>
 #include <sys/epoll.h>
-#include <time.h>
 #include <unistd.h>
 
 namespace twinspin::hw {
@@ -29,9 +29,10 @@ struct GpiodEdgeSource::Impl {
 GpiodEdgeSource::GpiodEdgeSource(const std::string& chip, const std::vector<unsigned>& offsets,
                                  const std::string& consumer, bool active_low)
     : impl_(std::make_unique<Impl>()) {
-  if (offsets.empty() || offsets.size() > kMaxLines)
+  if (offsets.empty() || offsets.size() > kMaxLines) {
     throw std::runtime_error(
         fmt::format("gpio {}: 1 to {} lines per edge source, got {}", chip, kMaxLines, offsets.size()));
+  }
   impl_->chip_name = chip;
   try {
     impl_->chip.open(chip, gpiod::chip::OPEN_LOOKUP);

@@ -32,8 +32,8 @@ I2cResult transfer(int fd, std::span<i2c_msg> msgs) {
 
 }  // namespace
 
-LinuxI2cBus::LinuxI2cBus(std::string device_path) : path_(std::move(device_path)) {
-  fd_ = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
+LinuxI2cBus::LinuxI2cBus(std::string device_path)
+    : path_(std::move(device_path)), fd_(::open(path_.c_str(), O_RDWR | O_CLOEXEC)) {
   if (fd_ < 0) throw std::system_error(errno, std::generic_category(), "cannot open I2C bus " + path_);
   unsigned long funcs = 0;
   if (ioctl(fd_, I2C_FUNCS, &funcs) < 0 || (funcs & I2C_FUNC_I2C) == 0) {

@@ -84,13 +84,16 @@ void Mpu6050Emulator::generate_sample(double t) {
 
   if ((regs_[kUserCtrl] & kUserCtrlFifoEnable) != 0) {  // ascending register order (register map §4.7)
     const std::uint8_t en = regs_[kFifoEn];
-    if ((en & kFifoEnAccel) != 0)
+    if ((en & kFifoEnAccel) != 0) {
       for (int r = 0; r < 6; ++r) fifo_push(regs_[kAccelXoutH + r]);
-    if ((en & kFifoEnTemp) != 0)
+    }
+    if ((en & kFifoEnTemp) != 0) {
       for (int r = 0; r < 2; ++r) fifo_push(regs_[kTempOutH + r]);
-    for (int axis = 0; axis < 3; ++axis)
-      if ((en & (0x40 >> axis)) != 0)
-        for (int r = 0; r < 2; ++r) fifo_push(regs_[kGyroXoutH + 2 * axis + r]);
+    }
+    for (int axis = 0; axis < 3; ++axis) {
+      if ((en & (0x40 >> axis)) == 0) continue;
+      for (int r = 0; r < 2; ++r) fifo_push(regs_[kGyroXoutH + 2 * axis + r]);
+    }
   }
   regs_[kIntStatus] |= kIntDataReady;
   if ((regs_[kIntEnable] & kIntDataReady) != 0) last_drdy_ = t;

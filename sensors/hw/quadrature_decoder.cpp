@@ -102,12 +102,12 @@ void QuadratureDecoder::on_levels(const LineLevels& l) {
 std::optional<double> QuadratureDecoder::angle_at(double t) const {
   if (t > complete_until_) return std::nullopt;
   const double q = radians_per_count();
-  const double zero = static_cast<double>(zero_);
+  const auto zero = static_cast<double>(zero_);
   if (size_ == 0) return static_cast<double>(count()) * q;  // never moved
   if (t < edge(0).t) return std::nullopt;                   // older than the history
   const Edge& last = edge(size_ - 1);
   if (t >= last.t) {
-    double pos = static_cast<double>(count_);
+    auto pos = static_cast<double>(count_);
     if (size_ >= 2) {
       const Edge& prev = edge(size_ - 2);
       const double dt = last.t - prev.t;

@@ -19,7 +19,6 @@ constexpr double kPer100Hz = 1.0 / 10.0;  // sigma per sample at 100 Hz -> densi
 
 using yaml::boolean;
 using yaml::choice;
-using yaml::fail;
 using yaml::Handler;
 using yaml::number;
 using yaml::vec3;

@@ -199,9 +199,10 @@ std::vector<std::string> describe(const hw::HardwareConfig& c) {
     out.push_back(fmt::format("{}: DLPF_CFG {}, SMPLRT_DIV {} ({:.1f} Hz), ±{} deg/s, ±{} g", d.name, d.dlpf_cfg,
                               d.sample_rate_div, 1.0 / hw::nominal_period_s(d), d.gyro_range_dps, d.accel_range_g));
   }
-  for (const auto& [name, e] : {std::pair{"encoder_a", &c.encoder_a}, std::pair{"encoder_b", &c.encoder_b}})
+  for (const auto& [name, e] : {std::pair{"encoder_a", &c.encoder_a}, std::pair{"encoder_b", &c.encoder_b}}) {
     out.push_back(fmt::format("{}: lines A {} B {} index {}, {} counts/rev{}", name, e->line_a, e->line_b,
                               e->line_index, e->decoder.counts_per_rev, e->decoder.invert ? ", inverted" : ""));
+  }
   for (const auto* t : {&c.table_a, &c.table_b}) {
     const auto& o = t->controller;
     out.push_back(fmt::format(

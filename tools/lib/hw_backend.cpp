@@ -6,6 +6,9 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include "motor/gpiod_step_generator.h"
 #include "motor/simulated_table.h"
 #include "sensors/hw/encoder_emulator.h"
@@ -37,7 +40,7 @@ class RigBackend final : public HwBackend {
           std::make_unique<hw::GpiodEdgeSource>(c.gpio_chip, std::vector<unsigned>{e.line_a, e.line_b, e.line_index},
                                                 i == 0 ? "twinspin-enc-a" : "twinspin-enc-b");
       const hw::TableConfig& t = i == 0 ? c.table_a : c.table_b;
-      steppers_[i] = std::make_unique<motor::GpiodStepGenerator>(t.lines, t.timing, c.step_rt_priority);
+      steppers_[i] = std::make_unique<motor::GpiodStepGenerator>(t.lines, t.timing, c.step_rt_priority, log_);
     }
   }
   hw::I2cBus& i2c() override { return bus_; }
@@ -45,12 +48,14 @@ class RigBackend final : public HwBackend {
   std::optional<double> data_ready(int imu) override {
     if (!int_ || int_index_[imu] < 0) return std::nullopt;
     std::array<hw::EdgeEvent, 32> ev{};
-    for (std::size_t n; (n = int_->read(ev, std::chrono::nanoseconds(0))) > 0;)
-      for (std::size_t i = 0; i < n; ++i)
-        if (ev[i].level) {
-          for (int k = 0; k < 2; ++k)
-            if (int_index_[k] == ev[i].line) latest_[k] = hw::seconds(ev[i].t_ns);
+    for (std::size_t n = 0; (n = int_->read(ev, std::chrono::nanoseconds(0))) > 0;) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!ev[i].level) continue;  // rising edges: data ready
+        for (int k = 0; k < 2; ++k) {
+          if (int_index_[k] == ev[i].line) latest_[k] = hw::seconds(ev[i].t_ns);
         }
+      }
+    }
     return latest_[imu];
   }
   motor::StepGenerator& stepper(int table) override { return *steppers_[table]; }
@@ -59,6 +64,9 @@ class RigBackend final : public HwBackend {
   [[nodiscard]] const char* kind() const override { return "rig"; }
 
  private:
+  // Warnings of the step threads (SCHED_FIFO refused) go to stderr.
+  std::shared_ptr<spdlog::logger> log_ =
+      std::make_shared<spdlog::logger>("hw", std::make_shared<spdlog::sinks::stderr_sink_mt>());
   hw::LinuxI2cBus bus_;
   hw::MonotonicClock clock_;
   std::unique_ptr<hw::GpiodEdgeSource> int_;
@@ -71,9 +79,10 @@ class RigBackend final : public HwBackend {
 class EmulatedBackend final : public HwBackend {
  public:
   EmulatedBackend(const hw::HardwareConfig& c, const std::set<std::string>& faults) : bus_(clock_) {
-    for (const auto& f : faults)
-      if (emulated_faults().count(f) == 0) throw std::invalid_argument("unknown emulated fault '" + f + "'");
-    auto has = [&](const std::string& f) { return faults.count(f) != 0; };
+    for (const auto& f : faults) {
+      if (!emulated_faults().contains(f)) throw std::invalid_argument("unknown emulated fault '" + f + "'");
+    }
+    auto has = [&](const std::string& f) { return faults.contains(f); };
     for (int i = 0; i < 2; ++i) {
       const std::string side = i == 0 ? "a" : "b";
       hw::Mpu6050EmulatorOptions eo;

@@ -76,7 +76,7 @@ void check_imus(HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOp
                                    h.last_error)});
       continue;
     }
-    const double n = static_cast<double>(r.samples);
+    const auto n = static_cast<double>(r.samples);
     const double rate = (n - 1.0) / (r.t_last - r.t_first);
     const double nominal = 1.0 / drv[i]->nominal_period();
     const double acc = (r.acc_sum / n).norm();
@@ -97,8 +97,9 @@ void check_imus(HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOp
 
 void drain(hw::EdgeEventSource& src, hw::QuadratureDecoder& dec) {
   std::array<hw::EdgeEvent, 64> ev{};
-  for (std::size_t n; (n = src.read(ev, std::chrono::nanoseconds(0))) > 0;)
+  for (std::size_t n = 0; (n = src.read(ev, std::chrono::nanoseconds(0))) > 0;) {
     for (std::size_t i = 0; i < n; ++i) dec.on_event(ev[i]);
+  }
 }
 
 void check_table(HwBackend& hw, int i, const hw::TableConfig& t, const hw::EncoderConfig& e, const HwCheckOptions& o,
@@ -194,7 +195,7 @@ std::string format_check_json(const std::vector<CheckItem>& items, const std::st
   for (const auto& i : items) {
     all = all && i.pass;
     if (!list.empty()) list += ",\n";
-    list += fmt::format("    {{\"name\": \"{}\", \"pass\": {}, \"detail\": \"{}\"}}", json_escape(i.name), i.pass,
+    list += fmt::format(R"(    {{"name": "{}", "pass": {}, "detail": "{}"}})", json_escape(i.name), i.pass,
                         json_escape(i.detail));
   }
   return fmt::format("{{\n  \"backend\": \"{}\",\n  \"pass\": {},\n  \"items\": [\n{}\n  ]\n}}\n", backend, all, list);
