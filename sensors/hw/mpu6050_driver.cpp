@@ -76,11 +76,11 @@ double Mpu6050Driver::accel_lsb_per_m_s2() const {
   return kAccelLsbPerG[index_of(kAccelRangesG, opt_.accel_range_g)] / kStandardGravity;
 }
 
-I2cResult Mpu6050Driver::read(std::uint8_t reg, std::span<std::uint8_t> out) {
+I2cResult Mpu6050Driver::read_reg(std::uint8_t reg, std::span<std::uint8_t> out) {
   return bus_.read_registers(opt_.address, reg, out);
 }
 
-I2cResult Mpu6050Driver::write(std::uint8_t reg, std::uint8_t value) {
+I2cResult Mpu6050Driver::write_reg(std::uint8_t reg, std::uint8_t value) {
   return bus_.write_register(opt_.address, reg, value);
 }
 
@@ -131,7 +131,7 @@ bool Mpu6050Driver::begin_reset() {
   started_once_ = true;
   init_pending_ = true;
   std::array<std::uint8_t, 1> id{};
-  if (const I2cResult r = read(kWhoAmI, id); !r.ok()) {
+  if (const I2cResult r = read_reg(kWhoAmI, id); !r.ok()) {
     if (health_.state == Mpu6050State::kUninitialised) {
       ++health_.bus_errors;
       enter_lost(describe_i2c_error(bus_, opt_.address, kWhoAmI, "probe WHO_AM_I", r));
@@ -146,7 +146,7 @@ bool Mpu6050Driver::begin_reset() {
                            opt_.address, id[0], id_list(opt_.accepted_who_am_i)));
     return false;
   }
-  if (const I2cResult r = write(kPwrMgmt1, kPwrDeviceReset); !r.ok()) {
+  if (const I2cResult r = write_reg(kPwrMgmt1, kPwrDeviceReset); !r.ok()) {
     on_failure(kPwrMgmt1, "write DEVICE_RESET", r);
     return false;
   }
@@ -157,14 +157,14 @@ bool Mpu6050Driver::begin_reset() {
 
 bool Mpu6050Driver::configure() {
   for (const auto& c : config_) {
-    if (const I2cResult r = write(c.reg, c.reg == kUserCtrl ? kUserCtrlFifoEnable | kUserCtrlFifoReset : c.value);
+    if (const I2cResult r = write_reg(c.reg, c.reg == kUserCtrl ? kUserCtrlFifoEnable | kUserCtrlFifoReset : c.value);
         !r.ok()) {
       on_failure(c.reg, "configure", r);
       return false;
     }
   }
   std::array<std::uint8_t, 1> id{};
-  if (const I2cResult r = read(kWhoAmI, id); !r.ok()) {
+  if (const I2cResult r = read_reg(kWhoAmI, id); !r.ok()) {
     on_failure(kWhoAmI, "WHO_AM_I after reset", r);
     return false;
   }
@@ -184,7 +184,7 @@ bool Mpu6050Driver::configure() {
 }
 
 bool Mpu6050Driver::fifo_reset() {
-  if (const I2cResult r = write(kUserCtrl, kUserCtrlFifoEnable | kUserCtrlFifoReset); !r.ok()) {
+  if (const I2cResult r = write_reg(kUserCtrl, kUserCtrlFifoEnable | kUserCtrlFifoReset); !r.ok()) {
     fifo_reset_pending_ = true;
     on_failure(kUserCtrl, "FIFO reset", r);
     return false;
@@ -201,7 +201,7 @@ bool Mpu6050Driver::check_readback() {
   readback_next_ = (readback_next_ + 1) % config_.size();
   readback_due_ = time_.now() + opt_.readback_interval_s;
   std::array<std::uint8_t, 1> v{};
-  if (const I2cResult r = read(c.reg, v); !r.ok()) {
+  if (const I2cResult r = read_reg(c.reg, v); !r.ok()) {
     on_failure(c.reg, "configuration read-back", r);
     return false;
   }
@@ -240,7 +240,7 @@ std::size_t Mpu6050Driver::poll(std::optional<double> data_ready, std::span<ImuS
 std::size_t Mpu6050Driver::read_fifo(std::optional<double> data_ready, std::span<ImuSample> out) {
   if (fifo_reset_pending_ && !fifo_reset()) return 0;
   std::array<std::uint8_t, 1> status{};
-  if (const I2cResult r = read(kIntStatus, status); !r.ok()) {
+  if (const I2cResult r = read_reg(kIntStatus, status); !r.ok()) {
     on_failure(kIntStatus, "read INT_STATUS", r);
     return 0;
   }
@@ -251,7 +251,7 @@ std::size_t Mpu6050Driver::read_fifo(std::optional<double> data_ready, std::span
     return 0;
   }
   std::array<std::uint8_t, 2> count_be{};
-  if (const I2cResult r = read(kFifoCountH, count_be); !r.ok()) {
+  if (const I2cResult r = read_reg(kFifoCountH, count_be); !r.ok()) {
     on_failure(kFifoCountH, "read FIFO_COUNT", r);
     return 0;
   }
@@ -278,7 +278,7 @@ std::size_t Mpu6050Driver::read_fifo(std::optional<double> data_ready, std::span
   const std::size_t n = std::min({frames, static_cast<std::size_t>(opt_.max_frames_per_read), out.size()});
   if (n == 0) return 0;
   const std::span<std::uint8_t> bytes(buffer_.data(), n * kFrameBytes);
-  if (const I2cResult r = read(kFifoRW, bytes); !r.ok()) {
+  if (const I2cResult r = read_reg(kFifoRW, bytes); !r.ok()) {
     fifo_reset_pending_ = true;  // some bytes may have left the FIFO
     on_failure(kFifoRW, "read FIFO", r);
     return 0;
@@ -299,9 +299,9 @@ std::size_t Mpu6050Driver::read_fifo(std::optional<double> data_ready, std::span
     ImuSample& s = out[i];
     s.t = t_newest - static_cast<double>(n - 1 - i) * period - delay;
     s.dt = period;
-    for (int k = 0; k < 3; ++k) {
-      s.acc[k] = be16(f + 2 * k) / a_lsb;
-      s.gyro[k] = be16(f + 8 + 2 * k) / g_lsb;
+    for (std::size_t k = 0; k < 3; ++k) {
+      s.acc[static_cast<Eigen::Index>(k)] = be16(f + 2 * k) / a_lsb;
+      s.gyro[static_cast<Eigen::Index>(k)] = be16(f + 8 + 2 * k) / g_lsb;
     }
     s.temp_c = temperature_c(be16(f + 6));
     if (continuity_broken_ && sequence_ > 0) {  // samples were lost: skip their numbers

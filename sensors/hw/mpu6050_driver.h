@@ -25,6 +25,7 @@
 #include "sensors/hw/clock.h"
 #include "sensors/hw/i2c_bus.h"
 #include "sensors/hw/imu_sample.h"
+#include "sensors/hw/imu_source.h"
 #include "sensors/hw/mpu6050_registers.h"
 #include "sensors/hw/sample_clock.h"
 
@@ -77,7 +78,7 @@ struct Mpu6050Health {
   std::string last_error;     // set on failures only
 };
 
-class Mpu6050Driver {
+class Mpu6050Driver final : public ImuSource {
  public:
   static constexpr std::size_t kMaxFramesPerRead = 32;
 
@@ -95,6 +96,9 @@ class Mpu6050Driver {
   /// `data_ready`: time of the latest INT edge seen before this call, if the line is wired.
   /// Returns the number of samples written; allocates only when it records an error.
   std::size_t poll(std::optional<double> data_ready, std::span<ImuSample> out);
+  std::size_t read(std::optional<double> data_ready, std::span<ImuSample> out) override {
+    return poll(data_ready, out);
+  }
 
   [[nodiscard]] const Mpu6050Health& health() const { return health_; }
   [[nodiscard]] double sample_period() const { return clock_.period(); }
@@ -118,8 +122,8 @@ class Mpu6050Driver {
   void enter_lost(const std::string& why);
   void reinitialise(const std::string& why);
   void note(const std::string& msg);
-  I2cResult read(std::uint8_t reg, std::span<std::uint8_t> out);
-  I2cResult write(std::uint8_t reg, std::uint8_t value);
+  I2cResult read_reg(std::uint8_t reg, std::span<std::uint8_t> out);
+  I2cResult write_reg(std::uint8_t reg, std::uint8_t value);
 
   I2cBus& bus_;
   const Clock& time_;
