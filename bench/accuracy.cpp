@@ -5,21 +5,19 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
+#include "bench/support/simulated_runs.h"
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
-#include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/consistency.h"
 #include "tools/lib/guarded_main.h"
-#include "tools/lib/progress.h"
 
 namespace twinspin {
 namespace {
@@ -51,26 +49,8 @@ struct RunResult {
 
 double angle_err(double a, double b) { return wrap_pi(a - b); }
 
-struct Data {
-  std::vector<SyncedSample> samples;
-  std::vector<TruthRow> truth;
-  TruthConstants constants;
-};
-
-Data simulate(const sim::SimOptions& o) {
-  sim::RigSimulator rig(o);
-  Data d;
-  d.samples.reserve(rig.sample_count());
-  d.truth.reserve(rig.sample_count());
-  SyncedSample s;
-  TruthRow t;
-  while (rig.next(s, t)) {
-    d.samples.push_back(s);
-    d.truth.push_back(t);
-  }
-  d.constants = rig.constants();
-  return d;
-}
+using Data = bench::SimulatedRun;
+using bench::simulate;
 
 RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   EstimatorOptions o;
@@ -84,21 +64,14 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
     est.process(d.samples[k], e);
     const TruthRow& tr = d.truth[k];
     if (tr.t >= 100.0) {
-      const TruthRow& tl = d.truth[k - est.lag()];
-      for (int i = 0; i < 3; ++i) {
-        r.bias_sq[i] += std::pow(e.x(kEpsA + i) - tr.bias_a(i), 2);
-        r.bias_sq[3 + i] += std::pow(e.x(kEpsB + i) - tr.bias_b(i), 2);
-        r.bias_sq_lagged[i] += std::pow(e.x(kEpsA + i) - tl.bias_a(i), 2);
-        r.bias_sq_lagged[3 + i] += std::pow(e.x(kEpsB + i) - tl.bias_b(i), 2);
-      }
+      bench::add_bias_errors(e, tr, r.bias_sq);
+      bench::add_bias_errors(e, d.truth[k - est.lag()], r.bias_sq_lagged);
       ++r.bias_n;
     }
     // NEES of the filter's own state at its own (lagged) time.
     if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
       const TruthRow& tc = d.truth[k - est.lag()];
-      const StateVec err = est.filter().model_state() - true_state(tc, d.constants);
-      const StateMat P = est.filter().P().topLeftCorner<kN, kN>();
-      const double nees = err.dot(P.ldlt().solve(err));
+      const double nees = testing::nees_27(est, tc, d.constants);
       if (tc.t < still_end) {
         r.nees_still += nees;
         ++r.nees_still_n;
@@ -112,8 +85,8 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   r.att_err[0] = angle_err(e.euler.heading, tr.euler.heading);
   r.att_err[1] = angle_err(e.euler.pitch, tr.euler.pitch);
   r.att_err[2] = angle_err(e.euler.roll, tr.euler.roll);
-  const FilterMat& P = est.filter().P();
-  const FilterVec& x = est.filter().x();
+  const FilterMat& P = est.bank().covariance();
+  const FilterVec& x = est.bank().x();
   r.scale_err[0] = x(c_index(kCA, 1, 1)) - d.constants.C_a(1, 1);
   r.scale_sigma[0] = std::sqrt(P(c_index(kCA, 1, 1), c_index(kCA, 1, 1)));
   r.scale_err[1] = x(c_index(kCB, 0, 0)) - d.constants.C_b(0, 0);
@@ -179,41 +152,23 @@ int run(int argc, char** argv) {
   }
 
   std::vector<std::vector<RunResult>> results(variants.size(), std::vector<RunResult>(seeds));
-  std::mutex mu;
-  int next_seed = 0, done = 0;
-  tools::Progress progress("accuracy", seeds);
-  auto worker = [&] {
-    for (;;) {
-      int seed = 0;
-      {
-        std::lock_guard lock(mu);
-        if (next_seed >= seeds) return;
-        seed = next_seed++;
+  bench::for_each_seed(seeds, threads, "accuracy", [&](int seed) {
+    sim::SimOptions so;
+    so.seed = static_cast<std::uint64_t>(seed) + 1;
+    so.duration = duration;
+    so.rate_hz = rate;
+    const Data d = simulate(so);
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      if (variants[v].baseline) {
+        sim::SimOptions sb = so;
+        sb.table_a.kind = motor::ModulationLaw::Kind::kStopped;
+        sb.table_b.kind = motor::ModulationLaw::Kind::kStopped;
+        results[v][seed] = run_baseline(simulate(sb), still_end);
+      } else {
+        results[v][seed] = run_dual(d, variants[v], still_end);
       }
-      sim::SimOptions so;
-      so.seed = static_cast<std::uint64_t>(seed) + 1;
-      so.duration = duration;
-      so.rate_hz = rate;
-      const Data d = simulate(so);
-      for (std::size_t v = 0; v < variants.size(); ++v) {
-        if (variants[v].baseline) {
-          sim::SimOptions sb = so;
-          sb.table_a.kind = motor::ModulationLaw::Kind::kStopped;
-          sb.table_b.kind = motor::ModulationLaw::Kind::kStopped;
-          results[v][seed] = run_baseline(simulate(sb), still_end);
-        } else {
-          results[v][seed] = run_dual(d, variants[v], still_end);
-        }
-      }
-      std::lock_guard lock(mu);
-      progress.update(++done);
     }
-  };
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  progress.finish();
+  });
 
   // Aggregate over seeds.
   struct Row {

@@ -9,7 +9,11 @@ add_library(twinspin_fusion STATIC
   single_imu_baseline.cpp
   rate_model.cpp
   error_filter.cpp
+  grid_bank.cpp
+  theta_posterior.cpp
   reading_smoother.cpp
+  encoder_harmonics.cpp
+  encoder_calibration.cpp
   twin_estimator.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -19,7 +20,9 @@ constexpr double kPer100Hz = 1.0 / 10.0;  // sigma per sample at 100 Hz -> densi
 
 using yaml::boolean;
 using yaml::choice;
+using yaml::fail;
 using yaml::Handler;
+using yaml::integer;
 using yaml::number;
 using yaml::vec3;
 using yaml::walk;
@@ -82,10 +85,63 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"heading_sigma_deg",
        [&](auto& n, auto& k) { base.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
+  // encoders: a: [[k, a_deg, b_deg], ...] — the harmonic tables of twinspin-calibrate.
+  auto table = [&](const YAML::Node& n, const std::string& k) {
+    if (!n.IsSequence()) fail(file, n, k, "expected a list of [k, a_deg, b_deg]");
+    std::vector<EncoderHarmonic> hs;
+    for (const auto& h : n) {
+      if (!h.IsSequence() || h.size() != 3) fail(file, h, k, "expected [k, a_deg, b_deg]");
+      hs.push_back(EncoderHarmonic{static_cast<int>(integer(file, h[0], k, 1, 64)),
+                                   number(file, h[1], k, -10.0, 10.0) * kDeg,
+                                   number(file, h[2], k, -10.0, 10.0) * kDeg});
+    }
+    if (hs.size() > kMaxEncoderHarmonics) fail(file, n, k, fmt::format("at most {} harmonics", kMaxEncoderHarmonics));
+    return EncoderCorrection(hs);
+  };
+  const std::map<std::string, Handler> encoders = {
+      {"a", [&](auto& n, auto& k) { base.encoder_a = table(n, k); }},
+      {"b", [&](auto& n, auto& k) { base.encoder_b = table(n, k); }},
+  };
+  BankOptions& b = base.bank;
+  const std::map<std::string, Handler> bank = {
+      {"size", [&](auto& n, auto& k) { b.size = static_cast<std::size_t>(integer(file, n, k, 1, kMaxBankSize)); }},
+      {"theta_min_dps2_rthz", [&](auto& n, auto& k) { b.theta_min = number(file, n, k, 0.0, 1.0) * kDps; }},
+      {"theta_max_dps2_rthz", [&](auto& n, auto& k) { b.theta_max = number(file, n, k, 0.0, 1.0) * kDps; }},
+      {"spacing",
+       [&](auto& n, auto& k) {
+         b.spacing = choice(file, n, k, {"uniform", "geometric"}) == "geometric" ? GridSpacing::kGeometric
+                                                                                 : GridSpacing::kUniform;
+       }},
+      {"linearisation",
+       [&](auto& n, auto& k) {
+         b.linearisation =
+             choice(file, n, k, {"combined", "own"}) == "own" ? BankLinearisation::kOwn : BankLinearisation::kCombined;
+       }},
+      {"forgetting_time_s", [&](auto& n, auto& k) { b.forgetting_time = number(file, n, k, 0.0, 1e7); }},
+      {"weight_floor", [&](auto& n, auto& k) { b.weight_floor = number(file, n, k, 0.0, 0.01); }},
+      {"outlier_nis", [&](auto& n, auto& k) { b.outlier_nis = number(file, n, k, 1.0, 1e6); }},
+      {"collapse_time_s", [&](auto& n, auto& k) { b.collapse_time = number(file, n, k, 0.01, 3600.0); }},
+      {"locked_effective_count", [&](auto& n, auto& k) { b.locked_effective_count = number(file, n, k, 1.0, 32.0); }},
+  };
   walk(file, root, "",
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
+        {"bank",
+         [&](const YAML::Node& n, const std::string& k) {
+           walk(file, n, k, bank);
+           try {
+             validate(b);  // the keys that constrain each other (theta_min < theta_max, ...)
+           } catch (const BankOptionError& e) {
+             // Point at the key of the option at fault when the file sets it.
+             for (const auto& kv : n) {
+               const auto key = kv.first.as<std::string>();
+               if (key.rfind(e.option(), 0) == 0) fail(file, kv.first, k + "." + key, e.what());
+             }
+             fail(file, n, k, e.what());
+           }
+         }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
-        {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }}});
+        {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }},
+        {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }}});
   return base;
 }
 
@@ -96,6 +152,17 @@ EstimatorOptions load_estimator_config(const std::string& path, const EstimatorO
   ss << in.rdbuf();
   return parse_estimator_config(ss.str(), path, base);
 }
+
+namespace {
+
+std::string describe_table(const EncoderCorrection& c) {
+  std::string out = "[";
+  for (const EncoderHarmonic& h : c.harmonics())
+    out += fmt::format("{}[{}, {:.5g}, {:.5g}]", out.size() > 1 ? ", " : "", h.k, h.a / kDeg, h.b / kDeg);
+  return out + "]";
+}
+
+}  // namespace
 
 std::vector<std::string> describe(const EstimatorOptions& o) {
   const ErrorFilterOptions& f = o.filter;
@@ -116,6 +183,16 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("filter.delta_column = {}", f.delta_column == DeltaColumn::kLiteral ? "literal" : "corrected"),
       fmt::format("filter.correlated_noise = {}", f.correlated_noise),
       fmt::format("filter.smoothing_half_window_s = {:.4g} s", o.smoothing_half_window),
+      fmt::format("bank.size = {}", o.bank.size),
+      fmt::format("bank.theta_min_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_min / kDps),
+      fmt::format("bank.theta_max_dps2_rthz = {:.4g} deg/s^2/sqrt(Hz)", o.bank.theta_max / kDps),
+      fmt::format("bank.spacing = {}", o.bank.spacing == GridSpacing::kGeometric ? "geometric" : "uniform"),
+      fmt::format("bank.linearisation = {}", o.bank.linearisation == BankLinearisation::kOwn ? "own" : "combined"),
+      fmt::format("bank.forgetting_time_s = {:.4g} s", o.bank.forgetting_time),
+      fmt::format("bank.weight_floor = {:.4g}", o.bank.weight_floor),
+      fmt::format("bank.outlier_nis = {:.4g}", o.bank.outlier_nis),
+      fmt::format("bank.collapse_time_s = {:.4g} s", o.bank.collapse_time),
+      fmt::format("bank.locked_effective_count = {:.4g}", o.bank.locked_effective_count),
       fmt::format("attitude.rate_source = {}",
                   o.filter.rate_source == RateSource::kBothImus ? "both_imus" : "thesis_imu_b"),
       fmt::format("attitude.coning_correction = {}", o.attitude.coning_correction),
@@ -129,6 +206,8 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("site.height_m = {:.4g} m", o.height),
       fmt::format("site.heading_deg = {:.4g} deg", o.initial_heading / kDeg),
       fmt::format("site.heading_sigma_deg = {:.4g} deg", o.initial_heading_sigma / kDeg),
+      fmt::format("encoders.a = {} [k, deg, deg]", describe_table(o.encoder_a)),
+      fmt::format("encoders.b = {} [k, deg, deg]", describe_table(o.encoder_b)),
   };
 }
 
