@@ -57,15 +57,18 @@ class IioImuTest : public ::testing::Test {
   // One record: accel, temp, gyro raw (big-endian), 2 pad bytes, the time stamp (ns, little-endian).
   static std::vector<std::uint8_t> record(std::array<std::int16_t, 7> raw, std::int64_t t_ns) {
     std::vector<std::uint8_t> r(24, 0);
-    for (int i = 0; i < 7; ++i) {
+    for (std::size_t i = 0; i < 7; ++i) {
       r[2 * i] = static_cast<std::uint8_t>(static_cast<std::uint16_t>(raw[i]) >> 8);
       r[2 * i + 1] = static_cast<std::uint8_t>(static_cast<std::uint16_t>(raw[i]) & 0xFF);
     }
-    for (int i = 0; i < 8; ++i) r[16 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(t_ns) >> (8 * i));
+    for (std::size_t i = 0; i < 8; ++i) {
+      r[16 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(t_ns) >> (8 * i));
+    }
     return r;
   }
   void append(const std::vector<std::uint8_t>& bytes) {
     std::ofstream f(buffer_, std::ios::binary | std::ios::app);
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): ostream writes bytes as char
     f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   }
   IioImuOptions options() const {
