@@ -19,20 +19,7 @@
 #include "sensors/hw/mpu6050_emulator.h"
 #include "sensors/hw/quadrature_decoder.h"
 #include "sensors/hw/sample_aligner.h"
-
-extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier): glibc's own
-
-namespace {
-// Global by necessity: malloc() below has no other way to reach them.
-std::atomic<bool> g_counting{false};  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
-std::atomic<long> g_mallocs{0};       // NOLINT(cppcoreguidelines-avoid-non-const-global-variables)
-}  // namespace
-
-// Every allocation of the process goes through here (operator new calls malloc).
-extern "C" void* malloc(std::size_t size) {  // NOLINT(readability-inconsistent-declaration-parameter-name)
-  if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(size);
-}
+#include "tests/support/malloc_counter.h"
 
 namespace twinspin::hw {
 namespace {
