@@ -90,11 +90,7 @@ TEST(HwNoAllocation, DriversDecoderAlignerAndControllerDoNotAllocatePerSample) {
   EXPECT_GT(n_edges - edges_before, 90000u);
   EXPECT_EQ(controller.status().state, motor::TableState::kRunning);
   EXPECT_EQ(g_mallocs.load(), 0);
-  g_counting = true;
-  auto probe = std::make_unique<std::vector<double>>(1000);
-  g_counting = false;
-  EXPECT_GE(g_mallocs.load(), 1);
-  EXPECT_EQ(probe->size(), 1000u);
+  expect_counter_works();
 }
 
 }  // namespace

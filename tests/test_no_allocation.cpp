@@ -40,11 +40,7 @@ TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
   g_counting = false;
   // THEN nothing was allocated, and the counter itself works
   EXPECT_EQ(g_mallocs.load(), 0);
-  g_counting = true;
-  auto probe = std::make_unique<std::vector<double>>(1000);
-  g_counting = false;
-  EXPECT_GE(g_mallocs.load(), 1);
-  EXPECT_EQ(probe->size(), 1000u);
+  expect_counter_works();
 }
 
 }  // namespace

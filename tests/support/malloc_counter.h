@@ -5,6 +5,10 @@
 
 #include <atomic>
 #include <cstddef>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
 
 extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier): glibc's own
 
@@ -19,3 +23,15 @@ extern "C" void* malloc(std::size_t size) {  // NOLINT(readability-inconsistent-
   if (g_counting.load(std::memory_order_relaxed)) g_mallocs.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
 }
+
+namespace {
+/// Fails the test unless an allocation made now is counted (the interposer is in place).
+inline void expect_counter_works() {
+  const long before = g_mallocs.load();
+  g_counting = true;
+  auto probe = std::make_unique<std::vector<double>>(1000);
+  g_counting = false;
+  EXPECT_GT(g_mallocs.load(), before) << "malloc is not interposed: the no-allocation test proves nothing";
+  EXPECT_EQ(probe->size(), 1000u);
+}
+}  // namespace
