@@ -61,6 +61,12 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   out.x = bank_.model_state();
   out.x(kPhiA) = head_phi_(0);
   out.x(kPhiB) = head_phi_(1);
+  // The filter sees readings without the temperature model's part of the bias; the
+  // estimate reports the whole gyro bias (MODEL.md §5's eps).
+  if (std::isfinite(sample.temp_a))
+    out.x.segment<3>(kEpsA) += (sample.temp_a - options_.temp_ref) * options_.gyro_temp_coeff_a;
+  if (std::isfinite(sample.temp_b))
+    out.x.segment<3>(kEpsB) += (sample.temp_b - options_.temp_ref) * options_.gyro_temp_coeff_b;
   out.sigma = bank_.variance().head<kN>().cwiseMax(0.0).cwiseSqrt();
   bank_.fill(out);
 

@@ -39,7 +39,7 @@ TEST_F(CalibrateTool, TablesOfAConstantRateRunAreReadBackByTheConfig) {
   ASSERT_FALSE(HasFatalFailure());
   // WHEN it is calibrated
   std::string out, err;
-  ASSERT_EQ(run("twinspin-calibrate", path("cal.samples.csv") + " -o " + path("enc.yaml") + " --json", out, err), 0)
+  ASSERT_EQ(run("twinspin-calibrate", "encoders " + path("cal.samples.csv") + " -o " + path("enc.yaml") + " --json", out, err), 0)
       << err;
   EXPECT_NEAR(testing::json_value(out, "revolutions"), 20.0, 0.1) << out;
   // THEN the tables in the file load as the estimator's corrections and match the error
@@ -58,9 +58,9 @@ TEST_F(CalibrateTool, StoppedTablesAreRefusedWithTheReason) {
   simulate("still", "stopped");
   ASSERT_FALSE(HasFatalFailure());
   std::string out, err;
-  EXPECT_EQ(run("twinspin-calibrate", path("still.samples.csv") + " -o " + path("enc.yaml"), out, err), 1);
+  EXPECT_EQ(run("twinspin-calibrate", "encoders " + path("still.samples.csv") + " -o " + path("enc.yaml"), out, err), 1);
   EXPECT_NE(err.find("turned too little"), std::string::npos) << err;
-  EXPECT_EQ(run("twinspin-calibrate", path("missing.csv"), out, err), 2);
+  EXPECT_EQ(run("twinspin-calibrate", "encoders " + path("missing.csv"), out, err), 2);
 }
 
 }  // namespace
