@@ -32,6 +32,7 @@ struct Variant {
   DeltaColumn delta = DeltaColumn::kCorrected;
   double smoothing = EstimatorOptions{}.smoothing_half_window;  // s
   RateSource rate = RateSource::kBothImus;
+  bool align_accelerometers = EstimatorOptions{}.align_accelerometers;
 };
 
 // Per run (one seed, one variant).
@@ -57,6 +58,7 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   o.filter.delta_column = v.delta;
   o.smoothing_half_window = v.smoothing;
   o.filter.rate_source = v.rate;
+  o.align_accelerometers = v.align_accelerometers;
   TwinEstimator est(o);
   RunResult r;
   Estimate e;
@@ -144,6 +146,7 @@ int run(int argc, char** argv) {
       {"thesis-rate", false, DeltaColumn::kCorrected, kDefaultSmoothing, RateSource::kThesisImuB},
       {"literal-delta", false, DeltaColumn::kLiteral, kDefaultSmoothing, RateSource::kBothImus},
       {"raw-F", false, DeltaColumn::kCorrected, 0.0, RateSource::kBothImus},
+      {"accel-align", false, DeltaColumn::kCorrected, kDefaultSmoothing, RateSource::kBothImus, true},
       {"single-IMU", true},
   };
   if (!only.empty()) {

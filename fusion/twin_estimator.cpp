@@ -32,7 +32,10 @@ SyncedSample sanitised(const SyncedSample& s, const EstimatorOptions& o) {
 }  // namespace
 
 TwinEstimator::TwinEstimator(const EstimatorOptions& options)
-    : options_(options), bank_(options.filter, options.bank), attitude_(options.attitude) {}
+    : options_(options),
+      bank_(options.filter, options.bank),
+      attitude_(options.attitude),
+      accel_align_(options.accel_noise_100hz) {}
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const SyncedSample s = sanitised(sample, options_);
@@ -50,6 +53,8 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
     const auto max_lag = static_cast<double>(kMaxLag);
     lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
     nominal_dt_known_ = true;
+    // The accelerometer noise was given per sample at 100 Hz: per sample at this rate.
+    accel_align_ = AccelBiasAlignment(options_.accel_noise_100hz * std::sqrt(0.01 / dt));
   }
   window_.push(s);
 
@@ -78,6 +83,10 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
     if (s.valid_a || s.valid_b) {
       level_sum_f_ += body_specific_force(s, head_phi_);
       ++level_n_;
+    }
+    // Interval-mean accelerometers against the table angles at the interval's middle.
+    if (options_.align_accelerometers && s.valid_a && s.valid_b && have_prev) {
+      accel_align_.add(phi_mid(0), phi_mid(1), bank_.x()(kDelta), s.acc_a, s.acc_b);
     }
     if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) start_attitude();
     out.mode = Mode::kAlignment;
@@ -111,8 +120,17 @@ Euler TwinEstimator::levelled_attitude() const {
 }
 
 void TwinEstimator::start_attitude() {
-  attitude_.init(q_b_n_from_euler(levelled_attitude()), options_.latitude, options_.height);
-  const double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
+  Euler start = levelled_attitude();
+  double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
+  if (options_.align_accelerometers) {
+    const AccelAlignment fit = accel_align_.solve(options_.initial_heading);
+    if (fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma) {
+      alignment_ = fit;
+      start = fit.attitude;
+      tilt2 = std::max(fit.sigma.pitch * fit.sigma.pitch, fit.sigma.roll * fit.sigma.roll);
+    }
+  }
+  attitude_.init(q_b_n_from_euler(start), options_.latitude, options_.height);
   const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
   bank_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
   levelled_ = true;
@@ -231,12 +249,13 @@ Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vect
   const double delta = bank_.x()(kDelta);
   Vec3 sum = Vec3::Zero();
   int n = 0;
+  // The accelerometer biases of the alignment (zero until it succeeded).
   if (s.valid_a) {
-    sum += C_b_pA(phi(0)).transpose() * s.acc_a;
+    sum += C_b_pA(phi(0)).transpose() * (s.acc_a - alignment_.bias_a);
     ++n;
   }
   if (s.valid_b) {
-    sum += C_b_pB(phi(1), delta).transpose() * s.acc_b;
+    sum += C_b_pB(phi(1), delta).transpose() * (s.acc_b - alignment_.bias_b);
     ++n;
   }
   return n > 0 ? Vec3(sum / n) : Vec3::Zero();

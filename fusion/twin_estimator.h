@@ -16,6 +16,7 @@
 
 #include <cstdint>
 
+#include "fusion/accel_bias_alignment.h"
 #include "fusion/attitude.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
@@ -40,6 +41,18 @@ struct EstimatorOptions {
   /// 1-sigma of the initial attitude: tilt from levelling (accelerometer bias / g,
   /// Table 1: 0.05 m/s^2) and the given heading, rad.
   double level_tilt_sigma = 0.05 / 9.81;
+  /// Alignment of the accelerometers while levelling (accel_bias_alignment.h, MODEL.md
+  /// §8): with both tables turning, both IMUs' accelerometer biases and the tilt are
+  /// fitted together; the biases are removed from the specific force afterwards. Falls
+  /// back to the mean specific force when the fit is not possible (a table stopped).
+  /// Off by default for now: it improves the paper hour (bench_accuracy "accel-align"),
+  /// but inside the estimator table B's frame uses the delta estimate, still ~0 while
+  /// levelling (true delta up to 1 deg), which tilts the fit by ~0.02 deg, beyond the
+  /// sigma it reports; and the degraded-mode test then exceeds its 0.2 deg bound
+  /// (0.21 deg). Both are issue 5's alignment work.
+  bool align_accelerometers = false;
+  /// White noise of one accelerometer sample per axis at 100 Hz (Table 1), m/s^2.
+  double accel_noise_100hz = 0.056;
   double initial_heading_sigma = 1.0 * kDeg;
   /// Encoder calibration tables (MODEL.md §9, encoder_calibration.h), applied to every raw
   /// reading before anything else sees it; empty = uncalibrated.
@@ -80,6 +93,8 @@ class TwinEstimator {
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
   /// The last step's report of the error filter (the bank's filter of largest weight).
   [[nodiscard]] const StepReport& last_report() const { return last_report_; }
+  /// The accelerometer alignment at the end of levelling (ok = its biases are applied).
+  [[nodiscard]] const AccelAlignment& accel_alignment() const { return alignment_; }
   /// Lag of the error filter behind the newest sample, samples.
   [[nodiscard]] std::size_t lag() const { return lag_; }
 
@@ -115,6 +130,8 @@ class TwinEstimator {
   bool levelled_ = false;
   double level_start_t_ = 0.0;
   Vec3 level_sum_f_ = Vec3::Zero();
+  AccelBiasAlignment accel_align_{0.056};
+  AccelAlignment alignment_;  // the fit at the end of levelling (ok = used)
   std::uint64_t level_n_ = 0;
   StepReport last_report_;
   EstimatorStats stats_;

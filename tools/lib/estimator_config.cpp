@@ -76,6 +76,8 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
                                                            : AttitudeOptions::VelocitySource::kAccelerometers;
        }},
       {"level_duration_s", [&](auto& n, auto& k) { base.level_duration = number(file, n, k, 0.0, 3600.0); }},
+      {"align_accelerometers", [&](auto& n, auto& k) { base.align_accelerometers = boolean(file, n, k); }},
+      {"accel_noise_mps2", [&](auto& n, auto& k) { base.accel_noise_100hz = number(file, n, k, 1e-6, 10.0); }},
       {"level_tilt_sigma_deg", [&](auto& n, auto& k) { base.level_tilt_sigma = number(file, n, k, 0.0, 45.0) * kDeg; }},
   };
   const std::map<std::string, Handler> site = {
@@ -208,6 +210,8 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
                   : o.attitude.velocity_source == AttitudeOptions::VelocitySource::kExternal ? "external"
                                                                                              : "accelerometers"),
       fmt::format("attitude.level_duration_s = {:.4g} s", o.level_duration),
+      fmt::format("attitude.align_accelerometers = {}", o.align_accelerometers),
+      fmt::format("attitude.accel_noise_mps2 = {:.4g} m/s^2 per sample at 100 Hz", o.accel_noise_100hz),
       fmt::format("attitude.level_tilt_sigma_deg = {:.4g} deg", o.level_tilt_sigma / kDeg),
       fmt::format("site.latitude_deg = {:.6g} deg", o.latitude / kDeg),
       fmt::format("site.height_m = {:.4g} m", o.height),
