@@ -24,11 +24,14 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(CycloneDDS 0.10 REQUIRED)  # brings idlc_generate(); the generated code is C
 
 add_subdirectory(fusion)
 add_subdirectory(motor)
 add_subdirectory(sensors)
 add_subdirectory(tools)
+add_subdirectory(idl)
+add_subdirectory(daemon)
 
 if(TWINSPIN_BUILD_TESTS)
   find_package(GTest REQUIRED)

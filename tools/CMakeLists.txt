@@ -9,3 +9,5 @@ foreach(src ${TWINSPIN_TOOL_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE twinspin_toolkit)
 endforeach()
+# twinspinctl talks to the daemon over DDS (daemon/bus).
+target_link_libraries(twinspinctl PRIVATE twinspin_daemon)

@@ -75,9 +75,18 @@ class RigSimulator {
   [[nodiscard]] const ImuErrors& imu_b_errors() const { return errors_b_; }
   [[nodiscard]] double delta() const { return delta_; }
 
+  /// Stops both tables from the start of the next row on (they hold their angles), or
+  /// starts them again (the laws continue from the angles where they stopped, so the
+  /// angle is continuous and the rate steps). Rows already produced are unchanged.
+  void set_tables_running(bool running);
+  [[nodiscard]] bool tables_running() const { return tables_running_; }
+
  private:
   struct Means;
   void integrate_piece(double a, double b, Means& acc) const;
+  /// The time at which the table laws are evaluated for rig time t (stopped time removed).
+  [[nodiscard]] double law_time(double t) const;
+  [[nodiscard]] double table_rate(const motor::ModulationLaw& law, double t) const;
 
   SimOptions options_;
   std::unique_ptr<MotionProfile> profile_;
@@ -98,6 +107,9 @@ class RigSimulator {
   PositionTrack position_;
   Vec3 v_prev_ = Vec3::Zero();                          // v_n at t_{k-1}
   Vec3 bias_a_ = Vec3::Zero(), bias_b_ = Vec3::Zero();  // eps at t_{k-1}
+  bool tables_running_ = true;
+  double stopped_total_ = 0.0;  // s of rig time the tables were stopped before the last restart
+  double stopped_at_ = 0.0;     // rig time of the last stop
 };
 
 }  // namespace twinspin::sim

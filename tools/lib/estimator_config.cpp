@@ -1,94 +1,36 @@
 #include "tools/lib/estimator_config.h"
 
-#include <cmath>
-#include <fstream>
-#include <functional>
 #include <map>
 #include <numbers>
-#include <sstream>
+#include <utility>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tools/lib/yaml_keys.h"
+
 namespace twinspin::tools {
+
+using yaml::boolean;
+using yaml::choice;
+using yaml::Handler;
+using yaml::number;
+using yaml::vec3;
+using yaml::walk;
 
 namespace {
 
 constexpr double kDps = kDeg;             // °/s -> rad/s
 constexpr double kPer100Hz = 1.0 / 10.0;  // sigma per sample at 100 Hz -> density (1/sqrt(100 Hz))
 
-[[noreturn]] void fail(const std::string& file, const YAML::Node& node, const std::string& key,
-                       const std::string& why) {
-  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-  throw ConfigError(fmt::format("{}:{}: key '{}': {}", file, line, key, why));
-}
-
-double number(const std::string& file, const YAML::Node& n, const std::string& key, double lo, double hi) {
-  if (!n.IsScalar()) fail(file, n, key, "expected a number");
-  double v = 0.0;
-  try {
-    v = n.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(file, n, key, fmt::format("not a number: '{}'", n.Scalar()));
-  }
-  if (!std::isfinite(v) || v < lo || v > hi) fail(file, n, key, fmt::format("{} is out of range [{}, {}]", v, lo, hi));
-  return v;
-}
-
-bool boolean(const std::string& file, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) fail(file, n, key, "expected true or false");
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail(file, n, key, fmt::format("expected true or false, got '{}'", n.Scalar()));
-  }
-}
-
-Vec3 vec3(const std::string& file, const YAML::Node& n, const std::string& key, double lo, double hi) {
-  if (n.IsScalar()) return Vec3::Constant(number(file, n, key, lo, hi));
-  if (!n.IsSequence() || n.size() != 3) fail(file, n, key, "expected a number or a list of 3 numbers (x, y, z)");
-  return Vec3(number(file, n[0], key, lo, hi), number(file, n[1], key, lo, hi), number(file, n[2], key, lo, hi));
-}
-
-std::string choice(const std::string& file, const YAML::Node& n, const std::string& key,
-                   const std::vector<std::string>& allowed) {
-  if (!n.IsScalar()) fail(file, n, key, "expected a word");
-  const std::string& v = n.Scalar();
-  for (const auto& a : allowed)
-    if (a == v) return v;
-  std::string list;
-  for (const auto& a : allowed) {
-    if (!list.empty()) list += ", ";
-    list += a;
-  }
-  fail(file, n, key, fmt::format("'{}' is not one of: {}", v, list));
-}
-
-using Handler = std::function<void(const YAML::Node&, const std::string& key)>;
-
-void walk(const std::string& file, const YAML::Node& map, const std::string& prefix,
-          const std::map<std::string, Handler>& handlers) {
-  if (!map.IsMap()) fail(file, map, prefix.empty() ? "(top level)" : prefix, "expected a mapping");
-  for (const auto& kv : map) {
-    const auto key = kv.first.as<std::string>();
-    std::string full = prefix;  // "prefix.key", or "key" at the top level
-    if (!full.empty()) full += '.';
-    full += key;
-    const auto it = handlers.find(key);
-    if (it == handlers.end()) fail(file, kv.first, full, "unknown key");
-    it->second(kv.second, full);
-  }
-}
-
 }  // namespace
 
 EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file, EstimatorOptions base) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}: {}", file, e.mark.line + 1, e.msg));
-  }
+  return parse_estimator_node(yaml::load_text(yaml_text, file), file, "", std::move(base));
+}
+
+EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string& file, const std::string& prefix,
+                                      EstimatorOptions base) {
   if (root.IsNull()) return base;
   ErrorFilterOptions& f = base.filter;
   const std::map<std::string, Handler> filter = {
@@ -138,7 +80,7 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"heading_sigma_deg",
        [&](auto& n, auto& k) { base.initial_heading_sigma = number(file, n, k, 0.0, 180.0) * kDeg; }},
   };
-  walk(file, root, "",
+  walk(file, root, prefix,
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }}});
@@ -146,11 +88,7 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
 }
 
 EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_estimator_config(ss.str(), path, base);
+  return parse_estimator_config(yaml::read_file(path), path, base);
 }
 
 std::vector<std::string> describe(const EstimatorOptions& o) {

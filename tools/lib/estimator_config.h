@@ -9,6 +9,10 @@
 
 #include "fusion/twin_estimator.h"
 
+namespace YAML {
+class Node;
+}
+
 namespace twinspin::tools {
 
 class ConfigError : public std::runtime_error {
@@ -21,6 +25,10 @@ EstimatorOptions load_estimator_config(const std::string& path, const EstimatorO
 /// The same from YAML text (`file` names it in messages).
 EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file,
                                         EstimatorOptions base = {});
+/// The same from a parsed mapping that sits under `prefix` in a larger file (the
+/// daemon's `estimator:` section): messages name keys as "prefix.filter.theta_dps2_rthz".
+EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string& file, const std::string& prefix,
+                                      EstimatorOptions base = {});
 
 /// Every resolved value with its unit, one "key = value unit" line each (for start-up logs).
 std::vector<std::string> describe(const EstimatorOptions& o);

@@ -1,0 +1,23 @@
+# twinspind: threads, DDS (bus/), config, mode logic, backends.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+find_package(Threads REQUIRED)
+
+# config/sim.yaml is the embedded default configuration.
+file(READ ${PROJECT_SOURCE_DIR}/config/sim.yaml TWINSPIN_SIM_YAML)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/embedded_config.h
+     CONTENT "// Generated from config/sim.yaml by daemon/CMakeLists.txt.\n#pragma once\nnamespace twinspin::daemon {\ninline constexpr const char* kEmbeddedConfig = R\"yaml(@TWINSPIN_SIM_YAML@)yaml\";\n}\n"
+     @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/sim.yaml)
+
+file(GLOB TWINSPIN_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bus/*.cpp)
+list(REMOVE_ITEM TWINSPIN_DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/twinspind.cpp)
+add_library(twinspin_daemon STATIC ${TWINSPIN_DAEMON_SOURCES})
+target_include_directories(twinspin_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twinspin_toolkit twinspin_sensors
+                                             twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD
+                                             Threads::Threads)
+
+add_executable(twinspind twinspind.cpp)
+target_link_libraries(twinspind PRIVATE twinspin_daemon)
+install(TARGETS twinspind RUNTIME DESTINATION bin)

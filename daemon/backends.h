@@ -1,0 +1,49 @@
+// The interfaces the daemon's threads drive. The simulator and replay backends are
+// here; the hardware drivers of issue 6 implement the same two interfaces.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "fusion/synced_sample.h"
+
+namespace twinspin::daemon {
+
+/// Counters a sensor backend keeps for Health.
+struct SensorCounters {
+  std::uint64_t fifo_overflows_a = 0, fifo_overflows_b = 0;
+  std::uint64_t bus_errors_a = 0, bus_errors_b = 0;
+  std::uint64_t lost_counts_a = 0, lost_counts_b = 0;  // encoder counts lost
+};
+
+/// Delivers synchronised samples on one time base.
+class SensorBackend {
+ public:
+  virtual ~SensorBackend() = default;
+  /// Blocks until the next sample (paced in real time where the backend is), fills it and
+  /// its CLOCK_MONOTONIC acquisition time; false at the end of the data.
+  virtual bool read(SyncedSample& sample, std::int64_t& stamp_ns) = 0;
+  /// True when samples come as fast as they are consumed (virtual clock): the sensor
+  /// thread then waits for queue space instead of dropping.
+  [[nodiscard]] virtual bool virtual_clock() const = 0;
+  [[nodiscard]] virtual SensorCounters counters() const = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// Drives the two tables.
+class MotorBackend {
+ public:
+  virtual ~MotorBackend() = default;
+  /// Called by the motor thread at its rate with the modulation law's targets (rad, rad/s).
+  virtual void drive(double phi_a, double rate_a, double phi_b, double rate_b) = 0;
+  /// Stop or start both tables; takes effect within one motor period.
+  virtual void set_running(bool running) = 0;
+  [[nodiscard]] virtual bool running() const = 0;
+  [[nodiscard]] virtual std::uint64_t faults() const = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// CLOCK_MONOTONIC now, ns.
+std::int64_t monotonic_ns();
+
+}  // namespace twinspin::daemon

@@ -1,0 +1,38 @@
+#include "daemon/bus/domains.h"
+
+namespace twinspin::bus {
+
+TransportDecision decide_transport(const TransportOptions& o) {
+  TransportDecision d;
+  if (o.shared_memory == SharedMemory::kOff) return d;
+  if (roudi_running()) {
+    d.shared_memory = true;
+    return d;
+  }
+  if (o.shared_memory == SharedMemory::kOn)
+    throw DdsError(std::string("dds.shared_memory is on but RouDi is not running (no listener on ") + kRoudiSocket +
+                   "): start iox-roudi (twinspin-roudi.service) or set dds.shared_memory: auto");
+  d.warning = std::string("RouDi is not running (no listener on ") + kRoudiSocket +
+              "): the data topics use UDP on loopback instead of shared memory";
+  return d;
+}
+
+DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
+    : shared_memory_(shared_memory),
+      domain_(o.domain_id, domain_xml(o.transport, shared_memory)),
+      participant_(domain_),
+      names(o.topic_prefix),
+      attitude(participant_, twinspin_bus_Attitude_desc, names.attitude),
+      estimates(participant_, twinspin_bus_ErrorEstimates_desc, names.estimates),
+      health(participant_, twinspin_bus_Health_desc, names.health),
+      samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
+      gnss(participant_, twinspin_bus_GnssFix_desc, names.gnss) {}
+
+CommandDomain::CommandDomain(const BusOptions& o)
+    : domain_(o.command_domain_id, domain_xml(o.transport, false)),
+      participant_(domain_),
+      names(o.topic_prefix),
+      command(participant_, twinspin_bus_Command_desc, names.command),
+      reply(participant_, twinspin_bus_CommandReply_desc, names.reply) {}
+
+}  // namespace twinspin::bus

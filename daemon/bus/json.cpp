@@ -1,0 +1,87 @@
+#include "daemon/bus/json.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "daemon/bus/messages.h"
+#include "fusion/state_layout.h"
+
+namespace twinspin::bus {
+
+namespace {
+
+// JSON has no NaN or infinity: null.
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
+
+std::string array(const double* v, std::size_t n) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) s += ", ";
+    s += num(v[i]);
+  }
+  return s + "]";
+}
+
+std::string header(const char* type, double t, long long stamp_ns, unsigned long long seq) {
+  return fmt::format(R"({{"type": "{}", "t": {}, "stamp_ns": {}, "seq": {})", type, num(t), stamp_ns, seq);
+}
+
+std::string imu(const twinspin_bus_ImuHealth& h) {
+  return fmt::format(R"({{"state": "{}", "samples": {}, "invalid": {}, "fifo_overflows": {}, "bus_errors": {}}})",
+                     device_text(h.state), h.samples, h.invalid, h.fifo_overflows, h.bus_errors);
+}
+
+std::string encoder(const twinspin_bus_EncoderHealth& h) {
+  return fmt::format(R"({{"state": "{}", "samples": {}, "lost_counts": {}}})", device_text(h.state), h.samples,
+                     h.lost_counts);
+}
+
+}  // namespace
+
+std::string to_json(const twinspin_bus_Attitude& m) {
+  return header("attitude", m.t, m.stamp_ns, m.seq) +
+         fmt::format(R"(, "mode": "{}", "q_b_n": {}, "heading": {}, "pitch": {}, "roll": {}, "sigma_heading": {}, )"
+                     R"("sigma_pitch": {}, "sigma_roll": {}, "omega_nb_b": {}}})",
+                     mode_text(m.mode), array(m.q_b_n, 4), num(m.euler_rad[0]), num(m.euler_rad[1]),
+                     num(m.euler_rad[2]), num(m.sigma_euler_rad[0]), num(m.sigma_euler_rad[1]),
+                     num(m.sigma_euler_rad[2]), array(m.omega_nb_b, 3));
+}
+
+std::string to_json(const twinspin_bus_ErrorEstimates& m) {
+  std::string states;
+  const auto& names = state::names();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) states += ", ";
+    states += fmt::format(R"("{}": [{}, {}])", names[i], num(m.x[i]), num(m.sigma[i]));
+  }
+  const std::size_t bank = std::min<std::size_t>(m.bank_size, twinspin_bus_BANK_MAX);
+  return header("estimates", m.t, m.stamp_ns, m.seq) +
+         fmt::format(R"(, "mode": "{}", "states": {{{}}}, "theta": {}, "sigma_theta": {}, "bank_size": {}, )"
+                     R"("bank_status": "{}", "bank_theta": {}, "bank_weights": {}}})",
+                     mode_text(m.mode), states, num(m.theta), num(m.sigma_theta), m.bank_size, bank_text(m.bank_status),
+                     array(m.bank_theta, bank), array(m.bank_weights, bank));
+}
+
+std::string to_json(const twinspin_bus_Health& m) {
+  return header("health", m.t, m.stamp_ns, m.seq) +
+         fmt::format(
+             R"(, "mode": "{}", "imu_a": {}, "imu_b": {}, "encoder_a": {}, "encoder_b": {}, )"
+             R"("motor": {{"state": "{}", "faults": {}}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
+             R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
+             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}}})",
+             mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
+             device_text(m.motor.state), m.motor.faults, m.sample_queue.fill, m.sample_queue.capacity,
+             m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis), num(m.uptime_s),
+             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused);
+}
+
+std::string to_json(const twinspin_bus_SyncedSample& m) {
+  return header("sample", m.t, m.stamp_ns, m.seq) +
+         fmt::format(R"(, "gyro_a": {}, "acc_a": {}, "gyro_b": {}, "acc_b": {}, "enc_a": {}, "enc_b": {}, )"
+                     R"("temp_a": {}, "temp_b": {}, "valid_a": {}, "valid_b": {}}})",
+                     array(m.gyro_a, 3), array(m.acc_a, 3), array(m.gyro_b, 3), array(m.acc_b, 3), num(m.enc_a),
+                     num(m.enc_b), num(m.temp_a), num(m.temp_b), m.valid_a, m.valid_b);
+}
+
+}  // namespace twinspin::bus

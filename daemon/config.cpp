@@ -1,0 +1,221 @@
+#include "daemon/config.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include "tools/lib/yaml_keys.h"
+
+namespace twinspin::daemon {
+
+using namespace tools::yaml;
+
+namespace {
+
+constexpr double kDeg = sim::kDeg;
+
+std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
+  sim::SimOptions& o = s.options;
+  return {
+      {"time_scale", [&](auto& n, auto& k) { s.time_scale = number(file, n, k, 0.0, 1000.0); }},
+      {"duration_s", [&](auto& n, auto& k) { o.duration = number(file, n, k, 1.0, 1e8); }},
+      {"rate_hz", [&](auto& n, auto& k) { o.rate_hz = number(file, n, k, 100.0, 1000.0); }},
+      {"seed", [&](auto& n, auto& k) { o.seed = static_cast<std::uint64_t>(integer(file, n, k, 0, 1LL << 62)); }},
+      {"scenario",
+       [&](auto& n, auto& k) {
+         o.profile.kind = *sim::profile_kind_from_string(choice(file, n, k, {"paper", "still", "turns", "random"}));
+       }},
+      {"still_s", [&](auto& n, auto& k) { o.profile.still_duration = number(file, n, k, 0.0, 1e8); }},
+      {"heading_deg", [&](auto& n, auto& k) { o.profile.initial.heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
+      {"errors", [&](auto& n, auto& k) { o.errors_enabled = boolean(file, n, k); }},
+      {"dropouts",
+       [&](auto& n, auto& k) {
+         if (!n.IsSequence()) fail(file, n, k, "expected a list of {imu, from_s, duration_s}");
+         for (std::size_t i = 0; i < n.size(); ++i) {
+           ImuDropout d;
+           const std::string key = fmt::format("{}[{}]", k, i);
+           walk(file, n[i], key,
+                {{"imu",
+                  [&](auto& v, auto& kk) {
+                    d.imu = choice(file, v, kk, {"a", "b"})[0];
+                  }},
+                 {"from_s", [&](auto& v, auto& kk) { d.from = number(file, v, kk, 0.0, 1e8); }},
+                 {"duration_s", [&](auto& v, auto& kk) { d.duration = number(file, v, kk, 0.0, 1e8); }}});
+           s.dropouts.push_back(d);
+         }
+       }},
+  };
+}
+
+std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
+  bus::TransportOptions& t = d.transport;
+  return {
+      {"domain_id", [&](auto& n, auto& k) { d.domain_id = static_cast<int>(integer(file, n, k, 0, 230)); }},
+      {"command_domain_id",
+       [&](auto& n, auto& k) { d.command_domain_id = static_cast<int>(integer(file, n, k, 0, 230)); }},
+      {"topic_prefix",
+       [&](auto& n, auto& k) {
+         d.topic_prefix = text(file, n, k);
+         for (char c : d.topic_prefix)
+           if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_'))
+             fail(file, n, k, fmt::format("'{}': only letters, digits, '_' and '/' are allowed", d.topic_prefix));
+       }},
+      {"shared_memory",
+       [&](auto& n, auto& k) {
+         const std::string v = choice(file, n, k, {"auto", "on", "off"});
+         t.shared_memory = v == "on"    ? bus::SharedMemory::kOn
+                           : v == "off" ? bus::SharedMemory::kOff
+                                        : bus::SharedMemory::kAuto;
+       }},
+      {"interface", [&](auto& n, auto& k) { t.interface = text(file, n, k); }},
+      {"multicast", [&](auto& n, auto& k) { t.multicast = boolean(file, n, k); }},
+      {"peers",
+       [&](auto& n, auto& k) {
+         if (!n.IsSequence()) fail(file, n, k, "expected a list of addresses");
+         t.peers.clear();
+         for (const auto& p : n) t.peers.push_back(text(file, p, k));
+       }},
+  };
+}
+
+}  // namespace
+
+DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file) {
+  DaemonConfig c;
+  c.source = file;
+  const YAML::Node root = load_text(yaml_text, file);
+  if (root.IsNull()) return c;
+  walk(file, root, "",
+       {{"sensors",
+         [&](auto& n, auto& k) {
+           walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
+                                const std::string b = choice(file, v, kk, {"sim", "replay", "hardware"});
+                                if (b == "hardware")
+                                  fail(file, v, kk,
+                                       "the hardware backend is not built yet (issue 6); use sim or replay");
+                                c.sensors = b == "replay" ? SensorBackendKind::kReplay : SensorBackendKind::kSim;
+                              }}});
+         }},
+        {"motor",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"backend",
+                  [&](auto& v, auto& kk) {
+                    const std::string b = choice(file, v, kk, {"sim", "none", "hardware"});
+                    if (b == "hardware")
+                      fail(file, v, kk, "the hardware backend is not built yet (issue 6); use sim or none");
+                    c.motor = b == "none" ? MotorBackendKind::kNone : MotorBackendKind::kSim;
+                  }},
+                 {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
+         }},
+        {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
+        {"replay",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk); }},
+                 {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
+         }},
+        {"estimator", [&](auto& n, auto& k) { c.estimator = tools::parse_estimator_node(n, file, k, c.estimator); }},
+        {"publish",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"attitude_hz", [&](auto& v, auto& kk) { c.publish.attitude_hz = number(file, v, kk, 0.1, 1000.0); }},
+                 {"estimates_hz", [&](auto& v, auto& kk) { c.publish.estimates_hz = number(file, v, kk, 0.1, 100.0); }},
+                 {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
+                 {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }}});
+         }},
+        {"dds", [&](auto& n, auto& k) { walk(file, n, k, dds_keys(file, c.dds)); }},
+        {"logging",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"level",
+                  [&](auto& v, auto& kk) {
+                    c.logging.level = choice(file, v, kk, {"trace", "debug", "info", "warn", "error"});
+                  }},
+                 {"file", [&](auto& v, auto& kk) { c.logging.file = text(file, v, kk); }}});
+         }},
+        {"threads",
+         [&](auto& n, auto& k) {
+           walk(
+               file, n, k,
+               {{"sample_queue",
+                 [&](auto& v, auto& kk) {
+                   c.sample_queue = static_cast<std::size_t>(integer(file, v, kk, 16, 1 << 20));
+                 }},
+                {"watchdog_stall_s", [&](auto& v, auto& kk) { c.watchdog_stall_s = number(file, v, kk, 0.1, 60.0); }}});
+         }},
+        {"modes", [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
+                 {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
+         }}});
+  if (c.dds.domain_id == c.dds.command_domain_id)
+    fail(file, root["dds"], "dds.command_domain_id",
+         "must differ from dds.domain_id (commands never use shared memory)");
+  if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
+    fail(file, root["sensors"], "replay.file", "the replay backend needs a samples file");
+  // The simulated rig stands at the estimator's site.
+  c.sim.options.lat = c.estimator.latitude;
+  c.sim.options.height = c.estimator.height;
+  try {
+    sim::validate(c.sim.options);
+  } catch (const std::invalid_argument& e) {
+    fail(file, root["sim"], "sim", e.what());
+  }
+  return c;
+}
+
+DaemonConfig load_daemon_config(const std::string& path) { return parse_daemon_config(read_file(path), path); }
+
+std::vector<std::string> describe(const DaemonConfig& c) {
+  const char* sensors = c.sensors == SensorBackendKind::kReplay ? "replay" : "sim";
+  const char* motor = c.motor == MotorBackendKind::kNone ? "none" : "sim";
+  const auto& s = c.sim.options;
+  const auto& t = c.dds.transport;
+  std::string peers;
+  for (const auto& p : t.peers) peers += (peers.empty() ? "" : ", ") + p;
+  std::vector<std::string> out = {
+      fmt::format("config = {}", c.source),
+      fmt::format("sensors.backend = {}", sensors),
+      fmt::format("motor.backend = {}", motor),
+      fmt::format("motor.rate_hz = {:.4g} Hz", c.motor_rate_hz),
+  };
+  if (c.sensors == SensorBackendKind::kSim) {
+    out.push_back(fmt::format("sim.time_scale = {:.4g} ({})", c.sim.time_scale,
+                              c.sim.time_scale == 0.0 ? "virtual clock, as fast as possible" : "x real time"));
+    out.push_back(fmt::format("sim.duration_s = {:.6g} s", s.duration));
+    out.push_back(fmt::format("sim.rate_hz = {:.6g} Hz", s.rate_hz));
+    out.push_back(fmt::format("sim.seed = {}", s.seed));
+    out.push_back(fmt::format("sim.scenario = {}", sim::to_string(s.profile.kind)));
+    out.push_back(fmt::format("sim.still_s = {:.6g} s", s.profile.still_duration));
+    out.push_back(fmt::format("sim.heading_deg = {:.6g} deg", s.profile.initial.heading / kDeg));
+    out.push_back(fmt::format("sim.errors = {}", s.errors_enabled));
+    for (const auto& d : c.sim.dropouts)
+      out.push_back(fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
+  } else {
+    out.push_back(fmt::format("replay.file = {}", c.replay.file));
+    out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));
+  }
+  for (const auto& line : tools::describe(c.estimator)) out.push_back("estimator." + line);
+  out.push_back(fmt::format("publish.attitude_hz = {:.4g} Hz", c.publish.attitude_hz));
+  out.push_back(fmt::format("publish.estimates_hz = {:.4g} Hz", c.publish.estimates_hz));
+  out.push_back(fmt::format("publish.health_hz = {:.4g} Hz", c.publish.health_hz));
+  out.push_back(fmt::format("publish.samples = {}", c.publish.samples));
+  out.push_back(fmt::format("dds.domain_id = {}", c.dds.domain_id));
+  out.push_back(fmt::format("dds.command_domain_id = {}", c.dds.command_domain_id));
+  out.push_back(fmt::format("dds.topic_prefix = {}", c.dds.topic_prefix));
+  out.push_back(fmt::format("dds.shared_memory = {}", t.shared_memory == bus::SharedMemory::kOn    ? "on"
+                                                      : t.shared_memory == bus::SharedMemory::kOff ? "off"
+                                                                                                   : "auto"));
+  out.push_back(fmt::format("dds.interface = {}", t.interface.empty() ? "(Cyclone's choice)" : t.interface));
+  out.push_back(fmt::format("dds.multicast = {}", t.multicast));
+  out.push_back(fmt::format("dds.peers = [{}]", peers));
+  out.push_back(fmt::format("logging.level = {}", c.logging.level));
+  out.push_back(fmt::format("logging.file = {}", c.logging.file.empty() ? "(stderr)" : c.logging.file));
+  out.push_back(fmt::format("threads.sample_queue = {} samples", c.sample_queue));
+  out.push_back(fmt::format("threads.watchdog_stall_s = {:.4g} s", c.watchdog_stall_s));
+  out.push_back(fmt::format("modes.gnss_timeout_s = {:.4g} s", c.gnss_timeout_s));
+  out.push_back(fmt::format("modes.still_rate_dps = {:.4g} deg/s", c.still_rate_dps));
+  return out;
+}
+
+}  // namespace twinspin::daemon

@@ -1,0 +1,84 @@
+// The daemon's configuration: one YAML file (config/sim.yaml, config/twinspin.yaml),
+// every key checked (unknown key, wrong type, out of range -> ConfigError naming file,
+// line and key). The estimator's options are the `estimator:` section, read by the same
+// loader as config/estimator.yaml (tools/lib/estimator_config.h).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "daemon/bus/domains.h"
+#include "fusion/twin_estimator.h"
+#include "sensors/sim/sim_options.h"
+#include "tools/lib/estimator_config.h"  // ConfigError
+
+namespace twinspin::daemon {
+
+using tools::ConfigError;
+
+enum class SensorBackendKind { kSim, kReplay, kHardware };
+enum class MotorBackendKind { kSim, kNone, kHardware };
+
+/// A window in which the simulator reports one IMU as missing (degraded-mode tests).
+struct ImuDropout {
+  char imu = 'a';         // 'a' or 'b'
+  double from = 0.0;      // s, sample time
+  double duration = 0.0;  // s
+};
+
+struct SimConfig {
+  sim::SimOptions options;  // duration, rate, profile, tables, errors, seed
+  /// 1 = real time, 0 = virtual clock as fast as the filter goes (no sample is dropped;
+  /// the result equals a real-time run), k > 0 = k times real time.
+  double time_scale = 1.0;
+  std::vector<ImuDropout> dropouts;
+};
+
+struct ReplayConfig {
+  std::string file;         // *.samples.csv
+  double time_scale = 0.0;  // as SimConfig::time_scale
+};
+
+struct PublishConfig {
+  double attitude_hz = 100.0;
+  double estimates_hz = 10.0;
+  double health_hz = 1.0;
+  bool samples = true;  // every synchronised sample on <prefix>samples
+};
+
+/// dds: domain ids, topic prefix, transport (daemon/bus/domains.h).
+using DdsConfig = bus::BusOptions;
+
+struct LoggingConfig {
+  std::string level = "info";  // trace, debug, info, warn, error
+  std::string file;            // "" = stderr (journald under systemd)
+};
+
+struct DaemonConfig {
+  std::string source = "(defaults)";  // the file it came from
+  SensorBackendKind sensors = SensorBackendKind::kSim;
+  MotorBackendKind motor = MotorBackendKind::kSim;
+  SimConfig sim;
+  ReplayConfig replay;
+  EstimatorOptions estimator;
+  PublishConfig publish;
+  DdsConfig dds;
+  LoggingConfig logging;
+  std::size_t sample_queue = 1024;  // sensor -> fusion queue capacity, samples
+  double watchdog_stall_s = 2.0;    // a thread without progress this long stops WATCHDOG=1
+  double motor_rate_hz = 50.0;      // motor thread loop rate
+  double gnss_timeout_s = 2.0;      // a fix older than this does not count as "receiving fixes"
+  double still_rate_dps = 0.5;      // alignment is refused above this body rate
+};
+
+/// The configuration from a YAML text; `file` names it in messages.
+DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file);
+/// The configuration from a file (ConfigError when it cannot be read or is wrong).
+DaemonConfig load_daemon_config(const std::string& path);
+
+/// Every resolved value with its unit, one "key = value unit" line each.
+std::vector<std::string> describe(const DaemonConfig& c);
+
+}  // namespace twinspin::daemon

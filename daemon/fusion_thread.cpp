@@ -1,0 +1,179 @@
+#include "daemon/fusion_thread.h"
+
+#include <chrono>
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include "daemon/motor_thread.h"
+
+namespace twinspin::daemon {
+
+namespace {
+
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+ModeOptions mode_options(const DaemonConfig& c) {
+  ModeOptions m;
+  m.gnss_timeout_s = c.gnss_timeout_s;
+  m.still_rate = c.still_rate_dps * kDeg;
+  m.default_heading = c.estimator.initial_heading;
+  return m;
+}
+
+const char* transport(bool shm) { return shm ? "shm" : "udp"; }
+
+}  // namespace
+
+DdsOutputs::DdsOutputs(const bus::DataDomain& d)
+    : attitude_(d.participant(), d.attitude, bus::kStreamQos),
+      estimates_(d.participant(), d.estimates, bus::kStreamQos),
+      health_(d.participant(), d.health, bus::kStreamQos),
+      samples_(d.participant(), d.samples, bus::kStreamQos) {}
+
+std::string DdsOutputs::transports() const {
+  return fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
+                     estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
+                     transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
+}
+
+FusionThread::FusionThread(const FusionThreadDeps& deps)
+    : deps_(deps),
+      outputs_(deps.data),
+      core_(deps.config.estimator, deps.config.publish, mode_options(deps.config), outputs_),
+      command_reader_(deps.commands.participant(), deps.commands.command, bus::kCommandQos),
+      reply_writer_(deps.commands.participant(), deps.commands.reply, bus::kCommandQos),
+      gnss_reader_(deps.data.participant(), deps.data.gnss, bus::kStreamQos) {}
+
+FusionThread::~FusionThread() { stop(); }
+
+void FusionThread::start() {
+  start_ns_ = monotonic_ns();
+  last_health_ns_ = start_ns_;
+  last_cpu_s_ = cpu_seconds();
+  thread_ = std::thread([this] { run(); });
+}
+
+void FusionThread::stop() {
+  if (!thread_.joinable()) return;
+  stop_.store(true);
+  deps_.wakeup.release();
+  thread_.join();
+  while (drain(1024) > 0) {
+  }
+  publish_health();
+}
+
+std::size_t FusionThread::drain(std::size_t max_items) {
+  StampedSample item;
+  std::size_t n = 0;
+  while (n < max_items && deps_.queue.pop(item)) {
+    core_.on_sample(item.sample, item.stamp_ns);
+    ++n;
+  }
+  if (n > 0) {
+    running_.store(true);
+    mode_.store(core_.mode());
+  }
+  return n;
+}
+
+void FusionThread::run() {
+  const auto health_period_ns = static_cast<std::int64_t>(1e9 / deps_.config.publish.health_hz);
+  while (!stop_.load(std::memory_order_relaxed)) {
+    beat_.beat();
+    if (deps_.wakeup.try_acquire_for(std::chrono::milliseconds(20))) {
+      while (deps_.wakeup.try_acquire()) {
+      }
+    }
+    try {
+      // Bounded batches, so commands are answered promptly on a virtual clock too.
+      drain(256);
+      handle_commands();
+      gnss_reader_.take([&](const twinspin_bus_GnssFix&) { core_.gnss_fix(monotonic_ns()); });
+      if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
+    } catch (const bus::DdsError& e) {
+      deps_.log->error("{}", e.what());
+    }
+  }
+}
+
+void FusionThread::handle_commands() {
+  command_reader_.take([&](const twinspin_bus_Command& c) {
+    ++commands_;
+    CommandRequest req;
+    req.name = c.name != nullptr ? c.name : "";
+    req.has_heading = c.has_heading;
+    req.heading = c.heading_rad;
+    const std::string client = c.client != nullptr ? c.client : "";
+    CommandResult r;
+    if (client.empty()) {
+      r.reason = "malformed command: no client id";
+    } else {
+      r = core_.command(req, monotonic_ns());
+    }
+    if (!r.accepted) ++refused_;
+    mode_.store(core_.mode());
+    (r.accepted ? deps_.log->info("command {} #{} from {}: accepted: {}", req.name, c.request_id, client, r.reason)
+                : deps_.log->warn("command '{}' #{} from {}: refused: {}", req.name.substr(0, 64), c.request_id, client,
+                                  r.reason));
+    twinspin_bus_CommandReply reply{};
+    reply.request_id = c.request_id;
+    reply.client = const_cast<char*>(client.c_str());
+    reply.accepted = r.accepted;
+    reply.reason = const_cast<char*>(r.reason.c_str());
+    reply.mode = bus::to_bus(core_.mode());
+    reply_writer_.write(reply);
+  });
+}
+
+void FusionThread::publish_health() {
+  const std::int64_t now = monotonic_ns();
+  const double cpu = cpu_seconds();
+  const double wall = static_cast<double>(now - last_health_ns_) * 1e-9;
+  twinspin_bus_Health h{};
+  h.t = core_.last_t();
+  h.stamp_ns = now;
+  h.seq = seq_health_++;
+  const SensorCounters sc = deps_.sensors.counters();
+  auto imu = [&](twinspin_bus_ImuHealth& out, char which, std::uint64_t overflows, std::uint64_t bus_errors) {
+    const ImuView v = core_.imu(which);
+    out.state = v.state;
+    out.samples = v.samples;
+    out.invalid = v.invalid;
+    out.fifo_overflows = overflows;
+    out.bus_errors = bus_errors;
+  };
+  imu(h.imu_a, 'a', sc.fifo_overflows_a, sc.bus_errors_a);
+  imu(h.imu_b, 'b', sc.fifo_overflows_b, sc.bus_errors_b);
+  const bool have = core_.samples() > 0;
+  h.encoder_a = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
+                 sc.lost_counts_a};
+  h.encoder_b = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
+                 sc.lost_counts_b};
+  MotorBackend& motor = deps_.motor.backend();
+  h.motor.state = motor.running() ? twinspin_bus_DEVICE_OK : twinspin_bus_DEVICE_STOPPED;
+  h.motor.faults = motor.faults();
+  h.sample_queue.fill = static_cast<std::uint32_t>(deps_.queue.size());
+  h.sample_queue.capacity = static_cast<std::uint32_t>(deps_.queue.capacity());
+  h.sample_queue.drops = deps_.queue.drops();
+  h.filter_steps = core_.filter_steps();
+  h.pseudo_updates = core_.pseudo_updates();
+  h.filter_nis = core_.mean_nis();
+  h.mode = bus::to_bus(core_.mode());
+  h.uptime_s = static_cast<double>(now - start_ns_) * 1e-9;
+  h.cpu_load = wall > 0 ? (cpu - last_cpu_s_) / wall : 0.0;
+  h.gnss_fixes = core_.gnss_fixes();
+  h.commands = commands_;
+  h.commands_refused = refused_;
+  outputs_.health(h);
+  last_health_ns_ = now;
+  last_cpu_s_ = cpu;
+}
+
+}  // namespace twinspin::daemon

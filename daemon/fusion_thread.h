@@ -1,0 +1,90 @@
+// The fusion thread: takes samples off the queue into the FusionCore, publishes its
+// outputs and Health on the data domain, and answers Commands on the command domain.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include <spdlog/logger.h>
+
+#include "daemon/bus/domains.h"
+#include "daemon/fusion_core.h"
+#include "daemon/heartbeat.h"
+#include "daemon/sensor_thread.h"
+
+namespace twinspin::daemon {
+
+class MotorThread;
+
+/// The data writers: the core's Outputs on DDS.
+class DdsOutputs final : public Outputs {
+ public:
+  explicit DdsOutputs(const bus::DataDomain& d);
+  void attitude(const twinspin_bus_Attitude& a) override { attitude_.write(a); }
+  void estimates(const twinspin_bus_ErrorEstimates& e) override { estimates_.write(e); }
+  void sample(const twinspin_bus_SyncedSample& s) override { samples_.write(s); }
+  void health(const twinspin_bus_Health& h) { health_.write(h); }
+  /// "topic: shm|udp" for every writer (logged at start-up, checked by tests).
+  [[nodiscard]] std::string transports() const;
+
+ private:
+  bus::Writer<twinspin_bus_Attitude> attitude_;
+  bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
+  bus::Writer<twinspin_bus_Health> health_;
+  bus::Writer<twinspin_bus_SyncedSample> samples_;
+};
+
+struct FusionThreadDeps {
+  const DaemonConfig& config;
+  const bus::DataDomain& data;
+  const bus::CommandDomain& commands;
+  SampleQueue& queue;
+  Wakeup& wakeup;
+  SensorBackend& sensors;
+  MotorThread& motor;
+  std::shared_ptr<spdlog::logger> log;
+};
+
+class FusionThread {
+ public:
+  explicit FusionThread(const FusionThreadDeps& deps);
+  ~FusionThread();
+  FusionThread(const FusionThread&) = delete;
+  FusionThread& operator=(const FusionThread&) = delete;
+
+  void start();
+  /// Processes what is left in the queue, publishes a last Health, ends the thread.
+  void stop();
+  [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
+  /// True once the filter has processed a sample.
+  [[nodiscard]] bool running() const { return running_.load(); }
+  /// The current mode (any thread).
+  [[nodiscard]] Mode mode() const { return mode_.load(); }
+  [[nodiscard]] const DdsOutputs& outputs() const { return outputs_; }
+  [[nodiscard]] bool command_reader_shm() const { return command_reader_.shared_memory(); }
+  [[nodiscard]] bool reply_writer_shm() const { return reply_writer_.shared_memory(); }
+  [[nodiscard]] bool gnss_reader_shm() const { return gnss_reader_.shared_memory(); }
+
+ private:
+  void run();
+  std::size_t drain(std::size_t max_items);
+  void handle_commands();
+  void publish_health();
+
+  FusionThreadDeps deps_;
+  DdsOutputs outputs_;
+  FusionCore core_;
+  bus::Reader<twinspin_bus_Command> command_reader_;
+  bus::Writer<twinspin_bus_CommandReply> reply_writer_;
+  bus::Reader<twinspin_bus_GnssFix> gnss_reader_;
+  std::atomic<bool> stop_{false}, running_{false};
+  std::atomic<Mode> mode_{Mode::kAlignment};
+  Heartbeat beat_;
+  std::int64_t start_ns_ = 0, last_health_ns_ = 0;
+  double last_cpu_s_ = 0.0;
+  std::uint64_t seq_health_ = 0, commands_ = 0, refused_ = 0;
+  std::thread thread_;
+};
+
+}  // namespace twinspin::daemon

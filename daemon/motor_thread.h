@@ -1,0 +1,49 @@
+// The motor thread: at motor.rate_hz, evaluates the table modulation law (MODEL.md §1)
+// and hands the targets to the motor backend; stops the tables on request (command,
+// fault, shutdown). The law's clock pauses while the tables are stopped, so a restart
+// continues from the angles where they stopped.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include <spdlog/logger.h>
+
+#include "daemon/backends.h"
+#include "daemon/heartbeat.h"
+#include "motor/modulation_law.h"
+
+namespace twinspin::daemon {
+
+class MotorThread {
+ public:
+  MotorThread(MotorBackend& backend, motor::ModulationLaw law_a, motor::ModulationLaw law_b, double rate_hz,
+              std::shared_ptr<spdlog::logger> log);
+  ~MotorThread();
+  MotorThread(const MotorThread&) = delete;
+  MotorThread& operator=(const MotorThread&) = delete;
+
+  void start();
+  /// Ends the thread; the tables are stopped first.
+  void stop();
+  /// Request the tables to run or stop (any thread).
+  void set_tables(bool running) { want_running_.store(running); }
+  /// Stops the tables and waits up to timeout_s for the backend to confirm; true if it did.
+  bool stop_tables(double timeout_s);
+  [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
+  [[nodiscard]] MotorBackend& backend() { return backend_; }
+
+ private:
+  void run();
+
+  MotorBackend& backend_;
+  motor::ModulationLaw law_a_, law_b_;
+  double period_s_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::atomic<bool> stop_{false}, want_running_{true};
+  Heartbeat beat_;
+  std::thread thread_;
+};
+
+}  // namespace twinspin::daemon

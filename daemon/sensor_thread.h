@@ -1,0 +1,58 @@
+// The sensor thread: reads synchronised samples from the backend and hands them to the
+// fusion thread through the SPSC queue. Real time: never blocks on the queue (a full
+// queue drops its oldest sample). Virtual clock: waits for space, so nothing is lost.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <semaphore>
+#include <thread>
+
+#include <spdlog/logger.h>
+
+#include "daemon/backends.h"
+#include "daemon/heartbeat.h"
+#include "daemon/spsc_queue.h"
+
+namespace twinspin::daemon {
+
+/// One queue item: the sample and its CLOCK_MONOTONIC acquisition time.
+struct StampedSample {
+  SyncedSample sample;
+  std::int64_t stamp_ns = 0;
+};
+
+using SampleQueue = SpscQueue<StampedSample>;
+/// Wakes the fusion thread; released once per pushed sample.
+using Wakeup = std::counting_semaphore<(1 << 30)>;
+
+class SensorThread {
+ public:
+  SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup, std::shared_ptr<spdlog::logger> log);
+  ~SensorThread();
+  SensorThread(const SensorThread&) = delete;
+  SensorThread& operator=(const SensorThread&) = delete;
+
+  void start();
+  void stop();
+  /// True once the backend reported the end of its data (or failed).
+  [[nodiscard]] bool finished() const { return finished_.load(); }
+  [[nodiscard]] bool failed() const { return failed_.load(); }
+  [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
+  [[nodiscard]] std::uint64_t samples() const { return samples_.load(std::memory_order_relaxed); }
+
+ private:
+  void run();
+
+  SensorBackend& backend_;
+  SampleQueue& queue_;
+  Wakeup& wakeup_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::atomic<bool> stop_{false}, finished_{false}, failed_{false};
+  std::atomic<std::uint64_t> samples_{0};
+  Heartbeat beat_;
+  std::thread thread_;
+};
+
+}  // namespace twinspin::daemon

@@ -1,0 +1,161 @@
+#include "daemon/service.h"
+
+#include <chrono>
+#include <csignal>
+#include <memory>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "daemon/bus/domains.h"
+#include "daemon/fusion_thread.h"
+#include "daemon/logging.h"
+#include "daemon/motor_thread.h"
+#include "daemon/notify.h"
+#include "daemon/replay_backend.h"
+#include "daemon/sensor_thread.h"
+#include "daemon/sim_backend.h"
+
+namespace twinspin::daemon {
+
+namespace {
+
+Signals* g_signals = nullptr;
+
+extern "C" void on_signal(int sig) {
+  if (g_signals == nullptr) return;
+  if (sig == SIGHUP) {
+    g_signals->hangup.store(true);
+  } else {
+    g_signals->terminate.store(sig);
+  }
+}
+
+struct Backends {
+  std::unique_ptr<SensorBackend> sensors;
+  std::unique_ptr<MotorBackend> motor;
+};
+
+Backends make_backends(const DaemonConfig& c) {
+  Backends b;
+  std::shared_ptr<SimRig> rig;
+  if (c.sensors == SensorBackendKind::kSim) {
+    rig = std::make_shared<SimRig>(c.sim);
+    b.sensors = std::make_unique<SimSensors>(rig);
+  } else {
+    b.sensors = std::make_unique<ReplaySensors>(c.replay);
+  }
+  if (c.motor == MotorBackendKind::kSim && rig) {
+    b.motor = std::make_unique<SimMotor>(rig);
+  } else {
+    b.motor = std::make_unique<NoMotor>();
+  }
+  return b;
+}
+
+std::string status_text(Mode m, bool shm) {
+  return fmt::format("mode {}, bus {}", mode_name(m), shm ? "shared memory" : "UDP");
+}
+
+}  // namespace
+
+void install_signal_handlers(Signals& signals) {
+  g_signals = &signals;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);
+}
+
+int run_service(const DaemonConfig& config, Signals& signals) {
+  Logging logging(config.logging);
+  auto log = logging.get("main");
+  auto bus_log = logging.get("bus");
+  log->info("twinspind starting; logging to {}", logging.destination());
+  for (const auto& line : describe(config)) log->info("  {}", line);
+
+  int exit_code = 0;
+  try {
+    const bus::TransportDecision transport = bus::decide_transport(config.dds.transport);
+    if (!transport.warning.empty()) bus_log->warn("{}", transport.warning);
+    const bus::DataDomain data(config.dds, transport.shared_memory);
+    const bus::CommandDomain commands(config.dds);
+
+    Backends backends = make_backends(config);
+    log->info("sensors: {}; motors: {}", backends.sensors->describe(), backends.motor->describe());
+    SampleQueue queue(config.sample_queue);
+    Wakeup wakeup(0);
+    MotorThread motor(*backends.motor, config.sim.options.table_a, config.sim.options.table_b, config.motor_rate_hz,
+                      logging.get("motor"));
+    FusionThread fusion({config, data, commands, queue, wakeup, *backends.sensors, motor, logging.get("fusion")});
+    SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
+    bus_log->info("data domain {} ({}): {}", config.dds.domain_id, transport.shared_memory ? "shared memory" : "UDP",
+                  fusion.outputs().transports());
+    bus_log->info("command domain {} (UDP only): {}: {}, {}: {}", config.dds.command_domain_id, commands.names.command,
+                  fusion.command_reader_shm() ? "shm" : "udp", commands.names.reply,
+                  fusion.reply_writer_shm() ? "shm" : "udp");
+
+    motor.start();
+    fusion.start();
+    sensors.start();
+
+    const double stall_s = config.watchdog_stall_s;
+    const double wd_interval = notify::watchdog_interval_s();
+    bool ready = false;
+    Mode last_mode = Mode::kAlignment;
+    auto last_watchdog = std::chrono::steady_clock::now() - std::chrono::hours(1);
+    while (signals.terminate.load() == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (signals.hangup.exchange(false)) {
+        try {
+          const DaemonConfig fresh = load_daemon_config(config.source);
+          logging.reopen(fresh.logging);
+          log->info("SIGHUP: log reopened, level {}", fresh.logging.level);
+        } catch (const std::exception& e) {
+          log->error("SIGHUP: config not reloaded, logging unchanged: {}", e.what());
+        }
+      }
+      if (!ready && fusion.running()) {
+        ready = true;
+        notify::ready(status_text(fusion.mode(), transport.shared_memory));
+        log->info("ready: sensors and filter running");
+      }
+      if (const Mode m = fusion.mode(); ready && m != last_mode) {
+        notify::status(status_text(m, transport.shared_memory));
+        log->info("mode {}", mode_name(m));
+        last_mode = m;
+      }
+      const bool progressing = motor.heartbeat().age_s() < stall_s && fusion.heartbeat().age_s() < stall_s &&
+                               (sensors.finished() || sensors.heartbeat().age_s() < stall_s);
+      const auto now = std::chrono::steady_clock::now();
+      if (ready && progressing && wd_interval > 0 &&
+          std::chrono::duration<double>(now - last_watchdog).count() >= wd_interval / 4) {
+        notify::watchdog();
+        last_watchdog = now;
+      }
+      if (!progressing && ready) log->warn("a thread makes no progress: WATCHDOG=1 withheld");
+      if (sensors.finished()) {
+        exit_code = sensors.failed() ? 1 : 0;
+        log->info("the sensor backend {}: shutting down", sensors.failed() ? "failed" : "has no more data");
+        break;
+      }
+    }
+    if (const int sig = signals.terminate.load(); sig != 0) log->info("{}: shutting down", strsignal(sig));
+    notify::stopping();
+    logging.get("motor")->info(motor.stop_tables(1.0) ? "tables stopped" : "tables stop NOT confirmed within 1 s");
+    sensors.stop();
+    fusion.stop();
+    motor.stop();
+    log->info("closing DDS");
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    exit_code = 1;
+  }
+  log->info("twinspind stopped (exit {})", exit_code);
+  spdlog::shutdown();
+  return exit_code;
+}
+
+}  // namespace twinspin::daemon

@@ -1,0 +1,41 @@
+#include "daemon/sim_backend.h"
+
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace twinspin::daemon {
+
+SimRig::SimRig(const SimConfig& config) : config_(config), sim_(config.options) {}
+
+SimSensors::SimSensors(std::shared_ptr<SimRig> rig) : rig_(std::move(rig)), pacer_(rig_->config().time_scale) {}
+
+bool SimSensors::read(SyncedSample& sample, std::int64_t& stamp_ns) {
+  sim::RigSimulator& sim = rig_->simulator();
+  const bool run = rig_->tables_requested.load();
+  sim.set_tables_running(run);
+  rig_->tables_running.store(run);
+  if (!sim.next(sample, truth_)) return false;
+  for (const ImuDropout& d : rig_->config().dropouts) {
+    if (sample.t < d.from || sample.t >= d.from + d.duration) continue;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    if (d.imu == 'a') {
+      sample.valid_a = false;
+      sample.gyro_a = sample.acc_a = Vec3::Constant(nan);
+    } else {
+      sample.valid_b = false;
+      sample.gyro_b = sample.acc_b = Vec3::Constant(nan);
+    }
+  }
+  stamp_ns = pacer_.wait_for(sample.t);
+  return true;
+}
+
+std::string SimSensors::describe() const {
+  const auto& c = rig_->config();
+  return fmt::format("simulator: {} scenario, {:.6g} Hz, {:.6g} s, {}", sim::to_string(c.options.profile.kind),
+                     c.options.rate_hz, c.options.duration,
+                     c.time_scale == 0.0 ? "virtual clock" : fmt::format("{:.4g}x real time", c.time_scale));
+}
+
+}  // namespace twinspin::daemon

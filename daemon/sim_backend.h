@@ -1,0 +1,71 @@
+// The rig simulator as the daemon's sensor and motor backend. Both halves share one
+// RigSimulator: the motor half only posts stop/start requests (atomics), the sensor
+// half applies them before producing the next row, so only the sensor thread touches
+// the simulator.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <vector>
+
+#include "daemon/backends.h"
+#include "daemon/config.h"
+#include "daemon/pacer.h"
+#include "sensors/sim/rig_simulator.h"
+
+namespace twinspin::daemon {
+
+class SimRig {
+ public:
+  explicit SimRig(const SimConfig& config);
+  sim::RigSimulator& simulator() { return sim_; }
+  [[nodiscard]] const SimConfig& config() const { return config_; }
+  std::atomic<bool> tables_requested{true};
+  std::atomic<bool> tables_running{true};  // as applied by the sensor half
+
+ private:
+  SimConfig config_;
+  sim::RigSimulator sim_;
+};
+
+class SimSensors final : public SensorBackend {
+ public:
+  explicit SimSensors(std::shared_ptr<SimRig> rig);
+  bool read(SyncedSample& sample, std::int64_t& stamp_ns) override;
+  [[nodiscard]] bool virtual_clock() const override { return pacer_.virtual_clock(); }
+  [[nodiscard]] SensorCounters counters() const override { return {}; }
+  [[nodiscard]] std::string describe() const override;
+
+ private:
+  std::shared_ptr<SimRig> rig_;
+  Pacer pacer_;
+  TruthRow truth_;
+};
+
+class SimMotor final : public MotorBackend {
+ public:
+  explicit SimMotor(std::shared_ptr<SimRig> rig) : rig_(std::move(rig)) {}
+  void drive(double, double, double, double) override {}  // the simulated tables follow the same law
+  void set_running(bool running) override { rig_->tables_requested.store(running); }
+  [[nodiscard]] bool running() const override { return rig_->tables_running.load(); }
+  [[nodiscard]] std::uint64_t faults() const override { return 0; }
+  [[nodiscard]] std::string describe() const override { return "simulated tables"; }
+
+ private:
+  std::shared_ptr<SimRig> rig_;
+};
+
+/// No motors (a rig whose tables are driven elsewhere, or a replay).
+class NoMotor final : public MotorBackend {
+ public:
+  void drive(double, double, double, double) override {}
+  void set_running(bool running) override { running_ = running; }
+  [[nodiscard]] bool running() const override { return running_; }
+  [[nodiscard]] std::uint64_t faults() const override { return 0; }
+  [[nodiscard]] std::string describe() const override { return "none"; }
+
+ private:
+  std::atomic<bool> running_{true};
+};
+
+}  // namespace twinspin::daemon

@@ -1,0 +1,3 @@
+# The bus types: idlc generates C (hence LANGUAGES C CXX at the top level).
+idlc_generate(TARGET twinspin_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/twinspin.idl
+              WARNINGS no-implicit-extensibility)

@@ -1,0 +1,185 @@
+// Helpers for the daemon's end-to-end tests: a RouDi of the test's own (started with
+// config/roudi.toml, always stopped with SIGTERM so it cleans up), twinspind as a child
+// process (stopped with SIGTERM, killed only if it does not exit), and a configuration
+// derived from config/sim.yaml with the test's own domain ids and topic prefix, so tests
+// running in parallel do not see each other's topics.
+//
+// iceoryx 2.0 has one RouDi per machine: every test that starts or needs its absence
+// holds the ctest RESOURCE_LOCK "roudi" (tests/CMakeLists.txt, test_daemon_*).
+#pragma once
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "daemon/bus/transport.h"
+#include "tests/support/tool_runner.h"
+
+#ifndef TWINSPIN_DAEMON_PATH
+#error "TWINSPIN_DAEMON_PATH must be defined (tests/CMakeLists.txt)"
+#endif
+
+namespace twinspin::testing {
+
+/// A child process with stdout and stderr sent to files.
+class Child {
+ public:
+  Child() = default;
+  Child(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::setpgid(0, 0);
+      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(out, 1);
+      ::dup2(err, 2);
+      std::vector<char*> args;
+      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      ::execv(args[0], args.data());
+      ::_exit(127);
+    }
+  }
+  ~Child() { stop(5.0); }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  Child(Child&& o) noexcept : pid_(o.pid_), status_(o.status_) { o.pid_ = -1; }
+  Child& operator=(Child&& o) noexcept {
+    std::swap(pid_, o.pid_);
+    std::swap(status_, o.status_);
+    return *this;
+  }
+
+  [[nodiscard]] bool running() {
+    if (pid_ <= 0) return false;
+    int st = 0;
+    const pid_t r = ::waitpid(pid_, &st, WNOHANG);
+    if (r == pid_) {
+      status_ = st;
+      pid_ = -1;
+      return false;
+    }
+    return true;
+  }
+
+  /// Waits up to timeout_s for the exit; the exit code, or -1 (still running / killed by a signal).
+  int wait(double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (running() && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (running()) return -1;
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+  }
+
+  /// SIGTERM, wait up to timeout_s, then SIGKILL. The exit code (-1 when it had to be killed).
+  int stop(double timeout_s) {
+    if (pid_ <= 0) return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
+    ::kill(pid_, SIGTERM);
+    const int code = wait(timeout_s);
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, &status_, 0);
+      pid_ = -1;
+      return -1;
+    }
+    return code;
+  }
+
+  [[nodiscard]] pid_t pid() const { return pid_; }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = 0;
+};
+
+/// Polls until pred() or the timeout; true when pred() became true.
+template <class Pred>
+bool eventually(double timeout_s, Pred&& pred) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < until) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+/// Fixture: a temp dir (ToolTest), the test's own domain ids and prefix, RouDi and
+/// twinspind on demand.
+class DaemonTest : public ToolTest {
+ protected:
+  void SetUp() override {
+    ToolTest::SetUp();
+    domain_ = 2 + 2 * static_cast<int>(::getpid() % 100);
+    // fmt rather than "t" + ...: GCC 12 warns falsely (-Wrestrict) on string concatenation.
+    prefix_ = fmt::format("t{}/", ::getpid());
+  }
+  void TearDown() override {
+    daemon_.stop(10.0);
+    stop_roudi();
+    ToolTest::TearDown();
+  }
+
+  void start_roudi() {
+    ASSERT_FALSE(bus::roudi_running()) << "a RouDi is already running on this machine; these tests start their own";
+    roudi_ = Child({"/usr/bin/iox-roudi", "-c", fmt::format("{}/config/roudi.toml", TWINSPIN_SOURCE_DIR)},
+                   path("roudi.out"), path("roudi.err"));
+    ASSERT_TRUE(eventually(10.0, [] { return bus::roudi_running(); })) << slurp(path("roudi.err"));
+  }
+  void stop_roudi() {
+    if (roudi_.pid() > 0) {
+      EXPECT_EQ(roudi_.stop(10.0), 0) << "RouDi did not stop cleanly";
+    }
+  }
+
+  /// config/sim.yaml with this test's domain ids and prefix, then `edits` applied: each
+  /// pair replaces the first match of a regex (the key and the rest of its line).
+  std::string write_config(const std::vector<std::pair<std::string, std::string>>& edits,
+                           const std::string& name = "daemon.yaml") {
+    std::string text = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+    auto set = [&](const std::string& pattern, const std::string& replacement) {
+      const std::regex re(pattern);
+      EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in config/sim.yaml";
+      text = std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
+    };
+    set(R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_));
+    set(R"(command_domain_id: \d+)", fmt::format("command_domain_id: {}", domain_ + 1));
+    set(R"(topic_prefix: \S+)", fmt::format("topic_prefix: {}", prefix_));
+    for (const auto& [pattern, replacement] : edits) set(pattern, replacement);
+    const std::string p = path(name);
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  void start_daemon(const std::string& config) {
+    daemon_ = Child({TWINSPIN_DAEMON_PATH, "--config", config}, path("daemon.out"), path("daemon.err"));
+  }
+  std::string daemon_log() const { return slurp(path("daemon.err")); }
+  /// Waits until the daemon logged "ready".
+  bool daemon_ready(double timeout_s) {
+    return eventually(timeout_s,
+                      [&] { return daemon_log().find("ready: sensors and filter running") != std::string::npos; });
+  }
+
+  /// twinspinctl with the config; exit code, stdout, stderr.
+  int ctl(const std::string& config, const std::string& args, std::string& out, std::string& err) const {
+    return run("twinspinctl", fmt::format("--config '{}' {}", config, args), out, err);
+  }
+
+  int domain_ = 0;
+  std::string prefix_;
+  Child roudi_;
+  Child daemon_;
+};
+
+}  // namespace twinspin::testing

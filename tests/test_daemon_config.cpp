@@ -1,0 +1,73 @@
+// twinspind's configuration: the shipped files load, every error names file, line and
+// key (the estimator section included), and twinspind refuses to start on a bad file.
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "daemon/config.h"
+#include "daemon/embedded_config.h"
+#include "tests/support/daemon_runner.h"
+
+using namespace twinspin;
+using namespace twinspin::daemon;
+
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_daemon_config(yaml, "x.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+}  // namespace
+
+TEST(DaemonConfig, ShippedFilesLoad) {
+  const DaemonConfig embedded = parse_daemon_config(kEmbeddedConfig, "embedded");
+  EXPECT_EQ(embedded.sensors, SensorBackendKind::kSim);
+  EXPECT_EQ(embedded.dds.topic_prefix, "twinspin/");
+  EXPECT_DOUBLE_EQ(embedded.publish.attitude_hz, 100.0);
+  const DaemonConfig sim = load_daemon_config(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+  EXPECT_EQ(describe(sim).size(), describe(embedded).size());
+}
+
+TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
+  EXPECT_EQ(error_of("sim:\n  rate_hz: 100\n  bogus: 1\n"), "x.yaml:3: key 'sim.bogus': unknown key");
+  EXPECT_EQ(error_of("publish:\n  attitude_hz: fast\n"), "x.yaml:2: key 'publish.attitude_hz': not a number: 'fast'");
+  EXPECT_EQ(error_of("sim:\n  rate_hz: 50\n"), "x.yaml:2: key 'sim.rate_hz': 50 is out of range [100, 1000]");
+  EXPECT_EQ(error_of("estimator:\n  filter:\n    theta_dps2_rthz: -1\n"),
+            "x.yaml:3: key 'estimator.filter.theta_dps2_rthz': -1 is out of range [0, 1]");
+  EXPECT_EQ(error_of("dds:\n  shared_memory: maybe\n"),
+            "x.yaml:2: key 'dds.shared_memory': 'maybe' is not one of: auto, on, off");
+  EXPECT_NE(error_of("sensors:\n  backend: hardware\n").find("not built yet (issue 6)"), std::string::npos);
+  EXPECT_NE(error_of("dds:\n  domain_id: 3\n  command_domain_id: 3\n").find("dds.command_domain_id"),
+            std::string::npos);
+  EXPECT_NE(error_of("sim:\n  dropouts: [{imu: c, from_s: 1, duration_s: 1}]\n").find("sim.dropouts[0].imu"),
+            std::string::npos);
+}
+
+TEST(DaemonConfig, EstimatorSectionReachesTheEstimatorOptions) {
+  const DaemonConfig c = parse_daemon_config("estimator:\n  site:\n    latitude_deg: 45\n    heading_deg: 30\n", "x");
+  EXPECT_NEAR(c.estimator.latitude, 45.0 * kDeg, 1e-15);
+  EXPECT_NEAR(c.estimator.initial_heading, 30.0 * kDeg, 1e-15);
+  EXPECT_NEAR(c.sim.options.lat, 45.0 * kDeg, 1e-15);  // the simulated rig stands at the site
+}
+
+class DaemonConfigTool : public twinspin::testing::DaemonTest {};
+
+TEST_F(DaemonConfigTool, BadConfigRefusesToStartWithTheMessage) {
+  const std::string bad = path("bad.yaml");
+  std::ofstream(bad) << "sim:\n  time_scale: 0\n  rate_hz: 5000\n";
+  start_daemon(bad);
+  EXPECT_EQ(daemon_.wait(10.0), 2);
+  EXPECT_NE(daemon_log().find("bad.yaml:3: key 'sim.rate_hz': 5000 is out of range [100, 1000]"), std::string::npos)
+      << daemon_log();
+
+  const auto check = [](const std::string& file) {
+    return std::system(fmt::format("'{}' --check-config '{}' >/dev/null 2>&1", TWINSPIN_DAEMON_PATH, file).c_str());
+  };
+  EXPECT_EQ(WEXITSTATUS(check(bad)), 2);
+  EXPECT_EQ(WEXITSTATUS(check(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR))), 0);
+}

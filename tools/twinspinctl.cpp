@@ -1,0 +1,321 @@
+// twinspinctl: switch twinspind's mode, show its status, echo its topics, monitor it.
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "daemon/bus/domains.h"
+#include "daemon/bus/json.h"
+#include "daemon/config.h"
+#include "daemon/embedded_config.h"
+#include "fusion/error_filter_options.h"  // kDeg
+#include "tools/lib/guarded_main.h"
+
+using namespace twinspin;
+
+namespace {
+
+constexpr int kExitDone = 0;
+constexpr int kExitRefused = 1;
+constexpr int kExitNoDaemon = 2;
+constexpr int kExitUsage = 3;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+using Clock = std::chrono::steady_clock;
+
+bool expired(Clock::time_point deadline) { return Clock::now() >= deadline; }
+Clock::time_point after(double s) {
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+}
+
+double deg(double rad) { return rad / kDeg; }
+
+/// Waits for samples on `reader` and hands each to fn until fn returns false, the
+/// deadline for the first sample passes (false), a signal arrives or `until` passes.
+template <class T, class F>
+bool receive(bus::Reader<T>& reader, const bus::Participant& p, double first_timeout_s, F&& fn,
+             std::optional<Clock::time_point> until = std::nullopt) {
+  bus::WaitSet ws(p);
+  ws.attach(reader);
+  const auto first_deadline = after(first_timeout_s);
+  bool got = false, more = true;
+  while (more && !g_stop.load()) {
+    ws.wait(DDS_MSECS(100));
+    reader.take([&](const T& m) {
+      got = true;
+      if (more) more = fn(m);
+    });
+    if (!got && expired(first_deadline)) return false;
+    if (until && expired(*until)) break;
+  }
+  return true;
+}
+
+std::string attitude_text(const twinspin_bus_Attitude& a) {
+  return fmt::format(
+      "t {:10.3f} s  {:10}  heading {:8.3f}  pitch {:7.3f}  roll {:7.3f} deg  (1-sigma {:.3f} {:.3f} {:.3f})", a.t,
+      bus::mode_text(a.mode), deg(a.euler_rad[0]), deg(a.euler_rad[1]), deg(a.euler_rad[2]), deg(a.sigma_euler_rad[0]),
+      deg(a.sigma_euler_rad[1]), deg(a.sigma_euler_rad[2]));
+}
+
+std::string estimates_text(const twinspin_bus_ErrorEstimates& e) {
+  constexpr double kDph = kDeg / 3600.0;
+  return fmt::format(
+      "t {:10.3f} s  eps_a [{:7.2f} {:7.2f} {:7.2f}]  eps_b [{:7.2f} {:7.2f} {:7.2f}] deg/h  delta {:.4f} deg  "
+      "theta {:.3g} deg/s^2/rtHz  bank {} ({})",
+      e.t, e.x[11] / kDph, e.x[12] / kDph, e.x[13] / kDph, e.x[23] / kDph, e.x[24] / kDph, e.x[25] / kDph, deg(e.x[26]),
+      deg(e.theta), e.bank_size, bus::bank_text(e.bank_status));
+}
+
+std::string health_text(const twinspin_bus_Health& h) {
+  return fmt::format(
+      "t {:10.3f} s  {}  imu_a {} ({} invalid)  imu_b {} ({} invalid)  motor {}  queue {}/{} ({} dropped)  "
+      "filter steps {} NIS {:.3f}  cpu {:.1f} %  gnss fixes {}  commands {} ({} refused)  up {:.0f} s",
+      h.t, bus::mode_text(h.mode), bus::device_text(h.imu_a.state), h.imu_a.invalid, bus::device_text(h.imu_b.state),
+      h.imu_b.invalid, bus::device_text(h.motor.state), h.sample_queue.fill, h.sample_queue.capacity,
+      h.sample_queue.drops, h.filter_steps, h.filter_nis, 100.0 * h.cpu_load, h.gnss_fixes, h.commands,
+      h.commands_refused, h.uptime_s);
+}
+
+std::string sample_text(const twinspin_bus_SyncedSample& s) {
+  return fmt::format(
+      "t {:10.3f} s  gyro_a [{:9.5f} {:9.5f} {:9.5f}] gyro_b [{:9.5f} {:9.5f} {:9.5f}] rad/s  "
+      "enc {:8.4f} {:8.4f} rad  valid {}{}",
+      s.t, s.gyro_a[0], s.gyro_a[1], s.gyro_a[2], s.gyro_b[0], s.gyro_b[1], s.gyro_b[2], s.enc_a, s.enc_b,
+      s.valid_a ? 'a' : '-', s.valid_b ? 'b' : '-');
+}
+
+/// The data domain, on the transport the config asks for (never blocking on RouDi).
+std::unique_ptr<bus::DataDomain> open_data(const bus::BusOptions& o) {
+  const bus::TransportDecision t = bus::decide_transport(o.transport);
+  return std::make_unique<bus::DataDomain>(o, t.shared_memory);
+}
+
+template <class T>
+int echo_topic(const bus::BusOptions& o, const bus::Topic bus::DataDomain::*topic, bool json, long count,
+               double timeout_s, std::string (*text)(const T&)) {
+  auto data = open_data(o);
+  bus::Reader<T> reader(data->participant(), (*data).*topic, bus::kStreamQos);
+  long n = 0;
+  const bool got = receive(reader, data->participant(), timeout_s, [&](const T& m) {
+    std::printf("%s\n", json ? bus::to_json(m).c_str() : text(m).c_str());
+    std::fflush(stdout);
+    return count <= 0 || ++n < count;
+  });
+  if (!got) {
+    std::fprintf(stderr, "twinspinctl: nothing on %s (domain %d) within %.3g s: is twinspind running?\n",
+                 reader.topic_name().c_str(), o.domain_id, timeout_s);
+    return kExitNoDaemon;
+  }
+  return kExitDone;
+}
+
+int send_mode(const bus::BusOptions& o, const std::string& name, std::optional<double> heading_deg, double timeout_s) {
+  bus::CommandDomain cmd(o);
+  bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command, bus::kCommandQos);
+  bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply, bus::kCommandQos);
+  const auto deadline = after(timeout_s);
+  while ((writer.matched() == 0 || reader.matched() == 0) && !expired(deadline) && !g_stop.load())
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (writer.matched() == 0 || reader.matched() == 0) {
+    std::fprintf(stderr, "twinspinctl: no twinspind on command domain %d (topic %s) within %.3g s\n",
+                 o.command_domain_id, cmd.names.command.c_str(), timeout_s);
+    return kExitNoDaemon;
+  }
+  // Both sides must have discovered each other before a volatile reply can arrive.
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  char host[64] = "host";
+  gethostname(host, sizeof host - 1);
+  const std::string client = fmt::format("twinspinctl@{}:{}", host, getpid());
+  const auto request_id = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
+  twinspin_bus_Command c{};
+  c.request_id = request_id;
+  c.client = const_cast<char*>(client.c_str());
+  c.name = const_cast<char*>(name.c_str());
+  c.has_heading = heading_deg.has_value();
+  c.heading_rad = heading_deg ? *heading_deg * kDeg : 0.0;
+  writer.write(c);
+  int result = -1;
+  bus::WaitSet ws(cmd.participant());
+  ws.attach(reader);
+  while (result < 0 && !expired(deadline) && !g_stop.load()) {
+    ws.wait(DDS_MSECS(100));
+    reader.take([&](const twinspin_bus_CommandReply& r) {
+      if (r.request_id != request_id || r.client == nullptr || client != r.client) return;
+      const std::string reason = r.reason != nullptr ? r.reason : "";
+      if (r.accepted) {
+        std::printf("accepted: %s (mode %s)\n", reason.c_str(), std::string(bus::mode_text(r.mode)).c_str());
+        result = kExitDone;
+      } else {
+        std::fprintf(stderr, "refused: %s (mode %s)\n", reason.c_str(), std::string(bus::mode_text(r.mode)).c_str());
+        result = kExitRefused;
+      }
+    });
+  }
+  if (result < 0) {
+    std::fprintf(stderr, "twinspinctl: no reply to %s within %.3g s\n", name.c_str(), timeout_s);
+    return kExitNoDaemon;
+  }
+  return result;
+}
+
+/// The newest message of each stream, for status and monitor.
+struct Latest {
+  std::optional<twinspin_bus_Attitude> attitude;
+  std::optional<twinspin_bus_ErrorEstimates> estimates;
+  std::optional<twinspin_bus_Health> health;
+};
+
+/// Collects the newest messages until `done(latest)` or the deadline; false when no Health came.
+bool collect(const bus::BusOptions& o, Latest& latest, Clock::time_point deadline,
+             const std::function<bool(const Latest&)>& on_update) {
+  auto data = open_data(o);
+  const bus::Participant& p = data->participant();
+  bus::Reader<twinspin_bus_Attitude> att(p, data->attitude, bus::kStreamQos);
+  bus::Reader<twinspin_bus_ErrorEstimates> est(p, data->estimates, bus::kStreamQos);
+  bus::Reader<twinspin_bus_Health> health(p, data->health, bus::kStreamQos);
+  bus::WaitSet ws(p);
+  ws.attach(att);
+  ws.attach(est);
+  ws.attach(health);
+  while (!g_stop.load() && !expired(deadline)) {
+    ws.wait(DDS_MSECS(100));
+    att.take([&](const twinspin_bus_Attitude& m) { latest.attitude = m; });
+    est.take([&](const twinspin_bus_ErrorEstimates& m) { latest.estimates = m; });
+    health.take([&](const twinspin_bus_Health& m) { latest.health = m; });
+    if (!on_update(latest)) break;
+  }
+  return latest.health.has_value();
+}
+
+void print_view(const Latest& l) {
+  if (l.attitude) std::printf("attitude   %s\n", attitude_text(*l.attitude).c_str());
+  if (l.estimates) std::printf("estimates  %s\n", estimates_text(*l.estimates).c_str());
+  if (l.health) std::printf("health     %s\n", health_text(*l.health).c_str());
+}
+
+int status(const bus::BusOptions& o, double timeout_s) {
+  Latest l;
+  const bool got =
+      collect(o, l, after(timeout_s), [](const Latest& x) { return !(x.health && x.attitude && x.estimates); });
+  if (!got) {
+    std::fprintf(stderr, "twinspinctl: no Health on domain %d within %.3g s: is twinspind running?\n", o.domain_id,
+                 timeout_s);
+    return kExitNoDaemon;
+  }
+  print_view(l);
+  return kExitDone;
+}
+
+int monitor(const bus::BusOptions& o, double duration_s, double timeout_s) {
+  Latest l;
+  auto last_draw = Clock::now() - std::chrono::seconds(1);
+  const auto first_deadline = after(timeout_s);
+  const bool tty = isatty(STDOUT_FILENO) != 0;
+  const bool got = collect(o, l, duration_s > 0 ? after(duration_s) : Clock::time_point::max(), [&](const Latest& x) {
+    if (!x.health && expired(first_deadline)) return false;
+    if (Clock::now() - last_draw < std::chrono::milliseconds(500)) return true;
+    last_draw = Clock::now();
+    if (tty) std::printf("\033[H\033[J");
+    std::printf("twinspind on domain %d, prefix %s (Ctrl-C ends)\n", o.domain_id, o.topic_prefix.c_str());
+    print_view(x);
+    std::fflush(stdout);
+    return true;
+  });
+  if (!got) {
+    std::fprintf(stderr, "twinspinctl: no Health on domain %d within %.3g s: is twinspind running?\n", o.domain_id,
+                 timeout_s);
+    return kExitNoDaemon;
+  }
+  return kExitDone;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "twinspinctl: control and watch twinspind over DDS.\n"
+      "  mode alignment [--heading-deg DEG] | autonomous | gnss-aided   switch the mode\n"
+      "  status                                                       mode, health, main estimates\n"
+      "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
+      "  monitor [--duration S]                                       live view\n"
+      "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
+      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments.",
+      "twinspinctl"};
+  std::string config_path;
+  double timeout_s = 5.0;
+  app.add_option("--config", config_path, "twinspind's YAML config (its dds: section); default the embedded one")
+      ->check(CLI::ExistingFile);
+  app.add_option("--timeout", timeout_s, "seconds to wait for the daemon (default 5)")->check(CLI::PositiveNumber);
+  app.require_subcommand(1);
+
+  auto* mode = app.add_subcommand("mode", "switch the mode; exit 1 when refused (the reason is printed)");
+  mode->require_subcommand(1);
+  std::optional<double> heading_deg;
+  auto* align =
+      mode->add_subcommand("alignment", "restart alignment: levelling with the given heading (still vehicle)");
+  align->add_option("--heading-deg", heading_deg, "heading, degrees from North towards East (default: the config's)");
+  auto* autonomous = mode->add_subcommand("autonomous", "autonomous (after alignment, or leaving gnss_aided)");
+  auto* gnss = mode->add_subcommand("gnss-aided", "GNSS-aided (refused until GNSS fixes arrive)");
+
+  auto* status_cmd = app.add_subcommand("status", "print the mode, health and main estimates once");
+  auto* echo = app.add_subcommand("echo", "print a topic's messages");
+  std::string topic;
+  bool json = false;
+  long count = 0;
+  echo->add_option("topic", topic, "attitude | estimates | health | samples")
+      ->required()
+      ->check(CLI::IsMember({"attitude", "estimates", "health", "samples"}));
+  echo->add_flag("--json", json, "one JSON object per line (SI units)");
+  echo->add_option("--count", count, "stop after N messages (default: until Ctrl-C)");
+  auto* monitor_cmd = app.add_subcommand("monitor", "live view of attitude, mode, health and estimates");
+  double duration_s = 0.0;
+  monitor_cmd->add_option("--duration", duration_s, "seconds to run (default: until Ctrl-C)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitDone : kExitUsage;
+  }
+
+  bus::BusOptions o;
+  try {
+    o = (config_path.empty() ? daemon::parse_daemon_config(daemon::kEmbeddedConfig, "(embedded config/sim.yaml)")
+                             : daemon::load_daemon_config(config_path))
+            .dds;
+  } catch (const daemon::ConfigError& e) {
+    std::fprintf(stderr, "twinspinctl: %s\n", e.what());
+    return kExitUsage;
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    if (*align) return send_mode(o, "mode.alignment", heading_deg, timeout_s);
+    if (*autonomous) return send_mode(o, "mode.autonomous", std::nullopt, timeout_s);
+    if (*gnss) return send_mode(o, "mode.gnss_aided", std::nullopt, timeout_s);
+    if (*status_cmd) return status(o, timeout_s);
+    if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
+    if (topic == "attitude")
+      return echo_topic<twinspin_bus_Attitude>(o, &bus::DataDomain::attitude, json, count, timeout_s, attitude_text);
+    if (topic == "estimates")
+      return echo_topic<twinspin_bus_ErrorEstimates>(o, &bus::DataDomain::estimates, json, count, timeout_s,
+                                                     estimates_text);
+    if (topic == "health")
+      return echo_topic<twinspin_bus_Health>(o, &bus::DataDomain::health, json, count, timeout_s, health_text);
+    return echo_topic<twinspin_bus_SyncedSample>(o, &bus::DataDomain::samples, json, count, timeout_s, sample_text);
+  } catch (const bus::DdsError& e) {
+    std::fprintf(stderr, "twinspinctl: %s\n", e.what());
+    return kExitNoDaemon;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspinctl", run, argc, argv); }
