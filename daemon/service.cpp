@@ -91,8 +91,9 @@ int run_service(const DaemonConfig& config, Signals& signals) {
                       logging.get("motor"));
     FusionThread fusion({config, data, commands, queue, wakeup, *backends.sensors, motor, logging.get("fusion")});
     SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
-    bus_log->info("data domain {} ({}): {}", config.dds.domain_id, transport.shared_memory ? "shared memory" : "UDP",
-                  fusion.outputs().transports());
+    bus_log->info("data domain {} ({}): {}, {}: {} (reader)", config.dds.domain_id,
+                  transport.shared_memory ? "shared memory" : "UDP", fusion.outputs().transports(), data.names.gnss,
+                  fusion.gnss_reader_shm() ? "shm" : "udp");
     bus_log->info("command domain {} (UDP only): {}: {}, {}: {}", config.dds.command_domain_id, commands.names.command,
                   fusion.command_reader_shm() ? "shm" : "udp", commands.names.reply,
                   fusion.reply_writer_shm() ? "shm" : "udp");

@@ -31,6 +31,16 @@ TEST(DaemonConfig, ShippedFilesLoad) {
   EXPECT_DOUBLE_EQ(embedded.publish.attitude_hz, 100.0);
   const DaemonConfig sim = load_daemon_config(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
   EXPECT_EQ(describe(sim).size(), describe(embedded).size());
+  // The hardware file is refused for one reason only: the drivers are not there yet.
+  try {
+    load_daemon_config(fmt::format("{}/config/twinspin.yaml", TWINSPIN_SOURCE_DIR));
+    ADD_FAILURE() << "config/twinspin.yaml loaded, but the hardware backend does not exist yet";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("twinspin.yaml:6: key 'sensors.backend': the hardware backend is not built yet"),
+        std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(DaemonConfig, ErrorsNameFileLineAndKey) {

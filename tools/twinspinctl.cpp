@@ -174,6 +174,7 @@ struct Latest {
   std::optional<twinspin_bus_Attitude> attitude;
   std::optional<twinspin_bus_ErrorEstimates> estimates;
   std::optional<twinspin_bus_Health> health;
+  std::string transports;  // how this subscriber's readers receive
 };
 
 /// Collects the newest messages until `done(latest)` or the deadline; false when no Health came.
@@ -184,6 +185,11 @@ bool collect(const bus::BusOptions& o, Latest& latest, Clock::time_point deadlin
   bus::Reader<twinspin_bus_Attitude> att(p, data->attitude, bus::kStreamQos);
   bus::Reader<twinspin_bus_ErrorEstimates> est(p, data->estimates, bus::kStreamQos);
   bus::Reader<twinspin_bus_Health> health(p, data->health, bus::kStreamQos);
+  const auto via = [](const bus::ReaderBase& r) {
+    return fmt::format("{}: {}", r.topic_name(), r.shared_memory() ? "shm" : "udp");
+  };
+  latest.transports = fmt::format("data domain {} over {}; readers {}, {}, {}", o.domain_id,
+                                  data->shared_memory() ? "shared memory" : "UDP", via(att), via(est), via(health));
   bus::WaitSet ws(p);
   ws.attach(att);
   ws.attach(est);
@@ -214,6 +220,7 @@ int status(const bus::BusOptions& o, double timeout_s) {
     return kExitNoDaemon;
   }
   print_view(l);
+  std::printf("bus        %s\n", l.transports.c_str());
   return kExitDone;
 }
 

@@ -1,0 +1,224 @@
+// twinspind end to end over DDS, as separate processes: RouDi, the daemon on the
+// simulator, twinspinctl as the command client and as the subscriber.
+//   * with RouDi: every data topic really uses shared memory and the command topics do
+//     not (dds_is_shared_memory_available on the daemon's and a subscriber's entities);
+//     the attitude a subscriber reads matches the simulator's truth (virtual clock);
+//   * without RouDi: the daemon is up on UDP within seconds; modes switch and refused
+//     commands are answered with their reasons; SIGTERM stops the tables and exits 0.
+#include <atomic>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "daemon/bus/domains.h"
+#include "daemon/config.h"
+#include "sensors/sim/rig_simulator.h"
+#include "tests/support/daemon_runner.h"
+
+using namespace twinspin;
+using twinspin::testing::eventually;
+using twinspin::testing::slurp;
+using twinspin::testing::tool_path;
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+std::string json_text(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\": \"";
+  const std::size_t p = json.find(k);
+  if (p == std::string::npos) return "";
+  const std::size_t e = json.find('"', p + k.size());
+  return json.substr(p + k.size(), e - p - k.size());
+}
+
+/// Sends one raw Command (what a buggy client could send) and returns the reply's reason
+/// ("" when no reply came); accepted in `accepted`.
+std::string raw_command(const bus::BusOptions& o, const std::string& client, const std::string& name, bool& accepted) {
+  bus::CommandDomain cmd(o);
+  bus::Writer<twinspin_bus_Command> w(cmd.participant(), cmd.command, bus::kCommandQos);
+  bus::Reader<twinspin_bus_CommandReply> r(cmd.participant(), cmd.reply, bus::kCommandQos);
+  if (!eventually(10.0, [&] { return w.matched() > 0 && r.matched() > 0; })) return "";
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  twinspin_bus_Command c{};
+  c.request_id = 4242;
+  c.client = const_cast<char*>(client.c_str());
+  c.name = const_cast<char*>(name.c_str());
+  w.write(c);
+  std::string reason;
+  eventually(5.0, [&] {
+    r.take([&](const twinspin_bus_CommandReply& rep) {
+      if (rep.request_id != 4242) return;
+      accepted = rep.accepted;
+      reason = rep.reason != nullptr ? rep.reason : "(null)";
+    });
+    return !reason.empty();
+  });
+  return reason;
+}
+
+}  // namespace
+
+class DaemonBus : public twinspin::testing::DaemonTest {};
+
+TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) {
+  ASSERT_NO_FATAL_FAILURE(start_roudi());
+  // GIVEN the paper scenario on a virtual clock, attitude at 10 Hz of simulated time
+  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 0"},
+                                           {R"(duration_s: \d+)", "duration_s: 100000"},
+                                           {R"(still_s: \d+)", "still_s: 30"},
+                                           {R"(attitude_hz: \d+)", "attitude_hz: 10"},
+                                           {R"(samples: true)", "samples: false"}});
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+
+  // WHEN a subscriber process listens and the daemon runs
+  twinspin::testing::Child echo({tool_path("twinspinctl").string(), "--config", config, "--timeout", "30", "echo",
+                                 "attitude", "--json", "--count", "400"},
+                                path("echo.out"), path("echo.err"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  start_daemon(config);
+  ASSERT_TRUE(daemon_ready(10.0)) << daemon_log();
+  ASSERT_EQ(echo.wait(60.0), 0) << slurp(path("echo.err"));
+
+  // THEN the daemon's writers are on shared memory, its command entities are not
+  const std::string log = daemon_log();
+  for (const char* topic : {"attitude", "estimates", "health", "samples"})
+    EXPECT_NE(log.find(prefix_ + topic + ": shm"), std::string::npos) << topic << "\n" << log;
+  EXPECT_NE(log.find(prefix_ + "gnss_fix: shm (reader)"), std::string::npos) << log;
+  EXPECT_NE(log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp"), std::string::npos) << log;
+  // AND so are a subscriber's readers (another process: this one must not be a RouDi
+  // client, RouDi SIGTERMs its clients when it stops)
+  std::string out, err;
+  ASSERT_EQ(ctl(config, "status", out, err), 0) << err;
+  for (const char* topic : {"attitude", "estimates", "health"})
+    EXPECT_NE(out.find(prefix_ + topic + ": shm"), std::string::npos) << topic << "\n" << out;
+  EXPECT_NE(out.find("over shared memory"), std::string::npos) << out;
+
+  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
+
+  // AND the attitude read by the other process matches the simulator's truth
+  const auto lines = lines_of(slurp(path("echo.out")));
+  ASSERT_EQ(lines.size(), 400u);
+  sim::RigSimulator rig(c.sim.options);
+  SyncedSample s;
+  TruthRow truth;
+  double last_seq = -1, worst_tilt = 0, worst_heading = 0;
+  std::size_t checked = 0;
+  for (const auto& line : lines) {
+    const double t = twinspin::testing::json_value(line, "t");
+    const double seq = twinspin::testing::json_value(line, "seq");
+    EXPECT_GT(seq, last_seq);
+    last_seq = seq;
+    if (json_text(line, "mode") != "autonomous") continue;
+    const auto k = static_cast<std::size_t>(std::lround(t * c.sim.options.rate_hz));
+    while (rig.samples_done() < k) ASSERT_TRUE(rig.next(s, truth));
+    ASSERT_NEAR(truth.t, t, 1e-9);
+    const double pitch_error = std::abs(twinspin::testing::json_value(line, "pitch") - truth.euler.pitch);
+    const double roll_error = std::abs(twinspin::testing::json_value(line, "roll") - truth.euler.roll);
+    worst_tilt = std::max({worst_tilt, pitch_error, roll_error});
+    worst_heading = std::max(worst_heading,
+                             std::abs(wrap_pi(twinspin::testing::json_value(line, "heading") - truth.euler.heading)));
+    ++checked;
+  }
+  EXPECT_GT(checked, 100u);
+  EXPECT_LT(worst_tilt, 0.5 * kDeg);
+  EXPECT_LT(worst_heading, 1.0 * kDeg);
+}
+
+TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStopsTheTables) {
+  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
+  // GIVEN the paper scenario at 5x real time: levelling until 10 s, still until 60 s
+  const std::string config =
+      write_config({{R"(time_scale: \S+)", "time_scale: 5"}, {R"(duration_s: \d+)", "duration_s: 2000"}});
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+  const auto t0 = std::chrono::steady_clock::now();
+  start_daemon(config);
+  // THEN it is up within seconds, on UDP, with a warning
+  ASSERT_TRUE(daemon_ready(5.0)) << daemon_log();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  EXPECT_NE(daemon_log().find("RouDi is not running"), std::string::npos) << daemon_log();
+  EXPECT_NE(daemon_log().find(prefix_ + "attitude: udp"), std::string::npos) << daemon_log();
+
+  std::string out, err;
+  // WHEN GNSS-aided is asked for during levelling: refused with the reason
+  EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1) << out << err;
+  EXPECT_NE(err.find("refused: alignment not finished"), std::string::npos) << err;
+  // Levelling ends: autonomous
+  ASSERT_TRUE(eventually(20.0,
+                         [&] {
+                           ctl(config, "echo attitude --json --count 1", out, err);
+                           return json_text(out, "mode") == "autonomous";
+                         }))
+      << out << err;
+  EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
+  EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1);
+  EXPECT_NE(err.find("no GNSS fix"), std::string::npos) << err;
+
+  // WHEN fixes arrive from another program: GNSS-aided is accepted, and left again
+  {
+    std::atomic<bool> stop{false};
+    std::thread gnss([&] {
+      const bus::DataDomain data(c.dds, false);
+      bus::Writer<twinspin_bus_GnssFix> w(data.participant(), data.gnss, bus::kStreamQos);
+      while (!stop.load()) {
+        twinspin_bus_GnssFix f{};
+        f.stamp_ns = 1;
+        f.latitude_rad = c.estimator.latitude;
+        w.write(f);
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+    const bool accepted = eventually(10.0, [&] { return ctl(config, "mode gnss-aided", out, err) == 0; });
+    EXPECT_TRUE(accepted) << out << err;
+    EXPECT_NE(out.find("mode gnss_aided"), std::string::npos) << out;
+    EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
+    stop.store(true);
+    gnss.join();
+  }
+
+  // Unknown and malformed commands are refused and answered; the daemon lives on
+  bool accepted = true;
+  EXPECT_NE(raw_command(c.dds, "test", "mode.warp_drive", accepted).find("unknown command 'mode.warp_drive'"),
+            std::string::npos);
+  EXPECT_FALSE(accepted);
+  accepted = true;
+  EXPECT_NE(raw_command(c.dds, "", "mode.autonomous", accepted).find("malformed"), std::string::npos);
+  EXPECT_FALSE(accepted);
+
+  // Re-alignment while still is accepted ...
+  EXPECT_EQ(ctl(config, "mode alignment --heading-deg 0", out, err), 0) << out << err;
+  // ... and refused once the vehicle moves (the paper motion starts at 60 s)
+  ASSERT_TRUE(eventually(30.0,
+                         [&] {
+                           ctl(config, "echo attitude --json --count 1", out, err);
+                           return twinspin::testing::json_value(out, "t") > 66.0;
+                         }))
+      << out << err;
+  EXPECT_EQ(ctl(config, "mode alignment", out, err), 1);
+  EXPECT_NE(err.find("moving"), std::string::npos) << err;
+
+  // WHEN SIGTERM arrives while a subscriber watches the health
+  twinspin::testing::Child health(
+      {tool_path("twinspinctl").string(), "--config", config, "--timeout", "10", "echo", "health", "--json"},
+      path("health.out"), path("health.err"));
+  ASSERT_TRUE(eventually(10.0, [&] { return !slurp(path("health.out")).empty(); }));
+  // THEN the tables stop, the daemon exits 0 and its last Health says so
+  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
+  EXPECT_NE(daemon_log().find("motor: tables stopped"), std::string::npos) << daemon_log();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  health.stop(5.0);
+  const auto health_lines = lines_of(slurp(path("health.out")));
+  ASSERT_FALSE(health_lines.empty());
+  EXPECT_NE(health_lines.back().find(R"("motor": {"state": "stopped")"), std::string::npos) << health_lines.back();
+
+  // AND without a daemon twinspinctl gives up with exit code 2
+  EXPECT_EQ(ctl(config, "--timeout 1 mode autonomous", out, err), 2);
+  EXPECT_NE(err.find("no twinspind"), std::string::npos) << err;
+}
