@@ -16,15 +16,12 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "daemon/bus/transport.h"
 #include "tests/support/tool_runner.h"
+#include "tools/lib/child_process.h"
 
 #ifndef TWINSPIN_DAEMON_PATH
 #error "TWINSPIN_DAEMON_PATH must be defined (tests/CMakeLists.txt)"
@@ -32,76 +29,7 @@
 
 namespace twinspin::testing {
 
-/// A child process with stdout and stderr sent to files.
-class Child {
- public:
-  Child() = default;
-  Child(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::setpgid(0, 0);
-      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(out, 1);
-      ::dup2(err, 2);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  ~Child() { stop(5.0); }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  Child(Child&& o) noexcept : pid_(o.pid_), status_(o.status_) { o.pid_ = -1; }
-  Child& operator=(Child&& o) noexcept {
-    std::swap(pid_, o.pid_);
-    std::swap(status_, o.status_);
-    return *this;
-  }
-
-  [[nodiscard]] bool running() {
-    if (pid_ <= 0) return false;
-    int st = 0;
-    const pid_t r = ::waitpid(pid_, &st, WNOHANG);
-    if (r == pid_) {
-      status_ = st;
-      pid_ = -1;
-      return false;
-    }
-    return true;
-  }
-
-  /// Waits up to timeout_s for the exit; the exit code, or -1 (still running / killed by a signal).
-  int wait(double timeout_s) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (running() && std::chrono::steady_clock::now() < until)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (running()) return -1;
-    return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
-  }
-
-  /// SIGTERM, wait up to timeout_s, then SIGKILL. The exit code (-1 when it had to be killed).
-  int stop(double timeout_s) {
-    if (pid_ <= 0) return WIFEXITED(status_) ? WEXITSTATUS(status_) : -1;
-    ::kill(pid_, SIGTERM);
-    const int code = wait(timeout_s);
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, &status_, 0);
-      pid_ = -1;
-      return -1;
-    }
-    return code;
-  }
-
-  [[nodiscard]] pid_t pid() const { return pid_; }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = 0;
-};
+using tools::Child;
 
 /// Polls until pred() or the timeout; true when pred() became true.
 template <class Pred>
