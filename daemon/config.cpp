@@ -77,6 +77,12 @@ std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
   };
 }
 
+/// root[key] when present, else root (for the line number of a whole-file error).
+YAML::Node section(const YAML::Node& root, const char* key) {
+  const YAML::Node n = root[key];
+  return n.IsDefined() ? n : root;
+}
+
 }  // namespace
 
 DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file) {
@@ -149,22 +155,26 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                  {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
          }}});
   if (c.dds.domain_id == c.dds.command_domain_id)
-    fail(file, root["dds"], "dds.command_domain_id",
+    fail(file, section(root, "dds"), "dds.command_domain_id",
          "must differ from dds.domain_id (commands never use shared memory)");
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
-    fail(file, root["sensors"], "replay.file", "the replay backend needs a samples file");
+    fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
   // The simulated rig stands at the estimator's site.
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
   try {
     sim::validate(c.sim.options);
   } catch (const std::invalid_argument& e) {
-    fail(file, root["sim"], "sim", e.what());
+    fail(file, section(root, "sim"), "sim", e.what());
   }
   return c;
 }
 
-DaemonConfig load_daemon_config(const std::string& path) { return parse_daemon_config(read_file(path), path); }
+DaemonConfig load_daemon_config(const std::string& path) {
+  DaemonConfig c = parse_daemon_config(read_file(path), path);
+  c.source_is_file = true;
+  return c;
+}
 
 std::vector<std::string> describe(const DaemonConfig& c) {
   const char* sensors = c.sensors == SensorBackendKind::kReplay ? "replay" : "sim";

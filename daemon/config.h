@@ -58,6 +58,7 @@ struct LoggingConfig {
 
 struct DaemonConfig {
   std::string source = "(defaults)";  // the file it came from
+  bool source_is_file = false;        // false: built-in text (SIGHUP cannot re-read it)
   SensorBackendKind sensors = SensorBackendKind::kSim;
   MotorBackendKind motor = MotorBackendKind::kSim;
   SimConfig sim;

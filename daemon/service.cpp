@@ -53,6 +53,22 @@ Backends make_backends(const DaemonConfig& c) {
   return b;
 }
 
+/// SIGHUP: the logging section of the config file again (the embedded config has no file:
+/// the log is reopened with the same settings).
+void reload_logging(const DaemonConfig& config, Logging& logging, spdlog::logger& log) {
+  LoggingConfig next = config.logging;
+  if (config.source_is_file) {
+    try {
+      next = load_daemon_config(config.source).logging;
+    } catch (const std::exception& e) {
+      log.error("SIGHUP: {}; logging unchanged", e.what());
+      return;
+    }
+  }
+  logging.reopen(next);
+  log.info("SIGHUP: log reopened, level {}", next.level);
+}
+
 std::string status_text(Mode m, bool shm) {
   return fmt::format("mode {}, bus {}", mode_name(m), shm ? "shared memory" : "UDP");
 }
@@ -110,13 +126,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     while (signals.terminate.load() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
       if (signals.hangup.exchange(false)) {
-        try {
-          const DaemonConfig fresh = load_daemon_config(config.source);
-          logging.reopen(fresh.logging);
-          log->info("SIGHUP: log reopened, level {}", fresh.logging.level);
-        } catch (const std::exception& e) {
-          log->error("SIGHUP: config not reloaded, logging unchanged: {}", e.what());
-        }
+        reload_logging(config, logging, *log);
       }
       if (!ready && fusion.running()) {
         ready = true;
@@ -145,7 +155,13 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     }
     if (const int sig = signals.terminate.load(); sig != 0) log->info("{}: shutting down", strsignal(sig));
     notify::stopping();
-    logging.get("motor")->info(motor.stop_tables(1.0) ? "tables stopped" : "tables stop NOT confirmed within 1 s");
+    if (motor.stop_tables(1.0)) {
+      logging.get("motor")->info("tables stopped");
+    } else if (sensors.finished()) {
+      logging.get("motor")->info("tables stop requested (the sensor data has ended; no confirmation possible)");
+    } else {
+      logging.get("motor")->error("tables stop NOT confirmed within 1 s");
+    }
     sensors.stop();
     fusion.stop();
     motor.stop();

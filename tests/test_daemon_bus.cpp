@@ -204,6 +204,12 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   EXPECT_EQ(ctl(config, "mode alignment", out, err), 1);
   EXPECT_NE(err.find("moving"), std::string::npos) << err;
 
+  // SIGHUP reopens the log with the file's level
+  ASSERT_EQ(::kill(daemon_.pid(), SIGHUP), 0);
+  EXPECT_TRUE(eventually(5.0, [&] {
+    return daemon_log().find("SIGHUP: log reopened, level info") != std::string::npos;
+  })) << daemon_log();
+
   // WHEN SIGTERM arrives while a subscriber watches the health
   twinspin::testing::Child health(
       {tool_path("twinspinctl").string(), "--config", config, "--timeout", "10", "echo", "health", "--json"},

@@ -54,6 +54,9 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
   EXPECT_NE(error_of("sensors:\n  backend: hardware\n").find("not built yet (issue 6)"), std::string::npos);
   EXPECT_NE(error_of("dds:\n  domain_id: 3\n  command_domain_id: 3\n").find("dds.command_domain_id"),
             std::string::npos);
+  EXPECT_NE(error_of("estimator:\n  site:\n    latitude_deg: 89.5\n").find("x.yaml:1: key 'sim': lat"),
+            std::string::npos)
+      << error_of("estimator:\n  site:\n    latitude_deg: 89.5\n");
   EXPECT_NE(error_of("sim:\n  dropouts: [{imu: c, from_s: 1, duration_s: 1}]\n").find("sim.dropouts[0].imu"),
             std::string::npos);
 }

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools iceoryx libiceoryx-binding-c-dev
-  libgpiod-dev libsystemd-dev systemd
+  libgpiod-dev libsystemd-dev systemd iproute2
 )
 
 missing=()

@@ -1,15 +1,18 @@
 #!/usr/bin/env bash
-# The README's two quick-start commands.
-#   tools/quickstart.sh run    install what is missing, build, run the paper scenario on the
-#                              simulator and print the accuracy table
+# The README's quick-start commands.
+#   tools/quickstart.sh run    install what is missing, build, start RouDi and twinspind on the
+#                              simulator (real time) and show `twinspinctl monitor` (Ctrl-C ends
+#                              everything cleanly)
+#   tools/quickstart.sh demo   install what is missing, build, run the paper scenario offline
+#                              (simulate -> replay -> evaluate) and print the accuracy table
 #   tools/quickstart.sh test   install what is missing, build (warnings are errors), run ctest
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cmd=${1:-}
 case "$cmd" in
-  run|test) ;;
-  *) echo "usage: $0 run|test" >&2; exit 2 ;;
+  run|demo|test) ;;
+  *) echo "usage: $0 run|demo|test" >&2; exit 2 ;;
 esac
 
 tools/install-deps.sh
@@ -19,6 +22,34 @@ if [ "$cmd" = test ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTWINSPIN_WERROR=ON
   cmake --build build -j "$jobs"
   ctest --test-dir build --output-on-failure -j "$jobs"
+elif [ "$cmd" = run ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake --build build -j "$jobs" --target twinspind twinspinctl
+  logs=$(mktemp -d)
+  roudi_pid="" daemon_pid=""
+  cleanup() {
+    # The daemon first (it closes DDS cleanly), then RouDi (which SIGTERMs its clients).
+    [ -n "$daemon_pid" ] && kill -TERM "$daemon_pid" 2>/dev/null && wait "$daemon_pid" || true
+    [ -n "$roudi_pid" ] && kill -TERM "$roudi_pid" 2>/dev/null && wait "$roudi_pid" || true
+    echo "== logs in $logs"
+  }
+  trap cleanup EXIT
+  # setsid: Ctrl-C reaches the monitor only; cleanup() stops the others in order.
+  # A live RouDi is bound to /tmp/roudi (a stale socket file is not listed by ss).
+  if ss -x -a 2>/dev/null | grep -q ' /tmp/roudi '; then
+    echo "== RouDi is already running: using it"
+  else
+    echo "== starting RouDi (iox-roudi -c config/roudi.toml)"
+    setsid iox-roudi -c config/roudi.toml >"$logs/roudi.log" 2>&1 &
+    roudi_pid=$!
+    sleep 1
+  fi
+  echo "== starting twinspind on the simulator (config/sim.yaml); log: $logs/twinspind.log"
+  setsid build/daemon/twinspind --config config/sim.yaml >"$logs/twinspind.log" 2>&1 &
+  daemon_pid=$!
+  sleep 1
+  echo "== twinspinctl monitor (Ctrl-C ends; in another terminal: build/tools/twinspinctl mode alignment --heading-deg 0)"
+  build/tools/twinspinctl monitor || true
 else
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
   cmake --build build -j "$jobs" --target twinspin-sim twinspin-replay twinspin-eval
