@@ -9,7 +9,9 @@
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "daemon/fusion_core.h"
+#include "daemon/replay_backend.h"
 #include "daemon/sim_backend.h"
+#include "sensors/csv/samples_csv.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
@@ -144,4 +146,28 @@ TEST(SimBackend, StoppedTablesHoldTheirAnglesAndRestartFromThere) {
   EXPECT_NEAR(s.enc_a, held_a, 0.01);  // continuous: a few counts from the held angle
   ASSERT_TRUE(sensors.read(s, stamp));
   EXPECT_NE(s.enc_a, held_a);
+}
+
+TEST(ReplayBackend, ASamplesFileGivesTheSameOutputsAsTheSimulatorThatWroteIt) {
+  const DaemonConfig c = sim_config(20.0, 0.0);
+  const std::string file = ::testing::TempDir() + "replay_backend_" + std::to_string(::getpid()) + ".samples.csv";
+  {
+    sim::RigSimulator rig(c.sim.options);
+    csv::SamplesWriter w(file);
+    SyncedSample s;
+    TruthRow truth;
+    while (rig.next(s, truth)) w.write(s);
+    w.close();
+  }
+  Recorder from_sim, from_file;
+  run_sim(c, from_sim, [](auto&, auto&) {});
+  ReplaySensors replay({file, 0.0});
+  FusionCore core(c.estimator, c.publish, modes(c), from_file);
+  SyncedSample s;
+  std::int64_t stamp = 0;
+  while (replay.read(s, stamp)) core.on_sample(s, stamp);
+  std::remove(file.c_str());
+  ASSERT_EQ(from_file.attitudes.size(), from_sim.attitudes.size());
+  for (std::size_t i = 0; i < from_sim.attitudes.size(); ++i)
+    for (int k = 0; k < 4; ++k) ASSERT_EQ(from_file.attitudes[i].q_b_n[k], from_sim.attitudes[i].q_b_n[k]) << i;
 }
