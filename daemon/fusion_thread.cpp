@@ -98,7 +98,11 @@ void FusionThread::run() {
       gnss_reader_.take([&](const twinspin_bus_GnssFix&) { core_.gnss_fix(monotonic_ns()); });
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
     } catch (const bus::DdsError& e) {
-      deps_.log->error("{}", e.what());
+      deps_.log->error("{}", e.what());  // one message lost; the bus stays up
+    } catch (const std::exception& e) {
+      deps_.log->error("fusion failed: {}", e.what());
+      failed_.store(true);
+      return;
     }
   }
 }

@@ -59,6 +59,8 @@ class FusionThread {
   [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
   /// True once the filter has processed a sample.
   [[nodiscard]] bool running() const { return running_.load(); }
+  /// True when the thread ended on an error (logged).
+  [[nodiscard]] bool failed() const { return failed_.load(); }
   /// The current mode (any thread).
   [[nodiscard]] Mode mode() const { return mode_.load(); }
   [[nodiscard]] const DdsOutputs& outputs() const { return outputs_; }
@@ -78,7 +80,7 @@ class FusionThread {
   bus::Reader<twinspin_bus_Command> command_reader_;
   bus::Writer<twinspin_bus_CommandReply> reply_writer_;
   bus::Reader<twinspin_bus_GnssFix> gnss_reader_;
-  std::atomic<bool> stop_{false}, running_{false};
+  std::atomic<bool> stop_{false}, running_{false}, failed_{false};
   std::atomic<Mode> mode_{Mode::kAlignment};
   Heartbeat beat_;
   std::int64_t start_ns_ = 0, last_health_ns_ = 0;

@@ -20,12 +20,16 @@ void MotorThread::stop() {
 }
 
 bool MotorThread::stop_tables(double timeout_s) {
-  want_running_.store(false);
-  backend_.set_running(false);
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (backend_.running() && std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  return !backend_.running();
+  want_running_.store(false);  // the motor thread applies it within one period
+  const auto wait = [&](double s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(s);
+    while (backend_.running() && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    return !backend_.running();
+  };
+  if (wait(timeout_s / 2)) return true;
+  backend_.set_running(false);  // the motor thread did not: tell the backend directly
+  return wait(timeout_s / 2);
 }
 
 void MotorThread::run() {

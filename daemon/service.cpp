@@ -122,6 +122,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     const double wd_interval = notify::watchdog_interval_s();
     bool ready = false;
     Mode last_mode = Mode::kAlignment;
+    bool was_progressing = true;
     auto last_watchdog = std::chrono::steady_clock::now() - std::chrono::hours(1);
     while (signals.terminate.load() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -146,7 +147,20 @@ int run_service(const DaemonConfig& config, Signals& signals) {
         notify::watchdog();
         last_watchdog = now;
       }
-      if (!progressing && ready) log->warn("a thread makes no progress: WATCHDOG=1 withheld");
+      if (ready && progressing != was_progressing) {
+        if (progressing) {
+          log->info("all threads progress again: WATCHDOG=1 resumed");
+        } else {
+          log->warn(
+              "a thread makes no progress (sensor {:.1f} s, motor {:.1f} s, fusion {:.1f} s): WATCHDOG=1 withheld",
+              sensors.heartbeat().age_s(), motor.heartbeat().age_s(), fusion.heartbeat().age_s());
+        }
+        was_progressing = progressing;
+      }
+      if (fusion.failed()) {
+        exit_code = 1;
+        break;
+      }
       if (sensors.finished()) {
         exit_code = sensors.failed() ? 1 : 0;
         log->info("the sensor backend {}: shutting down", sensors.failed() ? "failed" : "has no more data");
