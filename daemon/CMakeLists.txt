@@ -20,4 +20,14 @@ target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twins
 
 add_executable(twinspind twinspind.cpp)
 target_link_libraries(twinspind PRIVATE twinspin_daemon)
-install(TARGETS twinspind RUNTIME DESTINATION bin)
+include(GNUInstallDirs)
+install(TARGETS twinspind RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The units expect /usr/bin and /etc/twinspin: a package maps <prefix>/etc to /etc.
+install(FILES ${PROJECT_SOURCE_DIR}/config/twinspin.yaml ${PROJECT_SOURCE_DIR}/config/sim.yaml
+              ${PROJECT_SOURCE_DIR}/config/roudi.toml ${PROJECT_SOURCE_DIR}/config/cyclonedds-shm.xml
+              ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml
+        DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/twinspin)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspind.service ${PROJECT_SOURCE_DIR}/systemd/twinspin-roudi.service
+        DESTINATION lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspin.sysusers.conf DESTINATION lib/sysusers.d
+        RENAME twinspin.conf)

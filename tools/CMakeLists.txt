@@ -11,3 +11,4 @@ foreach(src ${TWINSPIN_TOOL_SOURCES})
 endforeach()
 # twinspinctl talks to the daemon over DDS (daemon/bus).
 target_link_libraries(twinspinctl PRIVATE twinspin_daemon)
+install(TARGETS twinspinctl RUNTIME DESTINATION bin)

@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/statvfs.h>
 
 #include "daemon/bus/transport.h"
 #include "tests/support/tool_runner.h"
@@ -60,6 +61,12 @@ class DaemonTest : public ToolTest {
 
   void start_roudi() {
     ASSERT_FALSE(bus::roudi_running()) << "a RouDi is already running on this machine; these tests start their own";
+    // RouDi reserves ~68 MB in /dev/shm (iceoryx_mgmt is sized at iceoryx's build time);
+    // a container's default 64 MB /dev/shm is too small (docker run --shm-size=256m).
+    struct statvfs shm {};
+    ASSERT_EQ(::statvfs("/dev/shm", &shm), 0);
+    ASSERT_GT(static_cast<double>(shm.f_bavail) * static_cast<double>(shm.f_frsize), 80e6)
+        << "/dev/shm has less than 80 MB free: RouDi cannot reserve its shared memory";
     roudi_ = Child({"/usr/bin/iox-roudi", "-c", fmt::format("{}/config/roudi.toml", TWINSPIN_SOURCE_DIR)},
                    path("roudi.out"), path("roudi.err"));
     ASSERT_TRUE(eventually(10.0, [] { return bus::roudi_running(); })) << slurp(path("roudi.err"));
