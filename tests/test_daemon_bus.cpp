@@ -228,3 +228,55 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   EXPECT_EQ(ctl(config, "--timeout 1 mode autonomous", out, err), 2);
   EXPECT_NE(err.find("no twinspind"), std::string::npos) << err;
 }
+
+TEST_F(DaemonBus, ImuADropoutOnTheBusAttitudeContinuesHealthShowsItFilterResumes) {
+  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
+  // GIVEN IMU A missing from 15 s to 25 s of simulated time, at 10x real time, Health at 10 Hz
+  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 10"},
+                                           {R"(duration_s: \d+)", "duration_s: 2000"},
+                                           {R"(dropouts: \[\])", "dropouts: [{imu: a, from_s: 15, duration_s: 10}]"},
+                                           {R"(health_hz: \d+)", "health_hz: 10"},
+                                           {R"(attitude_hz: \d+)", "attitude_hz: 20"}});
+  twinspin::testing::Child health({tool_path("twinspinctl").string(), "--config", config, "--timeout", "20", "echo",
+                                   "health", "--json", "--count", "45"},
+                                  path("health.out"), path("health.err"));
+  twinspin::testing::Child attitude({tool_path("twinspinctl").string(), "--config", config, "--timeout", "20", "echo",
+                                     "attitude", "--json", "--count", "700"},
+                                    path("attitude.out"), path("attitude.err"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  start_daemon(config);
+  ASSERT_TRUE(daemon_ready(5.0)) << daemon_log();
+  ASSERT_EQ(health.wait(30.0), 0) << slurp(path("health.err"));
+  ASSERT_EQ(attitude.wait(30.0), 0) << slurp(path("attitude.err"));
+  // THEN the attitude kept coming through the gap at its rate (20 Hz: 200 in 10 s)
+  std::size_t in_gap = 0;
+  for (const auto& line : lines_of(slurp(path("attitude.out")))) {
+    const double t = twinspin::testing::json_value(line, "t");
+    if (t > 15.0 && t < 25.0) ++in_gap;
+  }
+  EXPECT_GT(in_gap, 190u);
+  // AND Health showed IMU A lost in the gap, ok after it, with the pseudo-measurement
+  // updates stalled in the gap and growing again after it
+  double pseudo_in_gap_first = -1, pseudo_in_gap_last = -1, pseudo_after = -1, pseudo_end = -1;
+  bool lost = false, ok_after = false;
+  for (const auto& line : lines_of(slurp(path("health.out")))) {
+    const double t = twinspin::testing::json_value(line, "t");
+    const double pseudo = twinspin::testing::json_value(line, "pseudo_updates");
+    const std::string imu_a = line.substr(line.find("\"imu_a\""), 40);
+    if (t > 16.0 && t < 24.5) {
+      lost = lost || imu_a.find("\"lost\"") != std::string::npos;
+      if (pseudo_in_gap_first < 0) pseudo_in_gap_first = pseudo;
+      pseudo_in_gap_last = pseudo;
+    }
+    if (t > 27.0) {
+      ok_after = ok_after || imu_a.find("\"ok\"") != std::string::npos;
+      if (pseudo_after < 0) pseudo_after = pseudo;
+      pseudo_end = pseudo;
+    }
+  }
+  EXPECT_TRUE(lost);
+  EXPECT_TRUE(ok_after);
+  EXPECT_LT(pseudo_in_gap_last - pseudo_in_gap_first, 50.0);
+  EXPECT_GT(pseudo_end - pseudo_after, 500.0);
+  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
+}
