@@ -55,9 +55,10 @@ std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
       {"topic_prefix",
        [&](auto& n, auto& k) {
          d.topic_prefix = text(file, n, k);
-         for (char c : d.topic_prefix)
+         for (char c : d.topic_prefix) {
            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_'))
              fail(file, n, k, fmt::format("'{}': only letters, digits, '_' and '/' are allowed", d.topic_prefix));
+         }
        }},
       {"shared_memory",
        [&](auto& n, auto& k) {
@@ -95,9 +96,10 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
          [&](auto& n, auto& k) {
            walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
                                 const std::string b = choice(file, v, kk, {"sim", "replay", "hardware"});
-                                if (b == "hardware")
+                                if (b == "hardware") {
                                   fail(file, v, kk,
                                        "the hardware backend is not built yet (issue 6); use sim or replay");
+                                }
                                 c.sensors = b == "replay" ? SensorBackendKind::kReplay : SensorBackendKind::kSim;
                               }}});
          }},
@@ -154,9 +156,10 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                 {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
                  {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
          }}});
-  if (c.dds.domain_id == c.dds.command_domain_id)
+  if (c.dds.domain_id == c.dds.command_domain_id) {
     fail(file, section(root, "dds"), "dds.command_domain_id",
          "must differ from dds.domain_id (commands never use shared memory)");
+  }
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
   // The simulated rig stands at the estimator's site.

@@ -37,7 +37,7 @@ void FusionCore::restart(double heading) {
 
 double FusionCore::mean_nis() const {
   const EstimatorStats& st = estimator_->stats();
-  const double n = static_cast<double>(pseudo_before_ + st.pseudo_updates);
+  const auto n = static_cast<double>(pseudo_before_ + st.pseudo_updates);
   return n > 0 ? (nis_before_ + st.nis_sum) / n : 0.0;
 }
 

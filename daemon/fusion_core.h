@@ -57,7 +57,7 @@ class FusionCore {
     std::uint64_t samples = 0, invalid = 0;
     double last_valid_t = -1e300, last_invalid_t = -1e300;
   };
-  void track(ImuTrack& imu, bool valid, double t);
+  static void track(ImuTrack& imu, bool valid, double t);
 
   EstimatorOptions options_;
   PublishConfig publish_;

@@ -128,9 +128,10 @@ void FusionThread::handle_commands() {
                                   r.reason));
     twinspin_bus_CommandReply reply{};
     reply.request_id = c.request_id;
-    reply.client = const_cast<char*>(client.c_str());
+    // The C type has char* fields; dds_write only reads them.
+    reply.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
     reply.accepted = r.accepted;
-    reply.reason = const_cast<char*>(r.reason.c_str());
+    reply.reason = const_cast<char*>(r.reason.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
     reply.mode = bus::to_bus(core_.mode());
     reply_writer_.write(reply);
   });

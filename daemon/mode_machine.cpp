@@ -31,9 +31,10 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
   if (cmd.name == "mode.alignment") {
     if (cmd.has_heading && !(std::isfinite(cmd.heading) && std::abs(cmd.heading) <= 2.0 * std::numbers::pi))
       return refuse(fmt::format("heading must be a finite angle within +-360 deg, got {} rad", cmd.heading));
-    if (est.body_rate > options_.still_rate)
+    if (est.body_rate > options_.still_rate) {
       return refuse(fmt::format("the vehicle is moving ({:.3g} deg/s > {:.3g} deg/s): alignment needs it still",
                                 est.body_rate / kDeg, options_.still_rate / kDeg));
+    }
     gnss_requested_ = false;
     r.restart_alignment = true;
     r.heading = cmd.has_heading ? cmd.heading : options_.default_heading;
@@ -49,9 +50,10 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
   if (cmd.name == "mode.gnss_aided") {
     if (est.mode == Mode::kAlignment)
       return refuse(fmt::format("alignment not finished ({:.3g} s of levelling to go)", est.level_remaining_s));
-    if (!fixes_fresh(now_ns))
+    if (!fixes_fresh(now_ns)) {
       return refuse(
           fmt::format("no GNSS fix in the last {:.3g} s ({} received so far)", options_.gnss_timeout_s, fixes_));
+    }
     gnss_requested_ = true;
     return accept(
         "gnss_aided: fixes arrive and are counted; fusing them is a later issue, the attitude is the autonomous one");

@@ -20,6 +20,7 @@ namespace twinspin::daemon {
 
 namespace {
 
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): for the signal handler
 Signals* g_signals = nullptr;
 
 extern "C" void on_signal(int sig) {

@@ -45,7 +45,8 @@ class SimSensors final : public SensorBackend {
 class SimMotor final : public MotorBackend {
  public:
   explicit SimMotor(std::shared_ptr<SimRig> rig) : rig_(std::move(rig)) {}
-  void drive(double, double, double, double) override {}  // the simulated tables follow the same law
+  void drive(double /*phi_a*/, double /*rate_a*/, double /*phi_b*/, double /*rate_b*/) override {
+  }  // the simulated tables follow the same law
   void set_running(bool running) override { rig_->tables_requested.store(running); }
   [[nodiscard]] bool running() const override { return rig_->tables_running.load(); }
   [[nodiscard]] std::uint64_t faults() const override { return 0; }
@@ -58,7 +59,7 @@ class SimMotor final : public MotorBackend {
 /// No motors (a rig whose tables are driven elsewhere, or a replay).
 class NoMotor final : public MotorBackend {
  public:
-  void drive(double, double, double, double) override {}
+  void drive(double /*phi_a*/, double /*rate_a*/, double /*phi_b*/, double /*rate_b*/) override {}
   void set_running(bool running) override { running_ = running; }
   [[nodiscard]] bool running() const override { return running_; }
   [[nodiscard]] std::uint64_t faults() const override { return 0; }

@@ -18,8 +18,9 @@
 
 namespace twinspin::daemon {
 
+// The indices sit on cache lines of their own (the padding is wanted).
 template <class T>
-class SpscQueue {
+class SpscQueue {  // NOLINT(clang-analyzer-optin.performance.Padding)
   static_assert(std::is_copy_assignable_v<T> && std::is_trivially_destructible_v<T>,
                 "SpscQueue items are plain values");
 

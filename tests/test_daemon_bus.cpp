@@ -49,8 +49,8 @@ std::string raw_command(const bus::BusOptions& o, const std::string& client, con
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   twinspin_bus_Command c{};
   c.request_id = 4242;
-  c.client = const_cast<char*>(client.c_str());
-  c.name = const_cast<char*>(name.c_str());
+  c.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast): C type
+  c.name = const_cast<char*>(name.c_str());      // NOLINT(cppcoreguidelines-pro-type-const-cast): C type
   w.write(c);
   std::string reason;
   eventually(5.0, [&] {

@@ -1,6 +1,7 @@
 // The systemd notify protocol as twinspind speaks it, received on a socket of the test's
 // own (NOTIFY_SOCKET): READY=1 with STATUS once the filter runs, WATCHDOG=1 while the
 // threads progress, STATUS on a mode change, STOPPING=1 at SIGTERM.
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -17,12 +18,13 @@ namespace {
 
 class NotifySocket {
  public:
-  NotifySocket() : path_(fmt::format("/tmp/twinspin_notify_{}", getpid())) {
+  NotifySocket()
+      : path_(fmt::format("/tmp/twinspin_notify_{}", getpid())), fd_(socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0)) {
     unlink(path_.c_str());
-    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK, 0);
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
     std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path_.c_str());
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): the sockets API takes sockaddr*
     ok_ = bind(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0;
   }
   ~NotifySocket() {
@@ -50,9 +52,7 @@ class NotifySocket {
 };
 
 bool any_contains(const std::vector<std::string>& msgs, const std::string& what) {
-  for (const auto& m : msgs)
-    if (m.find(what) != std::string::npos) return true;
-  return false;
+  return std::ranges::any_of(msgs, [&](const std::string& m) { return m.find(what) != std::string::npos; });
 }
 
 }  // namespace

@@ -43,6 +43,7 @@ TEST(Transport, RoudiProbeTellsALiveSocketFromAStaleFile) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", p.c_str());
+  // NOLINTNEXTLINE(cppcoreguidelines-pro-type-reinterpret-cast): the sockets API takes sockaddr*
   ASSERT_EQ(bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
   EXPECT_TRUE(bus::roudi_running(p));  // bound: alive
   close(fd);

@@ -24,7 +24,7 @@ struct Recorder final : Outputs {
   std::size_t samples = 0;
   void attitude(const twinspin_bus_Attitude& a) override { attitudes.push_back(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { errors.push_back(e); }
-  void sample(const twinspin_bus_SyncedSample&) override { ++samples; }
+  void sample(const twinspin_bus_SyncedSample& /*s*/) override { ++samples; }
 };
 
 DaemonConfig sim_config(double duration_s, double time_scale) {

@@ -28,8 +28,9 @@ constexpr int kExitRefused = 1;
 constexpr int kExitNoDaemon = 2;
 constexpr int kExitUsage = 3;
 
+// NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): set by the signal handler
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+extern "C" void on_signal(int /*unused*/) { g_stop.store(true); }
 
 using Clock = std::chrono::steady_clock;
 
@@ -140,8 +141,9 @@ int send_mode(const bus::BusOptions& o, const std::string& name, std::optional<d
   const auto request_id = static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
   twinspin_bus_Command c{};
   c.request_id = request_id;
-  c.client = const_cast<char*>(client.c_str());
-  c.name = const_cast<char*>(name.c_str());
+  // The C type has char* fields; dds_write only reads them.
+  c.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  c.name = const_cast<char*>(name.c_str());      // NOLINT(cppcoreguidelines-pro-type-const-cast)
   c.has_heading = heading_deg.has_value();
   c.heading_rad = heading_deg ? *heading_deg * kDeg : 0.0;
   writer.write(c);
@@ -311,9 +313,10 @@ int run(int argc, char** argv) {
     if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
     if (topic == "attitude")
       return echo_topic<twinspin_bus_Attitude>(o, &bus::DataDomain::attitude, json, count, timeout_s, attitude_text);
-    if (topic == "estimates")
+    if (topic == "estimates") {
       return echo_topic<twinspin_bus_ErrorEstimates>(o, &bus::DataDomain::estimates, json, count, timeout_s,
                                                      estimates_text);
+    }
     if (topic == "health")
       return echo_topic<twinspin_bus_Health>(o, &bus::DataDomain::health, json, count, timeout_s, health_text);
     return echo_topic<twinspin_bus_SyncedSample>(o, &bus::DataDomain::samples, json, count, timeout_s, sample_text);

@@ -9,9 +9,10 @@ TransportDecision decide_transport(const TransportOptions& o) {
     d.shared_memory = true;
     return d;
   }
-  if (o.shared_memory == SharedMemory::kOn)
+  if (o.shared_memory == SharedMemory::kOn) {
     throw DdsError(std::string("dds.shared_memory is on but RouDi is not running (no listener on ") + kRoudiSocket +
                    "): start iox-roudi (twinspin-roudi.service) or set dds.shared_memory: auto");
+  }
   d.warning = std::string("RouDi is not running (no listener on ") + kRoudiSocket +
               "): the data topics use UDP on loopback instead of shared memory";
   return d;

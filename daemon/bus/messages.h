@@ -31,9 +31,9 @@ inline constexpr QosSpec kStreamQos{true, 16};
 inline constexpr QosSpec kCommandQos{true, 16};
 
 std::uint8_t to_bus(Mode m);
-std::string_view mode_text(std::uint8_t bus_mode);
-std::string_view device_text(std::uint8_t state);
-std::string_view bank_text(std::uint8_t status);
+std::string_view mode_text(std::uint8_t m);
+std::string_view device_text(std::uint8_t s);
+std::string_view bank_text(std::uint8_t s);
 
 /// omega_nb_b: body rate against n (rad/s), computed by the caller.
 twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,

@@ -4,13 +4,13 @@
 #pragma once
 
 #include <chrono>
+#include <csignal>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
 
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,21 +20,8 @@ namespace twinspin::tools {
 class Child {
  public:
   Child() = default;
-  Child(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::setpgid(0, 0);
-      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(out, 1);
-      ::dup2(err, 2);
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
+  Child(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path)
+      : pid_(spawn(argv, out_path, err_path)) {}
   ~Child() { stop(5.0); }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
@@ -83,6 +70,27 @@ class Child {
   [[nodiscard]] pid_t pid() const { return pid_; }
 
  private:
+  static pid_t spawn(const std::vector<std::string>& argv, const std::string& out_path, const std::string& err_path) {
+    // Everything that allocates happens before fork(): the parent may have other threads.
+    std::vector<char*> args;
+    args.reserve(argv.size() + 1);
+    // execv takes char* const[]; it does not write them.
+    for (const auto& a : argv)
+      args.push_back(const_cast<char*>(a.c_str()));  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+    args.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::setpgid(0, 0);
+      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(out, 1);
+      ::dup2(err, 2);
+      ::execv(args[0], args.data());
+      ::_exit(127);
+    }
+    return pid;
+  }
+
   pid_t pid_ = -1;
   int status_ = 0;
 };
