@@ -1,17 +1,24 @@
 #include "tools/lib/estimator_config.h"
 
-#include <cmath>
-#include <fstream>
-#include <functional>
 #include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tools/lib/yaml_fields.h"
+
 namespace twinspin::tools {
+
+using yaml::boolean;
+using yaml::choice;
+using yaml::Handler;
+using yaml::number;
+using yaml::vec3;
+using yaml::walk;
 
 namespace {
 
@@ -30,12 +37,11 @@ using yaml::walk;
 }  // namespace
 
 EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std::string& file, EstimatorOptions base) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError(fmt::format("{}:{}: {}", file, e.mark.line + 1, e.msg));
-  }
+  return parse_estimator_node(yaml::parse(yaml_text, file), file, "", std::move(base));
+}
+
+EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string& file, const std::string& prefix,
+                                      EstimatorOptions base) {
   if (root.IsNull()) return base;
   ErrorFilterOptions& f = base.filter;
   const std::map<std::string, Handler> filter = {
@@ -131,7 +137,7 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
       {"collapse_time_s", [&](auto& n, auto& k) { b.collapse_time = number(file, n, k, 0.01, 3600.0); }},
       {"locked_effective_count", [&](auto& n, auto& k) { b.locked_effective_count = number(file, n, k, 1.0, 32.0); }},
   };
-  walk(file, root, "",
+  walk(file, root, prefix,
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
         {"bank",
          [&](const YAML::Node& n, const std::string& k) {
@@ -155,11 +161,7 @@ EstimatorOptions parse_estimator_config(const std::string& yaml_text, const std:
 }
 
 EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_estimator_config(ss.str(), path, base);
+  return parse_estimator_config(yaml::read_file(path), path, base);
 }
 
 namespace {

@@ -71,8 +71,9 @@ std::string choice(const std::string& file, const YAML::Node& n, const std::stri
   fail(file, n, key, fmt::format("'{}' is not one of: {}", v, list));
 }
 
-std::string text(const std::string& file, const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar() || n.Scalar().empty()) fail(file, n, key, "expected a non-empty string");
+std::string text(const std::string& file, const YAML::Node& n, const std::string& key, bool allow_empty) {
+  if (!n.IsScalar() || (!allow_empty && n.Scalar().empty()))
+    fail(file, n, key, allow_empty ? "expected a string" : "expected a non-empty string");
   return n.Scalar();
 }
 

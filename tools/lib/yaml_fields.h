@@ -33,8 +33,8 @@ bool boolean(const std::string& file, const YAML::Node& n, const std::string& ke
 Vec3 vec3(const std::string& file, const YAML::Node& n, const std::string& key, double lo, double hi);
 std::string choice(const std::string& file, const YAML::Node& n, const std::string& key,
                    const std::vector<std::string>& allowed);
-/// A non-empty string.
-std::string text(const std::string& file, const YAML::Node& n, const std::string& key);
+/// A string; empty only when allow_empty.
+std::string text(const std::string& file, const YAML::Node& n, const std::string& key, bool allow_empty = false);
 /// A list of `size` words (size 0: any length >= 1).
 std::vector<std::string> words(const std::string& file, const YAML::Node& n, const std::string& key,
                                std::size_t size = 0);

@@ -1,0 +1,120 @@
+// Helpers for the daemon's end-to-end tests: a RouDi of the test's own (started with
+// config/roudi.toml, always stopped with SIGTERM so it cleans up), twinspind as a child
+// process (stopped with SIGTERM, killed only if it does not exit), and a configuration
+// derived from config/sim.yaml with the test's own domain ids and topic prefix, so tests
+// running in parallel do not see each other's topics.
+//
+// iceoryx 2.0 has one RouDi per machine: every test that starts or needs its absence
+// holds the ctest RESOURCE_LOCK "roudi" (tests/CMakeLists.txt, test_daemon_*).
+#pragma once
+
+#include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/statvfs.h>
+
+#include "daemon/bus/transport.h"
+#include "tests/support/tool_runner.h"
+#include "tools/lib/child_process.h"
+
+#ifndef TWINSPIN_DAEMON_PATH
+#error "TWINSPIN_DAEMON_PATH must be defined (tests/CMakeLists.txt)"
+#endif
+
+namespace twinspin::testing {
+
+using tools::Child;
+
+/// Polls until pred() or the timeout; true when pred() became true.
+template <class Pred>
+bool eventually(double timeout_s, Pred&& pred) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < until) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return pred();
+}
+
+/// Fixture: a temp dir (ToolTest), the test's own domain ids and prefix, RouDi and
+/// twinspind on demand.
+class DaemonTest : public ToolTest {
+ protected:
+  void SetUp() override {
+    ToolTest::SetUp();
+    domain_ = 2 + 2 * static_cast<int>(::getpid() % 100);
+    // fmt rather than "t" + ...: GCC 12 warns falsely (-Wrestrict) on string concatenation.
+    prefix_ = fmt::format("t{}/", ::getpid());
+  }
+  void TearDown() override {
+    daemon_.stop(10.0);
+    stop_roudi();
+    ToolTest::TearDown();
+  }
+
+  void start_roudi() {
+    ASSERT_FALSE(bus::roudi_running()) << "a RouDi is already running on this machine; these tests start their own";
+    // RouDi reserves ~68 MB in /dev/shm (iceoryx_mgmt is sized at iceoryx's build time);
+    // a container's default 64 MB /dev/shm is too small (docker run --shm-size=256m).
+    struct statvfs shm {};
+    ASSERT_EQ(::statvfs("/dev/shm", &shm), 0);
+    ASSERT_GT(static_cast<double>(shm.f_bavail) * static_cast<double>(shm.f_frsize), 80e6)
+        << "/dev/shm has less than 80 MB free: RouDi cannot reserve its shared memory";
+    roudi_ = Child({"/usr/bin/iox-roudi", "-c", fmt::format("{}/config/roudi.toml", TWINSPIN_SOURCE_DIR)},
+                   path("roudi.out"), path("roudi.err"));
+    ASSERT_TRUE(eventually(10.0, [] { return bus::roudi_running(); })) << slurp(path("roudi.err"));
+  }
+  void stop_roudi() {
+    if (roudi_.pid() > 0) {
+      EXPECT_EQ(roudi_.stop(10.0), 0) << "RouDi did not stop cleanly";
+    }
+  }
+
+  /// config/sim.yaml with this test's domain ids and prefix, then `edits` applied: each
+  /// pair replaces the first match of a regex (the key and the rest of its line).
+  std::string write_config(const std::vector<std::pair<std::string, std::string>>& edits,
+                           const std::string& name = "daemon.yaml") {
+    std::string text = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+    auto set = [&](const std::string& pattern, const std::string& replacement) {
+      const std::regex re(pattern);
+      EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in config/sim.yaml";
+      text = std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
+    };
+    set(R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_));
+    set(R"(command_domain_id: \d+)", fmt::format("command_domain_id: {}", domain_ + 1));
+    set(R"(topic_prefix: \S+)", fmt::format("topic_prefix: {}", prefix_));
+    for (const auto& [pattern, replacement] : edits) set(pattern, replacement);
+    const std::string p = path(name);
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  void start_daemon(const std::string& config) {
+    daemon_ = Child({TWINSPIN_DAEMON_PATH, "--config", config}, path("daemon.out"), path("daemon.err"));
+  }
+  std::string daemon_log() const { return slurp(path("daemon.err")); }
+  /// Waits until the daemon logged "ready".
+  bool daemon_ready(double timeout_s) {
+    return eventually(timeout_s,
+                      [&] { return daemon_log().find("ready: sensors and filter running") != std::string::npos; });
+  }
+
+  /// twinspinctl with the config; exit code, stdout, stderr.
+  int ctl(const std::string& config, const std::string& args, std::string& out, std::string& err) const {
+    return run("twinspinctl", fmt::format("--config '{}' {}", config, args), out, err);
+  }
+
+  int domain_ = 0;
+  std::string prefix_;
+  Child roudi_;
+  Child daemon_;
+};
+
+}  // namespace twinspin::testing
