@@ -17,6 +17,9 @@ sim:
   errors: true                  # Table 1 sensor errors (false: ideal sensors)
   dropouts: []                  # e.g. [{imu: a, from_s: 120, duration_s: 10}]: IMU reported missing
 estimator:                      # the keys of config/estimator.yaml
+  bank:
+    size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)
+    forgetting_time_s: 900      # let theta^ follow a change (temperature) within ~15 min
   attitude:
     level_duration_s: 10
   site:
