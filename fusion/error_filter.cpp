@@ -36,6 +36,7 @@ void accumulate(StepReport& rep, double innovation, double S) {
 
 // The updates keep only the lower triangle of P current (symmetric rank-1 updates at half
 // the cost); restore_symmetry() copies it to the upper one at the end of the step.
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha);
 
 // Scalar update with the cross-covariance vector s between the prediction error and the
 // measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
@@ -45,7 +46,7 @@ double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const F
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
-  P.selfadjointView<Eigen::Lower>().rankUpdate(c, -1.0 / S);
+  lower_rank1_update(P, c, -1.0 / S);
   accumulate(rep, innovation, S);
   return S;
 }
@@ -57,11 +58,18 @@ void state_update(FilterVec& x, FilterMat& P, int index, double innovation, doub
   c.tail(kNF - index) = P.col(index).tail(kNF - index);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
-  P.selfadjointView<Eigen::Lower>().rankUpdate(c, -1.0 / S);
+  lower_rank1_update(P, c, -1.0 / S);
   accumulate(rep, innovation, S);
 }
 
 void restore_symmetry(FilterMat& P) { P.triangularView<Eigen::StrictlyUpper>() = P.transpose(); }
+
+// P <- P + alpha c c^T on the lower triangle, column by column (contiguous axpys;
+// Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more than
+// the arithmetic at this size).
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha) {
+  for (int j = 0; j < kNF; ++j) P.col(j).tail(kNF - j) += (alpha * c(j)) * c.tail(kNF - j);
+}
 
 }  // namespace
 
