@@ -1,7 +1,7 @@
 // What the fusion thread does with each sample and each command, without threads or
 // DDS: the estimator (TwinEstimator: the single EKF or the grid bank, as
-// EstimatorOptions::bank selects; config/sim.yaml runs a bank of 16), the mode machine, the body rate, the per-IMU
-// health and the decimation of the outputs by sample time. Deterministic: the same
+// EstimatorOptions::bank selects; config/sim.yaml runs a bank of 16), the mode machine,
+// the body rate, the per-IMU health and the decimation of the outputs by sample time. Deterministic: the same
 // samples give the same outputs whatever the clock (virtual or real time).
 #pragma once
 
