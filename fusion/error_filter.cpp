@@ -185,7 +185,10 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
     // and N A_rows^T the corner where both meet.
     // Computed as P A_rows^T (P is symmetric): column-major matrix-vector products.
-    const Eigen::Matrix<double, kNF, kDynRows> Nt = P_ * m.A_rows.transpose();
+    // Five matrix-vector products: at this size Eigen's GEMM spends more on packing its
+    // operands than on the arithmetic.
+    Eigen::Matrix<double, kNF, kDynRows> Nt;
+    for (int i = 0; i < kDynRows; ++i) Nt.col(i).noalias() = P_ * m.A_rows.row(i).transpose();
     const Eigen::Matrix<double, kDynRows, kDynRows> corner = m.A_rows * Nt + m.Q_dyn;
     for (int i = 0; i < kDynRows; ++i) {
       P_.col(kDynIndex[i]) = Nt.col(i);
