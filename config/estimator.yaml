@@ -33,6 +33,13 @@ attitude:
   align_accelerometers: false              # fit both accelerometers' biases and the tilt while levelling (tables turning)
   accel_noise_mps2: 0.056                   # accelerometer white noise per sample at 100 Hz
   level_tilt_sigma_deg: 0.292               # 1-σ tilt after levelling: accelerometer bias / g (0.05 m/s²)
+alignment:                                  # when the alignment (MODEL.md §8) ends: still, level_duration_s gone, sigmas below
+  finish: auto                              # auto: by itself once the conditions hold | command: only on command
+  max_tilt_sigma_deg: 0.3                   # largest 1-σ of pitch and roll at the end
+  max_accel_bias_sigma_mps2: 0.05           # largest 1-σ of an accelerometer bias at the end (with align_accelerometers)
+  still_window_s: 2                         # stillness test window
+  still_margin: 2                           # still while body-rate RMS and specific-force σ stay below margin × noise
+  still_gravity_tolerance_mps2: 0.2         # and | |f| − g | below this (raise it for uncalibrated accelerometers)
 site:
   latitude_deg: 59.94
   height_m: 0

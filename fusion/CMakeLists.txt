@@ -9,6 +9,7 @@ add_library(twinspin_fusion STATIC
   single_imu_baseline.cpp
   rate_model.cpp
   error_filter.cpp
+  error_prior.cpp
   grid_bank.cpp
   theta_posterior.cpp
   reading_smoother.cpp

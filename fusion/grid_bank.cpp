@@ -79,6 +79,40 @@ void GridBank::reset(double phi_a, double phi_b) {
   combine();
 }
 
+void GridBank::start_from(const ErrorPrior& prior) {
+  for (ErrorFilter& f : filters_) {
+    FilterVec x = f.x();
+    FilterMat P = f.P();
+    x.segment<kNErr>(kErr) = prior.x.segment<kNErr>(kErr);
+    P.block<kNErr, kNF>(kErr, 0).setZero();
+    P.block<kNF, kNErr>(0, kErr).setZero();
+    P.block<kNErr, kNErr>(kErr, kErr) = prior.P.block<kNErr, kNErr>(kErr, kErr);
+    f.reset(x, P);
+  }
+  uniform_weights();
+  if (size() > 1 && prior.sigma_theta > 0.0) {
+    const double step = (theta_.back() - theta_.front()) / static_cast<double>(size() - 1);
+    const double s = std::max(prior.sigma_theta, step);
+    for (std::size_t j = 0; j < size(); ++j) {
+      const double z = (theta_[j] - prior.theta) / s;
+      log_posterior_[j] = -0.5 * z * z;
+    }
+    mixing_from_posterior();
+  }
+  combine();
+  status_ = settled_status();
+}
+
+void GridBank::shift_table_angles(const Eigen::Vector2d& d) {
+  for (ErrorFilter& f : filters_) {
+    FilterVec x = f.x();
+    x(kPhiA) += d(0);
+    x(kPhiB) += d(1);
+    f.reset(x, f.P());
+  }
+  combine();
+}
+
 void GridBank::start_attitude(const Mat3& P_psi) {
   for (ErrorFilter& f : filters_) f.start_attitude(P_psi);
   combine();
@@ -131,6 +165,11 @@ bool GridBank::update_weights(BankReport& rep, double dt, bool pseudo_used) {
   outlier_run_time_ = 0.0;
   const double alpha = options_.forgetting_time > 0.0 ? std::exp(-dt / options_.forgetting_time) : 1.0;
   for (std::size_t j = 0; j < size(); ++j) log_posterior_[j] = alpha * log_posterior_[j] + reports_[j].log_likelihood;
+  mixing_from_posterior();
+  return false;
+}
+
+void GridBank::mixing_from_posterior() {
   normalise_log(log_posterior_);
   // The mixing weights: the posterior with the floor (the posterior itself stays
   // unfloored for theta_posterior, which needs the log-weights near the maximum).
@@ -141,7 +180,6 @@ bool GridBank::update_weights(BankReport& rep, double dt, bool pseudo_used) {
     normalise_log(log_weight_);
   }
   for (std::size_t j = 0; j < size(); ++j) weight_[j] = std::exp(log_weight_[j]);
-  return false;
 }
 
 void GridBank::collapse_reset() {

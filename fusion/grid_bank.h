@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "fusion/error_filter.h"
+#include "fusion/error_prior.h"
 #include "fusion/estimate.h"
 #include "fusion/grid_bank_options.h"
 #include "fusion/theta_posterior.h"
@@ -67,6 +68,15 @@ class GridBank {
 
   /// Every filter starts at the table angles with the Table 1 covariance; uniform weights.
   void reset(double phi_a, double phi_b);
+  /// After reset(): every filter's error states (all but the table angles) and their
+  /// covariance from a prior instead of Table 1, cross-covariances with the table angles
+  /// zero; the weights from the prior's theta posterior, a Gaussian of standard deviation
+  /// max(sigma_theta, grid step) (uniform when sigma_theta is 0). The single filter keeps
+  /// its configured theta.
+  void start_from(const ErrorPrior& prior);
+  /// Shifts every filter's table-angle estimates by d (rad): a change of the encoder
+  /// correction tables moves the angles the encoders report.
+  void shift_table_angles(const Eigen::Vector2d& d);
   /// The attitude starts: psi = 0 with covariance P_psi in every filter.
   void start_attitude(const Mat3& P_psi);
   /// The caller has removed psi_hat (the combined attitude error) from its attitude:
@@ -111,6 +121,8 @@ class GridBank {
  private:
   /// Returns true when the step reset the bank.
   bool update_weights(BankReport& rep, double dt, bool pseudo_used);
+  /// Normalises the log-posterior and forms the mixing weights from it (with the floor).
+  void mixing_from_posterior();
   void combine();
   void collapse_reset();
   void uniform_weights();

@@ -12,7 +12,7 @@ void StillnessDetector::reset() {
   sum_f2_.setZero();
 }
 
-Stillness StillnessDetector::add(double dt, const Vec3& w, const Vec3& f, double g) {
+Stillness StillnessDetector::add(double dt, const Vec3& w, const Vec3& f, double g, double rate_uncertainty) {
   const auto n_window = static_cast<std::size_t>(
       std::clamp(std::round(options_.window / std::max(dt, 1e-6)), 2.0, static_cast<double>(kMaxWindow)));
   // Running sums over the window: drop what leaves it (the oldest when full).
@@ -36,7 +36,7 @@ Stillness StillnessDetector::add(double dt, const Vec3& w, const Vec3& f, double
   const Vec3 var_f = (sum_f2_ / n - mean_f.cwiseAbs2()).cwiseMax(0.0);
   r.force_std = std::sqrt(var_f.maxCoeff());
   r.gravity_error = mean_f.norm() - g;
-  const double rate_sigma = options_.rate_density / std::sqrt(dt);
+  const double rate_sigma = std::hypot(options_.rate_density / std::sqrt(dt), rate_uncertainty);
   const double force_sigma = options_.force_density / std::sqrt(dt);
   r.still = r.window_full && r.rate_rms < options_.margin * rate_sigma && r.force_std < options_.margin * force_sigma &&
             std::abs(r.gravity_error) < options_.gravity_tolerance;

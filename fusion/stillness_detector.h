@@ -40,8 +40,10 @@ class StillnessDetector {
   explicit StillnessDetector(const StillnessOptions& options = {}) : options_(options) {}
 
   /// One sample at interval dt (s): body rate (rad/s) and specific force (m/s^2), local
-  /// gravity g (m/s^2). Returns the verdict over the window ending here.
-  Stillness add(double dt, const Vec3& omega_ib_b, const Vec3& f_ib_b, double g);
+  /// gravity g (m/s^2). rate_uncertainty (rad/s) is what the body rate may carry beyond
+  /// its white noise (a model error not yet estimated), added in quadrature to its
+  /// sigma. Returns the verdict over the window ending here.
+  Stillness add(double dt, const Vec3& omega_ib_b, const Vec3& f_ib_b, double g, double rate_uncertainty = 0.0);
   void reset();
 
  private:

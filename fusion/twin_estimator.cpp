@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "fusion/earth.h"
 
 namespace twinspin {
 
@@ -29,13 +32,30 @@ SyncedSample sanitised(const SyncedSample& s, const EstimatorOptions& o) {
   return c;
 }
 
+// The stillness test's noise densities from the estimator's noise options where not given.
+StillnessOptions stillness_options(const EstimatorOptions& o) {
+  StillnessOptions st = o.alignment.still;
+  if (!(st.rate_density > 0.0)) {
+    st.rate_density = std::max(o.filter.gyro_noise_density_a.maxCoeff(), o.filter.gyro_noise_density_b.maxCoeff());
+  }
+  // accel_noise_100hz is sigma per sample at 100 Hz: density = sigma / sqrt(100 Hz).
+  if (!(st.force_density > 0.0)) st.force_density = o.accel_noise_100hz * std::sqrt(0.01);
+  return st;
+}
+
 }  // namespace
 
 TwinEstimator::TwinEstimator(const EstimatorOptions& options)
     : options_(options),
       bank_(options.filter, options.bank),
       attitude_(options.attitude),
-      accel_align_(options.accel_noise_100hz) {}
+      accel_align_(options.accel_noise_100hz),
+      still_(stillness_options(options)) {
+  if (options_.prior) {
+    accel_bias_a_ = options_.prior->accel_bias_a;
+    accel_bias_b_ = options_.prior->accel_bias_b;
+  }
+}
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const SyncedSample s = sanitised(sample, options_);
@@ -79,16 +99,7 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
   if (!levelled_) {
-    if (level_n_ == 0) level_start_t_ = s.t;
-    if (s.valid_a || s.valid_b) {
-      level_sum_f_ += body_specific_force(s, head_phi_);
-      ++level_n_;
-    }
-    // Interval-mean accelerometers against the table angles at the interval's middle.
-    if (options_.align_accelerometers && s.valid_a && s.valid_b && have_prev) {
-      accel_align_.add(phi_mid(0), phi_mid(1), bank_.x()(kDelta), s.acc_a, s.acc_b);
-    }
-    if (s.t - level_start_t_ >= options_.level_duration && level_n_ > 0) start_attitude();
+    align_step(s, phi_mid, have_prev ? Eigen::Vector2d(inc / dt) : Eigen::Vector2d::Zero(), dt, have_prev);
     out.mode = Mode::kAlignment;
   } else {
     const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
@@ -119,6 +130,150 @@ Euler TwinEstimator::levelled_attitude() const {
   return level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
 }
 
+void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate,
+                               double dt, bool have_prev) {
+  // MODEL.md §8: the alignment needs a still vehicle. The stillness test runs on the body
+  // rate and specific force, so the tables' own turning is not motion; motion voids what
+  // was averaged so far.
+  if (have_prev && (s.valid_a || s.valid_b)) {
+    // Until the filters know the misalignments, the body rate carries each table's rate
+    // times its IMU's misalignment error (Table 1: 1 deg x 28 deg/s = 0.5 deg/s); that
+    // much is not motion.
+    const FilterVec sd = bank_.variance().cwiseMax(0.0).cwiseSqrt();
+    const double leak = std::abs(phi_rate(0)) * sd.segment<9>(kCA).maxCoeff() +
+                        std::abs(phi_rate(1)) * (sd.segment<9>(kCB).maxCoeff() + sd(kDelta));
+    stillness_ = still_.add(dt, body_rate(s, phi_mid, phi_rate), body_specific_force(s, phi_mid),
+                            earth::normal_gravity(options_.latitude, options_.height), leak);
+    if (stillness_.window_full && !stillness_.still) {
+      restart_levelling();
+      return;
+    }
+  }
+  if (level_n_ == 0) level_start_t_ = s.t;
+  if (s.valid_a || s.valid_b) {
+    level_sum_f_ += body_specific_force(s, head_phi_);
+    ++level_n_;
+  }
+  // Interval-mean accelerometers against the table angles at the interval's middle.
+  if (options_.align_accelerometers && s.valid_a && s.valid_b && have_prev) {
+    accel_align_.add(phi_mid(0), phi_mid(1), bank_.x()(kDelta), s.acc_a, s.acc_b);
+  }
+  if (options_.alignment.finish_automatically && *alignment().waiting_for == '\0') start_attitude();
+}
+
+void TwinEstimator::restart_levelling() {
+  level_n_ = 0;
+  level_sum_f_.setZero();
+  accel_align_.reset();
+}
+
+AlignmentProgress TwinEstimator::alignment() const {
+  AlignmentProgress p;
+  p.aligning = !levelled_;
+  p.still = stillness_.still;
+  p.still_known = stillness_.window_full;
+  p.rate_rms = stillness_.rate_rms;
+  if (!p.aligning) {
+    p.waiting_for = "not aligning";
+    return p;
+  }
+  p.elapsed = level_n_ > 0 && window_.size() > 0 ? window_.newest().t - level_start_t_ : 0.0;
+  p.tilt_sigma = options_.level_tilt_sigma;
+  if (options_.align_accelerometers) {
+    const AccelAlignment fit = accel_align_.solve(options_.initial_heading);
+    if (fit.ok) {
+      p.tilt_sigma = std::max(fit.sigma.pitch, fit.sigma.roll);
+      p.accel_bias_sigma = fit.P.diagonal().tail<6>().cwiseMax(0.0).cwiseSqrt().maxCoeff();
+    } else {
+      p.accel_bias_sigma = std::numeric_limits<double>::infinity();
+    }
+  }
+  // What is still missing (empty: the alignment may end now).
+  if (!stillness_.window_full) {
+    p.waiting_for = "stillness not yet known";
+  } else if (!stillness_.still) {
+    p.waiting_for = "vehicle moving";
+  } else if (level_n_ == 0 || p.elapsed < options_.level_duration) {
+    p.waiting_for = "levelling";
+  } else if (p.tilt_sigma > options_.alignment.max_tilt_sigma) {
+    p.waiting_for = "tilt sigma above limit";
+  } else if (p.accel_bias_sigma > options_.alignment.max_accel_bias_sigma) {
+    p.waiting_for = "accelerometer-bias sigma above limit";
+  } else {
+    p.waiting_for = "";
+  }
+  return p;
+}
+
+AlignmentVerdict TwinEstimator::finish_alignment() {
+  AlignmentVerdict v;
+  if (levelled_) {
+    v.reason = "not aligning";
+  } else if (!stillness_.window_full) {
+    v.reason = "stillness not yet known";
+  } else if (!stillness_.still) {
+    v.reason = "vehicle moving";
+  } else if (level_n_ == 0) {
+    v.reason = "no still samples yet";
+  } else {
+    start_attitude();
+    v.finished = true;
+  }
+  return v;
+}
+
+bool TwinEstimator::realign(std::optional<double> heading, double heading_sigma) {
+  if (stillness_.window_full && !stillness_.still) return false;
+  if (heading) {
+    options_.initial_heading = *heading;
+    options_.initial_heading_sigma = heading_sigma;
+  } else if (levelled_) {
+    options_.initial_heading = euler_from_C_b_n(attitude_.q_b_n().toRotationMatrix()).heading;
+    options_.initial_heading_sigma = std::sqrt(std::max(0.0, bank_.psi_covariance()(2, 2)));
+  }
+  levelled_ = false;
+  restart_levelling();
+  return true;
+}
+
+bool TwinEstimator::set_heading(double heading, double heading_sigma) {
+  if (levelled_) return false;
+  options_.initial_heading = heading;
+  options_.initial_heading_sigma = heading_sigma;
+  return true;
+}
+
+void TwinEstimator::set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b) {
+  // The readings move by the old table's error minus the new one's; so do the filters'
+  // angles, the head and the samples in the window (all first order in the error).
+  auto shift = [&](double phi_a, double phi_b) {
+    return Eigen::Vector2d(options_.encoder_a.error(phi_a) - a.error(phi_a),
+                           options_.encoder_b.error(phi_b) - b.error(phi_b));
+  };
+  if (filter_started_) bank_.shift_table_angles(shift(bank_.x()(kPhiA), bank_.x()(kPhiB)));
+  head_phi_ += shift(head_phi_(0), head_phi_(1));
+  for (std::size_t i = 0; i < window_.size(); ++i) {
+    SyncedSample& w = window_[i];
+    const Eigen::Vector2d d = shift(w.enc_a, w.enc_b);
+    w.enc_a += d(0);
+    w.enc_b += d(1);
+  }
+  options_.encoder_a = a;
+  options_.encoder_b = b;
+}
+
+ErrorPrior TwinEstimator::learned() const {
+  ErrorPrior p;
+  p.x = bank_.model_state();
+  p.P = bank_.covariance().topLeftCorner<kN, kN>();
+  const ThetaPosterior th = bank_.theta_estimate();
+  p.theta = th.theta;
+  p.sigma_theta = th.sigma_theta;
+  p.accel_bias_a = accel_bias_a_;
+  p.accel_bias_b = accel_bias_b_;
+  return p;
+}
+
 void TwinEstimator::start_attitude() {
   Euler start = levelled_attitude();
   double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
@@ -126,6 +281,8 @@ void TwinEstimator::start_attitude() {
     const AccelAlignment fit = accel_align_.solve(options_.initial_heading);
     if (fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma) {
       alignment_ = fit;
+      accel_bias_a_ = fit.bias_a;
+      accel_bias_b_ = fit.bias_b;
       start = fit.attitude;
       tilt2 = std::max(fit.sigma.pitch * fit.sigma.pitch, fit.sigma.roll * fit.sigma.roll);
     }
@@ -190,6 +347,7 @@ void TwinEstimator::run_filter() {
   const SyncedSample& p = window_[center - 1];
   if (!filter_started_) {
     bank_.reset(p.enc_a, p.enc_b);
+    if (options_.prior) bank_.start_from(*options_.prior);
     filter_started_ = true;
   }
   FilterInput in;
@@ -251,11 +409,11 @@ Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vect
   int n = 0;
   // The accelerometer biases of the alignment (zero until it succeeded).
   if (s.valid_a) {
-    sum += C_b_pA(phi(0)).transpose() * (s.acc_a - alignment_.bias_a);
+    sum += C_b_pA(phi(0)).transpose() * (s.acc_a - accel_bias_a_);
     ++n;
   }
   if (s.valid_b) {
-    sum += C_b_pB(phi(1), delta).transpose() * (s.acc_b - alignment_.bias_b);
+    sum += C_b_pB(phi(1), delta).transpose() * (s.acc_b - accel_bias_b_);
     ++n;
   }
   return n > 0 ? Vec3(sum / n) : Vec3::Zero();

@@ -15,14 +15,18 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "fusion/accel_bias_alignment.h"
+#include "fusion/alignment_options.h"
 #include "fusion/attitude.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
+#include "fusion/error_prior.h"
 #include "fusion/estimate.h"
 #include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
+#include "fusion/stillness_detector.h"
 
 namespace twinspin {
 
@@ -64,6 +68,11 @@ struct EstimatorOptions {
   Vec3 gyro_temp_coeff_a = Vec3::Zero();
   Vec3 gyro_temp_coeff_b = Vec3::Zero();
   double temp_ref = 25.0;  // degC
+  /// When the alignment ends (alignment_options.h).
+  AlignmentOptions alignment;
+  /// What an earlier run learnt (error_prior.h): the filters start from it instead of
+  /// Table 1, and its accelerometer biases are used until an alignment fits new ones.
+  std::optional<ErrorPrior> prior;
 };
 
 /// Counters for health and for the tools' reports.
@@ -87,6 +96,24 @@ class TwinEstimator {
   /// cannot be placed (time not increasing; counted as invalid, nothing else changes).
   bool process(const SyncedSample& sample, Estimate& out);
 
+  /// Ends the alignment now (MODEL.md §8, "or on command"), refused with the reason while
+  /// the vehicle moves, before the stillness is known, or when not aligning.
+  AlignmentVerdict finish_alignment();
+  /// Starts a new alignment keeping everything the filters have learnt (only the attitude
+  /// is levelled again): with the given heading (rad) and its sigma, or, without one, the
+  /// current heading and its sigma. Refused (false) while the vehicle moves.
+  bool realign(std::optional<double> heading, double heading_sigma);
+  /// A heading for the alignment from another source (rad; a magnetometer, a command),
+  /// used when the alignment ends; false (ignored) when not aligning.
+  bool set_heading(double heading, double heading_sigma);
+  /// New encoder correction tables from now on (a calibration run, MODEL.md §9); the
+  /// filters' table angles move with the readings' change so nothing jumps.
+  void set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b);
+  /// Where the alignment stands.
+  [[nodiscard]] AlignmentProgress alignment() const;
+  /// What the filters have learnt so far, as a prior for a later run.
+  [[nodiscard]] ErrorPrior learned() const;
+
   /// The error filters: the grid bank (a single filter when options().bank.size == 1).
   [[nodiscard]] const GridBank& bank() const { return bank_; }
   [[nodiscard]] const EstimatorStats& stats() const { return stats_; }
@@ -103,6 +130,10 @@ class TwinEstimator {
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
+  /// The alignment's bookkeeping for one sample (levelling sums, fit, stillness).
+  void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate, double dt,
+                  bool have_prev);
+  void restart_levelling();
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;
@@ -133,6 +164,9 @@ class TwinEstimator {
   AccelBiasAlignment accel_align_{0.056};
   AccelAlignment alignment_;  // the fit at the end of levelling (ok = used)
   std::uint64_t level_n_ = 0;
+  StillnessDetector still_;
+  Stillness stillness_;
+  Vec3 accel_bias_a_ = Vec3::Zero(), accel_bias_b_ = Vec3::Zero();  // in use, m/s^2
   StepReport last_report_;
   EstimatorStats stats_;
 };

@@ -35,6 +35,17 @@ TEST(EstimatorConfig, ValuesAreConvertedToSi) {
   EXPECT_NEAR(o.latitude, 45.0 * kDeg, 1e-15);
 }
 
+TEST(EstimatorConfig, AlignmentKeysAreReadAndChecked) {
+  const EstimatorOptions o = parse_estimator_config(
+      "alignment:\n  finish: command\n  max_tilt_sigma_deg: 0.05\n  still_gravity_tolerance_mps2: 1.0\n", "test.yaml");
+  EXPECT_FALSE(o.alignment.finish_automatically);
+  EXPECT_NEAR(o.alignment.max_tilt_sigma, 0.05 * kDeg, 1e-15);
+  EXPECT_DOUBLE_EQ(o.alignment.still.gravity_tolerance, 1.0);
+  const std::string e = error_of("alignment:\n  finish: later\n");
+  EXPECT_NE(e.find("test.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("alignment.finish"), std::string::npos) << e;
+}
+
 TEST(EstimatorConfig, UnknownKeyNamesFileLineAndKey) {
   const std::string e = error_of("filter:\n  theta_dps2_rthz: 1e-3\n  thetta: 2\n");
   EXPECT_NE(e.find("test.yaml:3"), std::string::npos) << e;

@@ -116,6 +116,16 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
       {"a", [&](auto& n, auto& k) { base.encoder_a = table(n, k); }},
       {"b", [&](auto& n, auto& k) { base.encoder_b = table(n, k); }},
   };
+  AlignmentOptions& al = base.alignment;
+  const std::map<std::string, Handler> alignment = {
+      {"finish", [&](auto& n, auto& k) { al.finish_automatically = choice(file, n, k, {"auto", "command"}) == "auto"; }},
+      {"max_tilt_sigma_deg", [&](auto& n, auto& k) { al.max_tilt_sigma = number(file, n, k, 1e-6, 45.0) * kDeg; }},
+      {"max_accel_bias_sigma_mps2", [&](auto& n, auto& k) { al.max_accel_bias_sigma = number(file, n, k, 1e-6, 10.0); }},
+      {"still_window_s", [&](auto& n, auto& k) { al.still.window = number(file, n, k, 0.1, 20.0); }},
+      {"still_margin", [&](auto& n, auto& k) { al.still.margin = number(file, n, k, 1.0, 100.0); }},
+      {"still_gravity_tolerance_mps2",
+       [&](auto& n, auto& k) { al.still.gravity_tolerance = number(file, n, k, 1e-3, 5.0); }},
+  };
   BankOptions& b = base.bank;
   const std::map<std::string, Handler> bank = {
       {"size", [&](auto& n, auto& k) { b.size = static_cast<std::size_t>(integer(file, n, k, 1, kMaxBankSize)); }},
@@ -154,6 +164,7 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
            }
          }},
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
+        {"alignment", [&](auto& n, auto& k) { walk(file, n, k, alignment); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }},
         {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }},
         {"temperature", [&](auto& n, auto& k) { walk(file, n, k, temperature); }}});
@@ -215,6 +226,12 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("attitude.align_accelerometers = {}", o.align_accelerometers),
       fmt::format("attitude.accel_noise_mps2 = {:.4g} m/s^2 per sample at 100 Hz", o.accel_noise_100hz),
       fmt::format("attitude.level_tilt_sigma_deg = {:.4g} deg", o.level_tilt_sigma / kDeg),
+      fmt::format("alignment.finish = {}", o.alignment.finish_automatically ? "auto" : "command"),
+      fmt::format("alignment.max_tilt_sigma_deg = {:.4g} deg", o.alignment.max_tilt_sigma / kDeg),
+      fmt::format("alignment.max_accel_bias_sigma_mps2 = {:.4g} m/s^2", o.alignment.max_accel_bias_sigma),
+      fmt::format("alignment.still_window_s = {:.4g} s", o.alignment.still.window),
+      fmt::format("alignment.still_margin = {:.4g}", o.alignment.still.margin),
+      fmt::format("alignment.still_gravity_tolerance_mps2 = {:.4g} m/s^2", o.alignment.still.gravity_tolerance),
       fmt::format("site.latitude_deg = {:.6g} deg", o.latitude / kDeg),
       fmt::format("site.height_m = {:.4g} m", o.height),
       fmt::format("site.heading_deg = {:.4g} deg", o.initial_heading / kDeg),

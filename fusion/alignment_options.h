@@ -1,0 +1,45 @@
+// When the alignment of MODEL.md §8 may end (twin_estimator.h runs it): the vehicle still
+// (stillness_detector.h), at least the levelling time gone, and the attitude and
+// accelerometer-bias sigmas below their limits — or on command, which is refused while
+// the vehicle moves.
+#pragma once
+
+#include "fusion/stillness_detector.h"
+
+namespace twinspin {
+
+struct AlignmentOptions {
+  /// End the alignment by itself once the conditions hold; false: only on command.
+  bool finish_automatically = true;
+  /// Largest 1-sigma of pitch and roll at the end, rad (default 0.3 deg: the
+  /// accelerometer-mean levelling with Table 1's 0.05 m/s^2 bias meets it, 0.29 deg).
+  double max_tilt_sigma = 0.3 * 0.017453292519943295;
+  /// Largest 1-sigma of any accelerometer bias at the end when the biases are fitted
+  /// (EstimatorOptions::align_accelerometers), m/s^2 (Table 1 after turn-on: 0.05).
+  double max_accel_bias_sigma = 0.05;
+  /// The stillness test; its noise densities default to the filter's gyro noise and the
+  /// accelerometer noise of the estimator options when left at 0.
+  StillnessOptions still{.window = 2.0, .rate_density = 0.0, .force_density = 0.0};
+};
+
+/// Where an alignment stands (TwinEstimator::alignment()).
+struct AlignmentProgress {
+  bool aligning = false;      // the estimator is in its alignment
+  bool still = false;         // the vehicle is still (over the stillness window)
+  bool still_known = false;   // the stillness window is full
+  double elapsed = 0.0;       // s of still data in the current alignment
+  double tilt_sigma = 0.0;    // rad, the larger of the pitch and roll sigmas now
+  double accel_bias_sigma = 0.0;  // m/s^2, the largest accelerometer-bias sigma (0: not fitted)
+  double rate_rms = 0.0;      // rad/s, body rate over the stillness window
+  /// What the alignment waits for ("" when it may end now): "vehicle moving", "levelling",
+  /// "tilt sigma above limit", "accelerometer-bias sigma above limit".
+  const char* waiting_for = "levelling";
+};
+
+/// The answer to a request to end the alignment.
+struct AlignmentVerdict {
+  bool finished = false;
+  const char* reason = "";  // why not, when refused
+};
+
+}  // namespace twinspin
