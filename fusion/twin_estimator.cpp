@@ -98,11 +98,12 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
+  const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+  if (have_prev) update_stillness(s, omega_ib_b, phi_mid, inc / dt, dt);
   if (!levelled_) {
-    align_step(s, phi_mid, have_prev ? Eigen::Vector2d(inc / dt) : Eigen::Vector2d::Zero(), dt, have_prev);
+    align_step(s, phi_mid, have_prev);
     out.mode = Mode::kAlignment;
   } else {
-    const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
     last_omega_ = omega_ib_b;
     attitude_.step(omega_ib_b, body_specific_force(s, phi_mid), dt);
     trace.active = s.valid_a && s.valid_b;
@@ -130,24 +131,26 @@ Euler TwinEstimator::levelled_attitude() const {
   return level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
 }
 
-void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate,
-                               double dt, bool have_prev) {
-  // MODEL.md §8: the alignment needs a still vehicle. The stillness test runs on the body
-  // rate and specific force, so the tables' own turning is not motion; motion voids what
-  // was averaged so far.
-  if (have_prev && (s.valid_a || s.valid_b)) {
-    // Until the filters know the misalignments, the body rate carries each table's rate
-    // times its IMU's misalignment error (Table 1: 1 deg x 28 deg/s = 0.5 deg/s); that
-    // much is not motion.
-    const FilterVec sd = bank_.variance().cwiseMax(0.0).cwiseSqrt();
-    const double leak = std::abs(phi_rate(0)) * sd.segment<9>(kCA).maxCoeff() +
-                        std::abs(phi_rate(1)) * (sd.segment<9>(kCB).maxCoeff() + sd(kDelta));
-    stillness_ = still_.add(dt, body_rate(s, phi_mid, phi_rate), body_specific_force(s, phi_mid),
-                            earth::normal_gravity(options_.latitude, options_.height), leak);
-    if (stillness_.window_full && !stillness_.still) {
-      restart_levelling();
-      return;
-    }
+void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Eigen::Vector2d& phi_mid,
+                                     const Eigen::Vector2d& phi_rate, double dt) {
+  // MODEL.md §8: alignment and encoder calibration need a still vehicle. The test runs on
+  // the body rate and specific force, so the tables' own turning is not motion. Until
+  // the filters know the misalignments, the body rate carries each table's rate times
+  // its IMU's misalignment error (Table 1: 1 deg x 28 deg/s = 0.5 deg/s); that much is
+  // not motion either.
+  if (!s.valid_a && !s.valid_b) return;
+  const FilterVec sd = bank_.variance().cwiseMax(0.0).cwiseSqrt();
+  const double leak = std::abs(phi_rate(0)) * sd.segment<9>(kCA).maxCoeff() +
+                      std::abs(phi_rate(1)) * (sd.segment<9>(kCB).maxCoeff() + sd(kDelta));
+  stillness_ = still_.add(dt, omega_ib_b, body_specific_force(s, phi_mid),
+                          earth::normal_gravity(options_.latitude, options_.height), leak);
+}
+
+void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev) {
+  // Motion voids what was averaged so far.
+  if (stillness_.window_full && !stillness_.still) {
+    restart_levelling();
+    return;
   }
   if (level_n_ == 0) level_start_t_ = s.t;
   if (s.valid_a || s.valid_b) {

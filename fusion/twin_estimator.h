@@ -109,6 +109,8 @@ class TwinEstimator {
   /// New encoder correction tables from now on (a calibration run, MODEL.md §9); the
   /// filters' table angles move with the readings' change so nothing jumps.
   void set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b);
+  /// Is the vehicle still (every mode; over AlignmentOptions::still's window)?
+  [[nodiscard]] const Stillness& stillness() const { return stillness_; }
   /// Where the alignment stands.
   [[nodiscard]] AlignmentProgress alignment() const;
   /// What the filters have learnt so far, as a prior for a later run.
@@ -131,8 +133,9 @@ class TwinEstimator {
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
   /// The alignment's bookkeeping for one sample (levelling sums, fit, stillness).
-  void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate, double dt,
-                  bool have_prev);
+  void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev);
+  void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Eigen::Vector2d& phi_mid,
+                        const Eigen::Vector2d& phi_rate, double dt);
   void restart_levelling();
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
