@@ -10,6 +10,7 @@ add_library(twinspin_fusion STATIC
   rate_model.cpp
   error_filter.cpp
   error_prior.cpp
+  magnetometer_heading.cpp
   grid_bank.cpp
   theta_posterior.cpp
   reading_smoother.cpp

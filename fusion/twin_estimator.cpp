@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "fusion/earth.h"
+#include "fusion/magnetometer_heading.h"
 
 namespace twinspin {
 
@@ -244,6 +245,13 @@ bool TwinEstimator::set_heading(double heading, double heading_sigma) {
   options_.initial_heading = heading;
   options_.initial_heading_sigma = heading_sigma;
   return true;
+}
+
+bool TwinEstimator::magnetometer(const Vec3& m_b, double declination, double heading_sigma) {
+  if (levelled_) return false;
+  const Euler tilt = levelled_attitude();
+  const double h = heading_from_magnetometer(m_b, tilt.pitch, tilt.roll, declination);
+  return std::isfinite(h) && set_heading(h, heading_sigma);
 }
 
 void TwinEstimator::set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b) {

@@ -106,6 +106,11 @@ class TwinEstimator {
   /// A heading for the alignment from another source (rad; a magnetometer, a command),
   /// used when the alignment ends; false (ignored) when not aligning.
   bool set_heading(double heading, double heading_sigma);
+  /// A magnetometer reading for the alignment's heading (magnetometer_heading.h): body
+  /// field m_b (any unit), declination (rad, east positive), the heading's 1-sigma (rad);
+  /// levelled with the pitch and roll so far. false (ignored) when not aligning or the
+  /// field has no horizontal part.
+  bool magnetometer(const Vec3& m_b, double declination, double heading_sigma);
   /// New encoder correction tables from now on (a calibration run, MODEL.md §9); the
   /// filters' table angles move with the readings' change so nothing jumps.
   void set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b);
