@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "bench/support/simulated_runs.h"
+#include "bench/support/table.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
 #include "tests/support/consistency.h"
@@ -93,43 +94,8 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o, const Ste
   return r;
 }
 
-struct Table {
-  std::vector<std::string> columns;
-  std::vector<std::pair<std::string, std::vector<double>>> rows;
-
-  void add(const std::string& name, const std::vector<std::vector<RunResult>>& res,
-           const std::function<double(const std::vector<RunResult>&)>& f) {
-    std::vector<double> v;
-    v.reserve(res.size());
-    for (const auto& r : res) v.push_back(f(r));
-    rows.emplace_back(name, v);
-  }
-
-  void print(bool json, const std::string& title, std::string& json_out) const {
-    if (json) {
-      json_out += fmt::format("{}\"{}\": {{", json_out.empty() ? "" : ", ", title);
-      for (std::size_t c = 0; c < columns.size(); ++c) {
-        json_out += fmt::format("{}\"{}\": {{", c ? ", " : "", columns[c]);
-        for (std::size_t i = 0; i < rows.size(); ++i) {
-          const double x = rows[i].second[c];
-          json_out += fmt::format("{}\"{}\": {}", i ? ", " : "", rows[i].first,
-                                  std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
-        }
-        json_out += "}";
-      }
-      json_out += "}";
-      return;
-    }
-    std::printf("\n%s\n%-34s", title.c_str(), "metric");
-    for (const auto& c : columns) std::printf(" %12s", c.c_str());
-    std::printf("\n");
-    for (const auto& [name, values] : rows) {
-      std::printf("%-34s", name.c_str());
-      for (double x : values) std::printf(" %12s", std::isfinite(x) ? fmt::format("{:.4g}", x).c_str() : "-");
-      std::printf("\n");
-    }
-  }
-};
+using bench::rms_of;
+using bench::Table;
 
 // A per-run sum over the pooled per-run counts.
 double pooled(const std::vector<RunResult>& rs, double RunResult::*sum, std::size_t RunResult::*count) {
@@ -147,12 +113,6 @@ double mean_theta_1e4(const std::vector<RunResult>& rs, int w) {
   double s = 0;
   for (const auto& r : rs) s += r.theta_at[w];
   return s / static_cast<double>(rs.size()) / kThetaUnit * 1e4;
-}
-
-double rms_of(const std::vector<RunResult>& rs, const std::function<double(const RunResult&)>& get) {
-  double s = 0.0;
-  for (const auto& r : rs) s += get(r) * get(r);
-  return std::sqrt(s / static_cast<double>(rs.size()));
 }
 
 }  // namespace
