@@ -211,9 +211,7 @@ int run_main(int argc, char** argv) {
         "fit: delta^ = 0 with prior sigma 1 deg; d=0: delta held at 0; d-known: delta given exactly\n",
         seeds);
   }
-  std::string json_out;
-  t.print(json, "alignment", json_out);
-  if (json) std::printf("{%s}\n", json_out.c_str());
+  bench::print_only_table(t, json, "alignment");
   return 0;
 }
 

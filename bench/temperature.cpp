@@ -223,9 +223,7 @@ int run_main(int argc, char** argv) {
         "seed +%llu, estimates from %.0f s\n",
         seeds, duration, ramp_c, coeff_dph, static_cast<unsigned long long>(kCalibrationSeedOffset), from_s);
   }
-  std::string json_out;
-  t.print(json, "temperature", json_out);
-  if (json) std::printf("{%s}\n", json_out.c_str());
+  bench::print_only_table(t, json, "temperature");
   return 0;
 }
 

@@ -53,6 +53,13 @@ struct Table {
   }
 };
 
+/// A program's only table: as text under `title`, or as the JSON object {"title": {...}}.
+inline void print_only_table(const Table& t, bool json, const std::string& title) {
+  std::string json_out;
+  t.print(json, title, json_out);
+  if (json) std::printf("{%s}\n", json_out.c_str());
+}
+
 /// RMS over runs of get(run).
 template <class Result, class F>
 double rms_of(const std::vector<Result>& rs, F&& get) {
