@@ -30,7 +30,7 @@ attitude:
   coning_correction: true
   velocity_source: accelerometers           # accelerometers | none | external
   level_duration_s: 10                      # still time at the start averaged for levelling
-  align_accelerometers: false              # fit both accelerometers' biases and the tilt while levelling (tables turning)
+  align_accelerometers: true               # fit both accelerometers' biases and the tilt while levelling (tables turning)
   accel_noise_mps2: 0.056                   # accelerometer white noise per sample at 100 Hz
   level_tilt_sigma_deg: 0.292               # 1-σ tilt after levelling: accelerometer bias / g (0.05 m/s²)
 alignment:                                  # when the alignment (MODEL.md §8) ends: still, level_duration_s gone, sigmas below

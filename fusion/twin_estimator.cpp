@@ -165,6 +165,13 @@ void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi
   if (options_.alignment.finish_automatically && *alignment().waiting_for == '\0') start_attitude();
 }
 
+AccelAlignment TwinEstimator::accel_fit() const {
+  // delta is not observable from still accelerometers (accel_bias_alignment.h): its prior
+  // is what the filters know of it now (Table 1 at the first start, learnt after a prior).
+  return accel_align_.solve(options_.initial_heading, bank_.x()(kDelta),
+                            std::sqrt(std::max(0.0, bank_.variance()(kDelta))));
+}
+
 void TwinEstimator::restart_levelling() {
   level_n_ = 0;
   level_sum_f_.setZero();
@@ -184,7 +191,7 @@ AlignmentProgress TwinEstimator::alignment() const {
   p.elapsed = level_n_ > 0 && window_.size() > 0 ? window_.newest().t - level_start_t_ : 0.0;
   p.tilt_sigma = options_.level_tilt_sigma;
   if (options_.align_accelerometers) {
-    const AccelAlignment fit = accel_align_.solve(options_.initial_heading);
+    const AccelAlignment fit = accel_fit();
     if (fit.ok) {
       p.tilt_sigma = std::max(fit.sigma.pitch, fit.sigma.roll);
       p.accel_bias_sigma = fit.P.diagonal().tail<6>().cwiseMax(0.0).cwiseSqrt().maxCoeff();
@@ -289,7 +296,7 @@ void TwinEstimator::start_attitude() {
   Euler start = levelled_attitude();
   double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
   if (options_.align_accelerometers) {
-    const AccelAlignment fit = accel_align_.solve(options_.initial_heading);
+    const AccelAlignment fit = accel_fit();
     if (fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma) {
       alignment_ = fit;
       accel_bias_a_ = fit.bias_a;
@@ -336,8 +343,10 @@ void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
     const std::size_t span = std::max<std::size_t>(2 * lag_, 8);
     const EncoderFit fit = fit_encoders(window_, n > span + 1 ? n - 1 - span : 0, n - 1, s.t, prev.t);
     if (fit.ok) {
-      inc = fit.now - fit.prev;
-      head_phi_ = fit.now - inc;  // so that head_phi_ + inc = the fitted angle now
+      // The increment from the angle used at the previous sample to the fit's angle now,
+      // not the fit's own slope: the increments then add up to the encoder angle (a
+      // slope estimate's error would accumulate in the attitude, ~0.1 deg in 10 s).
+      inc = fit.now - head_phi_;
     } else {
       inc = Eigen::Vector2d(wrap_pi(s.enc_a - prev.enc_a), wrap_pi(s.enc_b - prev.enc_b));
     }

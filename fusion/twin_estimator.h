@@ -49,12 +49,9 @@ struct EstimatorOptions {
   /// §8): with both tables turning, both IMUs' accelerometer biases and the tilt are
   /// fitted together; the biases are removed from the specific force afterwards. Falls
   /// back to the mean specific force when the fit is not possible (a table stopped).
-  /// Off by default for now: it improves the paper hour (bench_accuracy "accel-align"),
-  /// but inside the estimator table B's frame uses the delta estimate, still ~0 while
-  /// levelling (true delta up to 1 deg), which tilts the fit by ~0.02 deg, beyond the
-  /// sigma it reports; and the degraded-mode test then exceeds its 0.2 deg bound
-  /// (0.21 deg). Both are issue 5's alignment work.
-  bool align_accelerometers = false;
+  /// delta is not observable from still accelerometers: the fit takes the filters' delta
+  /// and its sigma as a prior (1 deg at the first start: pitch sigma ~ 1 deg x |roll|).
+  bool align_accelerometers = true;
   /// White noise of one accelerometer sample per axis at 100 Hz (Table 1), m/s^2.
   double accel_noise_100hz = 0.056;
   double initial_heading_sigma = 1.0 * kDeg;
@@ -142,6 +139,7 @@ class TwinEstimator {
   void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Eigen::Vector2d& phi_mid,
                         const Eigen::Vector2d& phi_rate, double dt);
   void restart_levelling();
+  [[nodiscard]] AccelAlignment accel_fit() const;
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;
