@@ -14,8 +14,9 @@ struct AlignmentOptions {
   /// Largest 1-sigma of pitch and roll at the end, rad (default 0.3 deg: the
   /// accelerometer-mean levelling with Table 1's 0.05 m/s^2 bias meets it, 0.29 deg).
   double max_tilt_sigma = 0.3 * 0.017453292519943295;
-  /// Largest 1-sigma of any accelerometer bias at the end when the biases are fitted
-  /// (EstimatorOptions::align_accelerometers), m/s^2 (Table 1 after turn-on: 0.05).
+  /// Largest 1-sigma of any accelerometer bias for the fit of the biases
+  /// (EstimatorOptions::align_accelerometers) to be used, m/s^2 (Table 1 after turn-on:
+  /// 0.05); a worse fit leaves the biases at their prior and the mean levelling stands.
   double max_accel_bias_sigma = 0.05;
   /// The stillness test; its noise densities default to the filter's gyro noise and the
   /// accelerometer noise of the estimator options when left at 0.
@@ -29,10 +30,10 @@ struct AlignmentProgress {
   bool still_known = false;   // the stillness window is full
   double elapsed = 0.0;       // s of still data in the current alignment
   double tilt_sigma = 0.0;    // rad, the larger of the pitch and roll sigmas now
-  double accel_bias_sigma = 0.0;  // m/s^2, the largest accelerometer-bias sigma (0: not fitted)
+  double accel_bias_sigma = 0.0;  // m/s^2, the largest accelerometer-bias sigma (0: not fitted, or the fit not better than the mean levelling)
   double rate_rms = 0.0;      // rad/s, body rate over the stillness window
   /// What the alignment waits for ("" when it may end now): "vehicle moving", "levelling",
-  /// "tilt sigma above limit", "accelerometer-bias sigma above limit".
+  /// "tilt sigma above limit".
   const char* waiting_for = "levelling";
 };
 

@@ -172,6 +172,18 @@ AccelAlignment TwinEstimator::accel_fit() const {
                             std::sqrt(std::max(0.0, bank_.variance()(kDelta))));
 }
 
+double TwinEstimator::accel_bias_sigma(const AccelAlignment& fit) {
+  return fit.P.diagonal().segment<6>(3).cwiseMax(0.0).cwiseSqrt().maxCoeff();  // [f_b, da_A, da_B, delta]
+}
+
+bool TwinEstimator::fit_usable(const AccelAlignment& fit) const {
+  // The fit replaces the mean levelling only where it is better: a tilt sigma below the
+  // mean's (the delta prior costs ~ sigma_delta |roll| in pitch) and biases within the
+  // limit (else they stay at their prior and the mean levelling stands).
+  return fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma &&
+         accel_bias_sigma(fit) <= options_.alignment.max_accel_bias_sigma;
+}
+
 void TwinEstimator::restart_levelling() {
   level_n_ = 0;
   level_sum_f_.setZero();
@@ -192,11 +204,9 @@ AlignmentProgress TwinEstimator::alignment() const {
   p.tilt_sigma = options_.level_tilt_sigma;
   if (options_.align_accelerometers) {
     const AccelAlignment fit = accel_fit();
-    if (fit.ok) {
+    if (fit_usable(fit)) {
       p.tilt_sigma = std::max(fit.sigma.pitch, fit.sigma.roll);
-      p.accel_bias_sigma = fit.P.diagonal().tail<6>().cwiseMax(0.0).cwiseSqrt().maxCoeff();
-    } else {
-      p.accel_bias_sigma = std::numeric_limits<double>::infinity();
+      p.accel_bias_sigma = accel_bias_sigma(fit);
     }
   }
   // What is still missing (empty: the alignment may end now).
@@ -208,8 +218,6 @@ AlignmentProgress TwinEstimator::alignment() const {
     p.waiting_for = "levelling";
   } else if (p.tilt_sigma > options_.alignment.max_tilt_sigma) {
     p.waiting_for = "tilt sigma above limit";
-  } else if (p.accel_bias_sigma > options_.alignment.max_accel_bias_sigma) {
-    p.waiting_for = "accelerometer-bias sigma above limit";
   } else {
     p.waiting_for = "";
   }
@@ -297,7 +305,7 @@ void TwinEstimator::start_attitude() {
   double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
   if (options_.align_accelerometers) {
     const AccelAlignment fit = accel_fit();
-    if (fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma) {
+    if (fit_usable(fit)) {
       alignment_ = fit;
       accel_bias_a_ = fit.bias_a;
       accel_bias_b_ = fit.bias_b;

@@ -140,6 +140,8 @@ class TwinEstimator {
                         const Eigen::Vector2d& phi_rate, double dt);
   void restart_levelling();
   [[nodiscard]] AccelAlignment accel_fit() const;
+  [[nodiscard]] bool fit_usable(const AccelAlignment& fit) const;
+  [[nodiscard]] static double accel_bias_sigma(const AccelAlignment& fit);
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;

@@ -55,6 +55,48 @@ TEST(Alignment, EndsAfterTheLevellingTimeWhenStill) {
   EXPECT_FALSE(est.alignment().aligning);
 }
 
+TEST(Alignment, PitchRollAndAccelerometerBiasesWithinTheReportedSigma) {
+  // GIVEN still vehicles at several tilts (Table 1 errors from each seed; true delta up
+  // to 1 deg, not observable while still: the fit carries it as its prior, so its pitch
+  // sigma is ~1 deg x |roll|): rolls of 3-4 deg (the fit is used) and of 17-23 deg (the
+  // fit is worse than the mean levelling's 0.29 deg, which stands)
+  for (unsigned seed = 11; seed < 19; ++seed) {
+    const bool steep = seed >= 16;
+    sim::SimOptions so = still_run(12.0, seed);
+    so.profile.initial = Euler{0.3 * seed, 0.004 * seed, (steep ? -0.022 : -0.005) * seed};
+    sim::RigSimulator rig(so);
+    TwinEstimator est;
+    Estimate at_end;
+    TruthRow truth;
+    bool ended = false;
+    // WHEN the alignment ends by itself
+    run(rig, est, [&](TwinEstimator&, const SyncedSample&, const Estimate& e, const TruthRow& t) {
+      if (!ended && e.mode == Mode::kAutonomous) {
+        at_end = e;
+        truth = t;
+        ended = true;
+      }
+    });
+    ASSERT_TRUE(ended) << seed;
+    // THEN pitch and roll lie within 3.5 of the sigmas the estimate reports, and so do
+    // both IMUs' accelerometer biases (within 3.5 of the fit's sigmas)
+    EXPECT_LT(std::abs(wrap_pi(at_end.euler.pitch - truth.euler.pitch)), 3.5 * at_end.sigma_euler.pitch) << seed;
+    EXPECT_LT(std::abs(wrap_pi(at_end.euler.roll - truth.euler.roll)), 3.5 * at_end.sigma_euler.roll) << seed;
+    const AccelAlignment& fit = est.accel_alignment();
+    EXPECT_EQ(fit.ok, !steep) << seed << " " << fit.reason;
+    if (steep) {
+      EXPECT_NEAR(at_end.sigma_euler.pitch, 0.05 / 9.81, 1e-3) << seed;  // the mean levelling's sigma
+      continue;
+    }
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LT(std::abs(fit.bias_a(i) - rig.constants().acc_bias_a(i)), 3.5 * std::sqrt(fit.P(3 + i, 3 + i)))
+          << seed << " A " << i;
+      EXPECT_LT(std::abs(fit.bias_b(i) - rig.constants().acc_bias_b(i)), 3.5 * std::sqrt(fit.P(6 + i, 6 + i)))
+          << seed << " B " << i;
+    }
+  }
+}
+
 TEST(Alignment, WaitsWhileTheVehicleMovesAndRefusesToEndThen) {
   // GIVEN 5 s still, then heading turns of 10 deg/s for 18 s, then still again
   sim::SimOptions so = still_run(60.0);
