@@ -42,7 +42,9 @@ RigSimulator::RigSimulator(const SimOptions& options)
       encoder_a_(options_.seed, NoiseSource::kEncoderA),
       encoder_b_(options_.seed, NoiseSource::kEncoderB),
       n_(row_count(options_)),
-      position_(Position{options_.lat, options_.lon, options_.height}) {
+      position_(Position{options_.lat, options_.lon, options_.height}),
+      law_a_(options_.table_a),
+      law_b_(options_.table_b) {
   // Constant errors: always drawn in the same order, then overridden, so explicit values
   // or disabled errors leave the rest of the run's random numbers unchanged.
   NormalStream draws(options_.seed, NoiseSource::kErrorDraws);
@@ -103,23 +105,35 @@ void RigSimulator::set_tables_running(bool running) {
   tables_running_ = running;
 }
 
-double RigSimulator::law_time(double t) const { return (tables_running_ ? t : stopped_at_) - stopped_total_; }
+void RigSimulator::set_table_laws(const motor::ModulationLaw& a, const motor::ModulationLaw& b) {
+  const double t_next = static_cast<double>(k_) / options_.rate_hz;  // start of the next row
+  const double phi_a = angle_a(t_next), phi_b = angle_b(t_next);
+  law_a_ = a;
+  law_b_ = b;
+  offset_a_ = phi_a - a.angle(0.0);
+  offset_b_ = phi_b - b.angle(0.0);
+  law_start_ = t_next;
+  stopped_total_ = 0.0;
+  if (!tables_running_) stopped_at_ = t_next;
+}
+
+double RigSimulator::law_time(double t) const {
+  return (tables_running_ ? t : stopped_at_) - law_start_ - stopped_total_;
+}
 
 double RigSimulator::table_rate(const motor::ModulationLaw& law, double t) const {
   return tables_running_ ? law.rate_at(law_time(t)) : 0.0;
 }
 
 void RigSimulator::integrate_piece(double a, double b, Means& acc) const {
-  const motor::ModulationLaw& law_a = options_.table_a;
-  const motor::ModulationLaw& law_b = options_.table_b;
   gauss3_integrate(a, b, options_.quadrature_subintervals, [&](double t, double w) {
     const BodyKinematics kin = body_kinematics(profile_->at(t), position_.at(t));
-    const double phi_a = law_a.angle(law_time(t));
-    const double phi_b = law_b.angle(law_time(t));
+    const double phi_a = angle_a(t);
+    const double phi_b = angle_b(t);
     acc.omega_ib_b += w * kin.omega_ib_b;
     acc.f_ib_b += w * kin.f_ib_b;
-    acc.gyro_a += w * gyro_a_reading(kin.omega_ib_b, phi_a, table_rate(law_a, t), m_a_, Vec3::Zero());
-    acc.gyro_b += w * gyro_b_reading(kin.omega_ib_b, phi_b, table_rate(law_b, t), delta_, m_b_, Vec3::Zero());
+    acc.gyro_a += w * gyro_a_reading(kin.omega_ib_b, phi_a, table_rate(law_a_, t), m_a_, Vec3::Zero());
+    acc.gyro_b += w * gyro_b_reading(kin.omega_ib_b, phi_b, table_rate(law_b_, t), delta_, m_b_, Vec3::Zero());
     acc.acc_a += w * accel_a_reading(kin.f_ib_b, phi_a, Vec3::Zero());
     acc.acc_b += w * accel_b_reading(kin.f_ib_b, phi_b, delta_, Vec3::Zero());
   });
@@ -182,8 +196,8 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   rates.acc_a_clean = acc.acc_a * inv_dt + errors_a_.accel_bias;
   rates.acc_b_clean = acc.acc_b * inv_dt + errors_b_.accel_bias;
 
-  const double phi_a = options_.table_a.angle(law_time(t1));
-  const double phi_b = options_.table_b.angle(law_time(t1));
+  const double phi_a = angle_a(t1);
+  const double phi_b = angle_b(t1);
 
   s.t = t1;
   s.gyro_a = rates.gyro_a_clean + sigma_gyro_a_.cwiseProduct(gyro_noise_a_.normal3());
@@ -201,8 +215,8 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   rates.omega_nb_b = kin1.omega_nb_b;
   rates.omega_ib_b = kin1.omega_ib_b;
   rates.f_ib_b = kin1.f_ib_b;
-  rates.phi_a_dot = table_rate(options_.table_a, t1);
-  rates.phi_b_dot = table_rate(options_.table_b, t1);
+  rates.phi_a_dot = table_rate(law_a_, t1);
+  rates.phi_b_dot = table_rate(law_b_, t1);
   rates.position = position_.end();
 
   truth.t = t1;

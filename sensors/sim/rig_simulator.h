@@ -80,6 +80,11 @@ class RigSimulator {
   /// angle is continuous and the rate steps). Rows already produced are unchanged.
   void set_tables_running(bool running);
   [[nodiscard]] bool tables_running() const { return tables_running_; }
+  /// New table laws from the start of the next row on (a calibration run's constant rate,
+  /// and back to the modulation): each table continues from its angle there (the new law
+  /// is offset so the angle is continuous; its time starts at 0; the rate steps). While
+  /// the tables are stopped the new laws start when they start again.
+  void set_table_laws(const motor::ModulationLaw& a, const motor::ModulationLaw& b);
 
  private:
   struct Means;
@@ -87,6 +92,9 @@ class RigSimulator {
   /// The time at which the table laws are evaluated for rig time t (stopped time removed).
   [[nodiscard]] double law_time(double t) const;
   [[nodiscard]] double table_rate(const motor::ModulationLaw& law, double t) const;
+  /// The true table angles at rig time t.
+  [[nodiscard]] double angle_a(double t) const { return offset_a_ + law_a_.angle(law_time(t)); }
+  [[nodiscard]] double angle_b(double t) const { return offset_b_ + law_b_.angle(law_time(t)); }
 
   SimOptions options_;
   std::unique_ptr<MotionProfile> profile_;
@@ -108,7 +116,10 @@ class RigSimulator {
   Vec3 v_prev_ = Vec3::Zero();                          // v_n at t_{k-1}
   Vec3 bias_a_ = Vec3::Zero(), bias_b_ = Vec3::Zero();  // eps at t_{k-1}
   bool tables_running_ = true;
-  double stopped_total_ = 0.0;  // s of rig time the tables were stopped before the last restart
+  motor::ModulationLaw law_a_, law_b_;      // the laws in effect (options_.table_a/b until set_table_laws)
+  double offset_a_ = 0.0, offset_b_ = 0.0;  // rad, added to the laws' angles (continuity at a change)
+  double law_start_ = 0.0;                  // rig time at which the laws in effect started
+  double stopped_total_ = 0.0;  // s of rig time the tables were stopped since law_start_, before the last restart
   double stopped_at_ = 0.0;     // rig time of the last stop
 };
 

@@ -95,16 +95,7 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
   };
   // encoders: a: [[k, a_deg, b_deg], ...] — the harmonic tables of twinspin-calibrate.
   auto table = [&](const YAML::Node& n, const std::string& k) {
-    if (!n.IsSequence()) fail(file, n, k, "expected a list of [k, a_deg, b_deg]");
-    std::vector<EncoderHarmonic> hs;
-    for (const auto& h : n) {
-      if (!h.IsSequence() || h.size() != 3) fail(file, h, k, "expected [k, a_deg, b_deg]");
-      hs.push_back(EncoderHarmonic{static_cast<int>(integer(file, h[0], k, 1, 64)),
-                                   number(file, h[1], k, -10.0, 10.0) * kDeg,
-                                   number(file, h[2], k, -10.0, 10.0) * kDeg});
-    }
-    if (hs.size() > kMaxEncoderHarmonics) fail(file, n, k, fmt::format("at most {} harmonics", kMaxEncoderHarmonics));
-    return EncoderCorrection(hs);
+    return EncoderCorrection(yaml::harmonic_table(file, n, k));
   };
   constexpr double kDphPerC = kDeg / 3600.0;  // deg/h per degC -> rad/s per degC
   const std::map<std::string, Handler> temperature = {
@@ -118,9 +109,13 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
   };
   AlignmentOptions& al = base.alignment;
   const std::map<std::string, Handler> alignment = {
-      {"finish", [&](auto& n, auto& k) { al.finish_automatically = choice(file, n, k, {"auto", "command"}) == "auto"; }},
+      {"finish",
+       [&](auto& n, auto& k) {
+         al.finish_automatically = choice(file, n, k, {"auto", "command"}) == "auto";
+       }},
       {"max_tilt_sigma_deg", [&](auto& n, auto& k) { al.max_tilt_sigma = number(file, n, k, 1e-6, 45.0) * kDeg; }},
-      {"max_accel_bias_sigma_mps2", [&](auto& n, auto& k) { al.max_accel_bias_sigma = number(file, n, k, 1e-6, 10.0); }},
+      {"max_accel_bias_sigma_mps2",
+       [&](auto& n, auto& k) { al.max_accel_bias_sigma = number(file, n, k, 1e-6, 10.0); }},
       {"still_window_s", [&](auto& n, auto& k) { al.still.window = number(file, n, k, 0.1, 20.0); }},
       {"still_margin", [&](auto& n, auto& k) { al.still.margin = number(file, n, k, 1.0, 100.0); }},
       {"still_gravity_tolerance_mps2",
@@ -177,12 +172,7 @@ EstimatorOptions load_estimator_config(const std::string& path, const EstimatorO
 
 namespace {
 
-std::string describe_table(const EncoderCorrection& c) {
-  std::string out = "[";
-  for (const EncoderHarmonic& h : c.harmonics())
-    out += fmt::format("{}[{}, {:.5g}, {:.5g}]", out.size() > 1 ? ", " : "", h.k, h.a / kDeg, h.b / kDeg);
-  return out + "]";
-}
+std::string describe_table(const EncoderCorrection& c) { return yaml::harmonics_text(c.harmonics()); }
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "fusion/encoder_harmonics.h"
 #include "fusion/frames.h"
 
 namespace twinspin::tools {
@@ -38,6 +39,12 @@ std::string text(const std::string& file, const YAML::Node& n, const std::string
 /// A list of `size` words (size 0: any length >= 1).
 std::vector<std::string> words(const std::string& file, const YAML::Node& n, const std::string& key,
                                std::size_t size = 0);
+
+/// An encoder harmonic table [[k, a_deg, b_deg], ...] (encoder_harmonics.h; at most
+/// kMaxEncoderHarmonics, |a|, |b| <= 10 deg), in rad.
+std::vector<EncoderHarmonic> harmonic_table(const std::string& file, const YAML::Node& n, const std::string& key);
+/// The table as "[[k, a_deg, b_deg], ...]".
+std::string harmonics_text(const std::vector<EncoderHarmonic>& hs);
 
 using Handler = std::function<void(const YAML::Node&, const std::string& key)>;
 /// Calls the handler of each key of `map` (a mapping), with the full key "prefix.key";
