@@ -102,8 +102,9 @@ void save_state(const std::string& path, const LearnedState& s) {
 LoadResult parse_state(const std::string& text, const std::string& name, const std::string& rig_id, double now_unix_s,
                        double max_age_s) {
   LoadResult r;
-  auto refuse = [&](const std::string& why) {
+  auto refuse = [&](const std::string& why, LoadFailure failure = LoadFailure::kCorrupt) {
     r.reason = fmt::format("{}: {}", name, why);
+    r.failure = failure;
     return r;
   };
   // The checksum line is the last line; everything before it is covered.
@@ -118,13 +119,16 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
     const YAML::Node n = YAML::Load(body);
     if (!n.IsMap()) return refuse("not a mapping");
     if (!n["format"] || n["format"].as<int>() != kStateFormat)
-      return refuse(fmt::format("format is not {}", kStateFormat));
+      return refuse(fmt::format("format is not {}", kStateFormat), LoadFailure::kOtherFormat);
     s.rig_id = n["rig_id"].as<std::string>();
-    if (s.rig_id != rig_id) return refuse(fmt::format("saved for rig '{}', this is rig '{}'", s.rig_id, rig_id));
+    if (s.rig_id != rig_id) {
+      return refuse(fmt::format("saved for rig '{}', this is rig '{}'", s.rig_id, rig_id), LoadFailure::kForeignRig);
+    }
     s.saved_unix_s = n["saved_unix_s"].as<double>();
     const double age = now_unix_s - s.saved_unix_s;
-    if (!(age <= max_age_s))
-      return refuse(fmt::format("{:.0f} s old, more than the limit of {:.0f} s", age, max_age_s));
+    if (!(age <= max_age_s)) {
+      return refuse(fmt::format("{:.0f} s old, more than the limit of {:.0f} s", age, max_age_s), LoadFailure::kTooOld);
+    }
     s.theta = n["theta"].as<double>();
     s.sigma_theta = n["sigma_theta"].as<double>();
     Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P;
@@ -151,7 +155,7 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
 
 LoadResult load_state(const std::string& path, const std::string& rig_id, double now_unix_s, double max_age_s) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return LoadResult{std::nullopt, "no state file"};
+  if (!in) return LoadResult{std::nullopt, "no state file", LoadFailure::kNoFile};
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_state(ss.str(), path, rig_id, now_unix_s, max_age_s);

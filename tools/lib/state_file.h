@@ -47,9 +47,13 @@ std::string serialise(const LearnedState& s);
 /// system call that failed.
 void save_state(const std::string& path, const LearnedState& s);
 
+/// Why a file was refused (for Health; `reason` has the words).
+enum class LoadFailure { kNone, kNoFile, kCorrupt, kOtherFormat, kForeignRig, kTooOld };
+
 struct LoadResult {
   std::optional<LearnedState> state;  // set when usable
   std::string reason;                 // why not (empty when usable; "no state file" when absent)
+  LoadFailure failure = LoadFailure::kNone;
 };
 
 /// Loads and checks; now_unix_s and max_age_s (s) for the age check.
