@@ -16,6 +16,8 @@ sim:
   heading_deg: 0                # true initial heading
   errors: true                  # Table 1 sensor errors (false: ideal sensors)
   dropouts: []                  # e.g. [{imu: a, from_s: 120, duration_s: 10}]: IMU reported missing
+  encoder_harmonics_a_deg: []   # systematic encoder error [[k, cos_deg, sin_deg], ...], e.g. [[1, 0.25, -0.1], [2, 0.1, 0.05]]
+  encoder_harmonics_b_deg: []
 estimator:                      # the keys of config/estimator.yaml
   bank:
     size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)
@@ -47,4 +49,17 @@ threads:
   watchdog_stall_s: 2           # a thread without progress this long withholds WATCHDOG=1
 modes:
   gnss_timeout_s: 2             # gnss_aided needs a fix at most this old
-  still_rate_dps: 0.5           # alignment is refused while the body turns faster
+  still_rate_dps: 0.5           # alignment and calibration are refused while the body turns faster
+calibration:
+  encoders:                     # `twinspinctl calibrate encoders` (MODEL.md §9): vehicle still, tables at a constant rate
+    duration_s: 600             # 10..7200; duration x rate must give >= 5 revolutions
+    rate_dps: 36                # both tables, 1..360 deg/s
+    harmonics: 4                # harmonics fitted per encoder, 1..8
+    trend_degree: 6             # degree of the slow gyro trend (bias drift) in the fit, 0..10
+    rate_tolerance: 0.1         # the run counts once both tables are within this fraction of the rate (1 s means)
+state:                          # what the filter learnt, kept across restarts (daemon/README.md, "State file")
+  enabled: true
+  file: ""                      # "" = $STATE_DIRECTORY/learned.yaml (systemd StateDirectory=), else /var/lib/twinspin/learned.yaml if that exists
+  save_interval_s: 600          # s of sample time between saves; one more at shutdown
+  max_age_h: 168                # an older file is ignored (the filters start from Table 1)
+  rig_id: ""                    # "" = a hash of the rig's configuration; else e.g. the rig's serial

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "fusion/synced_sample.h"
+#include "motor/modulation_law.h"
 
 namespace twinspin::daemon {
 
@@ -38,9 +39,25 @@ class MotorBackend {
   virtual void drive(double phi_a, double rate_a, double phi_b, double rate_b) = 0;
   /// Stop or start both tables; takes effect within one motor period.
   virtual void set_running(bool running) = 0;
+  /// The motor thread changed the tables' laws (a calibration run's constant rate, back
+  /// to the modulation); the targets of drive() continue from the angles where the change
+  /// happened. A backend that follows drive() needs nothing; the simulator follows the law.
+  virtual void laws_changed(const motor::ModulationLaw& a, const motor::ModulationLaw& b) = 0;
   [[nodiscard]] virtual bool running() const = 0;
   [[nodiscard]] virtual std::uint64_t faults() const = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// What the fusion thread may ask of the tables (the motor thread implements it; tests
+/// drive the simulator directly): a constant rate for an encoder calibration run, and
+/// back to the modulation law. Both return at once; the change happens within a motor period.
+class TableLaws {
+ public:
+  virtual ~TableLaws() = default;
+  /// Both tables at `rate` (rad/s) from where they are.
+  virtual void constant_rate(double rate) = 0;
+  /// Both tables back on the configured modulation law (MODEL.md §1), from where they are.
+  virtual void modulate() = 0;
 };
 
 /// CLOCK_MONOTONIC now, ns.

@@ -1,8 +1,11 @@
 #include "daemon/config.h"
 
+#include <numbers>
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "fusion/encoder_calibration.h"
 #include "tools/lib/yaml_fields.h"
 
 namespace twinspin::daemon {
@@ -27,6 +30,8 @@ std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
       {"still_s", [&](auto& n, auto& k) { o.profile.still_duration = number(file, n, k, 0.0, 1e8); }},
       {"heading_deg", [&](auto& n, auto& k) { o.profile.initial.heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
       {"errors", [&](auto& n, auto& k) { o.errors_enabled = boolean(file, n, k); }},
+      {"encoder_harmonics_a_deg", [&](auto& n, auto& k) { o.encoder_harmonics_a = harmonic_table(file, n, k); }},
+      {"encoder_harmonics_b_deg", [&](auto& n, auto& k) { o.encoder_harmonics_b = harmonic_table(file, n, k); }},
       {"dropouts",
        [&](auto& n, auto& k) {
          if (!n.IsSequence()) fail(file, n, k, "expected a list of {imu, from_s, duration_s}");
@@ -75,6 +80,35 @@ std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
          t.peers.clear();
          for (const auto& p : n) t.peers.push_back(text(file, p, k, true));
        }},
+  };
+}
+
+std::map<std::string, Handler> state_keys(const std::string& file, StateConfig& s) {
+  return {
+      {"enabled", [&](auto& n, auto& k) { s.enabled = boolean(file, n, k); }},
+      {"file", [&](auto& n, auto& k) { s.file = text(file, n, k, true); }},
+      {"save_interval_s", [&](auto& n, auto& k) { s.save_interval_s = number(file, n, k, 1.0, 86400.0); }},
+      {"max_age_h", [&](auto& n, auto& k) { s.max_age_s = number(file, n, k, 0.0, 24.0 * 3650) * 3600.0; }},
+      {"rig_id",
+       [&](auto& n, auto& k) {
+         s.rig_id = text(file, n, k, true);
+         for (char c : s.rig_id) {
+           if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'))
+             fail(file, n, k, fmt::format("'{}': only letters, digits, '-', '_' and '.' are allowed", s.rig_id));
+         }
+       }},
+  };
+}
+
+std::map<std::string, Handler> calibration_keys(const std::string& file, CalibrationConfig& c) {
+  return {
+      {"duration_s", [&](auto& n, auto& k) { c.duration_s = number(file, n, k, 10.0, 7200.0); }},
+      {"rate_dps", [&](auto& n, auto& k) { c.rate = number(file, n, k, 1.0, 360.0) * kDeg; }},
+      {"harmonics",
+       [&](auto& n, auto& k) { c.harmonics = static_cast<int>(integer(file, n, k, 1, kMaxCalibrationHarmonics)); }},
+      {"trend_degree",
+       [&](auto& n, auto& k) { c.trend_degree = static_cast<int>(integer(file, n, k, 0, kMaxTrendDegree)); }},
+      {"rate_tolerance", [&](auto& n, auto& k) { c.rate_tolerance = number(file, n, k, 0.01, 0.5); }},
   };
 }
 
@@ -151,11 +185,21 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                  }},
                 {"watchdog_stall_s", [&](auto& v, auto& kk) { c.watchdog_stall_s = number(file, v, kk, 0.1, 60.0); }}});
          }},
-        {"modes", [&](auto& n, auto& k) {
+        {"modes",
+         [&](auto& n, auto& k) {
            walk(file, n, k,
                 {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
                  {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
+         }},
+        {"state", [&](auto& n, auto& k) { walk(file, n, k, state_keys(file, c.state)); }},
+        {"calibration", [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"encoders", [&](auto& v, auto& kk) { walk(file, v, kk, calibration_keys(file, c.calibration)); }}});
          }}});
+  if (const double rev = c.calibration.duration_s * c.calibration.rate / (2.0 * std::numbers::pi); rev < 5.0) {
+    fail(file, section(root, "calibration"), "calibration.encoders",
+         fmt::format("duration_s x rate_dps gives {:.3g} revolutions; the fit needs at least 5", rev));
+  }
   if (c.dds.domain_id == c.dds.command_domain_id) {
     fail(file, section(root, "dds"), "dds.command_domain_id",
          "must differ from dds.domain_id (commands never use shared memory)");
@@ -202,6 +246,8 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("sim.still_s = {:.6g} s", s.profile.still_duration));
     out.push_back(fmt::format("sim.heading_deg = {:.6g} deg", s.profile.initial.heading / kDeg));
     out.push_back(fmt::format("sim.errors = {}", s.errors_enabled));
+    out.push_back(fmt::format("sim.encoder_harmonics_a_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_a)));
+    out.push_back(fmt::format("sim.encoder_harmonics_b_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_b)));
     for (const auto& d : c.sim.dropouts)
       out.push_back(fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
   } else {
@@ -228,6 +274,19 @@ std::vector<std::string> describe(const DaemonConfig& c) {
   out.push_back(fmt::format("threads.watchdog_stall_s = {:.4g} s", c.watchdog_stall_s));
   out.push_back(fmt::format("modes.gnss_timeout_s = {:.4g} s", c.gnss_timeout_s));
   out.push_back(fmt::format("modes.still_rate_dps = {:.4g} deg/s", c.still_rate_dps));
+  out.push_back(fmt::format("state.enabled = {}", c.state.enabled));
+  out.push_back(fmt::format(
+      "state.file = {}", c.state.file.empty() ? "($STATE_DIRECTORY or /var/lib/twinspin)/learned.yaml" : c.state.file));
+  out.push_back(fmt::format("state.save_interval_s = {:.4g} s", c.state.save_interval_s));
+  out.push_back(fmt::format("state.max_age_h = {:.4g} h", c.state.max_age_s / 3600.0));
+  out.push_back(fmt::format("state.rig_id = {}",
+                            c.state.rig_id.empty() ? "(a hash of the rig's configuration)" : c.state.rig_id));
+  const CalibrationConfig& cal = c.calibration;
+  out.push_back(fmt::format("calibration.encoders.duration_s = {:.4g} s", cal.duration_s));
+  out.push_back(fmt::format("calibration.encoders.rate_dps = {:.4g} deg/s", cal.rate / kDeg));
+  out.push_back(fmt::format("calibration.encoders.harmonics = {}", cal.harmonics));
+  out.push_back(fmt::format("calibration.encoders.trend_degree = {}", cal.trend_degree));
+  out.push_back(fmt::format("calibration.encoders.rate_tolerance = {:.3g} (fraction of the rate)", cal.rate_tolerance));
   return out;
 }
 

@@ -56,6 +56,24 @@ struct LoggingConfig {
   std::string file;            // "" = stderr (journald under systemd)
 };
 
+/// state: the persisted learned state (daemon/learned_state.h).
+struct StateConfig {
+  bool enabled = true;
+  std::string file;                    // "" = $STATE_DIRECTORY/learned.yaml, else /var/lib/twinspin/learned.yaml
+  double save_interval_s = 600.0;      // s of sample time between saves (and one at shutdown)
+  double max_age_s = 7.0 * 24 * 3600;  // an older file is ignored
+  std::string rig_id;                  // "" = a hash of the rig's configuration
+};
+
+/// calibration.encoders: the encoder calibration run (daemon/encoder_calibration_run.h).
+struct CalibrationConfig {
+  double duration_s = 600.0;
+  double rate = 36.0 * sim::kDeg;  // rad/s, both tables
+  int harmonics = 4;
+  int trend_degree = 6;
+  double rate_tolerance = 0.1;  // fraction of the rate
+};
+
 struct DaemonConfig {
   std::string source = "(defaults)";  // the file it came from
   bool source_is_file = false;        // false: built-in text (SIGHUP cannot re-read it)
@@ -72,6 +90,8 @@ struct DaemonConfig {
   double motor_rate_hz = 50.0;      // motor thread loop rate
   double gnss_timeout_s = 2.0;      // a fix older than this does not count as "receiving fixes"
   double still_rate_dps = 0.5;      // alignment is refused above this body rate
+  StateConfig state;
+  CalibrationConfig calibration;
 };
 
 /// The configuration from a YAML text; `file` names it in messages.

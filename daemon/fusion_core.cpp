@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include <fmt/format.h>
 
 namespace twinspin::daemon {
 
@@ -16,29 +20,81 @@ bool due(double t, double hz, std::int64_t& last_slot) {
   return true;
 }
 
+std::uint8_t waiting_code(const AlignmentProgress& a) {
+  const char* w = a.waiting_for;
+  if (!a.aligning) return twinspin_bus_ALIGN_NOT_ALIGNING;
+  if (std::strcmp(w, "stillness not yet known") == 0) return twinspin_bus_ALIGN_STILLNESS_UNKNOWN;
+  if (std::strcmp(w, "vehicle moving") == 0) return twinspin_bus_ALIGN_VEHICLE_MOVING;
+  if (std::strcmp(w, "levelling") == 0) return twinspin_bus_ALIGN_LEVELLING;
+  if (std::strcmp(w, "tilt sigma above limit") == 0) return twinspin_bus_ALIGN_TILT_SIGMA;
+  if (std::strcmp(w, "accelerometer-bias sigma above limit") == 0) return twinspin_bus_ALIGN_ACCEL_BIAS_SIGMA;
+  return twinspin_bus_ALIGN_READY;
+}
+
+std::uint8_t calibration_code(CalibrationState s) {
+  switch (s) {
+    case CalibrationState::kIdle: return twinspin_bus_CALIBRATION_IDLE;
+    case CalibrationState::kRunning: return twinspin_bus_CALIBRATION_RUNNING;
+    case CalibrationState::kDone: return twinspin_bus_CALIBRATION_DONE;
+    case CalibrationState::kFailed: return twinspin_bus_CALIBRATION_FAILED;
+  }
+  return twinspin_bus_CALIBRATION_IDLE;
+}
+
+std::uint8_t failure_code(CalibrationFailure f) {
+  switch (f) {
+    case CalibrationFailure::kNone: return twinspin_bus_CALIBRATION_NO_FAILURE;
+    case CalibrationFailure::kVehicleMoved: return twinspin_bus_CALIBRATION_VEHICLE_MOVED;
+    case CalibrationFailure::kRateNotReached: return twinspin_bus_CALIBRATION_RATE_NOT_REACHED;
+    case CalibrationFailure::kRateLost: return twinspin_bus_CALIBRATION_RATE_LOST;
+    case CalibrationFailure::kFitRefused: return twinspin_bus_CALIBRATION_FIT_REFUSED;
+    case CalibrationFailure::kImuMissing: return twinspin_bus_CALIBRATION_IMU_MISSING;
+  }
+  return twinspin_bus_CALIBRATION_NO_FAILURE;
+}
+
+/// Largest |dphi0| of a correction table over a turn, rad.
+double largest_correction(const EncoderCorrection& c) {
+  if (c.size() == 0) return 0.0;
+  double m = 0.0;
+  constexpr int kSteps = 720;
+  for (int i = 0; i < kSteps; ++i) m = std::max(m, std::abs(c.error(2.0 * std::numbers::pi * i / kSteps)));
+  return m;
+}
+
 }  // namespace
 
-FusionCore::FusionCore(const EstimatorOptions& estimator, const PublishConfig& publish, const ModeOptions& modes,
-                       Outputs& out)
-    : options_(estimator), publish_(publish), out_(out), modes_(modes) {
-  estimator_.emplace(options_);
+ModeOptions mode_options(const DaemonConfig& c) {
+  ModeOptions m;
+  m.gnss_timeout_s = c.gnss_timeout_s;
+  m.still_rate = c.still_rate_dps * kDeg;
+  m.heading_sigma = c.estimator.initial_heading_sigma;
+  m.calibration_duration_s = c.calibration.duration_s;
+  m.calibration_rate = c.calibration.rate;
+  return m;
 }
 
-void FusionCore::restart(double heading) {
-  const EstimatorStats& st = estimator_->stats();
-  steps_before_ += st.filter_steps;
-  pseudo_before_ += st.pseudo_updates;
-  nis_before_ += st.nis_sum;
-  options_.initial_heading = heading;
-  estimator_.emplace(options_);
-  align_start_t_ = -1.0;
-  have_prev_ = false;
+CalibrationRunOptions calibration_options(const DaemonConfig& c) {
+  CalibrationRunOptions o;
+  o.fit.harmonics = c.calibration.harmonics;
+  o.fit.trend_degree = c.calibration.trend_degree;
+  o.rate_tolerance = c.calibration.rate_tolerance;
+  return o;
 }
+
+FusionCore::FusionCore(const EstimatorOptions& estimator, const PublishConfig& publish, const ModeOptions& modes,
+                       const CalibrationRunOptions& calibration, Outputs& out, TableLaws* tables)
+    : publish_(publish),
+      out_(out),
+      tables_(tables),
+      modes_(modes),
+      estimator_(estimator),
+      heading_sigma_(modes.heading_sigma),
+      calibration_(calibration) {}
 
 double FusionCore::mean_nis() const {
-  const EstimatorStats& st = estimator_->stats();
-  const auto n = static_cast<double>(pseudo_before_ + st.pseudo_updates);
-  return n > 0 ? (nis_before_ + st.nis_sum) / n : 0.0;
+  const EstimatorStats& st = estimator_.stats();
+  return st.pseudo_updates > 0 ? st.nis_sum / static_cast<double>(st.pseudo_updates) : 0.0;
 }
 
 void FusionCore::track(ImuTrack& imu, bool valid, double t) {
@@ -71,9 +127,10 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   last_t_ = s.t;
   track(imu_a_, s.valid_a, s.t);
   track(imu_b_, s.valid_b, s.t);
-  if (align_start_t_ < 0.0) align_start_t_ = s.t;
   if (publish_.samples) out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++));
-  if (!estimator_->process(s, estimate_)) return;
+  if (!estimator_.process(s, estimate_)) return;
+  // The raw readings (the estimator applies the tables in use to its own copy).
+  if (calibration_.running() && calibration_.add(s, estimator_.stillness())) calibration_ended();
 
   if (have_prev_ && s.t > t_prev_) {
     Quat dq = q_prev_.conjugate() * estimate_.q_b_n;
@@ -91,20 +148,105 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
     out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++));
 }
 
-CommandResult FusionCore::command(const CommandRequest& cmd, std::int64_t now_ns) {
-  EstimatorView view;
-  view.mode = estimate_.mode;
-  view.body_rate = omega_nb_b_.norm();
-  view.level_remaining_s = align_start_t_ < 0.0 ? options_.level_duration
-                                                : std::max(0.0, options_.level_duration - (last_t_ - align_start_t_));
-  CommandResult r = modes_.handle(cmd, view, now_ns);
-  if (r.restart_alignment) {
-    restart(r.heading);
-    mode_ = Mode::kAlignment;
-  } else if (r.accepted) {
-    mode_ = modes_.update(estimate_.mode, now_ns);
+void FusionCore::calibration_ended() {
+  const CalibrationStatus& st = calibration_.status();
+  if (tables_ != nullptr) tables_->modulate();
+  if (st.state == CalibrationState::kDone) {
+    const EncoderCorrection a(calibration_.result_a().harmonics), b(calibration_.result_b().harmonics);
+    estimator_.set_encoder_corrections(a, b);
+    out_.note(false, fmt::format("encoder calibration done at t {:.1f} s: residual RMS A {:.4f} deg, B {:.4f} deg; "
+                                 "largest correction A {:.3f} deg, B {:.3f} deg; tables applied, modulation resumed",
+                                 last_t_, st.residual_rms_a / kDeg, st.residual_rms_b / kDeg,
+                                 largest_correction(a) / kDeg, largest_correction(b) / kDeg));
+  } else {
+    out_.note(true, fmt::format("encoder calibration failed at t {:.1f} s: {}{}{}; the old tables stay, modulation "
+                                "resumed",
+                                last_t_, to_string(st.failure), *calibration_.fit_reason() != '\0' ? ": " : "",
+                                calibration_.fit_reason()));
   }
+}
+
+EstimatorView FusionCore::view() const {
+  EstimatorView v;
+  v.mode = estimate_.mode;
+  v.body_rate = omega_nb_b_.norm();
+  v.alignment = estimator_.alignment();
+  // The stillness runs in every mode; alignment() reports it only while aligning.
+  const Stillness& st = estimator_.stillness();
+  v.alignment.still = st.still;
+  v.alignment.still_known = st.window_full;
+  v.alignment.rate_rms = st.rate_rms;
+  v.calibrating = calibration_.running();
+  v.calibration_progress = calibration_.status().progress;
+  v.tables = tables_ != nullptr;
+  return v;
+}
+
+CommandResult FusionCore::command(const CommandRequest& cmd, std::int64_t now_ns) {
+  return act(modes_.handle(cmd, view(), now_ns), now_ns);
+}
+
+CommandResult FusionCore::act(CommandResult r, std::int64_t now_ns) {
+  auto refuse = [&](std::string why) {
+    r.accepted = false;
+    r.reason = std::move(why);
+    return r;
+  };
+  switch (r.action) {
+    case Action::kNone: break;
+    case Action::kRealign:
+      if (!estimator_.realign(r.heading, heading_sigma_))
+        return refuse("the vehicle is moving (stillness test): alignment needs it still");
+      mode_ = Mode::kAlignment;
+      estimate_.mode = Mode::kAlignment;
+      return r;
+    case Action::kFinishAlignment: {
+      const AlignmentVerdict v = estimator_.finish_alignment();
+      if (!v.finished) return refuse(fmt::format("alignment cannot finish: {}", v.reason));
+      estimate_.mode = Mode::kAutonomous;
+      break;
+    }
+    case Action::kCalibrateEncoders:
+      calibration_.start(r.duration_s, r.table_rate);
+      tables_->constant_rate(r.table_rate);
+      return r;
+  }
+  if (r.accepted) mode_ = modes_.update(estimate_.mode, now_ns);
   return r;
+}
+
+LearnedSnapshot FusionCore::snapshot() const {
+  LearnedSnapshot s;
+  s.prior = estimator_.learned();
+  s.encoder_a = estimator_.options().encoder_a;
+  s.encoder_b = estimator_.options().encoder_b;
+  s.gyro_temp_coeff_a = estimator_.options().gyro_temp_coeff_a;
+  s.gyro_temp_coeff_b = estimator_.options().gyro_temp_coeff_b;
+  s.t = last_t_;
+  return s;
+}
+
+void FusionCore::fill_health(twinspin_bus_Health& h) const {
+  const EstimatorView v = view();
+  const AlignmentProgress& a = v.alignment;
+  h.alignment.aligning = a.aligning;
+  h.alignment.still = a.still;
+  h.alignment.still_known = a.still_known;
+  h.alignment.waiting_for = waiting_code(a);
+  h.alignment.elapsed_s = a.elapsed;
+  h.alignment.tilt_sigma_rad = a.tilt_sigma;
+  h.alignment.accel_bias_sigma_mps2 = a.accel_bias_sigma;
+  h.alignment.rate_rms = a.rate_rms;
+  const CalibrationStatus& c = calibration_.status();
+  h.calibration.state = calibration_code(c.state);
+  h.calibration.failure = failure_code(c.failure);
+  h.calibration.progress = c.progress;
+  h.calibration.duration_s = c.duration_s;
+  h.calibration.table_rate = c.table_rate;
+  h.calibration.residual_rms_a = c.residual_rms_a;
+  h.calibration.residual_rms_b = c.residual_rms_b;
+  h.calibration.correction_a = largest_correction(estimator_.options().encoder_a);
+  h.calibration.correction_b = largest_correction(estimator_.options().encoder_b);
 }
 
 }  // namespace twinspin::daemon

@@ -18,23 +18,16 @@ double cpu_seconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-ModeOptions mode_options(const DaemonConfig& c) {
-  ModeOptions m;
-  m.gnss_timeout_s = c.gnss_timeout_s;
-  m.still_rate = c.still_rate_dps * kDeg;
-  m.default_heading = c.estimator.initial_heading;
-  return m;
-}
-
 const char* transport(bool shm) { return shm ? "shm" : "udp"; }
 
 }  // namespace
 
-DdsOutputs::DdsOutputs(const bus::DataDomain& d)
+DdsOutputs::DdsOutputs(const bus::DataDomain& d, std::shared_ptr<spdlog::logger> log)
     : attitude_(d.participant(), d.attitude, bus::kStreamQos),
       estimates_(d.participant(), d.estimates, bus::kStreamQos),
       health_(d.participant(), d.health, bus::kStreamQos),
-      samples_(d.participant(), d.samples, bus::kStreamQos) {}
+      samples_(d.participant(), d.samples, bus::kStreamQos),
+      log_(std::move(log)) {}
 
 std::string DdsOutputs::transports() const {
   return fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
@@ -44,8 +37,11 @@ std::string DdsOutputs::transports() const {
 
 FusionThread::FusionThread(const FusionThreadDeps& deps)
     : deps_(deps),
-      outputs_(deps.data),
-      core_(deps.config.estimator, deps.config.publish, mode_options(deps.config), outputs_),
+      outputs_(deps.data, deps.log),
+      core_(deps.estimator, deps.config.publish, mode_options(deps.config), calibration_options(deps.config), outputs_,
+            deps.config.motor == MotorBackendKind::kNone || deps.config.sensors != SensorBackendKind::kSim
+                ? nullptr
+                : static_cast<TableLaws*>(&deps.motor)),
       command_reader_(deps.commands.participant(), deps.commands.command, bus::kCommandQos),
       reply_writer_(deps.commands.participant(), deps.commands.reply, bus::kCommandQos),
       gnss_reader_(deps.data.participant(), deps.data.gnss, bus::kStreamQos) {}
@@ -66,7 +62,24 @@ void FusionThread::stop() {
   thread_.join();
   while (drain(1024) > 0) {
   }
+  // Shutdown saves last: what the filter learnt up to the last sample.
+  if (deps_.saver != nullptr && core_.filter_steps() > 0) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (deps_.saver->save_now(core_.snapshot())) {
+      deps_.log->info("state: saved at shutdown to {} ({:.1f} ms)", deps_.saver->path(),
+                      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    } else {
+      deps_.log->error("state: NOT saved at shutdown (see above)");
+    }
+  }
   publish_health();
+}
+
+void FusionThread::maybe_save() {
+  if (deps_.saver == nullptr || core_.filter_steps() == 0) return;
+  if (core_.last_t() - last_offer_t_ < deps_.config.state.save_interval_s) return;
+  // The snapshot is taken here (fixed size); serialising and writing happen in the saver's thread.
+  if (deps_.saver->offer(core_.snapshot())) last_offer_t_ = core_.last_t();
 }
 
 std::size_t FusionThread::drain(std::size_t max_items) {
@@ -94,6 +107,7 @@ void FusionThread::run() {
     try {
       // Bounded batches, so commands are answered promptly on a virtual clock too.
       drain(256);
+      maybe_save();
       handle_commands();
       gnss_reader_.take([&](const twinspin_bus_GnssFix&) { core_.gnss_fix(monotonic_ns()); });
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
@@ -114,6 +128,8 @@ void FusionThread::handle_commands() {
     req.name = c.name != nullptr ? c.name : "";
     req.has_heading = c.has_heading;
     req.heading = c.heading_rad;
+    req.duration_s = c.duration_s;
+    req.table_rate = c.table_rate;
     const std::string client = c.client != nullptr ? c.client : "";
     CommandResult r;
     if (client.empty()) {
@@ -176,6 +192,15 @@ void FusionThread::publish_health() {
   h.gnss_fixes = core_.gnss_fixes();
   h.commands = commands_;
   h.commands_refused = refused_;
+  core_.fill_health(h);
+  h.state.prior = deps_.prior.code;
+  h.state.prior_age_s = deps_.prior.age_s;
+  if (deps_.saver != nullptr) {
+    h.state.saves = deps_.saver->saves();
+    h.state.save_failures = deps_.saver->failures();
+    h.state.last_save_duration_s = deps_.saver->last_duration_s();
+    h.state.last_save_t = deps_.saver->last_t();
+  }
   outputs_.health(h);
   last_health_ns_ = now;
   last_cpu_s_ = cpu;

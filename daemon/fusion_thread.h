@@ -20,11 +20,14 @@ class MotorThread;
 /// The data writers: the core's Outputs on DDS.
 class DdsOutputs final : public Outputs {
  public:
-  explicit DdsOutputs(const bus::DataDomain& d);
+  DdsOutputs(const bus::DataDomain& d, std::shared_ptr<spdlog::logger> log);
   void attitude(const twinspin_bus_Attitude& a) override { attitude_.write(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { estimates_.write(e); }
   void sample(const twinspin_bus_SyncedSample& s) override { samples_.write(s); }
   void health(const twinspin_bus_Health& h) { health_.write(h); }
+  void note(bool warning, const std::string& text) override {
+    warning ? log_->warn("{}", text) : log_->info("{}", text);
+  }
   /// "topic: shm|udp" for every writer (logged at start-up, checked by tests).
   [[nodiscard]] std::string transports() const;
 
@@ -33,10 +36,14 @@ class DdsOutputs final : public Outputs {
   bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
   bus::Writer<twinspin_bus_Health> health_;
   bus::Writer<twinspin_bus_SyncedSample> samples_;
+  std::shared_ptr<spdlog::logger> log_;
 };
 
 struct FusionThreadDeps {
   const DaemonConfig& config;
+  const EstimatorOptions& estimator;  // config.estimator with the persisted prior (learned_state.h)
+  PriorStatus prior;                  // what happened to the prior (Health)
+  StateSaver* saver;                  // nullptr: persistence off
   const bus::DataDomain& data;
   const bus::CommandDomain& commands;
   SampleQueue& queue;
@@ -73,6 +80,8 @@ class FusionThread {
   std::size_t drain(std::size_t max_items);
   void handle_commands();
   void publish_health();
+  /// Offers a snapshot to the saver when save_interval_s of sample time have passed.
+  void maybe_save();
 
   FusionThreadDeps deps_;
   DdsOutputs outputs_;
@@ -86,6 +95,7 @@ class FusionThread {
   std::int64_t start_ns_ = 0, last_health_ns_ = 0;
   double last_cpu_s_ = 0.0;
   std::uint64_t seq_health_ = 0, commands_ = 0, refused_ = 0;
+  double last_offer_t_ = 0.0;  // sample time of the last snapshot offered to the saver
   std::thread thread_;
 };
 

@@ -1,12 +1,37 @@
 #include "daemon/motor_thread.h"
 
 #include <chrono>
+#include <numbers>
+
+#include <fmt/format.h>
 
 namespace twinspin::daemon {
 
 MotorThread::MotorThread(MotorBackend& backend, motor::ModulationLaw law_a, motor::ModulationLaw law_b, double rate_hz,
                          std::shared_ptr<spdlog::logger> log)
-    : backend_(backend), law_a_(law_a), law_b_(law_b), period_s_(1.0 / rate_hz), log_(std::move(log)) {}
+    : backend_(backend),
+      modulation_a_(law_a),
+      modulation_b_(law_b),
+      law_a_(law_a),
+      law_b_(law_b),
+      period_s_(1.0 / rate_hz),
+      log_(std::move(log)) {}
+
+void MotorThread::request(const motor::ModulationLaw& a, const motor::ModulationLaw& b) {
+  const std::lock_guard lock(request_mutex_);
+  request_a_ = a;
+  request_b_ = b;
+  request_pending_.store(true);
+}
+
+void MotorThread::constant_rate(double rate) {
+  motor::ModulationLaw law;
+  law.kind = motor::ModulationLaw::Kind::kConstantRate;
+  law.rate = rate;
+  request(law, law);
+}
+
+void MotorThread::modulate() { request(modulation_a_, modulation_b_); }
 
 MotorThread::~MotorThread() { stop(); }
 
@@ -46,8 +71,25 @@ void MotorThread::run() {
       log_->info("tables {}", want ? "started" : "stop requested");
       running = want;
     }
+    if (request_pending_.load(std::memory_order_relaxed)) {
+      // The new law continues from the angles the targets have reached.
+      const std::lock_guard lock(request_mutex_);
+      const double phi_a = offset_a_ + law_a_.angle(law_t), phi_b = offset_b_ + law_b_.angle(law_t);
+      law_a_ = request_a_;
+      law_b_ = request_b_;
+      offset_a_ = phi_a - law_a_.angle(0.0);
+      offset_b_ = phi_b - law_b_.angle(0.0);
+      law_t = 0.0;
+      request_pending_.store(false);
+      backend_.laws_changed(law_a_, law_b_);
+      log_->info("table law: {}",
+                 law_a_.kind == motor::ModulationLaw::Kind::kConstantRate
+                     ? fmt::format("constant rate {:.4g} deg/s", law_a_.rate * 180.0 / std::numbers::pi)
+                     : std::string("modulation"));
+    }
     if (running) {
-      backend_.drive(law_a_.angle(law_t), law_a_.rate_at(law_t), law_b_.angle(law_t), law_b_.rate_at(law_t));
+      backend_.drive(offset_a_ + law_a_.angle(law_t), law_a_.rate_at(law_t), offset_b_ + law_b_.angle(law_t),
+                     law_b_.rate_at(law_t));
       law_t += period_s_;
     }
     next += period;

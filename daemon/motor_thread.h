@@ -1,11 +1,14 @@
 // The motor thread: at motor.rate_hz, evaluates the table modulation law (MODEL.md §1)
 // and hands the targets to the motor backend; stops the tables on request (command,
 // fault, shutdown). The law's clock pauses while the tables are stopped, so a restart
-// continues from the angles where they stopped.
+// continues from the angles where they stopped. On request (TableLaws, from the fusion
+// thread) the law changes — a constant rate for an encoder calibration, then the
+// modulation again — with the targets continuing from the angles of the change.
 #pragma once
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <thread>
 
 #include <spdlog/logger.h>
@@ -16,11 +19,11 @@
 
 namespace twinspin::daemon {
 
-class MotorThread {
+class MotorThread final : public TableLaws {
  public:
   MotorThread(MotorBackend& backend, motor::ModulationLaw law_a, motor::ModulationLaw law_b, double rate_hz,
               std::shared_ptr<spdlog::logger> log);
-  ~MotorThread();
+  ~MotorThread() override;
   MotorThread(const MotorThread&) = delete;
   MotorThread& operator=(const MotorThread&) = delete;
 
@@ -33,12 +36,20 @@ class MotorThread {
   bool stop_tables(double timeout_s);
   [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
   [[nodiscard]] MotorBackend& backend() { return backend_; }
+  void constant_rate(double rate) override;
+  void modulate() override;
 
  private:
   void run();
+  void request(const motor::ModulationLaw& a, const motor::ModulationLaw& b);
 
   MotorBackend& backend_;
-  motor::ModulationLaw law_a_, law_b_;
+  const motor::ModulationLaw modulation_a_, modulation_b_;  // the configured law
+  motor::ModulationLaw law_a_, law_b_;                      // in effect (motor thread only)
+  double offset_a_ = 0.0, offset_b_ = 0.0;                  // rad, added to the law's angle
+  std::mutex request_mutex_;
+  std::atomic<bool> request_pending_{false};
+  motor::ModulationLaw request_a_, request_b_;
   double period_s_;
   std::shared_ptr<spdlog::logger> log_;
   std::atomic<bool> stop_{false}, want_running_{true};

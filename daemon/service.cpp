@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <memory>
 #include <thread>
 
@@ -9,6 +10,7 @@
 
 #include "daemon/bus/domains.h"
 #include "daemon/fusion_thread.h"
+#include "daemon/learned_state.h"
 #include "daemon/logging.h"
 #include "daemon/motor_thread.h"
 #include "daemon/notify.h"
@@ -100,13 +102,33 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     const bus::DataDomain data(config.dds, transport.shared_memory);
     const bus::CommandDomain commands(config.dds);
 
+    // The learned state of the last run as the filters' prior (ignored with a warning when
+    // it is not valid); the saver writes it periodically and at shutdown.
+    std::string why_off;
+    const std::string state_file = state_path(config.state, std::getenv("STATE_DIRECTORY"), why_off);
+    PriorStatus prior;
+    const EstimatorOptions estimator = startup_options(config, state_file, unix_now_s(), prior);
+    auto state_log = logging.get("state");
+    if (state_file.empty()) {
+      state_log->warn("not persisted: {}", why_off);
+    } else if (prior.code == twinspin_bus_PRIOR_LOADED) {
+      state_log->info("prior {}", prior.text);
+    } else if (prior.code == twinspin_bus_PRIOR_NO_FILE) {
+      state_log->info("{}; the filters start from Table 1", prior.text);
+    } else {
+      state_log->warn("prior ignored: {}; the filters start from Table 1", prior.text);
+    }
+    std::unique_ptr<StateSaver> saver;
+    if (!state_file.empty()) saver = std::make_unique<StateSaver>(state_file, rig_id(config), state_log);
+
     Backends backends = make_backends(config);
     log->info("sensors: {}; motors: {}", backends.sensors->describe(), backends.motor->describe());
     SampleQueue queue(config.sample_queue);
     Wakeup wakeup(0);
     MotorThread motor(*backends.motor, config.sim.options.table_a, config.sim.options.table_b, config.motor_rate_hz,
                       logging.get("motor"));
-    FusionThread fusion({config, data, commands, queue, wakeup, *backends.sensors, motor, logging.get("fusion")});
+    FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
+                         logging.get("fusion")});
     SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
     bus_log->info("data domain {} ({}): {}, {}: {} (reader)", config.dds.domain_id,
                   transport.shared_memory ? "shared memory" : "UDP", fusion.outputs().transports(), data.names.gnss,

@@ -8,6 +8,20 @@ namespace twinspin::daemon {
 
 SimRig::SimRig(const SimConfig& config) : config_(config), sim_(config.options) {}
 
+void SimRig::request_laws(const motor::ModulationLaw& a, const motor::ModulationLaw& b) {
+  const std::lock_guard lock(laws_mutex_);
+  pending_a_ = a;
+  pending_b_ = b;
+  laws_pending_.store(true);
+}
+
+void SimRig::apply_laws() {
+  if (!laws_pending_.load()) return;
+  const std::lock_guard lock(laws_mutex_);
+  sim_.set_table_laws(pending_a_, pending_b_);
+  laws_pending_.store(false);
+}
+
 SimSensors::SimSensors(std::shared_ptr<SimRig> rig) : rig_(std::move(rig)), pacer_(rig_->config().time_scale) {}
 
 bool SimSensors::read(SyncedSample& sample, std::int64_t& stamp_ns) {
@@ -15,6 +29,7 @@ bool SimSensors::read(SyncedSample& sample, std::int64_t& stamp_ns) {
   const bool run = rig_->tables_requested.load();
   sim.set_tables_running(run);
   rig_->tables_running.store(run);
+  rig_->apply_laws();
   if (!sim.next(sample, truth_)) return false;
   for (const ImuDropout& d : rig_->config().dropouts) {
     if (sample.t < d.from || sample.t >= d.from + d.duration) continue;

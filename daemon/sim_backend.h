@@ -1,11 +1,12 @@
 // The rig simulator as the daemon's sensor and motor backend. Both halves share one
-// RigSimulator: the motor half only posts stop/start requests (atomics), the sensor
-// half applies them before producing the next row, so only the sensor thread touches
-// the simulator.
+// RigSimulator: the motor half only posts stop/start requests (atomics) and law changes
+// (under a mutex, rare), the sensor half applies them before producing the next row, so
+// only the sensor thread touches the simulator.
 #pragma once
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "daemon/backends.h"
@@ -22,8 +23,15 @@ class SimRig {
   [[nodiscard]] const SimConfig& config() const { return config_; }
   std::atomic<bool> tables_requested{true};
   std::atomic<bool> tables_running{true};  // as applied by the sensor half
+  /// The motor half asks for new table laws (applied at the next row).
+  void request_laws(const motor::ModulationLaw& a, const motor::ModulationLaw& b);
+  /// The sensor half: applies a pending law change to the simulator.
+  void apply_laws();
 
  private:
+  std::mutex laws_mutex_;
+  std::atomic<bool> laws_pending_{false};
+  motor::ModulationLaw pending_a_, pending_b_;
   SimConfig config_;
   sim::RigSimulator sim_;
 };
@@ -48,6 +56,7 @@ class SimMotor final : public MotorBackend {
   void drive(double /*phi_a*/, double /*rate_a*/, double /*phi_b*/, double /*rate_b*/) override {
   }  // the simulated tables follow the same law
   void set_running(bool running) override { rig_->tables_requested.store(running); }
+  void laws_changed(const motor::ModulationLaw& a, const motor::ModulationLaw& b) override { rig_->request_laws(a, b); }
   [[nodiscard]] bool running() const override { return rig_->tables_running.load(); }
   [[nodiscard]] std::uint64_t faults() const override { return 0; }
   [[nodiscard]] std::string describe() const override { return "simulated tables"; }
@@ -61,6 +70,7 @@ class NoMotor final : public MotorBackend {
  public:
   void drive(double /*phi_a*/, double /*rate_a*/, double /*phi_b*/, double /*rate_b*/) override {}
   void set_running(bool running) override { running_ = running; }
+  void laws_changed(const motor::ModulationLaw& /*a*/, const motor::ModulationLaw& /*b*/) override {}
   [[nodiscard]] bool running() const override { return running_; }
   [[nodiscard]] std::uint64_t faults() const override { return 0; }
   [[nodiscard]] std::string describe() const override { return "none"; }

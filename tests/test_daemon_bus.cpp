@@ -18,18 +18,11 @@
 
 using namespace twinspin;
 using twinspin::testing::eventually;
+using twinspin::testing::lines_of;
 using twinspin::testing::slurp;
 using twinspin::testing::tool_path;
 
 namespace {
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty()) out.push_back(line);
-  return out;
-}
 
 std::string json_text(const std::string& json, const std::string& key) {
   const std::string k = "\"" + key + "\": \"";

@@ -61,6 +61,32 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
             std::string::npos);
 }
 
+TEST(DaemonConfig, StateCalibrationAndSimulatedEncoderKeysAreChecked) {
+  const DaemonConfig c = parse_daemon_config(
+      "sim:\n  encoder_harmonics_a_deg: [[1, 0.25, -0.1], [2, 0.1, 0.05]]\nstate:\n  file: /tmp/s.yaml\n"
+      "  max_age_h: 2\n  rig_id: rig-7\ncalibration:\n  encoders:\n    duration_s: 300\n    rate_dps: 30\n",
+      "x");
+  ASSERT_EQ(c.sim.options.encoder_harmonics_a.size(), 2u);
+  EXPECT_NEAR(c.sim.options.encoder_harmonics_a[0].a, 0.25 * kDeg, 1e-15);
+  EXPECT_EQ(c.state.file, "/tmp/s.yaml");
+  EXPECT_DOUBLE_EQ(c.state.max_age_s, 7200.0);
+  EXPECT_EQ(c.state.rig_id, "rig-7");
+  EXPECT_DOUBLE_EQ(c.calibration.duration_s, 300.0);
+  EXPECT_NEAR(c.calibration.rate, 30.0 * kDeg, 1e-15);
+  EXPECT_EQ(error_of("state:\n  max_age_h: -1\n"), "x.yaml:2: key 'state.max_age_h': -1 is out of range [0, 87600]");
+  EXPECT_EQ(error_of("state:\n  saving: yes\n"), "x.yaml:2: key 'state.saving': unknown key");
+  EXPECT_NE(error_of("state:\n  rig_id: \"a b\"\n").find("x.yaml:2: key 'state.rig_id': 'a b': only letters"),
+            std::string::npos);
+  EXPECT_EQ(error_of("calibration:\n  encoders:\n    rate_dps: 500\n"),
+            "x.yaml:3: key 'calibration.encoders.rate_dps': 500 is out of range [1, 360]");
+  EXPECT_NE(error_of("calibration:\n  encoders:\n    duration_s: 20\n    rate_dps: 36\n")
+                .find("x.yaml:2: key 'calibration.encoders': duration_s x rate_dps gives 2 revolutions"),
+            std::string::npos)
+      << error_of("calibration:\n  encoders:\n    duration_s: 20\n    rate_dps: 36\n");
+  EXPECT_EQ(error_of("sim:\n  encoder_harmonics_b_deg: [[0, 0.1, 0.1]]\n"),
+            "x.yaml:2: key 'sim.encoder_harmonics_b_deg': 0 is out of range [1, 64]");
+}
+
 TEST(DaemonConfig, EstimatorSectionReachesTheEstimatorOptions) {
   const DaemonConfig c = parse_daemon_config("estimator:\n  site:\n    latitude_deg: 45\n    heading_deg: 30\n", "x");
   EXPECT_NEAR(c.estimator.latitude, 45.0 * kDeg, 1e-15);

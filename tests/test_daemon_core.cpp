@@ -1,7 +1,9 @@
 // The fusion thread's core on the simulator backend, without threads or DDS: the virtual
 // clock gives the same outputs as a paced run; an IMU dropout keeps the attitude coming,
-// shows in health and the filter resumes; a commanded re-alignment restarts levelling;
-// stopped tables hold their angles.
+// shows in health and the filter resumes; a commanded re-alignment levels again keeping
+// the learnt errors; the alignment ends on command only while still; an encoder
+// calibration run on the simulator fits a +-0.3 deg harmonic error, is refused while the
+// vehicle moves and aborts when it starts moving; stopped tables hold their angles.
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -21,10 +23,31 @@ namespace {
 struct Recorder final : Outputs {
   std::vector<twinspin_bus_Attitude> attitudes;
   std::vector<twinspin_bus_ErrorEstimates> errors;
+  std::vector<std::string> notes;
   std::size_t samples = 0;
   void attitude(const twinspin_bus_Attitude& a) override { attitudes.push_back(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { errors.push_back(e); }
   void sample(const twinspin_bus_SyncedSample& /*s*/) override { ++samples; }
+  void note(bool /*warning*/, const std::string& text) override { notes.push_back(text); }
+};
+
+/// The motor thread's law changes, straight to the simulated tables (no thread).
+struct SimTables final : TableLaws {
+  SimMotor& motor;
+  motor::ModulationLaw a, b;
+  int constant = 0, modulated = 0;
+  SimTables(SimMotor& m, const DaemonConfig& c) : motor(m), a(c.sim.options.table_a), b(c.sim.options.table_b) {}
+  void constant_rate(double rate) override {
+    motor::ModulationLaw law;
+    law.kind = motor::ModulationLaw::Kind::kConstantRate;
+    law.rate = rate;
+    motor.laws_changed(law, law);
+    ++constant;
+  }
+  void modulate() override {
+    motor.laws_changed(a, b);
+    ++modulated;
+  }
 };
 
 DaemonConfig sim_config(double duration_s, double time_scale) {
@@ -35,25 +58,24 @@ DaemonConfig sim_config(double duration_s, double time_scale) {
   return c;
 }
 
-ModeOptions modes(const DaemonConfig& c) {
-  ModeOptions m;
-  m.default_heading = c.estimator.initial_heading;
-  return m;
-}
-
 /// Runs the whole simulation through a core; `each` sees the core after every sample.
 template <class F>
-void run_sim(const DaemonConfig& c, Recorder& rec, F&& each) {
+SimTables run_sim(const DaemonConfig& c, Recorder& rec, F&& each) {
   auto rig = std::make_shared<SimRig>(c.sim);
   SimSensors sensors(rig);
-  FusionCore core(c.estimator, c.publish, modes(c), rec);
+  SimMotor motor(rig);
+  SimTables tables(motor, c);
+  FusionCore core(c.estimator, c.publish, mode_options(c), calibration_options(c), rec, &tables);
   SyncedSample s;
   std::int64_t stamp = 0;
   while (sensors.read(s, stamp)) {
     core.on_sample(s, stamp);
     each(core, s);
   }
+  return tables;
 }
+
+constexpr double kDph = kDeg / 3600.0;
 
 }  // namespace
 
@@ -162,7 +184,7 @@ TEST(ReplayBackend, ASamplesFileGivesTheSameOutputsAsTheSimulatorThatWroteIt) {
   Recorder from_sim, from_file;
   run_sim(c, from_sim, [](auto&, auto&) {});
   ReplaySensors replay({file, 0.0});
-  FusionCore core(c.estimator, c.publish, modes(c), from_file);
+  FusionCore core(c.estimator, c.publish, mode_options(c), calibration_options(c), from_file, nullptr);
   SyncedSample s;
   std::int64_t stamp = 0;
   while (replay.read(s, stamp)) core.on_sample(s, stamp);
@@ -170,4 +192,171 @@ TEST(ReplayBackend, ASamplesFileGivesTheSameOutputsAsTheSimulatorThatWroteIt) {
   ASSERT_EQ(from_file.attitudes.size(), from_sim.attitudes.size());
   for (std::size_t i = 0; i < from_sim.attitudes.size(); ++i)
     for (int k = 0; k < 4; ++k) ASSERT_EQ(from_file.attitudes[i].q_b_n[k], from_sim.attitudes[i].q_b_n[k]) << i;
+}
+
+TEST(DaemonModes, RealignmentKeepsTheLearntBiasesAndLevelsAgainWithTheNewHeading) {
+  // GIVEN the vehicle still, the filter running since 10 s
+  DaemonConfig c = sim_config(60.0, 0.0);
+  c.sim.options.profile.kind = sim::ProfileKind::kStill;
+  const ErrorPrior table1 = TwinEstimator(c.estimator).learned();
+  Recorder rec;
+  CommandResult result;
+  double before = 0.0, after = 0.0;
+  run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 4000) {
+      before = core.snapshot().prior.P.diagonal().segment<3>(state::kEpsA).cwiseSqrt().maxCoeff();
+      // WHEN a re-alignment with a new heading is commanded
+      result = core.command({"mode.alignment", true, 10.0 * kDeg}, 0);
+    }
+    if (k == 4001) after = core.snapshot().prior.P.diagonal().segment<3>(state::kEpsA).cwiseSqrt().maxCoeff();
+  });
+  ASSERT_TRUE(result.accepted) << result.reason;
+  // THEN the gyro bias sigmas go on from where they were (the estimator was not rebuilt) ...
+  const double initial = table1.P.diagonal().segment<3>(state::kEpsA).cwiseSqrt().maxCoeff();
+  EXPECT_LT(before, 0.5 * initial) << before / kDph << " vs Table 1 " << initial / kDph << " deg/h";
+  EXPECT_NEAR(after, before, 0.02 * before);
+  // ... the attitude levels again with the new heading, then autonomous
+  EXPECT_EQ(rec.attitudes[3990].mode, twinspin_bus_MODE_AUTONOMOUS);
+  EXPECT_EQ(rec.attitudes[4100].mode, twinspin_bus_MODE_ALIGNMENT);
+  EXPECT_NEAR(rec.attitudes[4100].euler_rad[0], 10.0 * kDeg, 1e-9);
+  EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_AUTONOMOUS);
+}
+
+TEST(DaemonModes, AlignmentFinishesOnCommandWhileStillAndIsRefusedWhileMoving) {
+  // GIVEN alignment.finish: command, the paper scenario still until 30 s
+  DaemonConfig c = sim_config(45.0, 0.0);
+  c.sim.options.profile.still_duration = 30.0;
+  c.estimator.alignment.finish_automatically = false;
+  Recorder rec;
+  CommandResult at15, at16, at40;
+  std::uint8_t waiting_at14 = 255;
+  run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 1400) {
+      twinspin_bus_Health h{};
+      core.fill_health(h);
+      waiting_at14 = h.alignment.waiting_for;
+    }
+    if (k == 1500) at15 = core.command({"mode.autonomous"}, 0);
+    if (k == 1600) at16 = core.command({"mode.alignment"}, 0);
+    if (k == 4000) at40 = core.command({"mode.autonomous"}, 0);
+  });
+  // THEN the alignment waits for the command (Health says so), ends on it while still ...
+  EXPECT_EQ(waiting_at14, twinspin_bus_ALIGN_READY);
+  ASSERT_TRUE(at15.accepted) << at15.reason;
+  EXPECT_EQ(rec.attitudes[1550].mode, twinspin_bus_MODE_AUTONOMOUS);
+  ASSERT_TRUE(at16.accepted) << at16.reason;
+  EXPECT_EQ(rec.attitudes[1650].mode, twinspin_bus_MODE_ALIGNMENT);
+  // ... and is refused with the estimator's reason once the vehicle moves
+  EXPECT_FALSE(at40.accepted);
+  EXPECT_NE(at40.reason.find("alignment cannot finish: vehicle moving"), std::string::npos) << at40.reason;
+  EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_ALIGNMENT);
+}
+
+namespace {
+
+/// max over a turn of |a(phi) - b(phi)|, rad.
+double table_difference(const std::vector<EncoderHarmonic>& truth, const EncoderCorrection& fit) {
+  double m = 0.0;
+  for (int i = 0; i < 3600; ++i) {
+    const double phi = 2.0 * std::numbers::pi * i / 3600.0;
+    m = std::max(m, std::abs(encoder_systematic_error(truth, phi) - fit.error(phi)));
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST(DaemonCalibration, EncoderRunOnTheSimulatorFitsAHarmonicErrorOfPointThreeDegrees) {
+  // GIVEN both encoders with a systematic error of up to ~0.3 deg, the vehicle still
+  DaemonConfig c = sim_config(200.0, 0.0);
+  c.sim.options.profile.kind = sim::ProfileKind::kStill;
+  c.sim.options.encoder_harmonics_a = {{1, 0.2 * kDeg, -0.15 * kDeg}, {2, 0.06 * kDeg, 0.04 * kDeg}};
+  c.sim.options.encoder_harmonics_b = {{1, -0.1 * kDeg, 0.22 * kDeg}, {3, 0.05 * kDeg, -0.03 * kDeg}};
+  const auto& truth_a = c.sim.options.encoder_harmonics_a;
+  const auto& truth_b = c.sim.options.encoder_harmonics_b;
+  ASSERT_GT(table_difference(truth_a, EncoderCorrection{}), 0.25 * kDeg);
+  ASSERT_GT(table_difference(truth_b, EncoderCorrection{}), 0.25 * kDeg);
+  Recorder rec;
+  CommandResult r;
+  std::vector<std::uint8_t> states;  // Health's calibration state, as it changed
+  double progress_mid = -1.0, residual_a = 0.0, residual_b = 0.0, enc_min = 1e9, enc_max = -1e9, unwrapped = 0.0,
+         prev_enc = 0.0;
+  EncoderCorrection fit_a, fit_b;
+  const SimTables tables = run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    // WHEN the run is commanded after the alignment: 120 s at 36 deg/s (12 revolutions)
+    if (k == 2000) r = core.command({"calibrate.encoders", false, 0.0, 120.0, 36.0 * kDeg}, 0);
+    twinspin_bus_Health h{};
+    core.fill_health(h);
+    if (states.empty() || states.back() != h.calibration.state) states.push_back(h.calibration.state);
+    if (k == 8000) progress_mid = h.calibration.progress;
+    residual_a = h.calibration.residual_rms_a;
+    residual_b = h.calibration.residual_rms_b;
+    fit_a = core.estimator().options().encoder_a;
+    fit_b = core.estimator().options().encoder_b;
+    // The last 20 s: the table's span (modulation: +-90 deg; constant rate: 720 deg).
+    if (k >= 18000) {
+      if (k > 18000) unwrapped += wrap_pi(s.enc_a - prev_enc);
+      enc_min = std::min(enc_min, unwrapped);
+      enc_max = std::max(enc_max, unwrapped);
+    }
+    prev_enc = s.enc_a;
+  });
+  ASSERT_TRUE(r.accepted) << r.reason;
+  // THEN Health said running, then done
+  ASSERT_EQ(states.size(), 3u);
+  EXPECT_EQ(states[0], twinspin_bus_CALIBRATION_IDLE);
+  EXPECT_EQ(states[1], twinspin_bus_CALIBRATION_RUNNING);
+  EXPECT_EQ(states[2], twinspin_bus_CALIBRATION_DONE);
+  EXPECT_GT(progress_mid, 0.3);
+  EXPECT_LT(progress_mid, 0.6);
+  // AND the tables in use leave less than the encoder noise (0.036 deg) of the error
+  const double left_a = table_difference(truth_a, fit_a), left_b = table_difference(truth_b, fit_b);
+  std::printf("calibration: error left A %.4f deg, B %.4f deg; fit residual RMS A %.4f deg, B %.4f deg\n",
+              left_a / kDeg, left_b / kDeg, residual_a / kDeg, residual_b / kDeg);
+  EXPECT_LT(left_a, 0.036 * kDeg);
+  EXPECT_LT(left_b, 0.036 * kDeg);
+  EXPECT_LT(residual_a, 0.05 * kDeg);  // encoder noise 0.036 deg and quantisation
+  // AND the tables went to the constant rate once and back to the modulation once
+  EXPECT_EQ(tables.constant, 1);
+  EXPECT_EQ(tables.modulated, 1);
+  EXPECT_LT(enc_max - enc_min, 200.0 * kDeg);
+  EXPECT_GT(enc_max - enc_min, 90.0 * kDeg);
+  ASSERT_FALSE(rec.notes.empty());
+  EXPECT_NE(rec.notes.back().find("encoder calibration done"), std::string::npos) << rec.notes.back();
+}
+
+TEST(DaemonCalibration, RefusedWhileTheVehicleMovesAndAbortedWhenItStartsMoving) {
+  // GIVEN the paper scenario: still until 40 s, then moving
+  DaemonConfig c = sim_config(55.0, 0.0);
+  c.sim.options.profile.still_duration = 40.0;
+  Recorder rec;
+  CommandResult at20, at50;
+  std::uint8_t state_end = 255, failure_end = 255;
+  double failed_at = -1.0;
+  const SimTables tables = run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 2000) at20 = core.command({"calibrate.encoders"}, 0);
+    if (failed_at < 0 && core.calibration().state == CalibrationState::kFailed) failed_at = s.t;
+    if (k == 5000) at50 = core.command({"calibrate.encoders"}, 0);
+    twinspin_bus_Health h{};
+    core.fill_health(h);
+    state_end = h.calibration.state;
+    failure_end = h.calibration.failure;
+  });
+  // THEN the run started while still was aborted when the motion began, saying why ...
+  ASSERT_TRUE(at20.accepted) << at20.reason;
+  EXPECT_EQ(state_end, twinspin_bus_CALIBRATION_FAILED);
+  EXPECT_EQ(failure_end, twinspin_bus_CALIBRATION_VEHICLE_MOVED);
+  EXPECT_GT(failed_at, 40.0);
+  EXPECT_LT(failed_at, 43.0);
+  EXPECT_EQ(tables.modulated, 1);  // the modulation resumed
+  ASSERT_FALSE(rec.notes.empty());
+  EXPECT_NE(rec.notes.back().find("failed at t 4"), std::string::npos) << rec.notes.back();
+  EXPECT_NE(rec.notes.back().find("the vehicle moved"), std::string::npos) << rec.notes.back();
+  // ... and a new one is refused while moving
+  EXPECT_FALSE(at50.accepted);
+  EXPECT_NE(at50.reason.find("moving"), std::string::npos) << at50.reason;
 }

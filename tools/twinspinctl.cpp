@@ -1,5 +1,7 @@
-// twinspinctl: switch twinspind's mode, show its status, echo its topics, monitor it.
+// twinspinctl: switch twinspind's mode, run an encoder calibration, show its status, echo
+// its topics, monitor it.
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <functional>
@@ -88,6 +90,41 @@ std::string health_text(const twinspin_bus_Health& h) {
       h.commands_refused, h.uptime_s);
 }
 
+std::string alignment_text(const twinspin_bus_AlignmentHealth& a) {
+  const char* still = !a.still_known ? "stillness unknown" : a.still ? "still" : "moving";
+  if (!a.aligning) return fmt::format("not aligning; vehicle {} (body rate {:.3f} deg/s RMS)", still, deg(a.rate_rms));
+  return fmt::format("aligning: waiting for {}; {:.1f} s of still data, tilt 1-sigma {:.3f} deg; vehicle {}",
+                     a.waiting_for == twinspin_bus_ALIGN_READY ? std::string_view("the command `mode autonomous`")
+                                                               : bus::alignment_wait_text(a.waiting_for),
+                     a.elapsed_s, deg(a.tilt_sigma_rad), still);
+}
+
+std::string calibration_text(const twinspin_bus_CalibrationHealth& c) {
+  const std::string tables = fmt::format("tables in use: largest correction A {:.3f} deg, B {:.3f} deg",
+                                         deg(c.correction_a), deg(c.correction_b));
+  switch (c.state) {
+    case twinspin_bus_CALIBRATION_RUNNING:
+      return fmt::format("encoders running {:.0f} % ({:.4g} s at {:.4g} deg/s)", 100.0 * c.progress, c.duration_s,
+                         deg(c.table_rate));
+    case twinspin_bus_CALIBRATION_DONE:
+      return fmt::format("encoders done: fit residual RMS A {:.4f} deg, B {:.4f} deg; {}", deg(c.residual_rms_a),
+                         deg(c.residual_rms_b), tables);
+    case twinspin_bus_CALIBRATION_FAILED:
+      return fmt::format("encoders failed: {}; {}", bus::calibration_failure_text(c.failure), tables);
+    default: return fmt::format("encoders idle; {}", tables);
+  }
+}
+
+std::string state_text(const twinspin_bus_StateHealth& s) {
+  std::string out = fmt::format("prior {}", bus::prior_text(s.prior));
+  if (s.prior == twinspin_bus_PRIOR_LOADED) out += fmt::format(" (saved {:.0f} s before the start)", s.prior_age_s);
+  if (s.prior != twinspin_bus_PRIOR_OFF) {
+    out += fmt::format("; {} saves ({} failed), last {:.1f} ms at t {:.1f} s", s.saves, s.save_failures,
+                       1e3 * s.last_save_duration_s, s.last_save_t);
+  }
+  return out;
+}
+
 std::string sample_text(const twinspin_bus_SyncedSample& s) {
   return fmt::format(
       "t {:10.3f} s  gyro_a [{:9.5f} {:9.5f} {:9.5f}] gyro_b [{:9.5f} {:9.5f} {:9.5f}] rad/s  "
@@ -121,7 +158,17 @@ int echo_topic(const bus::BusOptions& o, const bus::Topic bus::DataDomain::*topi
   return kExitDone;
 }
 
-int send_mode(const bus::BusOptions& o, const std::string& name, std::optional<double> heading_deg, double timeout_s) {
+/// A command's arguments (CLI units).
+struct CommandArgs {
+  std::string name;
+  std::optional<double> heading_deg;
+  double duration_s = 0.0;  // 0: the daemon's default
+  double rate_dps = 0.0;    // 0: the daemon's default
+};
+
+int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeout_s) {
+  const std::string& name = args.name;
+  const std::optional<double>& heading_deg = args.heading_deg;
   bus::CommandDomain cmd(o);
   bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command, bus::kCommandQos);
   bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply, bus::kCommandQos);
@@ -146,6 +193,8 @@ int send_mode(const bus::BusOptions& o, const std::string& name, std::optional<d
   c.name = const_cast<char*>(name.c_str());      // NOLINT(cppcoreguidelines-pro-type-const-cast)
   c.has_heading = heading_deg.has_value();
   c.heading_rad = heading_deg ? *heading_deg * kDeg : 0.0;
+  c.duration_s = args.duration_s;
+  c.table_rate = args.rate_dps * kDeg;
   writer.write(c);
   int result = -1;
   bus::WaitSet ws(cmd.participant());
@@ -209,7 +258,71 @@ bool collect(const bus::BusOptions& o, Latest& latest, Clock::time_point deadlin
 void print_view(const Latest& l) {
   if (l.attitude) std::printf("attitude   %s\n", attitude_text(*l.attitude).c_str());
   if (l.estimates) std::printf("estimates  %s\n", estimates_text(*l.estimates).c_str());
-  if (l.health) std::printf("health     %s\n", health_text(*l.health).c_str());
+  if (l.health) {
+    std::printf("health     %s\n", health_text(*l.health).c_str());
+    std::printf("alignment  %s\n", alignment_text(l.health->alignment).c_str());
+    std::printf("calibrate  %s\n", calibration_text(l.health->calibration).c_str());
+    std::printf("state      %s\n", state_text(l.health->state).c_str());
+  }
+}
+
+/// calibrate encoders: the command, and with `wait` the Health until the run ends
+/// (progress printed every 10 %): 0 done, 1 refused or failed, 2 no daemon or no Health.
+int calibrate_encoders(const bus::BusOptions& o, const CommandArgs& args, bool wait, double timeout_s) {
+  // The Health reader first, so nothing published after the command is missed.
+  auto data = open_data(o);
+  bus::Reader<twinspin_bus_Health> health(data->participant(), data->health, bus::kStreamQos);
+  const int sent = send_command(o, args, timeout_s);
+  if (sent != kExitDone || !wait) return sent;
+  int result = -1;
+  int last_decile = -1;
+  bool seen_running = false;
+  auto on_health = [&](const twinspin_bus_Health& h) {
+    const twinspin_bus_CalibrationHealth& c = h.calibration;
+    if (result >= 0) return;
+    if (c.state == twinspin_bus_CALIBRATION_RUNNING) {
+      seen_running = true;
+      const int decile = static_cast<int>(std::floor(10.0 * c.progress));
+      if (decile != last_decile) {
+        std::printf("%s\n", calibration_text(c).c_str());
+        std::fflush(stdout);
+        last_decile = decile;
+      }
+    } else if (c.state == twinspin_bus_CALIBRATION_DONE) {
+      std::printf("%s\n", calibration_text(c).c_str());
+      result = kExitDone;
+    } else if (c.state == twinspin_bus_CALIBRATION_FAILED) {
+      std::fprintf(stderr, "%s\n", calibration_text(c).c_str());
+      result = kExitRefused;
+    } else if (seen_running) {
+      std::fprintf(stderr, "twinspinctl: the calibration ended without a result (%s)\n", calibration_text(c).c_str());
+      result = kExitRefused;
+    }
+  };
+  // Until the end; a gap of --timeout without Health means the daemon is gone.
+  bus::WaitSet ws(data->participant());
+  ws.attach(health);
+  auto last_health = Clock::now();
+  bool got = true;
+  while (result < 0 && !g_stop.load()) {
+    ws.wait(DDS_MSECS(100));
+    health.take([&](const twinspin_bus_Health& h) {
+      last_health = Clock::now();
+      on_health(h);
+    });
+    if (std::chrono::duration<double>(Clock::now() - last_health).count() > timeout_s) {
+      got = false;
+      break;
+    }
+  }
+  if (!got || result < 0) {
+    std::fprintf(stderr,
+                 "twinspinctl: no Health for %.3g s on domain %d before the calibration ended (is twinspind "
+                 "running?)\n",
+                 timeout_s, o.domain_id);
+    return kExitNoDaemon;
+  }
+  return result;
 }
 
 int status(const bus::BusOptions& o, double timeout_s) {
@@ -253,6 +366,7 @@ int run(int argc, char** argv) {
   CLI::App app{
       "twinspinctl: control and watch twinspind over DDS.\n"
       "  mode alignment [--heading-deg DEG] | autonomous | gnss-aided   switch the mode\n"
+      "  calibrate encoders [--duration-s S] [--rate-dps R] [--wait]   encoder calibration run (vehicle still)\n"
       "  status                                                       mode, health, main estimates\n"
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view\n"
@@ -269,11 +383,28 @@ int run(int argc, char** argv) {
   auto* mode = app.add_subcommand("mode", "switch the mode; exit 1 when refused (the reason is printed)");
   mode->require_subcommand(1);
   std::optional<double> heading_deg;
-  auto* align =
-      mode->add_subcommand("alignment", "restart alignment: levelling with the given heading (still vehicle)");
-  align->add_option("--heading-deg", heading_deg, "heading, degrees from North towards East (default: the config's)");
-  auto* autonomous = mode->add_subcommand("autonomous", "autonomous (after alignment, or leaving gnss_aided)");
+  auto* align = mode->add_subcommand(
+      "alignment", "re-align: level again (still vehicle) keeping what the filter has learnt, with the given heading");
+  align->add_option("--heading-deg", heading_deg,
+                    "heading, degrees from North towards East (default: keep the current one)");
+  auto* autonomous = mode->add_subcommand(
+      "autonomous",
+      "autonomous: ends the alignment now (refused with the reason, e.g. vehicle moving), or leaves gnss_aided");
   auto* gnss = mode->add_subcommand("gnss-aided", "GNSS-aided (refused until GNSS fixes arrive)");
+
+  auto* calibrate = app.add_subcommand("calibrate", "calibration runs; exit 1 when refused or failed");
+  calibrate->require_subcommand(1);
+  CommandArgs cal_args{"calibrate.encoders", std::nullopt, 0.0, 0.0};
+  bool wait = false;
+  auto* encoders = calibrate->add_subcommand(
+      "encoders", "encoder harmonic error (MODEL.md §9): both tables at a constant rate, vehicle still");
+  encoders->add_option("--duration-s", cal_args.duration_s, "run length, s (default: the daemon's config)")
+      ->check(CLI::Range(10.0, 7200.0));
+  encoders->add_option("--rate-dps", cal_args.rate_dps, "table rate, deg/s (default: the daemon's config)")
+      ->check(CLI::Range(-360.0, 360.0));
+  encoders->add_flag(
+      "--wait", wait,
+      "wait for the end, printing the progress: exit 0 done, 1 failed (--timeout: longest gap in Health)");
 
   auto* status_cmd = app.add_subcommand("status", "print the mode, health and main estimates once");
   auto* echo = app.add_subcommand("echo", "print a topic's messages");
@@ -306,9 +437,16 @@ int run(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
-    if (*align) return send_mode(o, "mode.alignment", heading_deg, timeout_s);
-    if (*autonomous) return send_mode(o, "mode.autonomous", std::nullopt, timeout_s);
-    if (*gnss) return send_mode(o, "mode.gnss_aided", std::nullopt, timeout_s);
+    if (*align) return send_command(o, {"mode.alignment", heading_deg}, timeout_s);
+    if (*autonomous) return send_command(o, {"mode.autonomous", std::nullopt}, timeout_s);
+    if (*gnss) return send_command(o, {"mode.gnss_aided", std::nullopt}, timeout_s);
+    if (*encoders) {
+      if (cal_args.rate_dps != 0.0 && std::abs(cal_args.rate_dps) < 1.0) {
+        std::fprintf(stderr, "twinspinctl: --rate-dps must be 1..360 deg/s in magnitude, got %g\n", cal_args.rate_dps);
+        return kExitUsage;
+      }
+      return calibrate_encoders(o, cal_args, wait, timeout_s);
+    }
     if (*status_cmd) return status(o, timeout_s);
     if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
     if (topic == "attitude")

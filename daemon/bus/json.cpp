@@ -37,6 +37,30 @@ std::string encoder(const twinspin_bus_EncoderHealth& h) {
                      h.lost_counts);
 }
 
+std::string alignment(const twinspin_bus_AlignmentHealth& a) {
+  return fmt::format(
+      R"({{"aligning": {}, "still": {}, "still_known": {}, "waiting_for": "{}", "elapsed_s": {}, "tilt_sigma": {}, )"
+      R"("accel_bias_sigma": {}, "rate_rms": {}}})",
+      a.aligning, a.still, a.still_known, alignment_wait_text(a.waiting_for), num(a.elapsed_s), num(a.tilt_sigma_rad),
+      num(a.accel_bias_sigma_mps2), num(a.rate_rms));
+}
+
+std::string calibration(const twinspin_bus_CalibrationHealth& c) {
+  return fmt::format(
+      R"({{"state": "{}", "failure": "{}", "progress": {}, "duration_s": {}, "table_rate": {}, "residual_rms_a": {}, )"
+      R"("residual_rms_b": {}, "correction_a": {}, "correction_b": {}}})",
+      calibration_text(c.state), calibration_failure_text(c.failure), num(c.progress), num(c.duration_s),
+      num(c.table_rate), num(c.residual_rms_a), num(c.residual_rms_b), num(c.correction_a), num(c.correction_b));
+}
+
+std::string state(const twinspin_bus_StateHealth& s) {
+  return fmt::format(
+      R"({{"prior": "{}", "prior_age_s": {}, "saves": {}, "save_failures": {}, "last_save_duration_s": {}, )"
+      R"("last_save_t": {}}})",
+      prior_text(s.prior), num(s.prior_age_s), s.saves, s.save_failures, num(s.last_save_duration_s),
+      num(s.last_save_t));
+}
+
 }  // namespace
 
 std::string to_json(const twinspin_bus_Attitude& m) {
@@ -69,11 +93,13 @@ std::string to_json(const twinspin_bus_Health& m) {
              R"(, "mode": "{}", "imu_a": {}, "imu_b": {}, "encoder_a": {}, "encoder_b": {}, )"
              R"("motor": {{"state": "{}", "faults": {}}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
              R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
-             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}}})",
+             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}, "alignment": {}, "calibration": {}, )"
+             R"("state": {}}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
              device_text(m.motor.state), m.motor.faults, m.sample_queue.fill, m.sample_queue.capacity,
              m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis), num(m.uptime_s),
-             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused);
+             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused, alignment(m.alignment),
+             calibration(m.calibration), state(m.state));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

@@ -50,6 +50,55 @@ std::string_view bank_text(std::uint8_t s) {
   }
 }
 
+std::string_view alignment_wait_text(std::uint8_t w) {
+  switch (w) {
+    case twinspin_bus_ALIGN_READY: return "ready";
+    case twinspin_bus_ALIGN_NOT_ALIGNING: return "not aligning";
+    case twinspin_bus_ALIGN_STILLNESS_UNKNOWN: return "stillness not yet known";
+    case twinspin_bus_ALIGN_VEHICLE_MOVING: return "vehicle moving";
+    case twinspin_bus_ALIGN_LEVELLING: return "levelling";
+    case twinspin_bus_ALIGN_TILT_SIGMA: return "tilt sigma above limit";
+    case twinspin_bus_ALIGN_ACCEL_BIAS_SIGMA: return "accelerometer-bias sigma above limit";
+    default: return "unknown";
+  }
+}
+
+std::string_view calibration_text(std::uint8_t s) {
+  switch (s) {
+    case twinspin_bus_CALIBRATION_IDLE: return "idle";
+    case twinspin_bus_CALIBRATION_RUNNING: return "running";
+    case twinspin_bus_CALIBRATION_DONE: return "done";
+    case twinspin_bus_CALIBRATION_FAILED: return "failed";
+    default: return "unknown";
+  }
+}
+
+std::string_view calibration_failure_text(std::uint8_t f) {
+  switch (f) {
+    case twinspin_bus_CALIBRATION_NO_FAILURE: return "";
+    case twinspin_bus_CALIBRATION_VEHICLE_MOVED: return "vehicle moved";
+    case twinspin_bus_CALIBRATION_RATE_NOT_REACHED: return "tables did not reach the rate";
+    case twinspin_bus_CALIBRATION_RATE_LOST: return "a table left the rate";
+    case twinspin_bus_CALIBRATION_FIT_REFUSED: return "fit refused";
+    case twinspin_bus_CALIBRATION_IMU_MISSING: return "IMU missing";
+    default: return "unknown";
+  }
+}
+
+std::string_view prior_text(std::uint8_t p) {
+  switch (p) {
+    case twinspin_bus_PRIOR_OFF: return "off";
+    case twinspin_bus_PRIOR_LOADED: return "loaded";
+    case twinspin_bus_PRIOR_NO_FILE: return "no file";
+    case twinspin_bus_PRIOR_CORRUPT: return "corrupt";
+    case twinspin_bus_PRIOR_OTHER_FORMAT: return "other format";
+    case twinspin_bus_PRIOR_FOREIGN_RIG: return "foreign rig";
+    case twinspin_bus_PRIOR_TOO_OLD: return "too old";
+    case twinspin_bus_PRIOR_UNUSABLE: return "unusable";
+    default: return "unknown";
+  }
+}
+
 twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,
                                   std::uint64_t seq) {
   twinspin_bus_Attitude a{};

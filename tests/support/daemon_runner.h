@@ -90,6 +90,8 @@ class DaemonTest : public ToolTest {
     set(R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_));
     set(R"(command_domain_id: \d+)", fmt::format("command_domain_id: {}", domain_ + 1));
     set(R"(topic_prefix: \S+)", fmt::format("topic_prefix: {}", prefix_));
+    // The learned state in the test's own directory (never /var/lib/twinspin).
+    set(R"(  file: "" +# "" = \$STATE_DIRECTORY)", fmt::format("  file: {}  #", path("learned.yaml")));
     for (const auto& [pattern, replacement] : edits) set(pattern, replacement);
     const std::string p = path(name);
     std::ofstream(p) << text;

@@ -1,0 +1,256 @@
+// The daemon's persisted learned state (daemon/learned_state.h) and its encoder
+// calibration command, end to end:
+//   * in process: a valid file becomes the estimator's prior (aged by its age, its
+//     encoder tables used); corrupt, other-format, foreign-rig and too-old files are
+//     ignored with the reason; the rig id follows the simulator's rig;
+//   * as processes (twinspind, twinspinctl; UDP, no RouDi needed): run, stop, restart ->
+//     the prior is loaded and the gyro bias sigmas start small; a corrupt, foreign or old
+//     file gives a warning, a Table 1 start and a daemon that runs on and saves a good
+//     file; `twinspinctl calibrate encoders` is refused during the alignment and runs to
+//     its end with --wait.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "daemon/config.h"
+#include "daemon/embedded_config.h"
+#include "daemon/learned_state.h"
+#include "tests/support/daemon_runner.h"
+#include "tools/lib/state_file.h"
+#include "twinspin.h"
+
+using namespace twinspin;
+using namespace twinspin::daemon;
+using twinspin::testing::eventually;
+using twinspin::testing::lines_of;
+using twinspin::testing::slurp;
+using twinspin::testing::tool_path;
+
+namespace {
+
+constexpr double kDph = kDeg / 3600.0;
+
+DaemonConfig embedded() { return parse_daemon_config(kEmbeddedConfig, "embedded"); }
+
+/// A snapshot as a run would leave it: small bias sigmas, an encoder table.
+LearnedSnapshot learnt(const DaemonConfig& c) {
+  LearnedSnapshot s;
+  s.prior = TwinEstimator(c.estimator).learned();
+  for (int i = 0; i < 3; ++i) {
+    s.prior.P(state::kEpsA + i, state::kEpsA + i) = std::pow(5.0 * kDph, 2);
+    s.prior.P(state::kEpsB + i, state::kEpsB + i) = std::pow(5.0 * kDph, 2);
+  }
+  s.prior.x(state::kEpsA + 2) = 100.0 * kDph;
+  s.encoder_a = EncoderCorrection({{1, 0.1 * kDeg, -0.05 * kDeg}});
+  return s;
+}
+
+/// The [value, sigma] of a state in an estimates JSON line; sigma NaN when missing.
+double json_state_sigma(const std::string& json, const std::string& name) {
+  const std::string k = "\"" + name + "\": [";
+  const std::size_t p = json.find(k);
+  if (p == std::string::npos) return std::nan("");
+  const std::size_t comma = json.find(',', p + k.size());
+  return std::strtod(json.c_str() + comma + 1, nullptr);
+}
+
+}  // namespace
+
+TEST(LearnedState, AValidFileBecomesTheAgedPriorAndBadOnesAreIgnoredWithTheReason) {
+  const DaemonConfig c = embedded();
+  const std::string dir = ::testing::TempDir() + "learned_state_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/learned.yaml";
+  const double now = 1.9e9;
+  const LearnedSnapshot snap = learnt(c);
+  tools::save_state(file, to_learned_state(snap, rig_id(c), now - 3600.0));
+
+  // GIVEN a valid file an hour old: the prior, aged by theta^2 x 1 h on the biases
+  PriorStatus st;
+  EstimatorOptions o = startup_options(c, file, now, st);
+  EXPECT_EQ(st.code, twinspin_bus_PRIOR_LOADED) << st.text;
+  ASSERT_TRUE(o.prior.has_value());
+  EXPECT_NEAR(st.age_s, 3600.0, 1e-6);
+  const double theta = std::max(snap.prior.theta, c.estimator.filter.theta);
+  EXPECT_NEAR(o.prior->P(state::kEpsA, state::kEpsA), std::pow(5.0 * kDph, 2) + theta * theta * 3600.0, 1e-18);
+  EXPECT_DOUBLE_EQ(o.prior->x(state::kEpsA + 2), 100.0 * kDph);
+  EXPECT_EQ(o.encoder_a.size(), 1u);  // the file's encoder table replaces the config's (none)
+  EXPECT_NE(st.text.find("loaded from"), std::string::npos) << st.text;
+
+  // AND every bad file: no prior, the config's encoder tables, the reason
+  const std::string text = slurp(file);
+  struct Case {
+    std::string name, content;
+    std::uint8_t code;
+    const char* words;
+  };
+  std::string flipped = text;
+  flipped[text.find("theta: ") + 9] ^= 0x01;
+  std::string other = text.substr(0, text.rfind("checksum: "));
+  other.replace(other.find("format: 1"), 9, "format: 2");
+  other += fmt::format("checksum: {:016x}\n", tools::fnv1a64(other));
+  DaemonConfig foreign = c;
+  foreign.sim.options.seed = 2;  // another simulated rig
+  const std::vector<Case> cases = {
+      {"truncated", text.substr(0, text.size() / 2), twinspin_bus_PRIOR_CORRUPT, "no checksum line"},
+      {"flipped", flipped, twinspin_bus_PRIOR_CORRUPT, "checksum mismatch"},
+      {"other format", other, twinspin_bus_PRIOR_OTHER_FORMAT, "format is not 1"},
+  };
+  for (const Case& k : cases) {
+    std::ofstream(file, std::ios::trunc) << k.content;
+    o = startup_options(c, file, now, st);
+    EXPECT_EQ(st.code, k.code) << k.name << ": " << st.text;
+    EXPECT_FALSE(o.prior.has_value()) << k.name;
+    EXPECT_EQ(o.encoder_a.size(), 0u) << k.name;
+    EXPECT_NE(st.text.find(k.words), std::string::npos) << k.name << ": " << st.text;
+  }
+  std::ofstream(file, std::ios::trunc) << text;
+  o = startup_options(foreign, file, now, st);
+  EXPECT_EQ(st.code, twinspin_bus_PRIOR_FOREIGN_RIG) << st.text;
+  EXPECT_FALSE(o.prior.has_value());
+  EXPECT_NE(rig_id(foreign), rig_id(c));
+  o = startup_options(c, file, now + c.state.max_age_s, st);
+  EXPECT_EQ(st.code, twinspin_bus_PRIOR_TOO_OLD) << st.text;
+  EXPECT_FALSE(o.prior.has_value());
+  o = startup_options(c, dir + "/none.yaml", now, st);
+  EXPECT_EQ(st.code, twinspin_bus_PRIOR_NO_FILE) << st.text;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LearnedState, TheStateFileDefaultsToSystemdsStateDirectory) {
+  StateConfig s;
+  std::string why;
+  EXPECT_EQ(state_path(s, "/var/lib/twinspin:/var/lib/other", why), "/var/lib/twinspin/learned.yaml");
+  s.file = "/tmp/x.yaml";
+  EXPECT_EQ(state_path(s, "/var/lib/twinspin", why), "/tmp/x.yaml");
+  s.enabled = false;
+  EXPECT_EQ(state_path(s, "/var/lib/twinspin", why), "");
+  EXPECT_NE(why.find("enabled is false"), std::string::npos) << why;
+}
+
+class DaemonState : public twinspin::testing::DaemonTest {
+ protected:
+  /// The still scenario on UDP (no RouDi involved), `duration` s of simulated data.
+  std::string config(double duration_s, const std::string& time_scale, const std::string& name = "daemon.yaml") {
+    return write_config({{R"(time_scale: \S+)", "time_scale: " + time_scale},
+                         {R"(duration_s: \d+)", fmt::format("duration_s: {}", duration_s)},
+                         {R"(scenario: \S+)", "scenario: still"},
+                         {R"(shared_memory: \S+)", "shared_memory: off"},
+                         {R"(samples: true)", "samples: false"},
+                         {R"(health_hz: \d+)", "health_hz: 5"}},
+                        name);
+  }
+  /// Runs the daemon until its simulated data ends; its exit code.
+  int run_to_end(const std::string& cfg, double timeout_s) {
+    start_daemon(cfg);
+    return daemon_.wait(timeout_s);
+  }
+};
+
+TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
+  // GIVEN a first run of 300 s of still data (virtual clock), no state file yet
+  const std::string first = config(300, "0");
+  ASSERT_EQ(run_to_end(first, 30.0), 0) << daemon_log();
+  EXPECT_NE(daemon_log().find("no state file"), std::string::npos) << daemon_log();
+  EXPECT_NE(daemon_log().find("state: saved at shutdown to " + path("learned.yaml")), std::string::npos)
+      << daemon_log();
+  const daemon::DaemonConfig c = daemon::load_daemon_config(first);
+  const tools::LoadResult saved = tools::load_state(path("learned.yaml"), rig_id(c), unix_now_s(), 3600.0);
+  ASSERT_TRUE(saved.state.has_value()) << saved.reason;
+  const double table1 = c.estimator.filter.sigma_bias0;  // the filters' start without a prior
+  const double learnt_sigma = std::sqrt(saved.state->P.diagonal().segment<3>(state::kEpsA).maxCoeff());
+  EXPECT_LT(learnt_sigma, 0.3 * table1) << learnt_sigma / kDph << " deg/h vs Table 1 " << table1 / kDph;
+
+  // WHEN the daemon starts again (20x real time, a subscriber on the estimates)
+  const std::string second = config(40, "20");
+  twinspin::testing::Child echo({tool_path("twinspinctl").string(), "--config", second, "--timeout", "20", "echo",
+                                 "estimates", "--json", "--count", "40"},
+                                path("echo.out"), path("echo.err"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  start_daemon(second);
+  ASSERT_EQ(echo.wait(20.0), 0) << slurp(path("echo.err"));
+  EXPECT_EQ(daemon_.wait(20.0), 0) << daemon_log();
+  // THEN the log says the prior was loaded ...
+  EXPECT_NE(daemon_log().find("state: prior loaded from " + path("learned.yaml")), std::string::npos) << daemon_log();
+  // ... and the gyro bias sigmas start near the learnt ones, far below Table 1's
+  const auto lines = lines_of(slurp(path("echo.out")));
+  ASSERT_FALSE(lines.empty());
+  std::size_t early = 0;
+  for (const auto& line : lines) {
+    const double t = twinspin::testing::json_value(line, "t");
+    // From 1 s on: the filters start (from the prior) once their smoothing window is full.
+    if (t < 1.0 || t > 10.0) continue;
+    ++early;
+    for (const char* name : {"eps_a_x", "eps_a_y", "eps_a_z"})
+      EXPECT_LT(json_state_sigma(line, name), 0.5 * table1) << name << " at t " << t << ": " << line.substr(0, 200);
+  }
+  EXPECT_GT(early, 0u);
+}
+
+TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaemonRunsOn) {
+  const std::string cfg = config(20, "0");
+  const daemon::DaemonConfig c = daemon::load_daemon_config(cfg);
+  const std::string file = path("learned.yaml");
+  const LearnedSnapshot snap = learnt(c);
+  struct Case {
+    const char* name;
+    std::string rig;
+    double age_s;
+    bool flip;
+    const char* words;
+  };
+  const Case cases[] = {
+      {"corrupt", rig_id(c), 60.0, true, "checksum mismatch"},
+      {"foreign", "rig-of-someone-else", 60.0, false, "saved for rig 'rig-of-someone-else'"},
+      {"old", rig_id(c), c.state.max_age_s + 3600.0, false, "s old, more than the limit"},
+  };
+  for (const Case& k : cases) {
+    std::string text = tools::serialise(to_learned_state(snap, k.rig, unix_now_s() - k.age_s));
+    if (k.flip) text[text.find("x: [") + 6] ^= 0x04;
+    std::ofstream(file, std::ios::trunc) << text;
+    // WHEN the daemon starts with it
+    ASSERT_EQ(run_to_end(cfg, 30.0), 0) << k.name << "\n" << daemon_log();
+    // THEN a warning with the reason, a Table 1 start, a normal run that saves a good file
+    const std::string log = daemon_log();
+    EXPECT_NE(log.find("warning state: prior ignored: "), std::string::npos) << k.name << "\n" << log;
+    EXPECT_NE(log.find(k.words), std::string::npos) << k.name << "\n" << log;
+    EXPECT_NE(log.find("the filters start from Table 1"), std::string::npos) << k.name;
+    EXPECT_NE(log.find("state: saved at shutdown"), std::string::npos) << k.name << "\n" << log;
+    const tools::LoadResult now = tools::load_state(file, rig_id(c), unix_now_s(), 3600.0);
+    EXPECT_TRUE(now.state.has_value()) << k.name << ": " << now.reason;
+  }
+}
+
+TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWait) {
+  // GIVEN the still scenario at 20x real time (levelling until ~12 s of simulated time)
+  const std::string cfg = config(3000, "20");
+  start_daemon(cfg);
+  ASSERT_TRUE(daemon_ready(10.0)) << daemon_log();
+  std::string out, err;
+  // WHEN a run is asked for during the alignment: refused with the reason
+  EXPECT_EQ(ctl(cfg, "calibrate encoders", out, err), 1) << out << err;
+  EXPECT_NE(err.find("refused: alignment in progress"), std::string::npos) << err;
+  EXPECT_EQ(ctl(cfg, "calibrate encoders --rate-dps 0.5", out, err), 3) << out << err;
+  EXPECT_EQ(ctl(cfg, "calibrate encoders --duration-s 10 --rate-dps 36", out, err), 1) << out << err;
+  EXPECT_NE(err.find("1 revolutions; the fit needs at least 5"), std::string::npos) << err;
+  ASSERT_TRUE(eventually(20.0,
+                         [&] {
+                           ctl(cfg, "echo attitude --json --count 1", out, err);
+                           return out.find("\"mode\": \"autonomous\"") != std::string::npos;
+                         }))
+      << out << err;
+  // THEN after it: 60 s at 36 deg/s run to the end, with the progress shown
+  EXPECT_EQ(ctl(cfg, "--timeout 10 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err), 0)
+      << out << err << daemon_log();
+  EXPECT_NE(out.find("accepted: encoder calibration started"), std::string::npos) << out;
+  EXPECT_NE(out.find("encoders running"), std::string::npos) << out;
+  EXPECT_NE(out.find("encoders done: fit residual RMS"), std::string::npos) << out;
+  EXPECT_NE(daemon_log().find("table law: constant rate 36 deg/s"), std::string::npos) << daemon_log();
+  EXPECT_NE(daemon_log().find("table law: modulation"), std::string::npos) << daemon_log();
+  EXPECT_EQ(ctl(cfg, "status", out, err), 0) << err;
+  EXPECT_NE(out.find("calibrate  encoders done"), std::string::npos) << out;
+  EXPECT_NE(out.find("state      prior no file"), std::string::npos) << out;
+  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
+}
