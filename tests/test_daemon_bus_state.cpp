@@ -3,11 +3,12 @@
 //   * in process: a valid file becomes the estimator's prior (aged by its age, its
 //     encoder tables used); corrupt, other-format, foreign-rig and too-old files are
 //     ignored with the reason; the rig id follows the simulator's rig;
-//   * as processes (twinspind, twinspinctl; UDP, no RouDi needed): run, stop, restart ->
-//     the prior is loaded and the gyro bias sigmas start small; a corrupt, foreign or old
-//     file gives a warning, a Table 1 start and a daemon that runs on and saves a good
-//     file; `twinspinctl calibrate encoders` is refused during the alignment and runs to
-//     its end with --wait.
+//   * as processes (twinspind, twinspinctl; UDP, RouDi not used; under the ctest lock
+//     "roudi" with the other daemon process tests, so their CPU does not starve those):
+//     run, stop, restart -> the prior is loaded and the gyro bias sigmas start small; a
+//     corrupt, foreign or old file gives a warning, a Table 1 start and a daemon that
+//     runs on and saves a good file; `twinspinctl calibrate encoders` is refused during
+//     the alignment and runs to its end with --wait.
 #include <filesystem>
 #include <fstream>
 #include <sstream>
