@@ -42,6 +42,9 @@ class AttitudeIntegrator {
   /// With kAccelerometers it resets the integrated velocity (vertical part dropped);
   /// with kNone it has no effect (velocity stays zero).
   void set_velocity(const Vec3& v_n);
+  /// Whether the vertical transport rate uses the integrated velocity (kAccelerometers;
+  /// the option of that name): on while the velocity is aided (GNSS-aided mode).
+  void set_vertical_transport(bool on) { options_.vertical_transport_from_accelerometers = on; }
 
   /// Remove a known attitude error psi (rad, n frame; the computed attitude is
   /// (E + [[psi]]) C_b_n of the true one): C_b_n <- (E - [[psi]]) C_b_n, exactly as the

@@ -18,6 +18,13 @@ Eigen::Matrix<double, 6, 1> gyro_noise_variance(const ErrorFilterOptions& o, dou
   return r;
 }
 
+// Velocity-error process noise per horizontal axis over dt, (m/s)^2 (MODEL.md §8).
+double velocity_noise_variance(const ErrorFilterOptions& o, double dt) {
+  return (o.accel_noise_density * o.accel_noise_density +
+          o.residual_accel_bias_density * o.residual_accel_bias_density) *
+         dt;
+}
+
 // Table-angle rates f = [-r_y, r_x] (MODEL.md §5, eq. (5)).
 Eigen::Vector2d rates_of(const Vec3& r) { return {-r.y(), r.x()}; }
 
@@ -26,6 +33,13 @@ void add_bias_noise(FilterMat& P, double q_bias) {
     P(kEpsA + i, kEpsA + i) += q_bias;
     P(kEpsB + i, kEpsB + i) += q_bias;
   }
+}
+
+// The random walk of the specific-force bias states (aided mode).
+void add_accel_bias_noise(FilterMat& P, const ErrorFilterOptions& o, double dt) {
+  const double q = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
+  P(kDA, kDA) += q;
+  P(kDA + 1, kDA + 1) += q;
 }
 
 void accumulate(StepReport& rep, double innovation, double S) {
@@ -71,6 +85,36 @@ void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha) {
   for (int j = 0; j < kNF; ++j) P.col(j).tail(kNF - j) += (alpha * c(j)) * c.tail(kNF - j);
 }
 
+// The velocity rows of MODEL.md §8, eq. (7), in this filter's convention (psi: the
+// computed C^_b_n = (E + [[psi]]) C_b_n, so f^_n = f_n + psi x f_n), rows 5, 6 of A_rows,
+// and the coupling of dV into psi through the transport rate, rows 2..4 (before the
+// identity is added):
+//   dV_E_dot = psi_N f_U - psi_U f_N + 2 Omega_U dV_N
+//   dV_N_dot = psi_U f_E - psi_E f_U - 2 Omega_U dV_E
+//   (+ (C_b_n [b; 0])_EN, the residual specific-force bias b along x_b, y_b)
+//   psi_dot += -Δω_in = [dV_N / R_phi, -dV_E / R_lambda, -dV_E tan(lat) / R_lambda]
+// (the computed n frame turns with the transport rate of the computed velocity, and the
+// attitude against it by the opposite rotation). The predicted means follow the same
+// linear rows; psi's nonlinear part (psi_shift) gains the transport term.
+void add_velocity_rows(const FilterInput& in, const FilterVec& x, StepModel& m) {
+  const double dt = in.dt;
+  const Vec3& f = in.f_n;
+  const Vec3& tr = in.transport;
+  Eigen::Matrix<double, 3, 2> psi_dv;
+  psi_dv << 0.0, tr.x(), -tr.y(), 0.0, -tr.z(), 0.0;
+  m.A_rows.block<3, 2>(2, kDV) += dt * psi_dv;
+  m.A_rows(5, kPsi + 1) = dt * f.z();
+  m.A_rows(5, kPsi + 2) = -dt * f.y();
+  m.A_rows(5, kDV + 1) = dt * in.coriolis_u;
+  m.A_rows(6, kPsi) = -dt * f.z();
+  m.A_rows(6, kPsi + 2) = dt * f.x();
+  m.A_rows(6, kDV) = -dt * in.coriolis_u;
+  m.A_rows.block<2, 2>(5, kDA) = dt * in.C_b_n.topLeftCorner<2, 2>();  // Δa^n = C_b_n [b; 0]
+  const Eigen::Vector2d dv = x.segment<2>(kDV);
+  m.psi_shift += dt * psi_dv * dv;
+  m.dv_next = dv + m.A_rows.block<2, kNF>(5, 0) * x;
+}
+
 }  // namespace
 
 StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o) {
@@ -89,9 +133,10 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   const Vec3& r = J.r;
   m.phi_next = phi0 + dt * rates_of(r);
 
-  // Rows of Phi (I + dt A) and of Gamma for phiA, phiB, psi.
+  // Rows of Phi (I + dt A) and of Gamma for phiA, phiB, psi (and dV while aided).
   m.A_rows.setZero();
-  Eigen::Matrix<double, kDynRows, 6> Gamma = Eigen::Matrix<double, kDynRows, 6>::Zero();
+  m.n_dyn = in.velocity_active ? kMaxDynRows : kDynRows;
+  Eigen::Matrix<double, kMaxDynRows, 6> Gamma = Eigen::Matrix<double, kMaxDynRows, 6>::Zero();
   m.A_rows.block<1, kN>(0, 0) = -dt * R.row(1);
   m.A_rows.block<1, kN>(1, 0) = dt * R.row(0);
   Gamma.row(0) = -dt * G.row(1);
@@ -101,10 +146,16 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
     m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * J.dw_dx;
     Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * J.dw_dv;
   }
-  for (int i = 0; i < kDynRows; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
+  if (in.velocity_active) add_velocity_rows(in, xf, m);
+  for (int i = 0; i < m.n_dyn; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
 
   const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
   m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
+  if (in.velocity_active) {
+    const double q_v = velocity_noise_variance(o, dt);
+    m.Q_dyn(5, 5) += q_v;
+    m.Q_dyn(6, 6) += q_v;
+  }
   m.H_pseudo.setZero();
   m.H_pseudo.head<kN>() = R.row(2);
   m.pseudo_residual = r.z();
@@ -157,6 +208,29 @@ void ErrorFilter::start_attitude(const Mat3& P_psi) {
 
 void ErrorFilter::remove_attitude_error(const Vec3& psi_hat) { x_.segment<3>(kPsi) -= psi_hat; }
 
+void ErrorFilter::start_velocity(const Eigen::Matrix2d& P_dv) {
+  stop_velocity();
+  P_.block<2, 2>(kDV, kDV) = P_dv;
+  P_.block<2, 2>(kDA, kDA) = Eigen::Matrix2d::Identity() * options_.accel_bias_sigma0 * options_.accel_bias_sigma0;
+}
+
+void ErrorFilter::stop_velocity() {
+  // Marginalisation of a Gaussian: drop the rows and columns, the rest is unchanged.
+  x_.segment<4>(kDV).setZero();  // dV and b (contiguous)
+  P_.block<4, kNF>(kDV, 0).setZero();
+  P_.block<kNF, 4>(0, kDV).setZero();
+}
+
+void ErrorFilter::remove_velocity_error(const Eigen::Vector2d& dv_hat) { x_.segment<2>(kDV) -= dv_hat; }
+
+StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
+  // MODEL.md §8: GNSS velocity against the integrated one, H = unit rows at dV.
+  StepReport rep;
+  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep);
+  restore_symmetry(P_);
+  return rep;
+}
+
 Eigen::Vector2d ErrorFilter::table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
                                          const ErrorFilterOptions& o) {
   return rates_of(rate_residual(x, phi_a, phi_b, j, o.delta_column));
@@ -180,32 +254,37 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // A model linearised elsewhere (a bank's shared point): first-order shift of the
     // predicted means to this filter's state. dx is exactly zero for its own model.
     const FilterVec dx = x_ - m.x_lin;
-    const Eigen::Matrix<double, kDynRows, 1> shift = m.A_rows * dx;
+    const int n = m.n_dyn;
+    const Eigen::Matrix<double, kMaxDynRows, 1> shift = m.A_rows * dx;
     // Covariance prediction P^- = Phi P Phi^T + Q with Phi = I except the rows kDynIndex
     // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
     // and N A_rows^T the corner where both meet.
     // Computed as P A_rows^T (P is symmetric): column-major matrix-vector products.
     // Five matrix-vector products: at this size Eigen's GEMM spends more on packing its
     // operands than on the arithmetic.
-    Eigen::Matrix<double, kNF, kDynRows> Nt;
-    for (int i = 0; i < kDynRows; ++i) Nt.col(i).noalias() = P_ * m.A_rows.row(i).transpose();
-    const Eigen::Matrix<double, kDynRows, kDynRows> corner = m.A_rows * Nt + m.Q_dyn;
-    for (int i = 0; i < kDynRows; ++i) {
+    Eigen::Matrix<double, kNF, kMaxDynRows> Nt;
+    for (int i = 0; i < n; ++i) Nt.col(i).noalias() = P_ * m.A_rows.row(i).transpose();
+    Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> corner;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) corner(i, j) = m.A_rows.row(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
+    for (int i = 0; i < n; ++i) {
       P_.col(kDynIndex[i]) = Nt.col(i);
       P_.row(kDynIndex[i]) = Nt.col(i).transpose();
     }
-    for (int i = 0; i < kDynRows; ++i)
-      for (int j = 0; j < kDynRows; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
     add_bias_noise(P_, options_.theta * options_.theta * in.dt);  // this filter's own theta
+    if (n == kMaxDynRows) add_accel_bias_noise(P_, options_, in.dt);
     x_(kPhiA) = m.phi_next(0) + shift(0);
     x_(kPhiB) = m.phi_next(1) + shift(1);
-    x_.segment<3>(kPsi) = m.x_lin.segment<3>(kPsi) + m.psi_shift + shift.tail<3>();
+    x_.segment<3>(kPsi) = m.x_lin.segment<3>(kPsi) + m.psi_shift + shift.segment<3>(2);
+    if (n == kMaxDynRows) x_.segment<2>(kDV) = m.dv_next + shift.segment<2>(5);
 
     // Pseudo-measurement 0 = r_z + G(3,:) v with the correlated-noise gain. The residual
     // was evaluated at the prior state; to first order the innovation at the predicted
     // state is the same (x~ is not changed by the prediction, phi_mid is the same point).
     FilterVec s = FilterVec::Zero();
-    for (int i = 0; i < kDynRows; ++i) s(kDynIndex[i]) = m.S_cross(i);
+    for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
     const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
     rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep);
     rep.pseudo_innovation = nu;
@@ -215,6 +294,13 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     P_(kPhiA, kPhiA) += q * q;
     P_(kPhiB, kPhiB) += q * q;
     add_bias_noise(P_, options_.theta * options_.theta * in.dt);
+    if (in.velocity_active) {
+      // The velocity errors keep their process noise (no attitude coupling without a model).
+      const double q_v = velocity_noise_variance(options_, in.dt);
+      P_(kDV, kDV) += q_v;
+      P_(kDV + 1, kDV + 1) += q_v;
+      add_accel_bias_noise(P_, options_, in.dt);
+    }
   }
 
   const double R_enc = encoder_variance();

@@ -25,9 +25,23 @@
 //  * Encoder point samples at t_k: phi_m = phi_k + n, R = sigma_enc^2 + q^2/12,
 //    independent of everything else; scalar updates after the pseudo-measurement.
 //
-// Structure: only five rows of Phi differ from I and Q touches only those and the bias
-// states, so the covariance prediction costs five 30-element row products per column
-// instead of a dense 30^3 product; the updates are rank-1. No heap allocation per step.
+//  * GNSS-aided mode (MODEL.md §8, eq. (7)), while in.velocity_active: the velocity
+//    errors dV = [dV_E, dV_N] of the integrated velocity. With the computed specific
+//    force f^_n = (E + [[psi]]) f_n:  dV_dot = (psi x f_n)_EN + Δa^n - 2 Omega_U e_z x dV,
+//    i.e. dV_E_dot = psi_N f_U - psi_U f_N + 2 Omega_U dV_N,  dV_N_dot = psi_U f_E -
+//    psi_E f_U - 2 Omega_U dV_E; and the transport rate of the erroneous velocity turns the
+//    computed n frame, psi_dot += -Δω_in = [dV_N / R_phi, -dV_E / R_lambda,
+//    -dV_E tan(lat) / R_lambda]. Process noise (accel_noise_density^2 +
+//    residual_accel_bias_density^2) dt per axis. The residual specific-force bias b along
+//    x_b, y_b (states kDA, random walk) adds (C_b_n [b; 0])_EN to dV_dot: that is the
+//    Δa^n of eq. (7), which GNSS velocity cannot tell from tilt unless the heading changes.
+//    Measurement: v_integrated - v_gnss = dV + n.
+//    Inactive (autonomous): dV and b have zero mean and covariance, rows not propagated.
+//
+// Structure: only five rows of Phi (seven while aided) differ from I and Q touches only
+// those and the bias states, so the covariance prediction costs five 32-element row
+// products per column instead of a dense 32^3 product; the updates are rank-1. No heap
+// allocation per step.
 #pragma once
 
 #include "fusion/error_filter_options.h"
@@ -50,6 +64,14 @@ struct FilterInput {
   bool attitude_active = false;
   Mat3 C_b_n = Mat3::Identity();
   Vec3 omega_used = Vec3::Zero();
+  // The velocity-error states (GNSS-aided mode): whether they are active, the specific
+  // force in n (m/s^2) the velocity integrated over this interval, d omega_en_n / d v as
+  // [1 / R_phi, 1 / R_lambda, tan(lat) / R_lambda] (1/m; the last 0 when the vertical
+  // transport rate does not use the velocity) and 2 Omega sin(lat) (rad/s).
+  bool velocity_active = false;
+  Vec3 f_n = Vec3::Zero();
+  Vec3 transport = Vec3::Zero();
+  double coriolis_u = 0.0;
 };
 
 /// What a step reports: the innovations and their variances (for NIS and the grid bank).
@@ -61,22 +83,27 @@ struct StepReport {
   double pseudo_variance = 0.0;    // (rad/s)^2
 };
 
-inline constexpr int kDynRows = 5;  // phiA, phiB, psi_x, psi_y, psi_z
-inline constexpr std::array<int, kDynRows> kDynIndex = {state::kPhiA, state::kPhiB, state::kPsi, state::kPsi + 1,
-                                                        state::kPsi + 2};
+/// The rows of Phi that differ from I: phiA, phiB, psi_x, psi_y, psi_z, and while the
+/// velocity is aided dV_E, dV_N (StepModel::n_dyn of them).
+inline constexpr int kDynRows = 5;
+inline constexpr int kMaxDynRows = 7;
+inline constexpr std::array<int, kMaxDynRows> kDynIndex = {
+    state::kPhiA, state::kPhiB, state::kPsi, state::kPsi + 1, state::kPsi + 2, state::kDV, state::kDV + 1};
 
 /// The pieces of one step that do not depend on the current covariance, shared by the
 /// structured step and the dense reference (tests) so both implement the same model.
 struct StepModel {
-  FilterVec x_lin;                                     // the linearisation point
-  Eigen::Vector2d phi_next;                            // predicted table angles
-  Vec3 psi_shift = Vec3::Zero();                       // predicted psi_k - psi_{k-1}
-  Eigen::Matrix<double, kDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
-  Eigen::Matrix<double, kDynRows, kDynRows> Q_dyn;     // process noise on those rows
-  FilterRow H_pseudo;                                  // dr_z/dx at phi_mid
-  double pseudo_residual = 0.0;                        // r_z at the prediction
-  double R_pseudo = 0.0;                               // G(3,:) R_v G(3,:)^T
-  Eigen::Matrix<double, kDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
+  FilterVec x_lin;                                        // the linearisation point
+  int n_dyn = kDynRows;                                   // rows of Phi != I: 5, or 7 aided
+  Eigen::Vector2d phi_next;                               // predicted table angles
+  Vec3 psi_shift = Vec3::Zero();                          // predicted psi_k - psi_{k-1}
+  Eigen::Vector2d dv_next = Eigen::Vector2d::Zero();      // predicted dV_k (aided)
+  Eigen::Matrix<double, kMaxDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
+  Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> Q_dyn;  // process noise on those rows
+  FilterRow H_pseudo;                                     // dr_z/dx at phi_mid
+  double pseudo_residual = 0.0;                           // r_z at the prediction
+  double R_pseudo = 0.0;                                  // G(3,:) R_v G(3,:)^T
+  Eigen::Matrix<double, kMaxDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
 };
 
 class ErrorFilter {
@@ -93,6 +120,18 @@ class ErrorFilter {
   /// The caller has removed psi_hat from its attitude: psi <- psi - psi_hat (covariance
   /// unchanged; psi_hat = this filter's psi leaves psi = 0).
   void remove_attitude_error(const Vec3& psi_hat);
+  /// The velocity aiding starts (MODEL.md §8): dV = 0 with covariance P_dv ((m/s)^2), the
+  /// bias b = 0 with sigma accel_bias_sigma0, uncorrelated with the rest.
+  void start_velocity(const Eigen::Matrix2d& P_dv);
+  /// The velocity aiding ends: dV and b are marginalised out (mean, covariance and
+  /// cross-covariances set to zero; the other states' estimates do not change).
+  void stop_velocity();
+  /// The caller has removed dv_hat from its integrated velocity: dV <- dV - dv_hat.
+  void remove_velocity_error(const Eigen::Vector2d& dv_hat);
+  /// GNSS velocity measurement z = v_integrated - v_gnss = dV + n (E, N; m/s), n white
+  /// with variance R per component: two scalar updates. The report's NIS and likelihood
+  /// are those of the two updates (the pseudo-measurement fields stay 0).
+  StepReport update_velocity(const Eigen::Vector2d& z, double R);
 
   /// One predict + update step over an interval (structured, allocation-free):
   /// apply(build_step_model(x(), in, options()), in).

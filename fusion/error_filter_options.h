@@ -37,6 +37,19 @@ struct ErrorFilterOptions {
   double held_rate_sigma = 0.5;
   /// Body rate for the attitude (MODEL.md §6); the attitude-error states follow it.
   RateSource rate_source = RateSource::kBothImus;
+  /// GNSS-aided mode (MODEL.md §8, eq. (7)): white process noise of the velocity-error
+  /// states, per horizontal axis: the accelerometer white noise (Table 1's 0.056 m/s^2 per
+  /// sample at 100 Hz is 0.0056 m/s^2/sqrt(Hz)), and the part of the accelerometer biases
+  /// that the turning tables modulate (20 s period) as white noise, m/s^2/sqrt(Hz): 0.06
+  /// brings the psi NEES to its 3 dof on the simulator (tests/test_gnss_aided.cpp; 0.02
+  /// gave 16, 0.04 gave 5.7).
+  double accel_noise_density = 0.0056;
+  double residual_accel_bias_density = 0.06;
+  /// The body-axis bias states of the mean specific force (state_layout.h kDA): initial
+  /// sigma when the aiding starts (the mean of two Table 1 biases of 0.05 m/s^2 keeps
+  /// about 0.035), m/s^2, and their random walk, m/s^2/sqrt(s).
+  double accel_bias_sigma0 = 0.035;
+  double accel_bias_random_walk = 1e-3;
 };
 
 }  // namespace twinspin

@@ -97,8 +97,37 @@ BankReport GridBank::step(const FilterInput& in) {
   } else {
     for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].step(in);
   }
+  return finish_step(in.dt, in.gyro_valid);
+}
+
+void GridBank::start_velocity(const Eigen::Matrix2d& P_dv) {
+  for (ErrorFilter& f : filters_) f.start_velocity(P_dv);
+  combine();
+}
+
+void GridBank::stop_velocity() {
+  for (ErrorFilter& f : filters_) f.stop_velocity();
+  combine();
+}
+
+void GridBank::remove_velocity_error(const Eigen::Vector2d& dv_hat) {
+  for (ErrorFilter& f : filters_) f.remove_velocity_error(dv_hat);
+  combine();
+}
+
+BankReport GridBank::update_velocity(const Eigen::Vector2d& z, double R) {
+  for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].update_velocity(z, R);
+  // A velocity update is no evidence about a run of pseudo-measurement outliers: the
+  // collapse timer stays where it was.
+  const double outlier_run = outlier_run_time_;
+  const BankReport rep = finish_step(0.0, false);
+  outlier_run_time_ = outlier_run;
+  return rep;
+}
+
+BankReport GridBank::finish_step(double dt, bool pseudo_used) {
   BankReport rep;
-  const bool reset = update_weights(rep, in.dt, in.gyro_valid);
+  const bool reset = update_weights(rep, dt, pseudo_used);
   combine();
   status_ = reset ? BankStatus::kReset : settled_status();
   rep.best_index = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
@@ -175,18 +204,18 @@ void GridBank::combine() {
   if (size() == 1) {
     x_ = filters_[0].x();
     variance_ = filters_[0].P().diagonal();
-    P_psi_ = filters_[0].P().block<3, 3>(kPsi, kPsi);
+    P_nav_ = filters_[0].P().block<7, 7>(kPsi, kPsi);
     return;
   }
   x_.setZero();
   for (std::size_t j = 0; j < size(); ++j) x_.noalias() += weight_[j] * filters_[j].x();
   variance_.setZero();
-  P_psi_.setZero();
+  P_nav_.setZero();
   for (std::size_t j = 0; j < size(); ++j) {
     const FilterVec d = filters_[j].x() - x_;
     variance_.noalias() += weight_[j] * (filters_[j].P().diagonal() + d.cwiseAbs2());
-    const Vec3 dp = d.segment<3>(kPsi);
-    P_psi_.noalias() += weight_[j] * (filters_[j].P().block<3, 3>(kPsi, kPsi) + dp * dp.transpose());
+    const Eigen::Matrix<double, 7, 1> dp = d.segment<7>(kPsi);
+    P_nav_.noalias() += weight_[j] * (filters_[j].P().block<7, 7>(kPsi, kPsi) + dp * dp.transpose());
   }
 }
 

@@ -73,8 +73,18 @@ class GridBank {
   /// every filter's psi estimate is now relative to the corrected attitude.
   void remove_attitude_error(const Vec3& psi_hat);
 
+  /// The velocity aiding starts / ends / its estimate was removed (ErrorFilter's
+  /// start_velocity, stop_velocity, remove_velocity_error in every filter).
+  void start_velocity(const Eigen::Matrix2d& P_dv);
+  void stop_velocity();
+  void remove_velocity_error(const Eigen::Vector2d& dv_hat);
+
   /// One step of every filter and of the weights.
   BankReport step(const FilterInput& in);
+  /// A GNSS velocity update of every filter (ErrorFilter::update_velocity); its
+  /// likelihood enters the weights like the step's innovations (no forgetting: no time
+  /// passes).
+  BankReport update_velocity(const Eigen::Vector2d& z, double R);
 
   [[nodiscard]] std::size_t size() const { return filters_.size(); }
   [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }
@@ -91,7 +101,11 @@ class GridBank {
   /// The diagonal of the combined covariance P^x.
   [[nodiscard]] const FilterVec& variance() const { return variance_; }
   /// The combined covariance of the attitude-error states (rad^2, n frame).
-  [[nodiscard]] const Mat3& psi_covariance() const { return P_psi_; }
+  [[nodiscard]] Mat3 psi_covariance() const { return P_nav_.topLeftCorner<3, 3>(); }
+  /// The combined covariance of the velocity-error states ((m/s)^2; zero while inactive).
+  [[nodiscard]] Eigen::Matrix2d velocity_covariance() const { return P_nav_.block<2, 2>(3, 3); }
+  /// The combined covariance of the specific-force bias states ((m/s^2)^2; zero while inactive).
+  [[nodiscard]] Eigen::Matrix2d accel_bias_covariance() const { return P_nav_.bottomRightCorner<2, 2>(); }
   /// The full combined covariance P^x with the spread term (formed on request).
   [[nodiscard]] FilterMat covariance() const;
   [[nodiscard]] ThetaPosterior theta_estimate() const;
@@ -111,6 +125,8 @@ class GridBank {
  private:
   /// Returns true when the step reset the bank.
   bool update_weights(BankReport& rep, double dt, bool pseudo_used);
+  /// Weights, combination and status after the filters' reports_ are in.
+  BankReport finish_step(double dt, bool pseudo_used);
   void combine();
   void collapse_reset();
   void uniform_weights();
@@ -125,7 +141,8 @@ class GridBank {
   std::vector<StepReport> reports_;
   FilterVec x_ = FilterVec::Zero();
   FilterVec variance_ = FilterVec::Zero();
-  Mat3 P_psi_ = Mat3::Zero();
+  // The combined covariance of psi, dV and b (states kPsi .. kDA + 1, contiguous).
+  Eigen::Matrix<double, 7, 7> P_nav_ = Eigen::Matrix<double, 7, 7>::Zero();
   BankStatus status_ = BankStatus::kSingle;
   double outlier_run_time_ = 0.0;  // s of outliers in every filter without a break
   std::uint64_t resets_ = 0;

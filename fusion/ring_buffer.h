@@ -26,6 +26,7 @@ class RingBuffer {
   [[nodiscard]] static constexpr std::size_t capacity() { return Capacity; }
   /// i-th element counted from the oldest (0) to the newest (size() - 1).
   [[nodiscard]] const T& operator[](std::size_t i) const { return data_[(head_ + Capacity - size_ + i) % Capacity]; }
+  [[nodiscard]] T& operator[](std::size_t i) { return data_[(head_ + Capacity - size_ + i) % Capacity]; }
   [[nodiscard]] const T& newest() const { return (*this)[size_ - 1]; }
 
  private:

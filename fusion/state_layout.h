@@ -25,7 +25,17 @@ inline constexpr int kNErr = kN - kErr;  // 25: length of x~ and of the rows F(i
 // (E + [[psi]]) C_b_n, so that better estimates of past gyro errors correct the attitude
 // (docs/filter.md). The GNSS-aided mode's phi^n of MODEL.md §8 are the same quantity.
 inline constexpr int kPsi = 27;  // 3
-inline constexpr int kNF = 30;   // filter dimension
+// The GNSS-aided mode's horizontal velocity errors dV_E, dV_N (m/s) of the velocity
+// integrated from the accelerometers (MODEL.md §8, eq. (7)); zero with zero covariance
+// (inactive) while the velocity is not aided. No position states: attitude is the
+// product, and GNSS velocity already makes the tilt and, under horizontal acceleration,
+// the heading observable (docs/filter.md, "GNSS-aided mode").
+inline constexpr int kDV = 30;  // 2
+// With them, the residual bias of the mean specific force along the body axes x_b, y_b
+// (m/s^2): GNSS velocity alone cannot tell it from tilt (docs/filter.md), so without it
+// the filter would report a tilt sigma far below the tilt error. Active with dV.
+inline constexpr int kDA = 32;  // 2
+inline constexpr int kNF = 34;  // filter dimension
 
 /// Offset of C(r, c) (0-based row and column) of a column-stacked block starting at base.
 constexpr int c_index(int base, int row, int col) { return base + 3 * col + row; }

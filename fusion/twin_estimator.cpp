@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fusion/earth.h"
+
 namespace twinspin {
 
 using namespace state;
@@ -93,10 +95,13 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   } else {
     const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
     last_omega_ = omega_ib_b;
-    attitude_.step(omega_ib_b, body_specific_force(s, phi_mid), dt);
+    const Vec3 f_b = body_specific_force(s, phi_mid);
+    attitude_.step(omega_ib_b, f_b, dt);
     trace.active = s.valid_a && s.valid_b;
     trace.omega = omega_ib_b;
-    out.mode = Mode::kAutonomous;
+    trace.f_n = attitude_.q_b_n() * f_b;
+    trace.v_n = attitude_.v_n();
+    out.mode = gnss_.aided ? Mode::kGnssAided : Mode::kAutonomous;
   }
   const Quat q_b_n = attitude_.q_b_n();
   trace.C_b_n = q_b_n.toRotationMatrix();
@@ -210,8 +215,10 @@ void TwinEstimator::run_filter() {
   in.attitude_active = tr.active && in.gyro_valid;
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
+  if (gnss_.aided) velocity_input(in, tr.f_n);
   const BankReport rep = bank_.step(in);
   last_report_ = rep.best;
+  use_gnss(c.t, center);
   if (levelled_) {
     // What the filters now know of the attitude error goes into the attitude.
     const Vec3 psi_hat = bank_.x().segment<3>(kPsi);
@@ -259,6 +266,134 @@ Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vect
     ++n;
   }
   return n > 0 ? Vec3(sum / n) : Vec3::Zero();
+}
+
+}  // namespace twinspin
+
+namespace twinspin {
+
+// ---- GNSS-aided mode (MODEL.md §8, eq. (7)) --------------------------------------------
+
+bool TwinEstimator::add_gnss(const GnssFix& fix) {
+  ++stats_.gnss_fixes;
+  const bool stale = window_.size() > 2 * lag_ + 1 && fix.t <= window_[window_.size() - 1 - lag_].t;
+  if (!std::isfinite(fix.t) || !fix.v_n.head<2>().allFinite() || stale) {
+    ++stats_.gnss_dropped;
+    return false;
+  }
+  if (gnss_pending_.size() == gnss_pending_.capacity()) ++stats_.gnss_dropped;  // the oldest goes
+  gnss_pending_.push(fix);
+  return true;
+}
+
+GnssStatus TwinEstimator::gnss_status() const {
+  GnssStatus g = gnss_;
+  g.sigma_velocity = bank_.velocity_covariance().diagonal().cwiseMax(0.0).cwiseSqrt();
+  g.accel_bias = bank_.x().segment<2>(kDA);
+  g.sigma_accel_bias = bank_.accel_bias_covariance().diagonal().cwiseMax(0.0).cwiseSqrt();
+  return g;
+}
+
+void TwinEstimator::velocity_input(FilterInput& in, const Vec3& f_n) const {
+  const double lat = attitude_.lat();
+  const double r_lambda = earth::prime_vertical_radius(lat) + attitude_.h();
+  in.velocity_active = true;
+  in.f_n = f_n;
+  in.transport = Vec3(1.0 / (earth::meridian_radius(lat) + attitude_.h()), 1.0 / r_lambda,
+                      options_.gnss.vertical_transport ? std::tan(lat) / r_lambda : 0.0);
+  in.coriolis_u = 2.0 * earth::kOmega * std::sin(lat);
+}
+
+void TwinEstimator::use_gnss(double t_c, std::size_t center) {
+  // The fixes the filter's time has reached, each against the velocity the attitude had
+  // integrated at its time (the trace), once the attitude runs.
+  while (gnss_pending_.size() > 0 && gnss_pending_[0].t <= t_c) {
+    const GnssFix fix = gnss_pending_[0];
+    gnss_pending_.pop_oldest();
+    // The aiding needs the velocity integrated from the accelerometers (attitude.h).
+    const bool integrates = options_.attitude.velocity_source == AttitudeOptions::VelocitySource::kAccelerometers;
+    if (!levelled_ || !trace_[center].active || !integrates) {
+      ++stats_.gnss_dropped;
+      continue;
+    }
+    use_fix(fix, center);
+  }
+  if (gnss_.aided && t_c - gnss_.last_fix_t > options_.gnss.timeout) stop_aiding();
+}
+
+void TwinEstimator::use_fix(const GnssFix& fix, std::size_t center) {
+  const double sigma = std::isfinite(fix.sigma_v) ? fix.sigma_v : options_.gnss.default_sigma_v;
+  if (!(sigma <= options_.gnss.max_sigma_v) || !(sigma > 0.0)) {
+    ++stats_.gnss_rejected_accuracy;
+    return;
+  }
+  // The integrated velocity at fix.t: linear between the samples around it (the fix lies
+  // in the filter's latest interval unless it came late).
+  const double t0 = window_[center - 1].t, t1 = window_[center].t;
+  const bool prev_ok = trace_[center - 1].active;
+  const double w = prev_ok ? std::clamp((fix.t - t0) / (t1 - t0), 0.0, 1.0) : 1.0;
+  const Vec3 v_int = (1.0 - w) * trace_[center - 1].v_n + w * trace_[center].v_n;
+  // Measurement z = v_integrated - v_gnss = dV + n (MODEL.md §8).
+  const Eigen::Vector2d z = v_int.head<2>() - fix.v_n.head<2>();
+  const double R = sigma * sigma;
+  if (!gnss_.aided) {
+    // Two fixes in a row that agree about the integrated velocity's error (the unaided
+    // error changes little between fixes) start the aiding; else the newer waits for the
+    // next one.
+    const Eigen::Vector2d d = z - gnss_candidate_z_;
+    const double nis = d.squaredNorm() / (R + gnss_candidate_R_);
+    const bool confirmed = gnss_candidate_ && nis <= options_.gnss.nis_gate;
+    if (gnss_candidate_ && !confirmed) ++stats_.gnss_rejected_gate;
+    gnss_candidate_ = !confirmed;
+    gnss_candidate_z_ = z;
+    gnss_candidate_R_ = R;
+    if (!confirmed) return;
+    start_aiding(z, R, center);
+    gnss_.last_fix_t = fix.t;
+    stats_.gnss_used += 2;
+    return;
+  }
+  const Eigen::Vector2d nu = z - bank_.x().segment<2>(kDV);
+  gnss_.last_innovation = nu;
+  gnss_.last_nis = velocity_nis(nu, bank_.velocity_covariance(), R);
+  if (!(gnss_.last_nis <= options_.gnss.nis_gate)) {
+    ++stats_.gnss_rejected_gate;
+    return;
+  }
+  bank_.update_velocity(z, R);
+  ++stats_.gnss_used;
+  gnss_.last_fix_t = fix.t;
+  // The estimate leaves the filter and goes into the integrated velocity, like psi^.
+  const Eigen::Vector2d dv_hat = bank_.x().segment<2>(kDV);
+  shift_velocity(-dv_hat, center);
+  bank_.remove_velocity_error(dv_hat);
+  gnss_.velocity_correction = -dv_hat;
+}
+
+void TwinEstimator::start_aiding(const Eigen::Vector2d& z, double R, std::size_t center) {
+  // The unaided velocity can be off by tens of m/s (Schuler loop, accelerometer biases):
+  // it is reset to the fix, and dV starts with the fix's variance, uncorrelated.
+  shift_velocity(-z, center);
+  bank_.start_velocity(R * Eigen::Matrix2d::Identity());
+  gnss_.aided = true;
+  gnss_.velocity_correction = -z;
+  gnss_.last_innovation = z;
+  gnss_.last_nis = 0.0;
+  attitude_.set_vertical_transport(options_.gnss.vertical_transport);
+}
+
+void TwinEstimator::stop_aiding() {
+  // Marginalise dV (no jump in any other estimate); the attitude goes on as before.
+  bank_.stop_velocity();
+  gnss_.aided = false;
+  gnss_candidate_ = false;
+  attitude_.set_vertical_transport(options_.attitude.vertical_transport_from_accelerometers);
+}
+
+void TwinEstimator::shift_velocity(const Eigen::Vector2d& dv, std::size_t center) {
+  const Vec3 d(dv.x(), dv.y(), 0.0);
+  attitude_.set_velocity(attitude_.v_n() + d);
+  for (std::size_t i = center; i < trace_.size(); ++i) trace_[i].v_n += d;
 }
 
 }  // namespace twinspin

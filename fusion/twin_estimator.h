@@ -21,6 +21,8 @@
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
 #include "fusion/estimate.h"
+#include "fusion/gnss_aiding.h"
+#include "fusion/gnss_fix.h"
 #include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
 
@@ -64,6 +66,8 @@ struct EstimatorOptions {
   Vec3 gyro_temp_coeff_a = Vec3::Zero();
   Vec3 gyro_temp_coeff_b = Vec3::Zero();
   double temp_ref = 25.0;  // degC
+  /// The GNSS-aided mode (MODEL.md §8): gates and timeout (used when fixes are given).
+  GnssOptions gnss;
 };
 
 /// Counters for health and for the tools' reports.
@@ -75,6 +79,26 @@ struct EstimatorStats {
   double nis_sum = 0.0;             // sum of the pseudo-measurement NIS
   std::uint64_t bank_outliers = 0;  // steps that were outliers in every filter of the bank
   std::uint64_t bank_resets = 0;    // bank resets after every filter's likelihood collapsed
+  // GNSS fixes (add_gnss): given, used, rejected by the NIS gate, rejected by their
+  // reported accuracy, and dropped (older than the filter's time when given, not finite,
+  // or arrived before the attitude started).
+  std::uint64_t gnss_fixes = 0;
+  std::uint64_t gnss_used = 0;
+  std::uint64_t gnss_rejected_gate = 0;
+  std::uint64_t gnss_rejected_accuracy = 0;
+  std::uint64_t gnss_dropped = 0;
+};
+
+/// The GNSS-aided mode's state for tools and health.
+struct GnssStatus {
+  bool aided = false;
+  double last_fix_t = 0.0;                                       // s, the last accepted fix
+  Eigen::Vector2d last_innovation = Eigen::Vector2d::Zero();     // m/s (E, N) of the last fix tested
+  double last_nis = 0.0;                                         // of the last fix tested
+  Eigen::Vector2d velocity_correction = Eigen::Vector2d::Zero();  // m/s, last removed from the velocity
+  Eigen::Vector2d sigma_velocity = Eigen::Vector2d::Zero();       // m/s, 1-sigma of dV (0 when not aided)
+  Eigen::Vector2d accel_bias = Eigen::Vector2d::Zero();           // m/s^2, specific-force bias along x_b, y_b
+  Eigen::Vector2d sigma_accel_bias = Eigen::Vector2d::Zero();     // m/s^2 (0 when not aided)
 };
 
 class TwinEstimator {
@@ -86,6 +110,12 @@ class TwinEstimator {
   /// levelled from the accelerometers so far. Returns false only for a sample that
   /// cannot be placed (time not increasing; counted as invalid, nothing else changes).
   bool process(const SyncedSample& sample, Estimate& out);
+  /// Gives a GNSS fix (MODEL.md §8, eq. (7)); fixes come in time order, each before the
+  /// first sample after it. It is buffered and used when the error filter's time (lag
+  /// samples behind the newest) reaches fix.t. Returns false when it is dropped at once
+  /// (not finite, or older than the filter's time).
+  bool add_gnss(const GnssFix& fix);
+  [[nodiscard]] GnssStatus gnss_status() const;
 
   /// The error filters: the grid bank (a single filter when options().bank.size == 1).
   [[nodiscard]] const GridBank& bank() const { return bank_; }
@@ -103,6 +133,15 @@ class TwinEstimator {
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
+  // The GNSS section (MODEL.md §8): the buffered fixes the filter's time t_c (the window's
+  // sample `center`) has reached, one fix, the start and end of the aided mode, and a
+  // shift of the integrated velocity (head and the trace from `center` on).
+  void use_gnss(double t_c, std::size_t center);
+  void use_fix(const GnssFix& fix, std::size_t center);
+  void start_aiding(const Eigen::Vector2d& z, double R, std::size_t center);
+  void stop_aiding();
+  void shift_velocity(const Eigen::Vector2d& dv, std::size_t center);
+  void velocity_input(FilterInput& in, const Vec3& f_n) const;
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;
@@ -112,6 +151,8 @@ class TwinEstimator {
     bool active = false;
     Mat3 C_b_n = Mat3::Identity();
     Vec3 omega = Vec3::Zero();
+    Vec3 f_n = Vec3::Zero();  // specific force in n, m/s^2, and the velocity after the sample
+    Vec3 v_n = Vec3::Zero();
   };
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
 
@@ -135,6 +176,13 @@ class TwinEstimator {
   std::uint64_t level_n_ = 0;
   StepReport last_report_;
   EstimatorStats stats_;
+  RingBuffer<GnssFix, 32> gnss_pending_;  // fixes the filter's time has not reached
+  GnssStatus gnss_;
+  // Autonomous: the last fix's measurement z, which the next one must confirm to start
+  // the aiding (one outlier must not set the velocity).
+  bool gnss_candidate_ = false;
+  Eigen::Vector2d gnss_candidate_z_ = Eigen::Vector2d::Zero();
+  double gnss_candidate_R_ = 0.0;
 };
 
 }  // namespace twinspin

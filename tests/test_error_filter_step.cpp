@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "fusion/error_filter.h"
+#include "fusion/gnss_aiding.h"
 #include "tests/support/dense_step.h"
 
 namespace twinspin {
@@ -24,7 +25,7 @@ struct Case {
   ErrorFilterOptions options;
 };
 
-Case random_case(std::mt19937_64& rng) {
+Case random_case(std::mt19937_64& rng, bool velocity = false) {
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Case c;
@@ -48,6 +49,15 @@ Case random_case(std::mt19937_64& rng) {
   c.options.gyro_noise_density_a = Vec3(1.0, 2.0, 3.0) * 1e-3;
   c.options.gyro_noise_density_b = Vec3(3.0, 1.5, 0.7) * 1e-3;
   c.options.theta = 1e-4;
+  // The GNSS-aided rows (MODEL.md §8), with couplings scaled up so that they matter at 1e-9.
+  // (drawn only then, so that the other cases stay what they were)
+  c.in.velocity_active = velocity;
+  if (!velocity) return c;
+  c.in.f_n = Vec3(2.0 * u(rng), 2.0 * u(rng), 9.8 + u(rng));
+  c.in.transport = Vec3(1.0 + u(rng), 1.0 + u(rng), u(rng)) * 1e-2;
+  c.in.coriolis_u = 0.1 * u(rng);
+  c.options.accel_noise_density = 0.01;
+  c.options.residual_accel_bias_density = 0.03;
   return c;
 }
 
@@ -56,7 +66,7 @@ double rel_diff(const auto& a, const auto& b) { return (a - b).cwiseAbs().maxCoe
 TEST(ErrorFilterStep, StructuredEqualsDense) {
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 50; ++trial) {
-    const Case c = random_case(rng);
+    const Case c = random_case(rng, trial % 2 == 1);  // odd trials with the velocity rows
     ErrorFilter f(c.options);
     f.reset(c.x, c.P);
     f.step(c.in);
@@ -140,6 +150,45 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
   }
 }
 
+TEST(ErrorFilterStep, VelocityUpdateEqualsDense) {
+  // The two scalar GNSS velocity updates against one joint update (MODEL.md §8).
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Case c = random_case(rng, true);
+    ErrorFilter f(c.options);
+    f.reset(c.x, c.P);
+    const Eigen::Vector2d z(0.1 * n(rng), 0.1 * n(rng));
+    const StepReport rep = f.update_velocity(z, 0.01);
+    FilterVec x = c.x;
+    FilterMat P = c.P;
+    testing::dense_velocity_update(x, P, z, 0.01);
+    EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
+    // The sequential NIS equals the joint one.
+    const Eigen::Vector2d nu = z - c.x.segment<2>(kDV);
+    EXPECT_NEAR(rep.nis, velocity_nis(nu, c.P.block<2, 2>(kDV, kDV), 0.01), 1e-9 * rep.nis);
+    EXPECT_EQ(rep.n_meas, 2);
+  }
+}
+
+TEST(ErrorFilterStep, InactiveVelocityCostsNoRows) {
+  // Autonomous: five dynamic rows; aided: seven; stop_velocity() marginalises.
+  std::mt19937_64 rng(6);
+  Case c = random_case(rng, false);
+  EXPECT_EQ(build_step_model(c.x, c.in, c.options).n_dyn, kDynRows);
+  c.in.velocity_active = true;
+  EXPECT_EQ(build_step_model(c.x, c.in, c.options).n_dyn, kMaxDynRows);
+  ErrorFilter f(c.options);
+  f.reset(c.x, c.P);
+  f.stop_velocity();
+  EXPECT_EQ(f.x().segment<2>(kDV), Eigen::Vector2d::Zero());
+  EXPECT_EQ((f.P().block<2, kNF>(kDV, 0).cwiseAbs().maxCoeff()), 0.0);
+  EXPECT_EQ((f.P().block<kNF, 2>(0, kDV).cwiseAbs().maxCoeff()), 0.0);
+  EXPECT_TRUE((f.x().head<kDV>() == c.x.head<kDV>()));
+  EXPECT_TRUE((f.P().topLeftCorner<kDV, kDV>() == c.P.topLeftCorner<kDV, kDV>()));
+}
+
 TEST(ErrorFilterStep, EqualNoisePerAxisHasNoCorrelation) {
   // MODEL.md §5: the rows of G are orthogonal per IMU, so equal per-axis noise gives zero
   // cross-covariance even with different noise on the two IMUs.
@@ -153,9 +202,10 @@ TEST(ErrorFilterStep, EqualNoisePerAxisHasNoCorrelation) {
 
 TEST(ErrorFilterStep, CovarianceStaysSymmetricPositive) {
   std::mt19937_64 rng(9);
-  Case c = random_case(rng);
+  Case c = random_case(rng, true);  // every state active: the velocity rows too
   ErrorFilter f(c.options);
   f.reset(c.x(kPhiA), c.x(kPhiB));
+  f.start_velocity(Eigen::Matrix2d::Identity() * 0.01);
   for (int k = 0; k < 2000; ++k) {
     c.in.enc_a = f.x()(kPhiA);
     c.in.enc_b = f.x()(kPhiB);
@@ -216,7 +266,11 @@ TEST(ErrorFilterApply, SharedLinearisationShiftsTheMeansToFirstOrder) {
     b.apply(&shared, c.in);
     Eigen::Index worst = 0;
     (a.x() - b.x()).cwiseAbs().maxCoeff(&worst);
-    EXPECT_LT((a.x() - b.x()).cwiseAbs().maxCoeff(), 1e-10) << "trial " << trial << " state " << worst;
+    // (5e-10: the rows A of Phi are dt df/dx at phi_mid and omit the midpoint rule's
+    // dt^2/2 df/dphi df/dx, a first-order term in x - x_bar with a dt^2 coefficient,
+    // ~1e-10 here; with dt = 1 ms the difference is below 1e-11. The cases' random draws
+    // changed with the filter's 32 states, which took two of them past 1e-10.)
+    EXPECT_LT((a.x() - b.x()).cwiseAbs().maxCoeff(), 5e-10) << "trial " << trial << " state " << worst;
     const Eigen::Matrix<double, kN, kN> Pa = a.P().topLeftCorner<kN, kN>(), Pb = b.P().topLeftCorner<kN, kN>();
     EXPECT_LT(rel_diff(Pb, Pa), 1e-4) << "trial " << trial;
     // Without the shift the means would be off at first order.

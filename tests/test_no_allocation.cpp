@@ -43,5 +43,48 @@ TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
   expect_counter_works();
 }
 
+TEST(NoAllocation, GnssAidedStepDoesNotAllocate) {
+  // GIVEN 20 s still + 60 s of the paper's motion with 10 Hz GNSS velocity from the truth,
+  // an outage from 50 s to 60 s (aided -> autonomous -> aided), and a bank of 4 filters
+  sim::SimOptions so;
+  so.duration = 80.0;
+  so.profile.still_duration = 20.0;
+  sim::RigSimulator rig(so);
+  std::vector<SyncedSample> samples;
+  std::vector<Vec3> velocity;
+  SyncedSample s;
+  TruthRow t;
+  while (rig.next(s, t)) {
+    samples.push_back(s);
+    velocity.push_back(t.v_n.value_or(Vec3::Zero()));
+  }
+  EstimatorOptions o;
+  o.bank.size = 4;
+  auto est = std::make_unique<TwinEstimator>(o);
+  Estimate e;
+  auto feed = [&](std::size_t k) {
+    if (k % 10 == 0 && !(samples[k].t >= 50.0 && samples[k].t < 60.0)) {
+      GnssFix fix;
+      fix.t = samples[k].t;
+      fix.v_n = velocity[k] + Vec3(0.05, -0.03, 0.0);
+      fix.sigma_v = 0.1;
+      est->add_gnss(fix);
+    }
+    est->process(samples[k], e);
+  };
+  const std::size_t warm = 3000;  // levelled, aided
+  for (std::size_t k = 0; k < warm; ++k) feed(k);
+  ASSERT_EQ(e.mode, Mode::kGnssAided);
+  // WHEN the rest is processed
+  g_mallocs = 0;
+  g_counting = true;
+  for (std::size_t k = warm; k < samples.size(); ++k) feed(k);
+  g_counting = false;
+  // THEN nothing was allocated, and the mode went through autonomous back to aided
+  EXPECT_EQ(g_mallocs.load(), 0);
+  EXPECT_EQ(e.mode, Mode::kGnssAided);
+  EXPECT_GT(est->stats().gnss_used, 550u);
+}
+
 }  // namespace
 }  // namespace twinspin
