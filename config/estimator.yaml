@@ -45,3 +45,13 @@ temperature:                                # gyro bias temperature model from t
   ref_c: 25                                 # reference temperature, °C
   gyro_a_dph_per_c: [0, 0, 0]               # bias change per °C, °/h/°C, sensor axes
   gyro_b_dph_per_c: [0, 0, 0]
+gnss:                                       # the GNSS-aided mode (MODEL.md §8): GNSS velocity against the integrated one
+  max_sigma_v_mps: 1.0                      # a fix reporting a worse velocity σ is rejected
+  default_sigma_v_mps: 0.3                  # velocity σ per component when a fix reports none
+  nis_gate: 13.8                            # χ² gate of the 2-dof velocity innovation (99.9 %)
+  timeout_s: 2.0                            # no accepted fix this long (sample time): back to autonomous
+  vertical_transport: true                  # while aided, v_E tan(lat) / R_λ from the aided velocity
+  accel_noise_mps2_rthz: 0.0056             # velocity process noise: accelerometer white noise density
+  residual_accel_bias_mps2_rthz: 0.06       # and the table-modulated accelerometer biases as white noise
+  accel_bias_sigma0_mps2: 0.035             # initial σ of the specific-force bias states (x_b, y_b) when aiding starts
+  accel_bias_random_walk_mps2_rs: 0.001     # their random walk, m/s²/√s

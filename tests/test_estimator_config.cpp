@@ -96,5 +96,23 @@ TEST(EstimatorConfig, BankKeysAreReadAndCheckedTogether) {
   EXPECT_NE(e.find("geometric"), std::string::npos) << e;
 }
 
+TEST(EstimatorConfig, GnssKeysAreReadAndChecked) {
+  const EstimatorOptions o = parse_estimator_config(
+      "gnss:\n  max_sigma_v_mps: 0.5\n  nis_gate: 9.2\n  timeout_s: 5\n  vertical_transport: false\n"
+      "  residual_accel_bias_mps2_rthz: 0.01\n",
+      "test.yaml");
+  EXPECT_EQ(o.gnss.max_sigma_v, 0.5);
+  EXPECT_EQ(o.gnss.nis_gate, 9.2);
+  EXPECT_EQ(o.gnss.timeout, 5.0);
+  EXPECT_FALSE(o.gnss.vertical_transport);
+  EXPECT_EQ(o.filter.residual_accel_bias_density, 0.01);
+  std::string e = error_of("gnss:\n  timeout_s: 2\n  nis_gat: 3\n");
+  EXPECT_NE(e.find("test.yaml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("gnss.nis_gat"), std::string::npos) << e;
+  e = error_of("gnss:\n  timeout_s: -1\n");
+  EXPECT_NE(e.find("gnss.timeout_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace twinspin::tools

@@ -10,6 +10,7 @@
 
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/estimates_csv.h"
+#include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
 #include "tools/lib/estimator_config.h"
 #include "tools/lib/guarded_main.h"
@@ -25,7 +26,7 @@ int run(int argc, char** argv) {
       "(MODEL.md §5) and the attitude (§6); write an estimates row at the time stamp of every\n"
       "input row. The first seconds must be still (levelling with the given heading).\n"
       "Exit codes: 0 done, 1 failed while running, 2 bad arguments or bad input file."};
-  std::string samples_path, estimates_path, config_path, calibration_path;
+  std::string samples_path, estimates_path, config_path, calibration_path, gnss_path;
   std::optional<double> lat_deg, heading_deg, level_s, half_window_s;
   std::string rate_source, delta_column;
   int decimate = 1;
@@ -50,6 +51,10 @@ int run(int argc, char** argv) {
                  "grid bank of M filters over theta (MODEL.md §7), 1..32; 1 = single EKF (default: config, else 1); "
                  "adds the columns weight_0 .. weight_<M-1>")
       ->check(CLI::Range(std::size_t{1}, kMaxBankSize));
+  app.add_option("--gnss", gnss_path,
+                 "GNSS fixes (*.gnss.csv, DATA-FORMATS.md) for the GNSS-aided mode (MODEL.md §8), fed in time "
+                 "order with the samples")
+      ->check(CLI::ExistingFile);
   app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
   try {
@@ -94,11 +99,17 @@ int run(int argc, char** argv) {
     csv::SamplesReader reader(samples_path);
     csv::EstimatesWriter writer(estimates_path, weight_columns);
     tools::Progress progress("replay", static_cast<double>(tools::count_lines_if_terminal(samples_path)));
+    std::optional<csv::GnssReader> gnss;
+    if (!gnss_path.empty()) gnss.emplace(gnss_path);
+    GnssFix fix;
+    bool fix_pending = gnss && gnss->next(fix);
     SyncedSample s;
     Estimate e;
     while (reader.next(s)) {
       if (rows == 0) t_first = s.t;
       t_last = s.t;
+      // Every fix up to this sample's time goes in before the sample.
+      for (; fix_pending && fix.t <= s.t; fix_pending = gnss->next(fix)) estimator.add_gnss(fix);
       const bool have = estimator.process(s, e);
       if (have && rows % static_cast<std::uint64_t>(decimate) == 0) {
         writer.write(e, std::span<const double>(e.bank_weights.data(), weight_columns.size()));
@@ -129,10 +140,14 @@ int run(int argc, char** argv) {
                                     "\"mean_pseudo_nis\": {:.6g}, \"duration_s\": {:.6g}, \"wall_s\": {:.6g}, "
                                     "\"speed_x_realtime\": {:.6g}, \"bank_size\": {}, \"bank_theta_dps2_rthz\": [{}], "
                                     "\"theta_dps2_rthz\": {:.6g}, \"sigma_theta_dps2_rthz\": {:.6g}, "
-                                    "\"bank_status\": \"{}\", \"bank_resets\": {}}}",
+                                    "\"bank_status\": \"{}\", \"bank_resets\": {}, \"gnss_fixes\": {}, "
+                                    "\"gnss_used\": {}, \"gnss_rejected_gate\": {}, \"gnss_rejected_accuracy\": {}, "
+                                    "\"gnss_dropped\": {}, \"gnss_aided_at_end\": {}}}",
                                     rows, written, st.invalid_samples, st.filter_steps, mean_nis, span, wall,
                                     wall > 0 ? span / wall : 0.0, bank.size(), grid, theta.theta / kDeg,
-                                    theta.sigma_theta / kDeg, bank_status_name(bank.status()), bank.resets())
+                                    theta.sigma_theta / kDeg, bank_status_name(bank.status()), bank.resets(),
+                                    st.gnss_fixes, st.gnss_used, st.gnss_rejected_gate, st.gnss_rejected_accuracy,
+                                    st.gnss_dropped, estimator.gnss_status().aided)
                             .c_str());
   } else {
     if (bank.size() > 1) {
@@ -146,6 +161,15 @@ int run(int argc, char** argv) {
                  static_cast<unsigned long long>(rows), span, static_cast<unsigned long long>(st.invalid_samples),
                  static_cast<unsigned long long>(written), estimates_path.c_str(), mean_nis, wall,
                  wall > 0 ? span / wall : 0.0);
+    if (!gnss_path.empty()) {
+      std::fprintf(stderr,
+                   "twinspin-replay: GNSS %llu fixes, %llu used, %llu rejected by the gate, %llu by their accuracy, "
+                   "%llu dropped\n",
+                   static_cast<unsigned long long>(st.gnss_fixes), static_cast<unsigned long long>(st.gnss_used),
+                   static_cast<unsigned long long>(st.gnss_rejected_gate),
+                   static_cast<unsigned long long>(st.gnss_rejected_accuracy),
+                   static_cast<unsigned long long>(st.gnss_dropped));
+    }
   }
   return rows == 0 ? 2 : 0;
 }

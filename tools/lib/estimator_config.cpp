@@ -137,6 +137,21 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
       {"collapse_time_s", [&](auto& n, auto& k) { b.collapse_time = number(file, n, k, 0.01, 3600.0); }},
       {"locked_effective_count", [&](auto& n, auto& k) { b.locked_effective_count = number(file, n, k, 1.0, 32.0); }},
   };
+  // The GNSS-aided mode (MODEL.md §8): gates, timeout, the velocity-error process noise.
+  GnssOptions& g = base.gnss;
+  const std::map<std::string, Handler> gnss = {
+      {"max_sigma_v_mps", [&](auto& n, auto& k) { g.max_sigma_v = number(file, n, k, 1e-6, 100.0); }},
+      {"default_sigma_v_mps", [&](auto& n, auto& k) { g.default_sigma_v = number(file, n, k, 1e-6, 100.0); }},
+      {"nis_gate", [&](auto& n, auto& k) { g.nis_gate = number(file, n, k, 0.1, 1e9); }},
+      {"timeout_s", [&](auto& n, auto& k) { g.timeout = number(file, n, k, 0.01, 3600.0); }},
+      {"vertical_transport", [&](auto& n, auto& k) { g.vertical_transport = boolean(file, n, k); }},
+      {"accel_noise_mps2_rthz", [&](auto& n, auto& k) { f.accel_noise_density = number(file, n, k, 0.0, 10.0); }},
+      {"residual_accel_bias_mps2_rthz",
+       [&](auto& n, auto& k) { f.residual_accel_bias_density = number(file, n, k, 0.0, 10.0); }},
+      {"accel_bias_sigma0_mps2", [&](auto& n, auto& k) { f.accel_bias_sigma0 = number(file, n, k, 0.0, 10.0); }},
+      {"accel_bias_random_walk_mps2_rs",
+       [&](auto& n, auto& k) { f.accel_bias_random_walk = number(file, n, k, 0.0, 1.0); }},
+  };
   walk(file, root, prefix,
        {{"filter", [&](auto& n, auto& k) { walk(file, n, k, filter); }},
         {"bank",
@@ -156,7 +171,8 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
         {"attitude", [&](auto& n, auto& k) { walk(file, n, k, attitude); }},
         {"site", [&](auto& n, auto& k) { walk(file, n, k, site); }},
         {"encoders", [&](auto& n, auto& k) { walk(file, n, k, encoders); }},
-        {"temperature", [&](auto& n, auto& k) { walk(file, n, k, temperature); }}});
+        {"temperature", [&](auto& n, auto& k) { walk(file, n, k, temperature); }},
+        {"gnss", [&](auto& n, auto& k) { walk(file, n, k, gnss); }}});
   return base;
 }
 
@@ -228,6 +244,15 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("temperature.gyro_b_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC",
                   o.gyro_temp_coeff_b.x() * 3600.0 / kDeg, o.gyro_temp_coeff_b.y() * 3600.0 / kDeg,
                   o.gyro_temp_coeff_b.z() * 3600.0 / kDeg),
+      fmt::format("gnss.max_sigma_v_mps = {:.4g} m/s", o.gnss.max_sigma_v),
+      fmt::format("gnss.default_sigma_v_mps = {:.4g} m/s", o.gnss.default_sigma_v),
+      fmt::format("gnss.nis_gate = {:.4g}", o.gnss.nis_gate),
+      fmt::format("gnss.timeout_s = {:.4g} s", o.gnss.timeout),
+      fmt::format("gnss.vertical_transport = {}", o.gnss.vertical_transport),
+      fmt::format("gnss.accel_noise_mps2_rthz = {:.4g} m/s^2/sqrt(Hz)", f.accel_noise_density),
+      fmt::format("gnss.residual_accel_bias_mps2_rthz = {:.4g} m/s^2/sqrt(Hz)", f.residual_accel_bias_density),
+      fmt::format("gnss.accel_bias_sigma0_mps2 = {:.4g} m/s^2", f.accel_bias_sigma0),
+      fmt::format("gnss.accel_bias_random_walk_mps2_rs = {:.4g} m/s^2/sqrt(s)", f.accel_bias_random_walk),
   };
 }
 
