@@ -109,21 +109,42 @@ const std::vector<FilterInput>& minute_of_inputs() {
   return inputs;
 }
 
+// The same minute in the GNSS-aided mode (MODEL.md §8): velocity rows active.
+const std::vector<FilterInput>& aided_minute_of_inputs() {
+  static const std::vector<FilterInput> inputs = [] {
+    std::vector<FilterInput> in = minute_of_inputs();
+    for (FilterInput& i : in) {
+      i.velocity_active = true;
+      i.f_n = Vec3(0.1, 0.2, 9.82);
+      i.transport = Vec3(1.57e-7, 1.57e-7, 2.7e-7);
+      i.coriolis_u = 1.26e-4;
+    }
+    return in;
+  }();
+  return inputs;
+}
+
 // Steps `filter` (ErrorFilter or GridBank) through the minute, starting over (untimed) at
-// its end.
+// its end. Aided: the velocity states active and a GNSS velocity update every 10th step
+// (10 Hz fixes at 100 Hz samples).
 template <typename Filter>
-void step_through_minute(benchmark::State& state, Filter& filter) {
-  const std::vector<FilterInput>& inputs = minute_of_inputs();
+void step_through_minute(benchmark::State& state, Filter& filter, bool aided = false) {
+  const std::vector<FilterInput>& inputs = aided ? aided_minute_of_inputs() : minute_of_inputs();
   std::size_t k = 1;
-  filter.reset(inputs[0].enc_a, inputs[0].enc_b);
+  auto restart = [&] {
+    filter.reset(inputs[0].enc_a, inputs[0].enc_b);
+    if (aided) filter.start_velocity(Eigen::Matrix2d::Identity() * 0.01);
+  };
+  restart();
   for ([[maybe_unused]] auto _ : state) {
     if (k == inputs.size()) {
       state.PauseTiming();
-      filter.reset(inputs[0].enc_a, inputs[0].enc_b);
+      restart();
       k = 1;
       state.ResumeTiming();
     }
     benchmark::DoNotOptimize(filter.step(inputs[k++]));
+    if (aided && k % 10 == 0) benchmark::DoNotOptimize(filter.update_velocity(Eigen::Vector2d(0.01, -0.02), 0.01));
   }
 }
 
@@ -146,6 +167,20 @@ void BM_BankOnInputs(benchmark::State& state) {
                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_BankOnInputs)->ArgsProduct({{8, 16, 32}, {0, 1}})->ArgNames({"M", "own"})->Unit(benchmark::kMicrosecond);
+
+void BM_SingleOnInputsAided(benchmark::State& state) {
+  ErrorFilter f{ErrorFilterOptions{}};
+  step_through_minute(state, f, true);
+}
+BENCHMARK(BM_SingleOnInputsAided)->Unit(benchmark::kMicrosecond);
+
+void BM_BankOnInputsAided(benchmark::State& state) {
+  BankOptions bo;
+  bo.size = static_cast<std::size_t>(state.range(0));
+  GridBank bank(ErrorFilterOptions{}, bo);
+  step_through_minute(state, bank, true);
+}
+BENCHMARK(BM_BankOnInputsAided)->Arg(16)->ArgName("M")->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace twinspin

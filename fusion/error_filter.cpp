@@ -50,39 +50,45 @@ void accumulate(StepReport& rep, double innovation, double S) {
 
 // The updates keep only the lower triangle of P current (symmetric rank-1 updates at half
 // the cost); restore_symmetry() copies it to the upper one at the end of the step.
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha);
+// `live`: the states 0 .. live-1 that can be non-zero in P (kNF while the velocity is
+// aided, kDV otherwise: the inactive dV and b have zero rows and columns, so the loops
+// stop there and the autonomous step costs what a 30-state one does).
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, int live);
 
 // Scalar update with the cross-covariance vector s between the prediction error and the
 // measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
 double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
-                         double R, StepReport& rep) {
-  const FilterVec Pht = P * h.transpose();
+                         double R, StepReport& rep, int live) {
+  FilterVec Pht = FilterVec::Zero();
+  Pht.head(live).noalias() = P.topLeftCorner(live, live) * h.head(live).transpose();
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
-  lower_rank1_update(P, c, -1.0 / S);
+  lower_rank1_update(P, c, -1.0 / S, live);
   accumulate(rep, innovation, S);
   return S;
 }
 
 // A measurement of one state (encoder), without the dense product; reads P's lower triangle.
-void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep) {
+void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep, int live) {
   FilterVec c;
   c.head(index) = P.row(index).head(index).transpose();
   c.tail(kNF - index) = P.col(index).tail(kNF - index);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
-  lower_rank1_update(P, c, -1.0 / S);
+  lower_rank1_update(P, c, -1.0 / S, live);
   accumulate(rep, innovation, S);
 }
 
-void restore_symmetry(FilterMat& P) { P.triangularView<Eigen::StrictlyUpper>() = P.transpose(); }
+void restore_symmetry(FilterMat& P, int live) {
+  P.topLeftCorner(live, live).triangularView<Eigen::StrictlyUpper>() = P.topLeftCorner(live, live).transpose();
+}
 
 // P <- P + alpha c c^T on the lower triangle, column by column (contiguous axpys;
 // Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more than
 // the arithmetic at this size).
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha) {
-  for (int j = 0; j < kNF; ++j) P.col(j).tail(kNF - j) += (alpha * c(j)) * c.tail(kNF - j);
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, int live) {
+  for (int j = 0; j < live; ++j) P.col(j).segment(j, live - j) += (alpha * c(j)) * c.segment(j, live - j);
 }
 
 // The velocity rows of MODEL.md §8, eq. (7), in this filter's convention (psi: the
@@ -192,11 +198,13 @@ void ErrorFilter::reset(double phi_a, double phi_b) {
   x_(kPhiA) = phi_a;
   x_(kPhiB) = phi_b;
   P_ = initial_covariance();
+  velocity_active_ = false;
 }
 
 void ErrorFilter::reset(const FilterVec& x, const FilterMat& P) {
   x_ = x;
   P_ = P;
+  velocity_active_ = P.block<4, kNF>(kDV, 0).cwiseAbs().maxCoeff() > 0.0;
 }
 
 void ErrorFilter::start_attitude(const Mat3& P_psi) {
@@ -212,6 +220,7 @@ void ErrorFilter::start_velocity(const Eigen::Matrix2d& P_dv) {
   stop_velocity();
   P_.block<2, 2>(kDV, kDV) = P_dv;
   P_.block<2, 2>(kDA, kDA) = Eigen::Matrix2d::Identity() * options_.accel_bias_sigma0 * options_.accel_bias_sigma0;
+  velocity_active_ = true;
 }
 
 void ErrorFilter::stop_velocity() {
@@ -219,6 +228,7 @@ void ErrorFilter::stop_velocity() {
   x_.segment<4>(kDV).setZero();  // dV and b (contiguous)
   P_.block<4, kNF>(kDV, 0).setZero();
   P_.block<kNF, 4>(0, kDV).setZero();
+  velocity_active_ = false;
 }
 
 void ErrorFilter::remove_velocity_error(const Eigen::Vector2d& dv_hat) { x_.segment<2>(kDV) -= dv_hat; }
@@ -226,8 +236,8 @@ void ErrorFilter::remove_velocity_error(const Eigen::Vector2d& dv_hat) { x_.segm
 StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
   // MODEL.md §8: GNSS velocity against the integrated one, H = unit rows at dV.
   StepReport rep;
-  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep);
-  restore_symmetry(P_);
+  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep, live());
+  restore_symmetry(P_, live());
   return rep;
 }
 
@@ -249,6 +259,7 @@ StepReport ErrorFilter::step(const FilterInput& in) {
 
 StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   StepReport rep;
+  if (in.velocity_active) velocity_active_ = true;  // (start_velocity() normally did it)
   if (model != nullptr) {
     const StepModel& m = *model;
     // A model linearised elsewhere (a bank's shared point): first-order shift of the
@@ -263,7 +274,10 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // Five matrix-vector products: at this size Eigen's GEMM spends more on packing its
     // operands than on the arithmetic.
     Eigen::Matrix<double, kNF, kMaxDynRows> Nt;
-    for (int i = 0; i < n; ++i) Nt.col(i).noalias() = P_ * m.A_rows.row(i).transpose();
+    const int nl = live();
+    Nt.bottomRows(kNF - nl).setZero();
+    for (int i = 0; i < n; ++i)
+      Nt.col(i).head(nl).noalias() = P_.topLeftCorner(nl, nl) * m.A_rows.row(i).head(nl).transpose();
     Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> corner;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) corner(i, j) = m.A_rows.row(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
@@ -286,7 +300,7 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     FilterVec s = FilterVec::Zero();
     for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
     const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
-    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep);
+    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
     rep.pseudo_innovation = nu;
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
@@ -304,9 +318,9 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   }
 
   const double R_enc = encoder_variance();
-  if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep);
-  if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep);
-  restore_symmetry(P_);
+  if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep, live());
+  if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep, live());
+  restore_symmetry(P_, live());
   return rep;
 }
 

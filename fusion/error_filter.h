@@ -171,9 +171,14 @@ class ErrorFilter {
   [[nodiscard]] double encoder_variance() const;
 
  private:
+  /// The states that can be non-zero in P: all while the velocity is aided, else the 30
+  /// before dV (the inactive ones have zero rows and columns and are skipped).
+  [[nodiscard]] int live() const { return velocity_active_ ? state::kNF : state::kDV; }
+
   ErrorFilterOptions options_;
   FilterVec x_ = FilterVec::Zero();
   FilterMat P_ = FilterMat::Identity();
+  bool velocity_active_ = false;  // start_velocity() .. stop_velocity()
 };
 
 /// Builds the StepModel at state x for one interval.

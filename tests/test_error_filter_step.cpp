@@ -187,6 +187,17 @@ TEST(ErrorFilterStep, InactiveVelocityCostsNoRows) {
   EXPECT_EQ((f.P().block<kNF, 2>(0, kDV).cwiseAbs().maxCoeff()), 0.0);
   EXPECT_TRUE((f.x().head<kDV>() == c.x.head<kDV>()));
   EXPECT_TRUE((f.P().topLeftCorner<kDV, kDV>() == c.P.topLeftCorner<kDV, kDV>()));
+  // and the step on the 30 live states equals the dense step on all 34
+  c.in.velocity_active = false;
+  const FilterVec x0 = f.x();
+  const FilterMat P0 = f.P();
+  f.step(c.in);
+  FilterVec x;
+  FilterMat P;
+  testing::dense_step(x0, P0, c.in, c.options, x, P);
+  EXPECT_LT(rel_diff(f.x(), x), 1e-9);
+  EXPECT_LT(rel_diff(f.P(), P), 1e-9);
+  EXPECT_EQ((f.P().block<4, kNF>(kDV, 0).cwiseAbs().maxCoeff()), 0.0);
 }
 
 TEST(ErrorFilterStep, EqualNoisePerAxisHasNoCorrelation) {
