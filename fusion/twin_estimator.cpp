@@ -215,7 +215,7 @@ void TwinEstimator::run_filter() {
   in.attitude_active = tr.active && in.gyro_valid;
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
-  if (gnss_.aided) velocity_input(in, tr.f_n);
+  if (gnss_.aided) velocity_input(in, center);
   const BankReport rep = bank_.step(in);
   last_report_ = rep.best;
   use_gnss(c.t, center);
@@ -294,7 +294,22 @@ GnssStatus TwinEstimator::gnss_status() const {
   return g;
 }
 
-void TwinEstimator::velocity_input(FilterInput& in, const Vec3& f_n) const {
+void TwinEstimator::velocity_input(FilterInput& in, std::size_t center) const {
+  // The specific force inside the Jacobian: the mean over the window around the centre
+  // without the centre sample itself, so that its accelerometer noise (the same noise the
+  // velocity integrated) is not in the coefficients (the errors-in-variables remedy of
+  // MODEL.md §5 for the gyro rows: on a still base the raw per-sample noise, 0.04 m/s^2,
+  // would look like horizontal acceleration that makes the heading observable).
+  Vec3 f_n = Vec3::Zero();
+  int n = 0;
+  const std::size_t first = center >= lag_ ? center - lag_ : 0, last = std::min(center + lag_, trace_.size() - 1);
+  for (std::size_t i = first; i <= last; ++i) {
+    if (i == center || !trace_[i].active) continue;
+    f_n += trace_[i].f_n;
+    ++n;
+  }
+  if (n == 0) f_n = trace_[center].f_n;
+  else f_n /= n;
   const double lat = attitude_.lat();
   const double r_lambda = earth::prime_vertical_radius(lat) + attitude_.h();
   in.velocity_active = true;

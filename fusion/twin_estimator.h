@@ -141,7 +141,7 @@ class TwinEstimator {
   void start_aiding(const Eigen::Vector2d& z, double R, std::size_t center);
   void stop_aiding();
   void shift_velocity(const Eigen::Vector2d& dv, std::size_t center);
-  void velocity_input(FilterInput& in, const Vec3& f_n) const;
+  void velocity_input(FilterInput& in, std::size_t center) const;
   Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;

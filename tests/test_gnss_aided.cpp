@@ -364,3 +364,4 @@ TEST(GnssAidedEstimator, AttitudeErrorIsConsistent) {
 
 }  // namespace
 }  // namespace twinspin
+

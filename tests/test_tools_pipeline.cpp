@@ -172,6 +172,33 @@ TEST_F(ToolsPipeline, DecimateWritesOneRowInTen) {
   EXPECT_EQ(json_value(out_dec, "rows"), json_value(out_full, "rows")) << "all rows are still read";
 }
 
+TEST_F(ToolsPipeline, ReplayWithGnssIsAidedAndCountsTheFixes) {
+  // GIVEN the golden scenario with 5 Hz GNSS velocity, 5 % outliers (twinspin-sim writes
+  // p.gnss.csv)
+  std::string out, err;
+  ASSERT_EQ(run("twinspin-sim",
+                "--scenario paper --duration 120 --rate 100 --seed 7 --still-duration 60 --gnss-rate 5 "
+                "--gnss-sigma-v 0.1 --gnss-outlier-prob 0.05 -o " +
+                    path("g"),
+                out, err),
+            0)
+      << err;
+  // WHEN it is replayed with --gnss
+  ASSERT_EQ(run("twinspin-replay", path("g.samples.csv") + " -o " + path("g.est.csv") + " --gnss " +
+                                       path("g.gnss.csv") + " --json",
+                out, err),
+            0)
+      << err;
+  // THEN the summary counts the fixes: nearly all used, the outliers rejected by the gate
+  const double fixes = json_value(out, "gnss_fixes");
+  EXPECT_GT(fixes, 5.0 * 110.0) << out;
+  EXPECT_GT(json_value(out, "gnss_used"), 0.85 * fixes) << out;
+  EXPECT_GE(json_value(out, "gnss_rejected_gate"), 5.0) << out;
+  EXPECT_EQ(json_value(out, "gnss_rejected_accuracy"), 0.0) << out;
+  // and the estimates say gnss_aided after levelling
+  EXPECT_NE(slurp(path("g.est.csv")).find("gnss_aided"), std::string::npos);
+}
+
 TEST_F(ToolsPipeline, BankWritesThetaAndNormalisedWeights) {
   // GIVEN the golden samples file
   simulate("p");
