@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "bench/support/simulated_runs.h"
+#include "bench/support/table.h"
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
@@ -174,13 +175,9 @@ int run(int argc, char** argv) {
   });
 
   // Aggregate over seeds.
-  struct Row {
-    std::string name;
-    std::vector<double> values;
-  };
-  std::vector<Row> rows;
+  std::vector<bench::TableRow> rows;
   auto add = [&](const std::string& name, auto f) {
-    Row r{name, {}};
+    bench::TableRow r{name, {}};
     r.values.reserve(variants.size());
     for (std::size_t v = 0; v < variants.size(); ++v) r.values.push_back(f(variants[v], results[v]));
     rows.push_back(r);
@@ -249,18 +246,12 @@ int run(int argc, char** argv) {
   add("NEES still (27 expected)", pooled_mean(&RunResult::nees_still, &RunResult::nees_still_n));
   add("NEES moving (27 expected)", pooled_mean(&RunResult::nees_moving, &RunResult::nees_moving_n));
 
+  std::vector<std::string> columns;
+  for (const auto& v : variants) columns.push_back(v.name);
   if (json) {
     std::string out =
         fmt::format(R"({{"seeds": {}, "duration_s": {}, "rate_hz": {}, "variants": {{)", seeds, duration, rate);
-    for (std::size_t v = 0; v < variants.size(); ++v) {
-      out += fmt::format("{}\"{}\": {{", v != 0 ? ", " : "", variants[v].name);
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        const double x = rows[i].values[v];
-        out += fmt::format("{}\"{}\": {}", i != 0 ? ", " : "", rows[i].name,
-                           std::isfinite(x) ? fmt::format("{:.6g}", x) : "null");
-      }
-      out += "}";
-    }
+    out += bench::table_json(columns, rows);
     std::printf("%s}}\n", out.c_str());
     return 0;
   }
@@ -268,14 +259,7 @@ int run(int argc, char** argv) {
       "paper scenario, %d seeds, %.0f s at %.0f Hz; NEES 95%% band for the mean over runs and time is wide "
       "(time samples correlate): see tests for the chi-square check\n",
       seeds, duration, rate);
-  std::printf("%-32s", "metric");
-  for (const auto& v : variants) std::printf(" %16s", v.name.c_str());
-  std::printf("\n");
-  for (const auto& r : rows) {
-    std::printf("%-32s", r.name.c_str());
-    for (double x : r.values) std::printf(" %16s", std::isfinite(x) ? fmt::format("{:.4g}", x).c_str() : "-");
-    std::printf("\n");
-  }
+  bench::print_table(columns, rows, 32, 16);
   return 0;
 }
 

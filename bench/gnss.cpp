@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "bench/support/simulated_runs.h"
+#include "bench/support/table.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "tools/lib/guarded_main.h"
@@ -151,48 +152,40 @@ int run_main(int argc, char** argv) {
     }
   });
 
-  struct Row {
-    std::string name;
-    std::vector<double> values;
-  };
-  std::vector<Row> rows;
+  std::vector<bench::TableRow> rows;
   const char* axis[3] = {"heading", "pitch", "roll"};
   auto add = [&](const std::string& name, auto f) {
-    Row row{name, {}};
+    bench::TableRow row{name, {}};
     for (const auto& rs : res) row.values.push_back(f(rs));
     rows.push_back(row);
   };
+  // RMS over the motion samples of all runs of a per-run sum of squares (rad^2) -> deg.
+  auto pooled_rms_deg = [](double (Result::*sums)[3], int i) {
+    return [sums, i](const std::vector<Result>& rs) {
+      double s = 0.0;
+      std::size_t n = 0;
+      for (const auto& r : rs) {
+        s += (r.*sums)[i];
+        n += r.n;
+      }
+      return std::sqrt(s / static_cast<double>(n)) / kDeg;
+    };
+  };
   for (int i = 0; i < 3; ++i) {
-    add(fmt::format("{} RMS motion [deg]", axis[i]), [i](const std::vector<Result>& rs) {
-      double s = 0.0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        s += r.sq[i];
-        n += r.n;
-      }
-      return std::sqrt(s / static_cast<double>(n)) / kDeg;
-    });
-    add(fmt::format("{} sigma RMS motion [deg]", axis[i]), [i](const std::vector<Result>& rs) {
-      double s = 0.0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        s += r.sig_sq[i];
-        n += r.n;
-      }
-      return std::sqrt(s / static_cast<double>(n)) / kDeg;
-    });
+    add(fmt::format("{} RMS motion [deg]", axis[i]), pooled_rms_deg(&Result::sq, i));
+    add(fmt::format("{} sigma RMS motion [deg]", axis[i]), pooled_rms_deg(&Result::sig_sq, i));
   }
+  // RMS over the runs of a value at the end (rad) -> deg.
+  auto end_rms_deg = [](double (Result::*values)[3], int i) {
+    return [values, i](const std::vector<Result>& rs) {
+      double s = 0.0;
+      for (const auto& r : rs) s += (r.*values)[i] * (r.*values)[i];
+      return std::sqrt(s / static_cast<double>(rs.size())) / kDeg;
+    };
+  };
   for (int i = 0; i < 3; ++i) {
-    add(fmt::format("{} error at end RMS [deg]", axis[i]), [i](const std::vector<Result>& rs) {
-      double s = 0.0;
-      for (const auto& r : rs) s += r.end_err[i] * r.end_err[i];
-      return std::sqrt(s / static_cast<double>(rs.size())) / kDeg;
-    });
-    add(fmt::format("{} sigma at end RMS [deg]", axis[i]), [i](const std::vector<Result>& rs) {
-      double s = 0.0;
-      for (const auto& r : rs) s += r.end_sig[i] * r.end_sig[i];
-      return std::sqrt(s / static_cast<double>(rs.size())) / kDeg;
-    });
+    add(fmt::format("{} error at end RMS [deg]", axis[i]), end_rms_deg(&Result::end_err, i));
+    add(fmt::format("{} sigma at end RMS [deg]", axis[i]), end_rms_deg(&Result::end_sig, i));
   }
   auto mean_count = [&](const std::string& name, auto get) {
     add(name, [get](const std::vector<Result>& rs) {
@@ -205,29 +198,17 @@ int run_main(int argc, char** argv) {
   mean_count("rejected by the gate", [](const Result& r) { return r.stats.gnss_rejected_gate; });
   mean_count("outliers simulated", [](const Result& r) { return r.outliers; });
 
+  std::vector<std::string> columns;
+  for (const auto& v : variants) columns.push_back(v.name);
   if (json) {
-    std::string out = "{";
-    for (std::size_t c = 0; c < variants.size(); ++c) {
-      out += fmt::format("{}\"{}\": {{", c ? ", " : "", variants[c].name);
-      for (std::size_t i = 0; i < rows.size(); ++i)
-        out += fmt::format("{}\"{}\": {:.6g}", i ? ", " : "", rows[i].name, rows[i].values[c]);
-      out += "}";
-    }
-    std::printf("%s}\n", out.c_str());
+    std::printf("{%s}\n", bench::table_json(columns, rows).c_str());
     return 0;
   }
   std::printf(
       "paper scenario, %d seeds, 600 s still + %.0f s motion, GNSS velocity sigma %.3g m/s; outage = the last 600 s;\n"
       "initial heading off by N(0, 1 deg); motion = t >= 660 s (outage run: until the outage)\n",
       seeds, motion, sigma_v);
-  std::printf("%-34s", "metric");
-  for (const auto& v : variants) std::printf(" %13s", v.name.c_str());
-  std::printf("\n");
-  for (const auto& row : rows) {
-    std::printf("%-34s", row.name.c_str());
-    for (double x : row.values) std::printf(" %13s", fmt::format("{:.4g}", x).c_str());
-    std::printf("\n");
-  }
+  bench::print_table(columns, rows, 34, 13);
   return 0;
 }
 

@@ -14,16 +14,29 @@
 namespace twinspin {
 namespace {
 
-TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
-  // GIVEN 60 s still + 60 s of the paper's motion, simulated up front
-  sim::SimOptions so;
-  so.duration = 120.0;
-  so.profile.still_duration = 60.0;
-  sim::RigSimulator rig(so);
+// The paper scenario simulated up front: samples and true velocities.
+struct Simulated {
   std::vector<SyncedSample> samples;
+  std::vector<Vec3> velocity;
+};
+Simulated simulate(double duration, double still) {
+  sim::SimOptions so;
+  so.duration = duration;
+  so.profile.still_duration = still;
+  sim::RigSimulator rig(so);
+  Simulated d;
   SyncedSample s;
   TruthRow t;
-  while (rig.next(s, t)) samples.push_back(s);
+  while (rig.next(s, t)) {
+    d.samples.push_back(s);
+    d.velocity.push_back(t.v_n.value_or(Vec3::Zero()));
+  }
+  return d;
+}
+
+TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
+  // GIVEN 60 s still + 60 s of the paper's motion, simulated up front
+  const std::vector<SyncedSample> samples = simulate(120.0, 60.0).samples;
   auto est = std::make_unique<TwinEstimator>();
   Estimate e;
   // (the first 70 s warm up: levelling done, filter and attitude running)
@@ -46,18 +59,9 @@ TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
 TEST(NoAllocation, GnssAidedStepDoesNotAllocate) {
   // GIVEN 20 s still + 60 s of the paper's motion with 10 Hz GNSS velocity from the truth,
   // an outage from 50 s to 60 s (aided -> autonomous -> aided), and a bank of 4 filters
-  sim::SimOptions so;
-  so.duration = 80.0;
-  so.profile.still_duration = 20.0;
-  sim::RigSimulator rig(so);
-  std::vector<SyncedSample> samples;
-  std::vector<Vec3> velocity;
-  SyncedSample s;
-  TruthRow t;
-  while (rig.next(s, t)) {
-    samples.push_back(s);
-    velocity.push_back(t.v_n.value_or(Vec3::Zero()));
-  }
+  const Simulated d = simulate(80.0, 20.0);
+  const std::vector<SyncedSample>& samples = d.samples;
+  const std::vector<Vec3>& velocity = d.velocity;
   EstimatorOptions o;
   o.bank.size = 4;
   auto est = std::make_unique<TwinEstimator>(o);
