@@ -51,7 +51,7 @@ Simulated simulate(const sim::SimOptions& o) {
 }
 
 struct Result {
-  double sq[3] = {};     // heading, pitch, roll: sum of squared errors during the motion, rad^2
+  double sq[3] = {};      // heading, pitch, roll: sum of squared errors during the motion, rad^2
   double sig_sq[3] = {};  // and of the reported sigma^2
   std::size_t n = 0;
   double end_err[3] = {};  // at the end, rad
@@ -113,9 +113,11 @@ int run_main(int argc, char** argv) {
   double motion = 1800.0, sigma_v = 0.1, outlier_p = 0.05;
   bool json = false;
   app.add_option("--seeds", seeds, "Monte Carlo runs (seeds 1..N), default 4")->check(CLI::PositiveNumber);
-  app.add_option("--motion", motion, "motion after the 600 s still period, s (default 1800; the outage is its last 600 s)")
+  app.add_option("--motion", motion,
+                 "motion after the 600 s still period, s (default 1800; the outage is its last 600 s)")
       ->check(CLI::Range(900.0, 36000.0));
-  app.add_option("--sigma-v", sigma_v, "GNSS velocity sigma per component, m/s (default 0.1)")->check(CLI::Range(0.01, 1.0));
+  app.add_option("--sigma-v", sigma_v, "GNSS velocity sigma per component, m/s (default 0.1)")
+      ->check(CLI::Range(0.01, 1.0));
   app.add_option("--outlier-prob", outlier_p, "outlier probability per fix in the outlier run (default 0.05)")
       ->check(CLI::Range(0.0, 0.5));
   app.add_option("--threads", threads, "worker threads (default 2)")->check(CLI::Range(1, 64));
@@ -160,7 +162,7 @@ int run_main(int argc, char** argv) {
     rows.push_back(row);
   };
   // RMS over the motion samples of all runs of a per-run sum of squares (rad^2) -> deg.
-  auto pooled_rms_deg = [](double (Result::*sums)[3], int i) {
+  auto pooled_rms_deg = [](double(Result::*sums)[3], int i) {
     return [sums, i](const std::vector<Result>& rs) {
       double s = 0.0;
       std::size_t n = 0;
@@ -176,7 +178,7 @@ int run_main(int argc, char** argv) {
     add(fmt::format("{} sigma RMS motion [deg]", axis[i]), pooled_rms_deg(&Result::sig_sq, i));
   }
   // RMS over the runs of a value at the end (rad) -> deg.
-  auto end_rms_deg = [](double (Result::*values)[3], int i) {
+  auto end_rms_deg = [](double(Result::*values)[3], int i) {
     return [values, i](const std::vector<Result>& rs) {
       double s = 0.0;
       for (const auto& r : rs) s += (r.*values)[i] * (r.*values)[i];

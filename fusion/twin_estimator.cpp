@@ -308,8 +308,10 @@ void TwinEstimator::velocity_input(FilterInput& in, std::size_t center) const {
     f_n += trace_[i].f_n;
     ++n;
   }
-  if (n == 0) f_n = trace_[center].f_n;
-  else f_n /= n;
+  if (n == 0)
+    f_n = trace_[center].f_n;
+  else
+    f_n /= n;
   const double lat = attitude_.lat();
   const double r_lambda = earth::prime_vertical_radius(lat) + attitude_.h();
   in.velocity_active = true;

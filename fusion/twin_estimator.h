@@ -92,9 +92,9 @@ struct EstimatorStats {
 /// The GNSS-aided mode's state for tools and health.
 struct GnssStatus {
   bool aided = false;
-  double last_fix_t = 0.0;                                       // s, the last accepted fix
-  Eigen::Vector2d last_innovation = Eigen::Vector2d::Zero();     // m/s (E, N) of the last fix tested
-  double last_nis = 0.0;                                         // of the last fix tested
+  double last_fix_t = 0.0;                                        // s, the last accepted fix
+  Eigen::Vector2d last_innovation = Eigen::Vector2d::Zero();      // m/s (E, N) of the last fix tested
+  double last_nis = 0.0;                                          // of the last fix tested
   Eigen::Vector2d velocity_correction = Eigen::Vector2d::Zero();  // m/s, last removed from the velocity
   Eigen::Vector2d sigma_velocity = Eigen::Vector2d::Zero();       // m/s, 1-sigma of dV (0 when not aided)
   Eigen::Vector2d accel_bias = Eigen::Vector2d::Zero();           // m/s^2, specific-force bias along x_b, y_b

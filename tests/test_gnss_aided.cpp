@@ -77,7 +77,8 @@ TEST(GnssAidedRows, AreTheDerivativesOfTheMechanisation) {
       for (int row = 0; row < 5; ++row) {
         // rows 2..6 of A_rows are psi_E, psi_N, psi_U, dV_E, dV_N; columns kPsi .. kDV + 1.
         const double a = (m.A_rows(2 + row, kPsi + col) - (row == col ? 1.0 : 0.0)) / dt;
-        EXPECT_NEAR(a, d(row), 1e-9 * (1.0 + std::abs(d(row)))) << "trial " << trial << " row " << row << " col " << col;
+        EXPECT_NEAR(a, d(row), 1e-9 * (1.0 + std::abs(d(row))))
+            << "trial " << trial << " row " << row << " col " << col;
       }
     }
   }
@@ -87,9 +88,9 @@ TEST(GnssAidedRows, AreTheDerivativesOfTheMechanisation) {
 // one started with an attitude error psi0 and a velocity error dv0. The filter's mean,
 // propagated from [psi0, dv0] with the same inputs, must predict their difference.
 struct TwoIntegrators {
-  Vec3 psi;             // rotation vector of C^_b_n C_b_n^T
-  Eigen::Vector2d dv;   // v^ - v
-  Vec3 psi_predicted;   // the filter's mean
+  Vec3 psi;            // rotation vector of C^_b_n C_b_n^T
+  Eigen::Vector2d dv;  // v^ - v
+  Vec3 psi_predicted;  // the filter's mean
   Eigen::Vector2d dv_predicted;
 };
 
@@ -134,7 +135,8 @@ TEST(GnssAidedRows, SignsAgreeWithAKnownAttitudeError) {
   // THEN the velocity error grows as dV_E_dot = psi_N f_U - psi_U f_N, dV_N_dot = psi_U
   // f_E - psi_E f_U (about 0.6 m/s in 60 s), as the filter predicts, to 2 %
   EXPECT_GT(r.dv.norm(), 0.5);
-  EXPECT_LT((r.dv_predicted - r.dv).norm(), 0.02 * r.dv.norm()) << r.dv.transpose() << " vs " << r.dv_predicted.transpose();
+  EXPECT_LT((r.dv_predicted - r.dv).norm(), 0.02 * r.dv.norm())
+      << r.dv.transpose() << " vs " << r.dv_predicted.transpose();
   EXPECT_LT((r.psi_predicted - r.psi).norm(), 0.02 * psi0.norm());
 }
 
@@ -146,8 +148,8 @@ TEST(GnssAidedRows, VelocityErrorTurnsTheNavigationFrame) {
   // psi ~ [-2.8e-5, -4.7e-5, -8.1e-5] rad, the filter's prediction within 3 %
   EXPECT_GT(r.psi.norm(), 5e-5);
   EXPECT_LT(r.psi.z(), 0.0);
-  EXPECT_LT((r.psi_predicted - r.psi).norm(), 0.03 * r.psi.norm()) << r.psi.transpose() << " vs "
-                                                                   << r.psi_predicted.transpose();
+  EXPECT_LT((r.psi_predicted - r.psi).norm(), 0.03 * r.psi.norm())
+      << r.psi.transpose() << " vs " << r.psi_predicted.transpose();
   EXPECT_LT((r.dv_predicted - r.dv).norm(), 0.02 * dv0.norm());
 }
 
@@ -364,4 +366,3 @@ TEST(GnssAidedEstimator, AttitudeErrorIsConsistent) {
 
 }  // namespace
 }  // namespace twinspin
-

@@ -184,10 +184,10 @@ TEST_F(ToolsPipeline, ReplayWithGnssIsAidedAndCountsTheFixes) {
             0)
       << err;
   // WHEN it is replayed with --gnss
-  ASSERT_EQ(run("twinspin-replay", path("g.samples.csv") + " -o " + path("g.est.csv") + " --gnss " +
-                                       path("g.gnss.csv") + " --json",
-                out, err),
-            0)
+  ASSERT_EQ(
+      run("twinspin-replay",
+          path("g.samples.csv") + " -o " + path("g.est.csv") + " --gnss " + path("g.gnss.csv") + " --json", out, err),
+      0)
       << err;
   // THEN the summary counts the fixes: nearly all used, the outliers rejected by the gate
   const double fixes = json_value(out, "gnss_fixes");

@@ -39,7 +39,8 @@ inline void print_table(const std::vector<std::string>& columns, const std::vect
   std::printf("\n");
   for (const auto& r : rows) {
     std::printf("%-*s", name_width, r.name.c_str());
-    for (double x : r.values) std::printf(" %*s", value_width, std::isfinite(x) ? fmt::format("{:.4g}", x).c_str() : "-");
+    for (double x : r.values)
+      std::printf(" %*s", value_width, std::isfinite(x) ? fmt::format("{:.4g}", x).c_str() : "-");
     std::printf("\n");
   }
 }

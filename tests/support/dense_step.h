@@ -22,7 +22,8 @@ inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInp
   }
   for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = options.theta * options.theta * in.dt;
   if (in.velocity_active)
-    for (int i = 0; i < 2; ++i) Q(kDA + i, kDA + i) = options.accel_bias_random_walk * options.accel_bias_random_walk * in.dt;
+    for (int i = 0; i < 2; ++i)
+      Q(kDA + i, kDA + i) = options.accel_bias_random_walk * options.accel_bias_random_walk * in.dt;
   const FilterMat Pm = Phi * P0 * Phi.transpose() + Q;
   FilterVec xm = x0;
   xm(kPhiA) = m.phi_next(0);
