@@ -154,13 +154,9 @@ int run_main(int argc, char** argv) {
     }
   });
 
-  std::vector<bench::TableRow> rows;
+  bench::Table t;
+  for (const auto& v : variants) t.columns.push_back(v.name);
   const char* axis[3] = {"heading", "pitch", "roll"};
-  auto add = [&](const std::string& name, auto f) {
-    bench::TableRow row{name, {}};
-    for (const auto& rs : res) row.values.push_back(f(rs));
-    rows.push_back(row);
-  };
   // RMS over the motion samples of all runs of a per-run sum of squares (rad^2) -> deg.
   auto pooled_rms_deg = [](double(Result::*sums)[3], int i) {
     return [sums, i](const std::vector<Result>& rs) {
@@ -174,23 +170,19 @@ int run_main(int argc, char** argv) {
     };
   };
   for (int i = 0; i < 3; ++i) {
-    add(fmt::format("{} RMS motion [deg]", axis[i]), pooled_rms_deg(&Result::sq, i));
-    add(fmt::format("{} sigma RMS motion [deg]", axis[i]), pooled_rms_deg(&Result::sig_sq, i));
+    t.add(fmt::format("{} RMS motion [deg]", axis[i]), res, pooled_rms_deg(&Result::sq, i));
+    t.add(fmt::format("{} sigma RMS motion [deg]", axis[i]), res, pooled_rms_deg(&Result::sig_sq, i));
   }
-  // RMS over the runs of a value at the end (rad) -> deg.
-  auto end_rms_deg = [](double(Result::*values)[3], int i) {
-    return [values, i](const std::vector<Result>& rs) {
-      double s = 0.0;
-      for (const auto& r : rs) s += (r.*values)[i] * (r.*values)[i];
-      return std::sqrt(s / static_cast<double>(rs.size())) / kDeg;
-    };
-  };
   for (int i = 0; i < 3; ++i) {
-    add(fmt::format("{} error at end RMS [deg]", axis[i]), end_rms_deg(&Result::end_err, i));
-    add(fmt::format("{} sigma at end RMS [deg]", axis[i]), end_rms_deg(&Result::end_sig, i));
+    t.add(fmt::format("{} error at end RMS [deg]", axis[i]), res, [i](const std::vector<Result>& rs) {
+      return bench::rms_of(rs, [i](const Result& r) { return r.end_err[i] / kDeg; });
+    });
+    t.add(fmt::format("{} sigma at end RMS [deg]", axis[i]), res, [i](const std::vector<Result>& rs) {
+      return bench::rms_of(rs, [i](const Result& r) { return r.end_sig[i] / kDeg; });
+    });
   }
   auto mean_count = [&](const std::string& name, auto get) {
-    add(name, [get](const std::vector<Result>& rs) {
+    t.add(name, res, [get](const std::vector<Result>& rs) {
       double s = 0.0;
       for (const auto& r : rs) s += static_cast<double>(get(r));
       return s / static_cast<double>(rs.size());
@@ -200,17 +192,13 @@ int run_main(int argc, char** argv) {
   mean_count("rejected by the gate", [](const Result& r) { return r.stats.gnss_rejected_gate; });
   mean_count("outliers simulated", [](const Result& r) { return r.outliers; });
 
-  std::vector<std::string> columns;
-  for (const auto& v : variants) columns.push_back(v.name);
-  if (json) {
-    std::printf("{%s}\n", bench::table_json(columns, rows).c_str());
-    return 0;
+  if (!json) {
+    std::printf(
+        "paper scenario, %d seeds, 600 s still + %.0f s motion, GNSS velocity sigma %.3g m/s; outage = the last 600 "
+        "s;\ninitial heading off by N(0, 1 deg); motion = t >= 660 s (outage run: until the outage)\n",
+        seeds, motion, sigma_v);
   }
-  std::printf(
-      "paper scenario, %d seeds, 600 s still + %.0f s motion, GNSS velocity sigma %.3g m/s; outage = the last 600 s;\n"
-      "initial heading off by N(0, 1 deg); motion = t >= 660 s (outage run: until the outage)\n",
-      seeds, motion, sigma_v);
-  bench::print_table(columns, rows, 34, 13);
+  bench::print_only_table(t, json, "gnss");
   return 0;
 }
 

@@ -15,16 +15,20 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 
 #include "fusion/accel_bias_alignment.h"
+#include "fusion/alignment_options.h"
 #include "fusion/attitude.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
+#include "fusion/error_prior.h"
 #include "fusion/estimate.h"
 #include "fusion/gnss_aiding.h"
 #include "fusion/gnss_fix.h"
 #include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
+#include "fusion/stillness_detector.h"
 
 namespace twinspin {
 
@@ -47,12 +51,9 @@ struct EstimatorOptions {
   /// §8): with both tables turning, both IMUs' accelerometer biases and the tilt are
   /// fitted together; the biases are removed from the specific force afterwards. Falls
   /// back to the mean specific force when the fit is not possible (a table stopped).
-  /// Off by default for now: it improves the paper hour (bench_accuracy "accel-align"),
-  /// but inside the estimator table B's frame uses the delta estimate, still ~0 while
-  /// levelling (true delta up to 1 deg), which tilts the fit by ~0.02 deg, beyond the
-  /// sigma it reports; and the degraded-mode test then exceeds its 0.2 deg bound
-  /// (0.21 deg). Both are issue 5's alignment work.
-  bool align_accelerometers = false;
+  /// delta is not observable from still accelerometers: the fit takes the filters' delta
+  /// and its sigma as a prior (1 deg at the first start: pitch sigma ~ 1 deg x |roll|).
+  bool align_accelerometers = true;
   /// White noise of one accelerometer sample per axis at 100 Hz (Table 1), m/s^2.
   double accel_noise_100hz = 0.056;
   double initial_heading_sigma = 1.0 * kDeg;
@@ -66,6 +67,11 @@ struct EstimatorOptions {
   Vec3 gyro_temp_coeff_a = Vec3::Zero();
   Vec3 gyro_temp_coeff_b = Vec3::Zero();
   double temp_ref = 25.0;  // degC
+  /// When the alignment ends (alignment_options.h).
+  AlignmentOptions alignment;
+  /// What an earlier run learnt (error_prior.h): the filters start from it instead of
+  /// Table 1, and its accelerometer biases are used until an alignment fits new ones.
+  std::optional<ErrorPrior> prior;
   /// The GNSS-aided mode (MODEL.md §8): gates and timeout (used when fixes are given).
   GnssOptions gnss;
 };
@@ -117,6 +123,31 @@ class TwinEstimator {
   bool add_gnss(const GnssFix& fix);
   [[nodiscard]] GnssStatus gnss_status() const;
 
+  /// Ends the alignment now (MODEL.md §8, "or on command"), refused with the reason while
+  /// the vehicle moves, before the stillness is known, or when not aligning.
+  AlignmentVerdict finish_alignment();
+  /// Starts a new alignment keeping everything the filters have learnt (only the attitude
+  /// is levelled again): with the given heading (rad) and its sigma, or, without one, the
+  /// current heading and its sigma. Refused (false) while the vehicle moves.
+  bool realign(std::optional<double> heading, double heading_sigma);
+  /// A heading for the alignment from another source (rad; a magnetometer, a command),
+  /// used when the alignment ends; false (ignored) when not aligning.
+  bool set_heading(double heading, double heading_sigma);
+  /// A magnetometer reading for the alignment's heading (magnetometer_heading.h): body
+  /// field m_b (any unit), declination (rad, east positive), the heading's 1-sigma (rad);
+  /// levelled with the pitch and roll so far. false (ignored) when not aligning or the
+  /// field has no horizontal part.
+  bool magnetometer(const Vec3& m_b, double declination, double heading_sigma);
+  /// New encoder correction tables from now on (a calibration run, MODEL.md §9); the
+  /// filters' table angles move with the readings' change so nothing jumps.
+  void set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b);
+  /// Is the vehicle still (every mode; over AlignmentOptions::still's window)?
+  [[nodiscard]] const Stillness& stillness() const { return stillness_; }
+  /// Where the alignment stands.
+  [[nodiscard]] AlignmentProgress alignment() const;
+  /// What the filters have learnt so far, as a prior for a later run.
+  [[nodiscard]] ErrorPrior learned() const;
+
   /// The error filters: the grid bank (a single filter when options().bank.size == 1).
   [[nodiscard]] const GridBank& bank() const { return bank_; }
   [[nodiscard]] const EstimatorStats& stats() const { return stats_; }
@@ -133,6 +164,12 @@ class TwinEstimator {
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
+  /// The alignment's bookkeeping for one sample (levelling sums, fit, stillness).
+  void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev);
+  void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Eigen::Vector2d& phi_mid,
+                        const Eigen::Vector2d& phi_rate, double dt);
+  void restart_levelling();
+  [[nodiscard]] AccelAlignment accel_fit() const;
   // The GNSS section (MODEL.md §8): the buffered fixes the filter's time t_c (the window's
   // sample `center`) has reached, one fix, the start and end of the aided mode, and a
   // shift of the integrated velocity (head and the trace from `center` on).
@@ -174,6 +211,9 @@ class TwinEstimator {
   AccelBiasAlignment accel_align_{0.056};
   AccelAlignment alignment_;  // the fit at the end of levelling (ok = used)
   std::uint64_t level_n_ = 0;
+  StillnessDetector still_;
+  Stillness stillness_;
+  Vec3 accel_bias_a_ = Vec3::Zero(), accel_bias_b_ = Vec3::Zero();  // in use, m/s^2
   StepReport last_report_;
   EstimatorStats stats_;
   RingBuffer<GnssFix, 32> gnss_pending_;  // fixes the filter's time has not reached
