@@ -18,6 +18,11 @@ sim:
   dropouts: []                  # e.g. [{imu: a, from_s: 120, duration_s: 10}]: IMU reported missing
   encoder_harmonics_a_deg: []   # systematic encoder error [[k, cos_deg, sin_deg], ...], e.g. [[1, 0.25, -0.1], [2, 0.1, 0.05]]
   encoder_harmonics_b_deg: []
+  gnss_rate_hz: 5               # simulated GNSS fixes (velocity, position) for `twinspinctl mode gnss-aided`; 0 = none
+  gnss_velocity_sigma_mps: 0.1  # white velocity noise per component (also the fixes' reported sigma)
+  gnss_position_sigma_m: 2      # horizontal position error per axis (wanders over 60 s)
+  gnss_outages_s: []            # e.g. [[300, 360]]: no fixes from 300 s to 360 s
+  gnss_outlier_probability: 0   # per fix: a large error in one fix (the estimator's gate rejects it)
 estimator:                      # the keys of config/estimator.yaml
   bank:
     size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "fusion/gnss_fix.h"
 #include "fusion/synced_sample.h"
 #include "motor/modulation_law.h"
 
@@ -27,6 +28,13 @@ class SensorBackend {
   /// True when samples come as fast as they are consumed (virtual clock): the sensor
   /// thread then waits for queue space instead of dropping.
   [[nodiscard]] virtual bool virtual_clock() const = 0;
+  /// A GNSS fix that came with the last sample read, on the samples' time base (a receiver
+  /// inside the backend: the simulator's); false when none. Fixes from other programs
+  /// come over the bus instead (the gnss_fix topic).
+  virtual bool gnss(GnssFix& fix) {
+    (void)fix;
+    return false;
+  }
   [[nodiscard]] virtual SensorCounters counters() const = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
 };

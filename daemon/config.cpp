@@ -48,6 +48,24 @@ std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
            s.dropouts.push_back(d);
          }
        }},
+      // The simulated GNSS receiver (sensors/sim/gnss_simulator.h).
+      {"gnss_rate_hz", [&](auto& n, auto& k) { s.gnss.rate_hz = number(file, n, k, 0.0, 20.0); }},
+      {"gnss_velocity_sigma_mps", [&](auto& n, auto& k) { s.gnss.sigma_v = number(file, n, k, 0.001, 10.0); }},
+      {"gnss_position_sigma_m", [&](auto& n, auto& k) { s.gnss.sigma_p = number(file, n, k, 0.0, 1000.0); }},
+      {"gnss_outlier_probability",
+       [&](auto& n, auto& k) { s.gnss.outlier_probability = number(file, n, k, 0.0, 1.0); }},
+      {"gnss_outages_s",
+       [&](auto& n, auto& k) {
+         if (!n.IsSequence()) fail(file, n, k, "expected a list of [from_s, to_s]");
+         for (std::size_t i = 0; i < n.size(); ++i) {
+           const std::string key = fmt::format("{}[{}]", k, i);
+           if (!n[i].IsSequence() || n[i].size() != 2) fail(file, n[i], key, "expected [from_s, to_s]");
+           const double from = number(file, n[i][0], key, 0.0, 1e8);
+           const double to = number(file, n[i][1], key, 0.0, 1e8);
+           if (!(to > from)) fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", to, from));
+           s.gnss.outages.emplace_back(from, to);
+         }
+       }},
   };
 }
 
@@ -211,6 +229,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   c.sim.options.height = c.estimator.height;
   try {
     sim::validate(c.sim.options);
+    sim::validate(c.sim.gnss);
   } catch (const std::invalid_argument& e) {
     fail(file, section(root, "sim"), "sim", e.what());
   }
@@ -250,6 +269,13 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("sim.encoder_harmonics_b_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_b)));
     for (const auto& d : c.sim.dropouts)
       out.push_back(fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
+    const sim::GnssOptions& g = c.sim.gnss;
+    out.push_back(fmt::format("sim.gnss_rate_hz = {:.4g} Hz{}", g.rate_hz, g.rate_hz == 0.0 ? " (no GNSS)" : ""));
+    out.push_back(fmt::format("sim.gnss_velocity_sigma_mps = {:.4g} m/s", g.sigma_v));
+    out.push_back(fmt::format("sim.gnss_position_sigma_m = {:.4g} m", g.sigma_p));
+    out.push_back(fmt::format("sim.gnss_outlier_probability = {:.4g}", g.outlier_probability));
+    for (const auto& [from, to] : g.outages)
+      out.push_back(fmt::format("sim.gnss_outages_s: no fix from {:.6g} s to {:.6g} s", from, to));
   } else {
     out.push_back(fmt::format("replay.file = {}", c.replay.file));
     out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));

@@ -11,6 +11,7 @@
 
 #include "daemon/bus/domains.h"
 #include "fusion/twin_estimator.h"
+#include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
 #include "tools/lib/estimator_config.h"  // ConfigError
 
@@ -34,6 +35,9 @@ struct SimConfig {
   /// the result equals a real-time run), k > 0 = k times real time.
   double time_scale = 1.0;
   std::vector<ImuDropout> dropouts;
+  /// The simulated GNSS receiver (sim.gnss_*; rate 0 = none): its fixes go with the
+  /// samples to the fusion thread, on the sample time (deterministic on a virtual clock).
+  sim::GnssOptions gnss;
 };
 
 struct ReplayConfig {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -90,6 +91,7 @@ FusionCore::FusionCore(const EstimatorOptions& estimator, const PublishConfig& p
       modes_(modes),
       estimator_(estimator),
       heading_sigma_(modes.heading_sigma),
+      gnss_timeout_s_(modes.gnss_timeout_s),
       calibration_(calibration) {}
 
 double FusionCore::mean_nis() const {
@@ -125,6 +127,7 @@ ImuView FusionCore::imu(char which) const {
 void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   ++samples_;
   last_t_ = s.t;
+  last_stamp_ns_ = stamp_ns;
   track(imu_a_, s.valid_a, s.t);
   track(imu_b_, s.valid_b, s.t);
   if (publish_.samples) out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++));
@@ -140,7 +143,15 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   q_prev_ = estimate_.q_b_n;
   t_prev_ = s.t;
   have_prev_ = true;
-  mode_ = modes_.update(estimate_.mode, stamp_ns);
+  bool left_gnss = false;
+  mode_ = modes_.update(estimate_.mode, clock_ns(), &left_gnss);
+  if (left_gnss) {
+    if (estimate_.mode == Mode::kGnssAided) end_gnss();  // the fixes stopped before the estimator's timeout
+    out_.note(false, fmt::format("gnss_aided ended at t {:.1f} s: {}; autonomous", last_t_,
+                                 gnss_.any && last_t_ - gnss_.last_t > gnss_timeout_s_
+                                     ? "no GNSS fix"
+                                     : "the estimator fell back (no fix passed its gates)"));
+  }
 
   if (due(s.t, publish_.attitude_hz, last_attitude_slot_))
     out_.attitude(bus::to_attitude(estimate_, omega_nb_b_, mode_, stamp_ns, seq_attitude_++));
@@ -182,11 +193,51 @@ EstimatorView FusionCore::view() const {
   return v;
 }
 
-CommandResult FusionCore::command(const CommandRequest& cmd, std::int64_t now_ns) {
-  return act(modes_.handle(cmd, view(), now_ns), now_ns);
+void FusionCore::end_gnss() {
+  estimator_.end_gnss();
+  estimate_.mode = Mode::kAutonomous;
+  mode_ = Mode::kAutonomous;
 }
 
-CommandResult FusionCore::act(CommandResult r, std::int64_t now_ns) {
+bool FusionCore::gnss_fix(const twinspin_bus_GnssFix& f) {
+  GnssFix fix;
+  // No sample yet, or a virtual clock: the stamp cannot be placed on the samples' time.
+  const bool placeable = samples_ > 0 && time_scale_ > 0.0;
+  fix.t = placeable ? last_t_ + static_cast<double>(f.stamp_ns - last_stamp_ns_) * 1e-9 * time_scale_
+                    : std::numeric_limits<double>::quiet_NaN();
+  fix.lat = f.latitude_rad;
+  fix.lon = f.longitude_rad;
+  fix.h = f.height_m;
+  fix.v_n = Vec3(f.velocity_enu[0], f.velocity_enu[1], f.velocity_enu[2]);
+  fix.sigma_p = f.sigma_position_m;
+  fix.sigma_v = f.sigma_velocity_mps;
+  return gnss(fix);
+}
+
+bool FusionCore::gnss(const GnssFix& fix) {
+  ++gnss_.received;
+  const bool finite = std::isfinite(fix.t) && std::isfinite(fix.lat) && std::isfinite(fix.lon) &&
+                      std::isfinite(fix.h) && fix.v_n.allFinite();
+  const bool sigmas = std::isfinite(fix.sigma_v) && fix.sigma_v > 0.0 && fix.sigma_v <= kMaxGnssSigmaV &&
+                      (std::isnan(fix.sigma_p) || (std::isfinite(fix.sigma_p) && fix.sigma_p >= 0.0));
+  if (!finite || !sigmas || samples_ == 0 || std::abs(fix.t - last_t_) > kMaxGnssTimeOffset) {
+    ++gnss_.invalid;
+    return false;
+  }
+  gnss_.any = true;
+  gnss_.last_t = fix.t;
+  modes_.gnss_fix(std::llround(fix.t * 1e9));
+  if (!modes_.gnss_requested()) {
+    ++gnss_.unused;
+    return true;
+  }
+  estimator_.add_gnss(fix);  // counted there (EstimatorStats::gnss_*)
+  return true;
+}
+
+CommandResult FusionCore::command(const CommandRequest& cmd) { return act(modes_.handle(cmd, view(), clock_ns())); }
+
+CommandResult FusionCore::act(CommandResult r) {
   auto refuse = [&](std::string why) {
     r.accepted = false;
     r.reason = std::move(why);
@@ -210,8 +261,9 @@ CommandResult FusionCore::act(CommandResult r, std::int64_t now_ns) {
       calibration_.start(r.duration_s, r.table_rate);
       tables_->constant_rate(r.table_rate);
       return r;
+    case Action::kEndGnss: end_gnss(); break;
   }
-  if (r.accepted) mode_ = modes_.update(estimate_.mode, now_ns);
+  if (r.accepted) mode_ = modes_.update(estimate_.mode, clock_ns());
   return r;
 }
 
@@ -247,6 +299,25 @@ void FusionCore::fill_health(twinspin_bus_Health& h) const {
   h.calibration.residual_rms_b = c.residual_rms_b;
   h.calibration.correction_a = largest_correction(estimator_.options().encoder_a);
   h.calibration.correction_b = largest_correction(estimator_.options().encoder_b);
+  const EstimatorStats& st = estimator_.stats();
+  const GnssStatus g = estimator_.gnss_status();
+  h.gnss_fixes = gnss_.received;
+  h.gnss.received = gnss_.received;
+  h.gnss.invalid = gnss_.invalid;
+  h.gnss.unused = gnss_.unused;
+  h.gnss.given = st.gnss_fixes;
+  h.gnss.used = st.gnss_used;
+  h.gnss.rejected_gate = st.gnss_rejected_gate;
+  h.gnss.rejected_accuracy = st.gnss_rejected_accuracy;
+  h.gnss.dropped = st.gnss_dropped;
+  h.gnss.requested = modes_.gnss_requested();
+  h.gnss.aided = g.aided;
+  h.gnss.last_fix_age_s = gnss_.any ? last_t_ - gnss_.last_t : -1.0;
+  h.gnss.last_nis = g.last_nis;
+  for (int i = 0; i < 2; ++i) {
+    h.gnss.innovation_en[i] = g.last_innovation(i);
+    h.gnss.sigma_velocity_mps[i] = g.sigma_velocity(i);
+  }
 }
 
 }  // namespace twinspin::daemon

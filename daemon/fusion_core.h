@@ -9,9 +9,12 @@
 // every learnt error estimate kept), `mode.autonomous` while aligning ends the alignment
 // (finish_alignment, refused with its reason), `calibrate.encoders` turns the tables at a
 // constant rate (TableLaws), fits the encoder tables and applies them
-// (set_encoder_corrections) without a jump.
+// (set_encoder_corrections) without a jump. GNSS fixes (from the bus, or the simulator's
+// with their sample time) are checked, counted and given to the estimator (add_gnss) only
+// while `mode.gnss_aided` is requested; the published mode is the estimator's.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -40,6 +43,21 @@ class Outputs {
   }
 };
 
+/// The core's GNSS counters (the estimator's are in EstimatorStats::gnss_*).
+struct GnssCounters {
+  std::uint64_t received = 0;  // every fix offered
+  std::uint64_t invalid = 0;   // refused: not finite, absurd sigma, no time base, far from the samples' time
+  std::uint64_t unused = 0;    // valid, but gnss_aided not requested: not given to the estimator
+  double last_t = 0.0;         // s, sample time of the last valid fix
+  bool any = false;            // a valid fix arrived
+};
+
+/// Largest reported velocity sigma a fix may have to count as valid, m/s (above: a broken
+/// receiver message; the estimator's gnss.max_sigma_v_mps rejects poor fixes below this).
+inline constexpr double kMaxGnssSigmaV = 100.0;
+/// A bus fix whose stamp maps further than this from the newest sample is invalid, s.
+inline constexpr double kMaxGnssTimeOffset = 10.0;
+
 /// Per-IMU view for Health.
 struct ImuView {
   std::uint8_t state = twinspin_bus_DEVICE_LOST;
@@ -54,11 +72,24 @@ class FusionCore {
              const CalibrationRunOptions& calibration, Outputs& out, TableLaws* tables);
 
   void on_sample(const SyncedSample& s, std::int64_t stamp_ns);
-  CommandResult command(const CommandRequest& cmd, std::int64_t now_ns);
-  void gnss_fix(std::int64_t now_ns) { modes_.gnss_fix(now_ns); }
+  /// A command, judged at the newest sample's time.
+  CommandResult command(const CommandRequest& cmd);
+  /// Sample seconds per CLOCK_MONOTONIC second of the sample stamps (the backend's
+  /// time_scale: 1 real time, k paced k times faster, 0 virtual clock: stamps carry no
+  /// sample time, bus fixes are then invalid). Default 1.
+  void set_time_scale(double scale) { time_scale_ = scale; }
+  /// A fix from the bus: its CLOCK_MONOTONIC stamp_ns goes onto the samples' time base
+  /// through the newest sample's (t, stamp_ns); then as gnss(). False when refused.
+  bool gnss_fix(const twinspin_bus_GnssFix& f);
+  /// A fix on the samples' time base (fix.t; the simulator's): refused and counted as
+  /// invalid when a number is not finite, sigma_v is not in (0, kMaxGnssSigmaV], sigma_p is
+  /// negative or not finite (NaN allowed: not reported), or there is no sample yet; given
+  /// to the estimator only while gnss_aided is requested. False when refused.
+  bool gnss(const GnssFix& fix);
 
   [[nodiscard]] Mode mode() const { return mode_; }
-  [[nodiscard]] std::uint64_t gnss_fixes() const { return modes_.gnss_fixes(); }
+  [[nodiscard]] const GnssCounters& gnss_counters() const { return gnss_; }
+  [[nodiscard]] bool gnss_requested() const { return modes_.gnss_requested(); }
   [[nodiscard]] ImuView imu(char which) const;
   [[nodiscard]] const TwinEstimator& estimator() const { return estimator_; }
   [[nodiscard]] const EstimatorStats& stats() const { return estimator_.stats(); }
@@ -72,7 +103,7 @@ class FusionCore {
   /// What the estimator has learnt, with the encoder tables and temperature coefficients in
   /// use, for the state file (fixed size, no allocation).
   [[nodiscard]] LearnedSnapshot snapshot() const;
-  /// The Health sections the core knows (alignment, calibration).
+  /// The Health sections the core knows (alignment, calibration, gnss).
   void fill_health(twinspin_bus_Health& h) const;
 
  private:
@@ -82,7 +113,10 @@ class FusionCore {
   };
   static void track(ImuTrack& imu, bool valid, double t);
   [[nodiscard]] EstimatorView view() const;
-  CommandResult act(CommandResult r, std::int64_t now_ns);
+  CommandResult act(CommandResult r);
+  /// The mode machine's clock: the newest sample time, ns.
+  [[nodiscard]] std::int64_t clock_ns() const { return std::llround(last_t_ * 1e9); }
+  void end_gnss();
   void calibration_ended();
 
   PublishConfig publish_;
@@ -91,6 +125,7 @@ class FusionCore {
   ModeMachine modes_;
   TwinEstimator estimator_;
   double heading_sigma_;  // rad, for a heading given with mode.alignment
+  double gnss_timeout_s_;
   EncoderCalibrationRun calibration_;
   Estimate estimate_;
   Mode mode_ = Mode::kAlignment;
@@ -102,6 +137,9 @@ class FusionCore {
   std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0;
   std::uint64_t samples_ = 0;
   double last_t_ = 0.0;
+  std::int64_t last_stamp_ns_ = 0;
+  double time_scale_ = 1.0;
+  GnssCounters gnss_;
   ImuTrack imu_a_, imu_b_;
 };
 

@@ -44,7 +44,11 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
                 : static_cast<TableLaws*>(&deps.motor)),
       command_reader_(deps.commands.participant(), deps.commands.command, bus::kCommandQos),
       reply_writer_(deps.commands.participant(), deps.commands.reply, bus::kCommandQos),
-      gnss_reader_(deps.data.participant(), deps.data.gnss, bus::kStreamQos) {}
+      gnss_reader_(deps.data.participant(), deps.data.gnss, bus::kStreamQos) {
+  core_.set_time_scale(deps.config.sensors == SensorBackendKind::kSim      ? deps.config.sim.time_scale
+                       : deps.config.sensors == SensorBackendKind::kReplay ? deps.config.replay.time_scale
+                                                                           : 1.0);
+}
 
 FusionThread::~FusionThread() { stop(); }
 
@@ -87,6 +91,7 @@ std::size_t FusionThread::drain(std::size_t max_items) {
   std::size_t n = 0;
   while (n < max_items && deps_.queue.pop(item)) {
     core_.on_sample(item.sample, item.stamp_ns);
+    if (item.has_gnss) core_.gnss(item.gnss);  // the simulator's receiver, on the sample time
     ++n;
   }
   if (n > 0) {
@@ -109,7 +114,7 @@ void FusionThread::run() {
       drain(256);
       maybe_save();
       handle_commands();
-      gnss_reader_.take([&](const twinspin_bus_GnssFix&) { core_.gnss_fix(monotonic_ns()); });
+      gnss_reader_.take([&](const twinspin_bus_GnssFix& f) { core_.gnss_fix(f); });
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
     } catch (const bus::DdsError& e) {
       deps_.log->error("{}", e.what());  // one message lost; the bus stays up
@@ -135,7 +140,7 @@ void FusionThread::handle_commands() {
     if (client.empty()) {
       r.reason = "malformed command: no client id";
     } else {
-      r = core_.command(req, monotonic_ns());
+      r = core_.command(req);
     }
     if (!r.accepted) ++refused_;
     mode_.store(core_.mode());
@@ -189,7 +194,6 @@ void FusionThread::publish_health() {
   h.mode = bus::to_bus(core_.mode());
   h.uptime_s = static_cast<double>(now - start_ns_) * 1e-9;
   h.cpu_load = wall > 0 ? (cpu - last_cpu_s_) / wall : 0.0;
-  h.gnss_fixes = core_.gnss_fixes();
   h.commands = commands_;
   h.commands_refused = refused_;
   core_.fill_health(h);

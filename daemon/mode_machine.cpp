@@ -70,9 +70,10 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
       r.action = Action::kFinishAlignment;
       return accept("alignment finished on command");
     }
-    const bool was_gnss = gnss_requested_;
+    const bool was_gnss = gnss_requested_ || est.mode == Mode::kGnssAided;
     gnss_requested_ = false;
-    return accept(was_gnss ? "autonomous (left gnss_aided)" : "already autonomous");
+    if (was_gnss) r.action = Action::kEndGnss;
+    return accept(was_gnss ? "autonomous (left gnss_aided: fixes no longer used)" : "already autonomous");
   }
   if (cmd.name == "mode.gnss_aided") {
     if (est.mode == Mode::kAlignment)
@@ -81,9 +82,11 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
       return refuse(
           fmt::format("no GNSS fix in the last {:.3g} s ({} received so far)", options_.gnss_timeout_s, fixes_));
     }
+    if (!gnss_requested_) gnss_aided_seen_ = false;
     gnss_requested_ = true;
     return accept(
-        "gnss_aided: fixes arrive and are counted; fusing them is a later issue, the attitude is the autonomous one");
+        "gnss_aided: the fixes go to the estimator; it is aided (mode gnss_aided) from the second fix that agrees "
+        "with the first, and falls back to autonomous when they stop");
   }
   if (cmd.name == "calibrate.encoders") {
     const double duration = cmd.duration_s != 0.0 ? cmd.duration_s : options_.calibration_duration_s;
@@ -121,11 +124,15 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
 
 Mode ModeMachine::update(Mode estimator_mode, std::int64_t now_ns, bool* left_gnss) {
   if (estimator_mode == Mode::kAlignment) return Mode::kAlignment;
-  if (gnss_requested_ && !fixes_fresh(now_ns)) {
-    gnss_requested_ = false;
-    if (left_gnss != nullptr) *left_gnss = true;
+  if (gnss_requested_) {
+    if (estimator_mode == Mode::kGnssAided) gnss_aided_seen_ = true;
+    const bool fell_back = gnss_aided_seen_ && estimator_mode != Mode::kGnssAided;
+    if (fell_back || !fixes_fresh(now_ns)) {
+      gnss_requested_ = false;
+      if (left_gnss != nullptr) *left_gnss = true;
+    }
   }
-  return gnss_requested_ ? Mode::kGnssAided : Mode::kAutonomous;
+  return estimator_mode;
 }
 
 }  // namespace twinspin::daemon

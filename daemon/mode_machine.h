@@ -1,6 +1,7 @@
 // The mode logic: alignment -> autonomous (when the estimator's alignment ends, by itself
-// or on `mode.autonomous`), autonomous <-> gnss_aided (on command, only while GNSS fixes
-// arrive; back to autonomous when they stop), a commanded re-alignment (only while the
+// or on `mode.autonomous`), autonomous <-> gnss_aided (requested on command, only while
+// GNSS fixes arrive; the published mode is the estimator's, gnss_aided only while it uses
+// the fixes; the request ends when the estimator falls back or the fixes stop), a commanded re-alignment (only while the
 // vehicle is still; the estimator keeps what it has learnt) and the start of an encoder
 // calibration run. Every command gets an answer: accepted or not, and why. The machine
 // checks the arguments and the state; the caller (FusionCore) carries out the action and
@@ -18,7 +19,7 @@
 namespace twinspin::daemon {
 
 struct ModeOptions {
-  double gnss_timeout_s = 2.0;        // a fix older than this does not count
+  double gnss_timeout_s = 2.0;        // a fix older than this does not count (the caller's time base)
   double still_rate = 0.5 * kDeg;     // rad/s: alignment and calibration are refused above this body rate
   double heading_sigma = 1.0 * kDeg;  // rad, 1-sigma of a heading given with mode.alignment
   /// calibrate.encoders without arguments, and the limits of its arguments.
@@ -36,7 +37,8 @@ struct CommandRequest {
 };
 
 /// What the caller does with an accepted command.
-enum class Action { kNone, kRealign, kFinishAlignment, kCalibrateEncoders };
+/// kEndGnss: stop giving the estimator fixes and end its aided mode (mode.autonomous).
+enum class Action { kNone, kRealign, kFinishAlignment, kCalibrateEncoders, kEndGnss };
 
 struct CommandResult {
   bool accepted = false;
@@ -61,14 +63,19 @@ class ModeMachine {
  public:
   explicit ModeMachine(const ModeOptions& options) : options_(options) {}
 
-  /// A GNSS fix arrived at CLOCK_MONOTONIC time now_ns.
+  /// A (valid) GNSS fix arrived at time now_ns. All times of the machine are on one time
+  /// base of the caller's (FusionCore: the samples' time, in ns).
   void gnss_fix(std::int64_t now_ns);
   [[nodiscard]] std::uint64_t gnss_fixes() const { return fixes_; }
+  /// mode.gnss_aided was accepted and has not ended: the caller gives the estimator fixes.
+  [[nodiscard]] bool gnss_requested() const { return gnss_requested_; }
 
   CommandResult handle(const CommandRequest& cmd, const EstimatorView& est, std::int64_t now_ns);
 
-  /// The mode to publish, given the estimator's mode; leaves gnss_aided when the fixes
-  /// stopped (`left_gnss` set true once then).
+  /// The mode to publish: the estimator's (gnss_aided only while it uses fixes). Ends the
+  /// gnss_aided request (`left_gnss` set true once then) when the estimator, aided since
+  /// the request, falls back to autonomous (no accepted fix for its gnss.timeout_s), or
+  /// when no fix arrived for gnss_timeout_s (also before the estimator started aiding).
   Mode update(Mode estimator_mode, std::int64_t now_ns, bool* left_gnss = nullptr);
 
  private:
@@ -76,6 +83,7 @@ class ModeMachine {
 
   ModeOptions options_;
   bool gnss_requested_ = false;
+  bool gnss_aided_seen_ = false;  // the estimator was aided since the request
   std::uint64_t fixes_ = 0;
   std::int64_t last_fix_ns_ = 0;
 };

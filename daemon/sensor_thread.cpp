@@ -29,6 +29,7 @@ void SensorThread::run() {
         log_->info("end of the sensor data after {} samples", samples_.load());
         break;
       }
+      item.has_gnss = backend_.gnss(item.gnss);
       if (virtual_clock) {
         while (!queue_.try_push(item)) {
           if (stop_.load(std::memory_order_relaxed)) return;

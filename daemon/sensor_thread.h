@@ -17,10 +17,13 @@
 
 namespace twinspin::daemon {
 
-/// One queue item: the sample and its CLOCK_MONOTONIC acquisition time.
+/// One queue item: the sample and its CLOCK_MONOTONIC acquisition time, and a GNSS fix
+/// of the backend's own receiver that came with it (SensorBackend::gnss).
 struct StampedSample {
   SyncedSample sample;
   std::int64_t stamp_ns = 0;
+  bool has_gnss = false;
+  GnssFix gnss;
 };
 
 using SampleQueue = SpscQueue<StampedSample>;

@@ -22,7 +22,17 @@ void SimRig::apply_laws() {
   laws_pending_.store(false);
 }
 
-SimSensors::SimSensors(std::shared_ptr<SimRig> rig) : rig_(std::move(rig)), pacer_(rig_->config().time_scale) {}
+SimSensors::SimSensors(std::shared_ptr<SimRig> rig)
+    : rig_(std::move(rig)),
+      pacer_(rig_->config().time_scale),
+      receiver_(rig_->config().gnss, rig_->config().options.seed + 100) {}
+
+bool SimSensors::gnss(GnssFix& fix) {
+  if (!fix_ready_) return false;
+  fix = fix_;
+  fix_ready_ = false;
+  return true;
+}
 
 bool SimSensors::read(SyncedSample& sample, std::int64_t& stamp_ns) {
   sim::RigSimulator& sim = rig_->simulator();
@@ -30,7 +40,9 @@ bool SimSensors::read(SyncedSample& sample, std::int64_t& stamp_ns) {
   sim.set_tables_running(run);
   rig_->tables_running.store(run);
   rig_->apply_laws();
-  if (!sim.next(sample, truth_)) return false;
+  if (!sim.next(sample, truth_, rates_)) return false;
+  fix_ready_ = rig_->config().gnss.rate_hz > 0.0 &&
+               receiver_.sample(sample.t, rates_.position, truth_.v_n.value_or(Vec3::Zero()), fix_);
   for (const ImuDropout& d : rig_->config().dropouts) {
     if (sample.t < d.from || sample.t >= d.from + d.duration) continue;
     constexpr double nan = std::numeric_limits<double>::quiet_NaN();

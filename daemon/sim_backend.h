@@ -12,6 +12,7 @@
 #include "daemon/backends.h"
 #include "daemon/config.h"
 #include "daemon/pacer.h"
+#include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/rig_simulator.h"
 
 namespace twinspin::daemon {
@@ -40,6 +41,8 @@ class SimSensors final : public SensorBackend {
  public:
   explicit SimSensors(std::shared_ptr<SimRig> rig);
   bool read(SyncedSample& sample, std::int64_t& stamp_ns) override;
+  /// The simulated receiver (sim.gnss_*): a fix at the last sample's time.
+  bool gnss(GnssFix& fix) override;
   [[nodiscard]] bool virtual_clock() const override { return pacer_.virtual_clock(); }
   [[nodiscard]] SensorCounters counters() const override { return {}; }
   [[nodiscard]] std::string describe() const override;
@@ -48,6 +51,10 @@ class SimSensors final : public SensorBackend {
   std::shared_ptr<SimRig> rig_;
   Pacer pacer_;
   TruthRow truth_;
+  sim::TruthRates rates_;
+  sim::GnssSimulator receiver_;
+  bool fix_ready_ = false;
+  GnssFix fix_;
 };
 
 class SimMotor final : public MotorBackend {

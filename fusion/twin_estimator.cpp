@@ -479,6 +479,12 @@ GnssStatus TwinEstimator::gnss_status() const {
   return g;
 }
 
+void TwinEstimator::end_gnss() {
+  while (gnss_pending_.size() > 0) gnss_pending_.pop_oldest();
+  if (gnss_.aided) stop_aiding();
+  gnss_candidate_ = false;
+}
+
 void TwinEstimator::velocity_input(FilterInput& in, std::size_t center) const {
   // The specific force inside the Jacobian: the mean over the window around the centre
   // without the centre sample itself, so that its accelerometer noise (the same noise the

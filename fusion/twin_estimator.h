@@ -122,6 +122,9 @@ class TwinEstimator {
   /// (not finite, or older than the filter's time).
   bool add_gnss(const GnssFix& fix);
   [[nodiscard]] GnssStatus gnss_status() const;
+  /// Ends the GNSS-aided mode now (the caller stops giving fixes): the buffered fixes are
+  /// discarded and the velocity states marginalised as on a timeout (no jump).
+  void end_gnss();
 
   /// Ends the alignment now (MODEL.md §8, "or on command"), refused with the reason while
   /// the vehicle moves, before the stillness is known, or when not aligning.

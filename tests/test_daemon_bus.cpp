@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "daemon/backends.h"
 #include "daemon/bus/domains.h"
 #include "daemon/config.h"
 #include "sensors/sim/rig_simulator.h"
@@ -129,7 +130,9 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the paper scenario at 5x real time: levelling until 10 s, still until 60 s
   const std::string config =
-      write_config({{R"(time_scale: \S+)", "time_scale: 5"}, {R"(duration_s: \d+)", "duration_s: 2000"}});
+      write_config({{R"(time_scale: \S+)", "time_scale: 5"},
+                    {R"(duration_s: \d+)", "duration_s: 2000"},
+                    {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   const auto t0 = std::chrono::steady_clock::now();
   start_daemon(config);
@@ -162,16 +165,26 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
       bus::Writer<twinspin_bus_GnssFix> w(data.participant(), data.gnss, bus::kStreamQos);
       while (!stop.load()) {
         twinspin_bus_GnssFix f{};
-        f.stamp_ns = 1;
+        f.stamp_ns = daemon::monotonic_ns();  // the rig is still: zero velocity
         f.latitude_rad = c.estimator.latitude;
+        f.sigma_velocity_mps = 0.1;
+        f.sigma_position_m = 2.0;
         w.write(f);
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       }
     });
     const bool accepted = eventually(10.0, [&] { return ctl(config, "mode gnss-aided", out, err) == 0; });
     EXPECT_TRUE(accepted) << out << err;
-    EXPECT_NE(out.find("mode gnss_aided"), std::string::npos) << out;
+    EXPECT_NE(out.find("the fixes go to the estimator"), std::string::npos) << out;
+    // ... the estimator fuses them (the published mode is its own) ...
+    EXPECT_TRUE(eventually(10.0,
+                           [&] {
+                             ctl(config, "echo attitude --json --count 1", out, err);
+                             return json_text(out, "mode") == "gnss_aided";
+                           }))
+        << out << err;
     EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
+    EXPECT_NE(out.find("left gnss_aided"), std::string::npos) << out;
     stop.store(true);
     gnss.join();
   }

@@ -3,7 +3,11 @@
 // shows in health and the filter resumes; a commanded re-alignment levels again keeping
 // the learnt errors; the alignment ends on command only while still; an encoder
 // calibration run on the simulator fits a +-0.3 deg harmonic error, is refused while the
-// vehicle moves and aborts when it starts moving; stopped tables hold their angles.
+// vehicle moves and aborts when it starts moving; stopped tables hold their angles;
+// simulated GNSS fixes are fused only while gnss_aided is requested, the mode falls back
+// without a jump when they stop, and bad fixes are counted and skipped.
+#include <algorithm>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -68,8 +72,10 @@ SimTables run_sim(const DaemonConfig& c, Recorder& rec, F&& each) {
   FusionCore core(c.estimator, c.publish, mode_options(c), calibration_options(c), rec, &tables);
   SyncedSample s;
   std::int64_t stamp = 0;
+  GnssFix fix;
   while (sensors.read(s, stamp)) {
     core.on_sample(s, stamp);
+    if (sensors.gnss(fix)) core.gnss(fix);  // as the fusion thread does
     each(core, s);
   }
   return tables;
@@ -132,7 +138,7 @@ TEST(DaemonCore, CommandedAlignmentRestartsLevellingWithTheHeading) {
   CommandResult result;
   run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
     if (!sent && s.t >= 15.0) {
-      result = core.command({"mode.alignment", true, 30.0 * kDeg}, 0);
+      result = core.command({"mode.alignment", true, 30.0 * kDeg});
       sent = true;
     }
   });
@@ -207,7 +213,7 @@ TEST(DaemonModes, RealignmentKeepsTheLearntBiasesAndLevelsAgainWithTheNewHeading
     if (k == 4000) {
       before = core.snapshot().prior.P.diagonal().segment<3>(state::kEpsA).cwiseSqrt().maxCoeff();
       // WHEN a re-alignment with a new heading is commanded
-      result = core.command({"mode.alignment", true, 10.0 * kDeg}, 0);
+      result = core.command({"mode.alignment", true, 10.0 * kDeg});
     }
     if (k == 4001) after = core.snapshot().prior.P.diagonal().segment<3>(state::kEpsA).cwiseSqrt().maxCoeff();
   });
@@ -238,9 +244,9 @@ TEST(DaemonModes, AlignmentFinishesOnCommandWhileStillAndIsRefusedWhileMoving) {
       core.fill_health(h);
       waiting_at14 = h.alignment.waiting_for;
     }
-    if (k == 1500) at15 = core.command({"mode.autonomous"}, 0);
-    if (k == 1600) at16 = core.command({"mode.alignment"}, 0);
-    if (k == 4000) at40 = core.command({"mode.autonomous"}, 0);
+    if (k == 1500) at15 = core.command({"mode.autonomous"});
+    if (k == 1600) at16 = core.command({"mode.alignment"});
+    if (k == 4000) at40 = core.command({"mode.autonomous"});
   });
   // THEN the alignment waits for the command (Health says so), ends on it while still ...
   EXPECT_EQ(waiting_at14, twinspin_bus_ALIGN_READY);
@@ -287,7 +293,7 @@ TEST(DaemonCalibration, EncoderRunOnTheSimulatorFitsAHarmonicErrorOfPointThreeDe
   const SimTables tables = run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
     const auto k = std::lround(s.t * 100.0);
     // WHEN the run is commanded after the alignment: 120 s at 36 deg/s (12 revolutions)
-    if (k == 2000) r = core.command({"calibrate.encoders", false, 0.0, 120.0, 36.0 * kDeg}, 0);
+    if (k == 2000) r = core.command({"calibrate.encoders", false, 0.0, 120.0, 36.0 * kDeg});
     twinspin_bus_Health h{};
     core.fill_health(h);
     if (states.empty() || states.back() != h.calibration.state) states.push_back(h.calibration.state);
@@ -338,9 +344,9 @@ TEST(DaemonCalibration, RefusedWhileTheVehicleMovesAndAbortedWhenItStartsMoving)
   double failed_at = -1.0;
   const SimTables tables = run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
     const auto k = std::lround(s.t * 100.0);
-    if (k == 2000) at20 = core.command({"calibrate.encoders"}, 0);
+    if (k == 2000) at20 = core.command({"calibrate.encoders"});
     if (failed_at < 0 && core.calibration().state == CalibrationState::kFailed) failed_at = s.t;
-    if (k == 5000) at50 = core.command({"calibrate.encoders"}, 0);
+    if (k == 5000) at50 = core.command({"calibrate.encoders"});
     twinspin_bus_Health h{};
     core.fill_health(h);
     state_end = h.calibration.state;
@@ -359,4 +365,151 @@ TEST(DaemonCalibration, RefusedWhileTheVehicleMovesAndAbortedWhenItStartsMoving)
   // ... and a new one is refused while moving
   EXPECT_FALSE(at50.accepted);
   EXPECT_NE(at50.reason.find("moving"), std::string::npos) << at50.reason;
+}
+
+namespace {
+
+/// The still scenario with the simulated receiver at 5 Hz (config/sim.yaml) and an outage.
+DaemonConfig gnss_config(double duration_s) {
+  DaemonConfig c = sim_config(duration_s, 0.0);
+  c.sim.options.profile.kind = sim::ProfileKind::kStill;
+  c.sim.gnss.rate_hz = 5.0;
+  c.sim.gnss.sigma_v = 0.1;
+  c.sim.gnss.outages = {{40.0, 50.0}};
+  return c;
+}
+
+/// Rotation between two published attitudes, rad.
+double rotation(const twinspin_bus_Attitude& a, const twinspin_bus_Attitude& b) {
+  const Quat qa(a.q_b_n[0], a.q_b_n[1], a.q_b_n[2], a.q_b_n[3]), qb(b.q_b_n[0], b.q_b_n[1], b.q_b_n[2], b.q_b_n[3]);
+  return (qa.conjugate() * qb).vec().norm() * 2.0;
+}
+
+}  // namespace
+
+TEST(DaemonGnss, FixesAreFusedWhileRequestedAndTheModeFallsBackWithoutAJumpWhenTheyStop) {
+  // GIVEN fixes from the simulator's receiver, none from 40 s to 50 s
+  const DaemonConfig c = gnss_config(60.0);
+  Recorder rec;
+  CommandResult at25, at52, at58;
+  std::uint64_t given_at24 = 1, unused_at24 = 0, used_at32 = 0, used_at38 = 0, given_at58 = 0, given_end = 0;
+  bool requested_at45 = true;
+  run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 2400) {
+      given_at24 = core.stats().gnss_fixes;
+      unused_at24 = core.gnss_counters().unused;
+    }
+    // WHEN gnss_aided is requested after the alignment
+    if (k == 2500) at25 = core.command({"mode.gnss_aided"});
+    if (k == 3200) used_at32 = core.stats().gnss_used;
+    if (k == 3800) used_at38 = core.stats().gnss_used;
+    if (k == 4500) requested_at45 = core.gnss_requested();
+    if (k == 5200) at52 = core.command({"mode.gnss_aided"});
+    if (k == 5800) {
+      at58 = core.command({"mode.autonomous"});
+      given_at58 = core.stats().gnss_fixes;
+    }
+    given_end = core.stats().gnss_fixes;
+  });
+  // THEN before the request the fixes are counted but not given to the estimator
+  EXPECT_EQ(given_at24, 0u);
+  EXPECT_GT(unused_at24, 50u);
+  ASSERT_TRUE(at25.accepted) << at25.reason;
+  EXPECT_NE(at25.reason.find("the fixes go to the estimator"), std::string::npos) << at25.reason;
+  // ... after it the estimate is aided and the fixes are used (the counter grows)
+  EXPECT_EQ(rec.attitudes[3000].mode, twinspin_bus_MODE_GNSS_AIDED);
+  EXPECT_GT(used_at38, used_at32 + 20);
+  // ... the outage ends the aiding by itself, and the request with it (Health agrees)
+  EXPECT_EQ(rec.attitudes[4500].mode, twinspin_bus_MODE_AUTONOMOUS);
+  EXPECT_FALSE(requested_at45);
+  std::size_t switch_at = 0;
+  for (std::size_t i = 3900; i < 4500 && switch_at == 0; ++i)
+    if (rec.attitudes[i].mode != rec.attitudes[i - 1].mode) switch_at = i;
+  ASSERT_GT(switch_at, 0u);
+  double largest = 0.0;
+  for (std::size_t i = switch_at - 50; i < switch_at + 50; ++i)
+    largest = std::max(largest, rotation(rec.attitudes[i - 1], rec.attitudes[i]));
+  EXPECT_LT(largest, 0.05 * kDeg) << "attitude change per sample across the switch at sample " << switch_at;
+  // ... fixes again: aided again; mode.autonomous stops using them at once
+  ASSERT_TRUE(at52.accepted) << at52.reason;
+  EXPECT_EQ(rec.attitudes[5700].mode, twinspin_bus_MODE_GNSS_AIDED);
+  ASSERT_TRUE(at58.accepted) << at58.reason;
+  EXPECT_EQ(rec.attitudes[5801].mode, twinspin_bus_MODE_AUTONOMOUS);
+  EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_AUTONOMOUS);
+  EXPECT_EQ(given_end, given_at58);
+}
+
+TEST(DaemonGnss, WithoutTheRequestFixesAreNotUsed) {
+  Recorder rec;
+  std::uint64_t given = 1, unused = 0;
+  run_sim(gnss_config(30.0), rec, [&](FusionCore& core, const SyncedSample&) {
+    given = core.stats().gnss_fixes;
+    unused = core.gnss_counters().unused;
+  });
+  EXPECT_EQ(given, 0u);
+  EXPECT_GT(unused, 100u);  // 5 Hz over 30 s, all counted
+  for (const auto& a : rec.attitudes) ASSERT_NE(a.mode, twinspin_bus_MODE_GNSS_AIDED);
+}
+
+TEST(DaemonGnss, ABadFixIsCountedAndSkipped) {
+  // GIVEN a core aided by the simulator's fixes
+  DaemonConfig c = gnss_config(30.0);
+  c.sim.gnss.outages.clear();
+  Recorder rec;
+  bool nan_sigma = true, absurd_sigma = true, zero_sigma = true, nan_velocity = true, far_time = true;
+  std::uint64_t invalid = 0, given_before = 0, given_after = 1;
+  bool bus_virtual = true;
+  twinspin_bus_Health h{};
+  run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 2200) {
+      ASSERT_TRUE(core.command({"mode.gnss_aided"}).accepted);
+    }
+    if (k == 2801) {
+      // WHEN fixes with a NaN or absurd sigma, a NaN velocity or a time far off arrive
+      GnssFix f;
+      f.t = s.t;
+      f.lat = c.estimator.latitude;
+      f.sigma_v = 0.1;
+      given_before = core.stats().gnss_fixes;
+      GnssFix bad = f;
+      bad.sigma_v = std::numeric_limits<double>::quiet_NaN();
+      nan_sigma = core.gnss(bad);
+      bad.sigma_v = 1e6;
+      absurd_sigma = core.gnss(bad);
+      bad.sigma_v = 0.0;
+      zero_sigma = core.gnss(bad);
+      bad = f;
+      bad.v_n.x() = std::numeric_limits<double>::quiet_NaN();
+      nan_velocity = core.gnss(bad);
+      bad = f;
+      bad.t = s.t + 1000.0;
+      far_time = core.gnss(bad);
+      given_after = core.stats().gnss_fixes;
+      invalid = core.gnss_counters().invalid;
+      // A bus fix on a virtual clock: its stamp cannot be placed on the sample time.
+      twinspin_bus_GnssFix b{};
+      b.sigma_velocity_mps = 0.1;
+      b.latitude_rad = c.estimator.latitude;
+      core.set_time_scale(0.0);
+      bus_virtual = core.gnss_fix(b);
+      core.set_time_scale(1.0);
+    }
+    if (k == 2900) core.fill_health(h);
+  });
+  // THEN each is refused and counted, none reaches the estimator, and the aiding goes on
+  EXPECT_FALSE(nan_sigma);
+  EXPECT_FALSE(absurd_sigma);
+  EXPECT_FALSE(zero_sigma);
+  EXPECT_FALSE(nan_velocity);
+  EXPECT_FALSE(far_time);
+  EXPECT_FALSE(bus_virtual);
+  EXPECT_EQ(invalid, 5u);
+  EXPECT_EQ(given_after, given_before);
+  EXPECT_EQ(h.gnss.invalid, 6u);
+  EXPECT_TRUE(h.gnss.requested);
+  EXPECT_TRUE(h.gnss.aided);
+  EXPECT_GT(h.gnss.used, 20u);
+  EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_GNSS_AIDED);
 }

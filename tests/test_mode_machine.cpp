@@ -42,12 +42,32 @@ TEST(ModeMachine, GnssAidedIsRefusedWithoutFixesAndAcceptedWhileTheyArrive) {
   m.gnss_fix(10 * kS);
   r = m.handle(cmd("mode.gnss_aided"), autonomous_still(), 11 * kS);
   EXPECT_TRUE(r.accepted) << r.reason;
-  EXPECT_EQ(m.update(Mode::kAutonomous, 11 * kS), Mode::kGnssAided);
-  // THEN the fixes stop: back to autonomous, once.
+  EXPECT_TRUE(m.gnss_requested());
+  // The published mode is the estimator's: autonomous until it starts aiding.
   bool left = false;
+  EXPECT_EQ(m.update(Mode::kAutonomous, 11 * kS, &left), Mode::kAutonomous);
+  EXPECT_FALSE(left);
+  EXPECT_EQ(m.update(Mode::kGnssAided, 11 * kS, &left), Mode::kGnssAided);
+  // THEN the estimator falls back (its own timeout): the request ends with it, once.
+  EXPECT_EQ(m.update(Mode::kAutonomous, 11 * kS, &left), Mode::kAutonomous);
+  EXPECT_TRUE(left);
+  EXPECT_FALSE(m.gnss_requested());
+  EXPECT_EQ(m.gnss_fixes(), 1u);
+  // A request whose fixes stop before the estimator starts aiding ends too.
+  m.gnss_fix(12 * kS);
+  ASSERT_TRUE(m.handle(cmd("mode.gnss_aided"), autonomous_still(), 12 * kS).accepted);
+  left = false;
   EXPECT_EQ(m.update(Mode::kAutonomous, 20 * kS, &left), Mode::kAutonomous);
   EXPECT_TRUE(left);
-  EXPECT_EQ(m.gnss_fixes(), 1u);
+  // mode.autonomous while aided: the core ends the estimator's aiding.
+  m.gnss_fix(21 * kS);
+  ASSERT_TRUE(m.handle(cmd("mode.gnss_aided"), autonomous_still(), 21 * kS).accepted);
+  EstimatorView aided = autonomous_still();
+  aided.mode = Mode::kGnssAided;
+  r = m.handle(cmd("mode.autonomous"), aided, 21 * kS);
+  EXPECT_TRUE(r.accepted);
+  EXPECT_EQ(r.action, Action::kEndGnss);
+  EXPECT_FALSE(m.gnss_requested());
 }
 
 TEST(ModeMachine, DuringAlignmentAutonomousAsksTheEstimatorToFinishAndGnssIsRefused) {

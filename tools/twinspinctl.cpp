@@ -125,6 +125,20 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
   return out;
 }
 
+std::string gnss_text(const twinspin_bus_GnssHealth& g) {
+  std::string out = fmt::format("{}{}; fixes {} ({} invalid, {} unused), estimator used {}, rejected {} gate / {} "
+                                "accuracy, dropped {}",
+                                g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "",
+                                g.received, g.invalid, g.unused, g.used, g.rejected_gate, g.rejected_accuracy,
+                                g.dropped);
+  if (g.last_fix_age_s >= 0.0) out += fmt::format("; last fix {:.1f} s ago", g.last_fix_age_s);
+  if (g.aided) {
+    out += fmt::format("; NIS {:.2f}, velocity sigma {:.3f} {:.3f} m/s", g.last_nis, g.sigma_velocity_mps[0],
+                       g.sigma_velocity_mps[1]);
+  }
+  return out;
+}
+
 std::string sample_text(const twinspin_bus_SyncedSample& s) {
   return fmt::format(
       "t {:10.3f} s  gyro_a [{:9.5f} {:9.5f} {:9.5f}] gyro_b [{:9.5f} {:9.5f} {:9.5f}] rad/s  "
@@ -263,6 +277,7 @@ void print_view(const Latest& l) {
     std::printf("alignment  %s\n", alignment_text(l.health->alignment).c_str());
     std::printf("calibrate  %s\n", calibration_text(l.health->calibration).c_str());
     std::printf("state      %s\n", state_text(l.health->state).c_str());
+    std::printf("gnss       %s\n", gnss_text(l.health->gnss).c_str());
   }
 }
 
@@ -390,7 +405,7 @@ int run(int argc, char** argv) {
   auto* autonomous = mode->add_subcommand(
       "autonomous",
       "autonomous: ends the alignment now (refused with the reason, e.g. vehicle moving), or leaves gnss_aided");
-  auto* gnss = mode->add_subcommand("gnss-aided", "GNSS-aided (refused until GNSS fixes arrive)");
+  auto* gnss = mode->add_subcommand("gnss-aided", "GNSS-aided: the fixes are fused (refused until GNSS fixes arrive)");
 
   auto* calibrate = app.add_subcommand("calibrate", "calibration runs; exit 1 when refused or failed");
   calibrate->require_subcommand(1);
