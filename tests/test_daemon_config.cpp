@@ -61,6 +61,30 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
             std::string::npos);
 }
 
+TEST(DaemonConfig, SimulatedGnssKeysAreReadAndChecked) {
+  const DaemonConfig c = parse_daemon_config(
+      "sim:\n  gnss_rate_hz: 2\n  gnss_velocity_sigma_mps: 0.2\n  gnss_position_sigma_m: 3\n"
+      "  gnss_outages_s: [[10, 20], [30, 35]]\n  gnss_outlier_probability: 0.01\n",
+      "x");
+  EXPECT_DOUBLE_EQ(c.sim.gnss.rate_hz, 2.0);
+  EXPECT_DOUBLE_EQ(c.sim.gnss.sigma_v, 0.2);
+  EXPECT_DOUBLE_EQ(c.sim.gnss.sigma_p, 3.0);
+  ASSERT_EQ(c.sim.gnss.outages.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.sim.gnss.outages[1].second, 35.0);
+  EXPECT_DOUBLE_EQ(c.sim.gnss.outlier_probability, 0.01);
+  EXPECT_DOUBLE_EQ(parse_daemon_config("sim:\n  seed: 2\n", "x").sim.gnss.rate_hz, 0.0);  // off unless set
+  EXPECT_DOUBLE_EQ(parse_daemon_config(kEmbeddedConfig, "embedded").sim.gnss.rate_hz, 5.0);  // config/sim.yaml
+  EXPECT_EQ(error_of("sim:\n  gnss_rate_hz: 50\n"), "x.yaml:2: key 'sim.gnss_rate_hz': 50 is out of range [0, 20]");
+  EXPECT_NE(error_of("sim:\n  gnss_velocity_sigma_mps: 0\n").find("x.yaml:2: key 'sim.gnss_velocity_sigma_mps'"),
+            std::string::npos);
+  EXPECT_NE(error_of("sim:\n  gnss_outages_s: [[20, 10]]\n").find("x.yaml:2: key 'sim.gnss_outages_s[0]'"),
+            std::string::npos)
+      << error_of("sim:\n  gnss_outages_s: [[20, 10]]\n");
+  EXPECT_NE(error_of("sim:\n  gnss_outages_s: [5]\n").find("sim.gnss_outages_s[0]"), std::string::npos);
+  EXPECT_NE(error_of("sim:\n  gnss_outlier_probability: 2\n").find("sim.gnss_outlier_probability"),
+            std::string::npos);
+}
+
 TEST(DaemonConfig, StateCalibrationAndSimulatedEncoderKeysAreChecked) {
   const DaemonConfig c = parse_daemon_config(
       "sim:\n  encoder_harmonics_a_deg: [[1, 0.25, -0.1], [2, 0.1, 0.05]]\nstate:\n  file: /tmp/s.yaml\n"
