@@ -1,11 +1,10 @@
 // The mode logic: alignment -> autonomous (when the estimator's alignment ends, by itself
 // or on `mode.autonomous`), autonomous <-> gnss_aided (requested on command, only while
 // GNSS fixes arrive; the published mode is the estimator's, gnss_aided only while it uses
-// the fixes; the request ends when the estimator falls back or the fixes stop), a commanded re-alignment (only while the
-// vehicle is still; the estimator keeps what it has learnt) and the start of an encoder
-// calibration run. Every command gets an answer: accepted or not, and why. The machine
-// checks the arguments and the state; the caller (FusionCore) carries out the action and
-// may still refuse it with the estimator's reason. Pure logic, no I/O.
+// the fixes; the request ends when the estimator falls back or the fixes stop), a commanded re-alignment (only while
+// the vehicle is still; the estimator keeps what it has learnt) and the start of an encoder calibration run. Every
+// command gets an answer: accepted or not, and why. The machine checks the arguments and the state; the caller
+// (FusionCore) carries out the action and may still refuse it with the estimator's reason. Pure logic, no I/O.
 #pragma once
 
 #include <cstdint>

@@ -129,10 +129,9 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
 TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStopsTheTables) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the paper scenario at 5x real time: levelling until 10 s, still until 60 s
-  const std::string config =
-      write_config({{R"(time_scale: \S+)", "time_scale: 5"},
-                    {R"(duration_s: \d+)", "duration_s: 2000"},
-                    {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}});
+  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 5"},
+                                           {R"(duration_s: \d+)", "duration_s: 2000"},
+                                           {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   const auto t0 = std::chrono::steady_clock::now();
   start_daemon(config);
@@ -143,16 +142,18 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   EXPECT_NE(daemon_log().find(prefix_ + "attitude: udp"), std::string::npos) << daemon_log();
 
   std::string out, err;
+  // The published attitude's mode becomes `mode` within timeout_s.
+  auto attitude_mode_becomes = [&](const char* mode, double timeout_s) {
+    return eventually(timeout_s, [&] {
+      ctl(config, "echo attitude --json --count 1", out, err);
+      return json_text(out, "mode") == mode;
+    });
+  };
   // WHEN GNSS-aided is asked for during levelling: refused with the reason
   EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1) << out << err;
   EXPECT_NE(err.find("refused: alignment not finished"), std::string::npos) << err;
   // Levelling ends: autonomous
-  ASSERT_TRUE(eventually(20.0,
-                         [&] {
-                           ctl(config, "echo attitude --json --count 1", out, err);
-                           return json_text(out, "mode") == "autonomous";
-                         }))
-      << out << err;
+  ASSERT_TRUE(attitude_mode_becomes("autonomous", 20.0)) << out << err;
   EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
   EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1);
   EXPECT_NE(err.find("no GNSS fix"), std::string::npos) << err;
@@ -177,12 +178,7 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
     EXPECT_TRUE(accepted) << out << err;
     EXPECT_NE(out.find("the fixes go to the estimator"), std::string::npos) << out;
     // ... the estimator fuses them (the published mode is its own) ...
-    EXPECT_TRUE(eventually(10.0,
-                           [&] {
-                             ctl(config, "echo attitude --json --count 1", out, err);
-                             return json_text(out, "mode") == "gnss_aided";
-                           }))
-        << out << err;
+    EXPECT_TRUE(attitude_mode_becomes("gnss_aided", 10.0)) << out << err;
     EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
     EXPECT_NE(out.find("left gnss_aided"), std::string::npos) << out;
     stop.store(true);

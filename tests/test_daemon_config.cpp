@@ -72,7 +72,7 @@ TEST(DaemonConfig, SimulatedGnssKeysAreReadAndChecked) {
   ASSERT_EQ(c.sim.gnss.outages.size(), 2u);
   EXPECT_DOUBLE_EQ(c.sim.gnss.outages[1].second, 35.0);
   EXPECT_DOUBLE_EQ(c.sim.gnss.outlier_probability, 0.01);
-  EXPECT_DOUBLE_EQ(parse_daemon_config("sim:\n  seed: 2\n", "x").sim.gnss.rate_hz, 0.0);  // off unless set
+  EXPECT_DOUBLE_EQ(parse_daemon_config("sim:\n  seed: 2\n", "x").sim.gnss.rate_hz, 0.0);     // off unless set
   EXPECT_DOUBLE_EQ(parse_daemon_config(kEmbeddedConfig, "embedded").sim.gnss.rate_hz, 5.0);  // config/sim.yaml
   EXPECT_EQ(error_of("sim:\n  gnss_rate_hz: 50\n"), "x.yaml:2: key 'sim.gnss_rate_hz': 50 is out of range [0, 20]");
   EXPECT_NE(error_of("sim:\n  gnss_velocity_sigma_mps: 0\n").find("x.yaml:2: key 'sim.gnss_velocity_sigma_mps'"),
@@ -81,8 +81,7 @@ TEST(DaemonConfig, SimulatedGnssKeysAreReadAndChecked) {
             std::string::npos)
       << error_of("sim:\n  gnss_outages_s: [[20, 10]]\n");
   EXPECT_NE(error_of("sim:\n  gnss_outages_s: [5]\n").find("sim.gnss_outages_s[0]"), std::string::npos);
-  EXPECT_NE(error_of("sim:\n  gnss_outlier_probability: 2\n").find("sim.gnss_outlier_probability"),
-            std::string::npos);
+  EXPECT_NE(error_of("sim:\n  gnss_outlier_probability: 2\n").find("sim.gnss_outlier_probability"), std::string::npos);
 }
 
 TEST(DaemonConfig, StateCalibrationAndSimulatedEncoderKeysAreChecked) {

@@ -126,11 +126,11 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
 }
 
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
-  std::string out = fmt::format("{}{}; fixes {} ({} invalid, {} unused), estimator used {}, rejected {} gate / {} "
-                                "accuracy, dropped {}",
-                                g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "",
-                                g.received, g.invalid, g.unused, g.used, g.rejected_gate, g.rejected_accuracy,
-                                g.dropped);
+  std::string out = fmt::format(
+      "{}{}; fixes {} ({} invalid, {} unused), estimator used {}, rejected {} gate / {} "
+      "accuracy, dropped {}",
+      g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "", g.received, g.invalid, g.unused,
+      g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
   if (g.last_fix_age_s >= 0.0) out += fmt::format("; last fix {:.1f} s ago", g.last_fix_age_s);
   if (g.aided) {
     out += fmt::format("; NIS {:.2f}, velocity sigma {:.3f} {:.3f} m/s", g.last_nis, g.sigma_velocity_mps[0],
