@@ -15,6 +15,7 @@ const char* to_string(CalibrationFailure f) {
     case CalibrationFailure::kRateLost: return "a table left the commanded rate";
     case CalibrationFailure::kFitRefused: return "the fit was refused";
     case CalibrationFailure::kImuMissing: return "an IMU was missing for too long";
+    case CalibrationFailure::kCancelled: return "cancelled";
   }
   return "";
 }

@@ -36,6 +36,7 @@ enum class CalibrationFailure : std::uint8_t {
   kRateLost,
   kFitRefused,
   kImuMissing,
+  kCancelled,
 };
 [[nodiscard]] const char* to_string(CalibrationFailure f);
 
@@ -57,6 +58,8 @@ class EncoderCalibrationRun {
 
   /// Starts a run (the caller has asked the tables for `table_rate`, rad/s).
   void start(double duration_s, double table_rate);
+  /// Ends a running run as failed (kCancelled); false when none runs.
+  bool cancel() { return running() && fail(CalibrationFailure::kCancelled); }
   /// One sample with the estimator's stillness verdict. True when the run ended with this
   /// sample (status() says done or failed; on done, result_a/b hold the fits).
   bool add(const SyncedSample& s, const Stillness& still);

@@ -50,6 +50,7 @@ std::uint8_t failure_code(CalibrationFailure f) {
     case CalibrationFailure::kRateLost: return twinspin_bus_CALIBRATION_RATE_LOST;
     case CalibrationFailure::kFitRefused: return twinspin_bus_CALIBRATION_FIT_REFUSED;
     case CalibrationFailure::kImuMissing: return twinspin_bus_CALIBRATION_IMU_MISSING;
+    case CalibrationFailure::kCancelled: return twinspin_bus_CALIBRATION_CANCELLED;
   }
   return twinspin_bus_CALIBRATION_NO_FAILURE;
 }
@@ -260,6 +261,9 @@ CommandResult FusionCore::act(CommandResult r) {
     case Action::kCalibrateEncoders:
       calibration_.start(r.duration_s, r.table_rate);
       tables_->constant_rate(r.table_rate);
+      return r;
+    case Action::kCancelCalibration:
+      if (calibration_.cancel()) calibration_ended();  // the old tables stay, modulation resumes
       return r;
     case Action::kEndGnss: end_gnss(); break;
   }

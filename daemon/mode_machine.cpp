@@ -117,9 +117,16 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
                     "revolutions) once they reach the rate",
                     rate / kDeg, duration, revolutions));
   }
-  return refuse(
-      fmt::format("unknown command '{}' (known: mode.alignment, mode.autonomous, mode.gnss_aided, calibrate.encoders)",
-                  cmd.name.substr(0, 64)));
+  if (cmd.name == "calibrate.cancel") {
+    if (!est.calibrating) return refuse("no encoder calibration is running");
+    r.action = Action::kCancelCalibration;
+    return accept(fmt::format("encoder calibration cancelled at {:.0f} %: the old tables stay, modulation resumes",
+                              100.0 * est.calibration_progress));
+  }
+  return refuse(fmt::format(
+      "unknown command '{}' (known: mode.alignment, mode.autonomous, mode.gnss_aided, calibrate.encoders, "
+      "calibrate.cancel)",
+      cmd.name.substr(0, 64)));
 }
 
 Mode ModeMachine::update(Mode estimator_mode, std::int64_t now_ns, bool* left_gnss) {

@@ -37,7 +37,7 @@ struct CommandRequest {
 
 /// What the caller does with an accepted command.
 /// kEndGnss: stop giving the estimator fixes and end its aided mode (mode.autonomous).
-enum class Action { kNone, kRealign, kFinishAlignment, kCalibrateEncoders, kEndGnss };
+enum class Action { kNone, kRealign, kFinishAlignment, kCalibrateEncoders, kCancelCalibration, kEndGnss };
 
 struct CommandResult {
   bool accepted = false;

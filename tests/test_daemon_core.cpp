@@ -367,6 +367,44 @@ TEST(DaemonCalibration, RefusedWhileTheVehicleMovesAndAbortedWhenItStartsMoving)
   EXPECT_NE(at50.reason.find("moving"), std::string::npos) << at50.reason;
 }
 
+TEST(DaemonCalibration, CancelEndsTheRunKeepsTheOldTablesAndResumesTheModulation) {
+  // GIVEN a still vehicle, a calibration run started at 20 s
+  DaemonConfig c = sim_config(40.0, 0.0);
+  c.sim.options.profile.kind = sim::ProfileKind::kStill;
+  c.sim.options.encoder_harmonics_a = {{1, 0.2 * kDeg, 0.0}};
+  Recorder rec;
+  CommandResult before, start, cancel, again;
+  std::uint8_t state_end = 255, failure_end = 255;
+  std::size_t tables_end = 99;
+  const SimTables tables = run_sim(c, rec, [&](FusionCore& core, const SyncedSample& s) {
+    const auto k = std::lround(s.t * 100.0);
+    if (k == 1500) before = core.command({"calibrate.cancel"});
+    if (k == 2000) start = core.command({"calibrate.encoders", false, 0.0, 120.0, 36.0 * kDeg});
+    // WHEN it is cancelled at 30 s, and once more after that
+    if (k == 3000) cancel = core.command({"calibrate.cancel"});
+    if (k == 3001) again = core.command({"calibrate.cancel"});
+    twinspin_bus_Health h{};
+    core.fill_health(h);
+    state_end = h.calibration.state;
+    failure_end = h.calibration.failure;
+    tables_end = core.estimator().options().encoder_a.size();
+  });
+  // THEN a cancel without a run is refused, the run's cancel accepted, Health says
+  // failed / cancelled, the old (empty) tables stay and the modulation resumed
+  EXPECT_FALSE(before.accepted);
+  EXPECT_NE(before.reason.find("no encoder calibration is running"), std::string::npos) << before.reason;
+  ASSERT_TRUE(start.accepted) << start.reason;
+  EXPECT_TRUE(cancel.accepted) << cancel.reason;
+  EXPECT_FALSE(again.accepted);
+  EXPECT_EQ(state_end, twinspin_bus_CALIBRATION_FAILED);
+  EXPECT_EQ(failure_end, twinspin_bus_CALIBRATION_CANCELLED);
+  EXPECT_EQ(tables_end, 0u);
+  EXPECT_EQ(tables.constant, 1);
+  EXPECT_EQ(tables.modulated, 1);
+  ASSERT_FALSE(rec.notes.empty());
+  EXPECT_NE(rec.notes.back().find("cancelled"), std::string::npos) << rec.notes.back();
+}
+
 namespace {
 
 /// The still scenario with the simulated receiver at 5 Hz (config/sim.yaml) and an outage.

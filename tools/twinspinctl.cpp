@@ -382,6 +382,7 @@ int run(int argc, char** argv) {
       "twinspinctl: control and watch twinspind over DDS.\n"
       "  mode alignment [--heading-deg DEG] | autonomous | gnss-aided   switch the mode\n"
       "  calibrate encoders [--duration-s S] [--rate-dps R] [--wait]   encoder calibration run (vehicle still)\n"
+      "  calibrate cancel                                              end a running calibration\n"
       "  status                                                       mode, health, main estimates\n"
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view\n"
@@ -420,6 +421,8 @@ int run(int argc, char** argv) {
   encoders->add_flag(
       "--wait", wait,
       "wait for the end, printing the progress: exit 0 done, 1 failed (--timeout: longest gap in Health)");
+
+  auto* cancel = calibrate->add_subcommand("cancel", "end a running calibration; the old tables stay");
 
   auto* status_cmd = app.add_subcommand("status", "print the mode, health and main estimates once");
   auto* echo = app.add_subcommand("echo", "print a topic's messages");
@@ -462,6 +465,7 @@ int run(int argc, char** argv) {
       }
       return calibrate_encoders(o, cal_args, wait, timeout_s);
     }
+    if (*cancel) return send_command(o, {"calibrate.cancel", std::nullopt}, timeout_s);
     if (*status_cmd) return status(o, timeout_s);
     if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
     if (topic == "attitude")

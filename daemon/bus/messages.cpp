@@ -81,6 +81,7 @@ std::string_view calibration_failure_text(std::uint8_t f) {
     case twinspin_bus_CALIBRATION_RATE_LOST: return "a table left the rate";
     case twinspin_bus_CALIBRATION_FIT_REFUSED: return "fit refused";
     case twinspin_bus_CALIBRATION_IMU_MISSING: return "IMU missing";
+    case twinspin_bus_CALIBRATION_CANCELLED: return "cancelled";
     default: return "unknown";
   }
 }
