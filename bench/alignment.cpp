@@ -30,8 +30,8 @@ namespace {
 
 // One alignment result against the truth.
 struct Result {
-  double err[2] = {}, sigma[2] = {};  // pitch, roll, rad
-  Vec3 bias_err[2] = {Vec3::Zero(), Vec3::Zero()};   // IMU A, B, m/s^2
+  double err[2] = {}, sigma[2] = {};                  // pitch, roll, rad
+  Vec3 bias_err[2] = {Vec3::Zero(), Vec3::Zero()};    // IMU A, B, m/s^2
   Vec3 bias_sigma[2] = {Vec3::Zero(), Vec3::Zero()};  // m/s^2
 };
 
@@ -92,9 +92,9 @@ void run_turning(int seed, double duration, const std::vector<Variant>& variants
       if (!var.tables_turning || std::abs(t.t - var.duration) > 0.5 / so.rate_hz) continue;
       const double delta_true = rig.constants().delta, heading = t.euler.heading;
       const double delta_sigma = EstimatorOptions{}.filter.sigma_delta0;
-      const AccelAlignment fit = var.delta == Variant::Delta::kPrior      ? al.solve(heading, 0.0, delta_sigma)
+      const AccelAlignment fit = var.delta == Variant::Delta::kPrior   ? al.solve(heading, 0.0, delta_sigma)
                                  : var.delta == Variant::Delta::kKnown ? al.solve(heading, delta_true, 0.0)
-                                                                        : al.solve(heading, 0.0, 0.0);
+                                                                       : al.solve(heading, 0.0, 0.0);
       *out[v] = evaluate(fit, t, rig.constants());
     }
   }
@@ -159,9 +159,9 @@ int run_main(int argc, char** argv) {
 
   using D = Variant::Delta;
   const std::vector<Variant> variants = {
-      {"stopped-100s", false, 100.0, D::kPrior},       {"stopped-300s", false, 300.0, D::kPrior},
-      {"fit-100s", true, 100.0, D::kPrior},            {"fit-300s", true, 300.0, D::kPrior},
-      {"fit-300s-d=0", true, 300.0, D::kHeldAtZero},   {"fit-300s-d-known", true, 300.0, D::kKnown},
+      {"stopped-100s", false, 100.0, D::kPrior},     {"stopped-300s", false, 300.0, D::kPrior},
+      {"fit-100s", true, 100.0, D::kPrior},          {"fit-300s", true, 300.0, D::kPrior},
+      {"fit-300s-d=0", true, 300.0, D::kHeldAtZero}, {"fit-300s-d-known", true, 300.0, D::kKnown},
   };
   std::vector<std::vector<Result>> res(variants.size(), std::vector<Result>(static_cast<std::size_t>(seeds)));
   bench::for_each_seed(seeds, threads, "alignment", [&](int seed) {

@@ -52,8 +52,8 @@ struct Variant {
 struct RunResult {
   double bias_sq[6] = {};  // sums over t >= 100 s, (rad/s)^2
   std::size_t bias_n = 0;
-  double att_err[3] = {};           // heading, pitch, roll at the end, rad
-  double coeff_err_sq = 0.0;        // fitted - true coefficients, sum over the six axes, (rad/s/degC)^2
+  double att_err[3] = {};     // heading, pitch, roll at the end, rad
+  double coeff_err_sq = 0.0;  // fitted - true coefficients, sum over the six axes, (rad/s/degC)^2
 };
 
 // The paper scenario with the temperature ramp; the device's temperature coefficients
@@ -161,7 +161,8 @@ int run_main(int argc, char** argv) {
       ->check(CLI::Range(0, 32));
   app.add_option("--duration", duration, "run length, s (default 3600)")->check(CLI::Range(900.0, 36000.0));
   app.add_option("--ramp", ramp_c, "temperature rise over the run, degC (default 20)")->check(CLI::Range(0.0, 100.0));
-  app.add_option("--coeff", coeff_dph, "gyro bias temperature coefficient, deg/h/degC, random sign per axis (default 72)")
+  app.add_option("--coeff", coeff_dph,
+                 "gyro bias temperature coefficient, deg/h/degC, random sign per axis (default 72)")
       ->check(CLI::Range(0.0, 600.0));
   app.add_option("--from", from_s, "calibration: bias estimates from this time on, s (default 300)")
       ->check(CLI::Range(0.0, 3600.0));
@@ -169,9 +170,8 @@ int run_main(int argc, char** argv) {
   app.add_flag("--json", json, "print the results as one JSON object");
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<Variant> variants = {{"ekf-none", TempModel::kNone, 1},
-                                   {"ekf-fitted", TempModel::kFitted, 1},
-                                   {"ekf-true", TempModel::kTrue, 1}};
+  std::vector<Variant> variants = {
+      {"ekf-none", TempModel::kNone, 1}, {"ekf-fitted", TempModel::kFitted, 1}, {"ekf-true", TempModel::kTrue, 1}};
   if (bank_size >= 2) {
     for (TempModel m : {TempModel::kNone, TempModel::kFitted, TempModel::kTrue}) {
       const char* names[3] = {"none", "fitted", "true"};

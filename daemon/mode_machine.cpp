@@ -123,10 +123,10 @@ CommandResult ModeMachine::handle(const CommandRequest& cmd, const EstimatorView
     return accept(fmt::format("encoder calibration cancelled at {:.0f} %: the old tables stay, modulation resumes",
                               100.0 * est.calibration_progress));
   }
-  return refuse(fmt::format(
-      "unknown command '{}' (known: mode.alignment, mode.autonomous, mode.gnss_aided, calibrate.encoders, "
-      "calibrate.cancel)",
-      cmd.name.substr(0, 64)));
+  return refuse(
+      fmt::format("unknown command '{}' (known: mode.alignment, mode.autonomous, mode.gnss_aided, calibrate.encoders, "
+                  "calibrate.cancel)",
+                  cmd.name.substr(0, 64)));
 }
 
 Mode ModeMachine::update(Mode estimator_mode, std::int64_t now_ns, bool* left_gnss) {

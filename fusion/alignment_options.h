@@ -25,13 +25,14 @@ struct AlignmentOptions {
 
 /// Where an alignment stands (TwinEstimator::alignment()).
 struct AlignmentProgress {
-  bool aligning = false;      // the estimator is in its alignment
-  bool still = false;         // the vehicle is still (over the stillness window)
-  bool still_known = false;   // the stillness window is full
-  double elapsed = 0.0;       // s of still data in the current alignment
-  double tilt_sigma = 0.0;    // rad, the larger of the pitch and roll sigmas now
-  double accel_bias_sigma = 0.0;  // m/s^2, the largest accelerometer-bias sigma (0: not fitted, or the fit not better than the mean levelling)
-  double rate_rms = 0.0;      // rad/s, body rate over the stillness window
+  bool aligning = false;          // the estimator is in its alignment
+  bool still = false;             // the vehicle is still (over the stillness window)
+  bool still_known = false;       // the stillness window is full
+  double elapsed = 0.0;           // s of still data in the current alignment
+  double tilt_sigma = 0.0;        // rad, the larger of the pitch and roll sigmas now
+  double accel_bias_sigma = 0.0;  // m/s^2, the largest accelerometer-bias sigma (0: not fitted, or the fit not better
+                                  // than the mean levelling)
+  double rate_rms = 0.0;          // rad/s, body rate over the stillness window
   /// What the alignment waits for ("" when it may end now): "vehicle moving", "levelling",
   /// "tilt sigma above limit".
   const char* waiting_for = "levelling";

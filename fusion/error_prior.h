@@ -13,8 +13,8 @@ namespace twinspin {
 struct ErrorPrior {
   StateVec x = StateVec::Zero();  // SI, MODEL.md §5 order
   StateMat P = StateMat::Zero();
-  double theta = 0.0;        // rad/s^2/sqrt(Hz)
-  double sigma_theta = 0.0;  // 0: no information about theta (a uniform prior on the grid)
+  double theta = 0.0;                // rad/s^2/sqrt(Hz)
+  double sigma_theta = 0.0;          // 0: no information about theta (a uniform prior on the grid)
   Vec3 accel_bias_a = Vec3::Zero();  // m/s^2, sensor axes
   Vec3 accel_bias_b = Vec3::Zero();
 };
