@@ -20,6 +20,7 @@ add_library(twinspin_fusion STATIC
   stillness_detector.cpp
   temperature_calibration.cpp
   twin_estimator.cpp
+  twin_estimator_gnss.cpp
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_fusion PUBLIC Eigen3::Eigen)

@@ -169,8 +169,11 @@ class TwinEstimator {
   void start_attitude();
   /// The alignment's bookkeeping for one sample (levelling sums, fit, stillness).
   void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev);
-  void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Eigen::Vector2d& phi_mid,
+  void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Vec3& f_ib_b,
                         const Eigen::Vector2d& phi_rate, double dt);
+  /// Why the alignment cannot end whatever its sigmas ("not aligning", "stillness not yet
+  /// known", "vehicle moving"); nullptr when it is not blocked.
+  [[nodiscard]] const char* alignment_blocked() const;
   void restart_levelling();
   [[nodiscard]] AccelAlignment accel_fit() const;
   [[nodiscard]] bool fit_usable(const AccelAlignment& fit) const;
@@ -218,6 +221,7 @@ class TwinEstimator {
   std::uint64_t level_n_ = 0;
   StillnessDetector still_;
   Stillness stillness_;
+  double gravity_;                                                  // m/s^2, normal gravity at the site
   Vec3 accel_bias_a_ = Vec3::Zero(), accel_bias_b_ = Vec3::Zero();  // in use, m/s^2
   StepReport last_report_;
   EstimatorStats stats_;
