@@ -91,15 +91,8 @@ EstimatorOptions startup_options(const DaemonConfig& c, const std::string& path,
     return o;
   }
   const tools::LearnedState& s = *r.state;
-  ErrorPrior p;
-  p.x = s.x;
-  p.P = s.P;
-  p.theta = s.theta;
-  p.sigma_theta = s.sigma_theta;
-  p.accel_bias_a = s.accel_bias_a;
-  p.accel_bias_b = s.accel_bias_b;
   status.age_s = std::max(0.0, now_unix_s - s.saved_unix_s);
-  const ErrorPrior old = aged(p, status.age_s, theta_floor(o));
+  const ErrorPrior old = aged(s.prior, status.age_s, theta_floor(o));
   const char* why = "";
   std::optional<EncoderCorrection> enc_a, enc_b;
   try {
@@ -133,14 +126,10 @@ tools::LearnedState to_learned_state(const LearnedSnapshot& s, const std::string
   tools::LearnedState l;
   l.rig_id = rig;
   l.saved_unix_s = now_unix_s;
-  l.x = s.prior.x;
-  l.P = 0.5 * (s.prior.P + s.prior.P.transpose());
-  l.theta = s.prior.theta;
-  l.sigma_theta = s.prior.sigma_theta;
+  l.prior = s.prior;
+  l.prior.P = 0.5 * (s.prior.P + s.prior.P.transpose());
   l.encoder_a = s.encoder_a.harmonics();
   l.encoder_b = s.encoder_b.harmonics();
-  l.accel_bias_a = s.prior.accel_bias_a;
-  l.accel_bias_b = s.prior.accel_bias_b;
   l.gyro_temp_coeff_a = s.gyro_temp_coeff_a;
   l.gyro_temp_coeff_b = s.gyro_temp_coeff_b;
   return l;

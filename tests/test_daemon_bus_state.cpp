@@ -161,7 +161,7 @@ TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
   const tools::LoadResult saved = tools::load_state(path("learned.yaml"), rig_id(c), unix_now_s(), 3600.0);
   ASSERT_TRUE(saved.state.has_value()) << saved.reason;
   const double table1 = c.estimator.filter.sigma_bias0;  // the filters' start without a prior
-  const double learnt_sigma = std::sqrt(saved.state->P.diagonal().segment<3>(state::kEpsA).maxCoeff());
+  const double learnt_sigma = std::sqrt(saved.state->prior.P.diagonal().segment<3>(state::kEpsA).maxCoeff());
   EXPECT_LT(learnt_sigma, 0.3 * table1) << learnt_sigma / kDph << " deg/h vs Table 1 " << table1 / kDph;
 
   // WHEN the daemon starts again (20x real time, a subscriber on the estimates)

@@ -17,15 +17,15 @@ LearnedState sample_state() {
   LearnedState s;
   s.rig_id = "rig-0042";
   s.saved_unix_s = 1.8e9;
-  for (int i = 0; i < state::kN; ++i) s.x(i) = 1e-3 * n(rng);
+  for (int i = 0; i < state::kN; ++i) s.prior.x(i) = 1e-3 * n(rng);
   StateMat L = StateMat::Zero();
   for (int i = 0; i < state::kN; ++i)
     for (int j = 0; j <= i; ++j) L(i, j) = 1e-3 * n(rng);
-  s.P = L * L.transpose();
-  s.theta = 1.0471975511965976e-05;
-  s.sigma_theta = 3e-7;
+  s.prior.P = L * L.transpose();
+  s.prior.theta = 1.0471975511965976e-05;
+  s.prior.sigma_theta = 3e-7;
   s.encoder_a = {{1, 3.5e-3, -1e-3}, {2, 1e-4, 2e-4}};
-  s.accel_bias_b = Vec3(0.01, -0.02, 0.03);
+  s.prior.accel_bias_b = Vec3(0.01, -0.02, 0.03);
   s.gyro_temp_coeff_a = Vec3(1e-5, 0.0, -2e-5);
   return s;
 }
@@ -41,12 +41,12 @@ TEST(StateFile, RoundTripIsExact) {
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));  // renamed into place
   const LoadResult r = load_state(path, "rig-0042", 1.8e9 + 10.0, 86400.0);
   ASSERT_TRUE(r.state) << r.reason;
-  EXPECT_EQ(r.state->x, s.x);
-  EXPECT_EQ(r.state->P, s.P);
-  EXPECT_EQ(r.state->theta, s.theta);
+  EXPECT_EQ(r.state->prior.x, s.prior.x);
+  EXPECT_EQ(r.state->prior.P, s.prior.P);
+  EXPECT_EQ(r.state->prior.theta, s.prior.theta);
   ASSERT_EQ(r.state->encoder_a.size(), 2u);
   EXPECT_EQ(r.state->encoder_a[1].b, 2e-4);
-  EXPECT_EQ(r.state->accel_bias_b, s.accel_bias_b);
+  EXPECT_EQ(r.state->prior.accel_bias_b, s.prior.accel_bias_b);
   EXPECT_EQ(r.state->gyro_temp_coeff_a, s.gyro_temp_coeff_a);
 }
 

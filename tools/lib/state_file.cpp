@@ -57,13 +57,13 @@ std::uint64_t fnv1a64(const std::string& bytes) {
 std::string serialise(const LearnedState& s) {
   std::string body = fmt::format("# twinspin learned state (SI units); do not edit: the checksum covers every byte\n");
   body += fmt::format("format: {}\nrig_id: \"{}\"\nsaved_unix_s: {:.17g}\n", kStateFormat, s.rig_id, s.saved_unix_s);
-  body += fmt::format("theta: {:.17g}\nsigma_theta: {:.17g}\n", s.theta, s.sigma_theta);
-  body += "x: " + list(s.x.data(), state::kN) + "\n";
-  Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P = s.P;
+  body += fmt::format("theta: {:.17g}\nsigma_theta: {:.17g}\n", s.prior.theta, s.prior.sigma_theta);
+  body += "x: " + list(s.prior.x.data(), state::kN) + "\n";
+  Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P = s.prior.P;
   body += "P: " + list(P.data(), static_cast<std::size_t>(state::kN * state::kN)) + "\n";
   body += "encoder_a: " + table(s.encoder_a) + "\nencoder_b: " + table(s.encoder_b) + "\n";
-  body +=
-      "accel_bias_a: " + list(s.accel_bias_a.data(), 3) + "\naccel_bias_b: " + list(s.accel_bias_b.data(), 3) + "\n";
+  body += "accel_bias_a: " + list(s.prior.accel_bias_a.data(), 3) +
+          "\naccel_bias_b: " + list(s.prior.accel_bias_b.data(), 3) + "\n";
   body += "gyro_temp_coeff_a: " + list(s.gyro_temp_coeff_a.data(), 3) +
           "\ngyro_temp_coeff_b: " + list(s.gyro_temp_coeff_b.data(), 3) + "\n";
   return body + fmt::format("{}{:016x}\n", kChecksumKey, fnv1a64(body));
@@ -129,26 +129,26 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
     if (!(age <= max_age_s)) {
       return refuse(fmt::format("{:.0f} s old, more than the limit of {:.0f} s", age, max_age_s), LoadFailure::kTooOld);
     }
-    s.theta = n["theta"].as<double>();
-    s.sigma_theta = n["sigma_theta"].as<double>();
+    s.prior.theta = n["theta"].as<double>();
+    s.prior.sigma_theta = n["sigma_theta"].as<double>();
     Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P;
-    if (!numbers(n["x"], s.x.data(), state::kN)) return refuse("x: expected 27 numbers");
+    if (!numbers(n["x"], s.prior.x.data(), state::kN)) return refuse("x: expected 27 numbers");
     if (!numbers(n["P"], P.data(), static_cast<std::size_t>(state::kN * state::kN)))
       return refuse("P: expected 27 x 27 numbers");
-    s.P = P;
+    s.prior.P = P;
     for (auto [key, dst] : {std::pair{"encoder_a", &s.encoder_a}, std::pair{"encoder_b", &s.encoder_b}}) {
       for (const auto& h : n[key])
         dst->push_back(EncoderHarmonic{h[0].as<int>(), h[1].as<double>(), h[2].as<double>()});
     }
-    if (!numbers(n["accel_bias_a"], s.accel_bias_a.data(), 3) ||
-        !numbers(n["accel_bias_b"], s.accel_bias_b.data(), 3) ||
+    if (!numbers(n["accel_bias_a"], s.prior.accel_bias_a.data(), 3) ||
+        !numbers(n["accel_bias_b"], s.prior.accel_bias_b.data(), 3) ||
         !numbers(n["gyro_temp_coeff_a"], s.gyro_temp_coeff_a.data(), 3) ||
         !numbers(n["gyro_temp_coeff_b"], s.gyro_temp_coeff_b.data(), 3))
       return refuse("a 3-vector field is malformed");
   } catch (const YAML::Exception& e) {
     return refuse(std::string("malformed: ") + e.what());
   }
-  if (!s.x.allFinite() || !s.P.allFinite()) return refuse("non-finite numbers");
+  if (!s.prior.x.allFinite() || !s.prior.P.allFinite()) return refuse("non-finite numbers");
   r.state = s;
   return r;
 }

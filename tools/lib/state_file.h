@@ -18,20 +18,16 @@
 #include <vector>
 
 #include "fusion/encoder_harmonics.h"
+#include "fusion/error_prior.h"
 #include "fusion/frames.h"
-#include "fusion/state_layout.h"
 
 namespace twinspin::tools {
 
 struct LearnedState {
   std::string rig_id;
   double saved_unix_s = 0.0;  // s since the epoch, when it was saved
-  StateVec x = StateVec::Zero();
-  StateMat P = StateMat::Zero();
-  double theta = 0.0;  // rad/s^2/sqrt(Hz)
-  double sigma_theta = 0.0;
+  ErrorPrior prior;           // the 27 states with their covariance, theta, the accelerometer biases
   std::vector<EncoderHarmonic> encoder_a, encoder_b;
-  Vec3 accel_bias_a = Vec3::Zero(), accel_bias_b = Vec3::Zero();            // m/s^2
   Vec3 gyro_temp_coeff_a = Vec3::Zero(), gyro_temp_coeff_b = Vec3::Zero();  // rad/s/degC
 };
 
