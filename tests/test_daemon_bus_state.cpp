@@ -134,14 +134,19 @@ TEST(LearnedState, TheStateFileDefaultsToSystemdsStateDirectory) {
 class DaemonState : public twinspin::testing::DaemonTest {
  protected:
   /// The still scenario on UDP (no RouDi involved), `duration` s of simulated data.
-  std::string config(double duration_s, const std::string& time_scale, const std::string& name = "daemon.yaml") {
-    return write_config({{R"(time_scale: \S+)", "time_scale: " + time_scale},
-                         {R"(duration_s: \d+)", fmt::format("duration_s: {}", duration_s)},
-                         {R"(scenario: \S+)", "scenario: still"},
-                         {R"(shared_memory: \S+)", "shared_memory: off"},
-                         {R"(samples: true)", "samples: false"},
-                         {R"(health_hz: \d+)", "health_hz: 5"}},
-                        name);
+  /// config/sim.yaml for these tests: still, UDP, no samples topic, Health at 5 Hz; plus
+  /// `more` edits (pattern, replacement).
+  std::string config(double duration_s, const std::string& time_scale,
+                     std::vector<std::pair<std::string, std::string>> more = {}) {
+    std::vector<std::pair<std::string, std::string>> edits = {
+        {R"(time_scale: \S+)", "time_scale: " + time_scale},
+        {R"(duration_s: \d+)", fmt::format("duration_s: {}", duration_s)},
+        {R"(scenario: \S+)", "scenario: still"},
+        {R"(shared_memory: \S+)", "shared_memory: off"},
+        {R"(samples: true)", "samples: false"},
+        {R"(health_hz: \d+)", "health_hz: 5"}};
+    edits.insert(edits.end(), more.begin(), more.end());
+    return write_config(edits);
   }
   /// Runs the daemon until its simulated data ends; its exit code.
   int run_to_end(const std::string& cfg, double timeout_s) {
@@ -225,8 +230,10 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
 }
 
 TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWait) {
-  // GIVEN the still scenario at 20x real time (levelling until ~12 s of simulated time)
-  const std::string cfg = config(3000, "20");
+  // GIVEN the still scenario at 20x real time, the alignment ending only on command (so
+  // the refusal below does not race the levelling's 10 s = 0.5 s of wall time)
+  const std::string cfg =
+      config(3000, "20", {{R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
   start_daemon(cfg);
   ASSERT_TRUE(daemon_ready(10.0)) << daemon_log();
   std::string out, err;
@@ -236,6 +243,8 @@ TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWa
   EXPECT_EQ(ctl(cfg, "calibrate encoders --rate-dps 0.5", out, err), 3) << out << err;
   EXPECT_EQ(ctl(cfg, "calibrate encoders --duration-s 10 --rate-dps 36", out, err), 1) << out << err;
   EXPECT_NE(err.find("1 revolutions; the fit needs at least 5"), std::string::npos) << err;
+  // AND the alignment ended on command (accepted once the levelling time is in)
+  ASSERT_TRUE(eventually(20.0, [&] { return ctl(cfg, "mode autonomous", out, err) == 0; })) << out << err;
   ASSERT_TRUE(eventually(20.0,
                          [&] {
                            ctl(cfg, "echo attitude --json --count 1", out, err);
