@@ -136,14 +136,7 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   // The raw readings (the estimator applies the tables in use to its own copy).
   if (calibration_.running() && calibration_.add(s, estimator_.stillness())) calibration_ended();
 
-  if (have_prev_ && s.t > t_prev_) {
-    Quat dq = q_prev_.conjugate() * estimate_.q_b_n;
-    if (dq.w() < 0) dq.coeffs() = -dq.coeffs();
-    omega_nb_b_ = 2.0 * dq.vec() / (s.t - t_prev_);
-  }
-  q_prev_ = estimate_.q_b_n;
-  t_prev_ = s.t;
-  have_prev_ = true;
+  omega_nb_b_ = estimator_.omega_nb_b();
   bool left_gnss = false;
   mode_ = modes_.update(estimate_.mode, clock_ns(), &left_gnss);
   if (left_gnss) {

@@ -129,9 +129,6 @@ class FusionCore {
   EncoderCalibrationRun calibration_;
   Estimate estimate_;
   Mode mode_ = Mode::kAlignment;
-  Quat q_prev_ = Quat::Identity();
-  double t_prev_ = 0.0;
-  bool have_prev_ = false;
   Vec3 omega_nb_b_ = Vec3::Zero();
   std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1;
   std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0;

@@ -100,6 +100,7 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
   const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+  omega_ib_b_ = omega_ib_b;
   const Vec3 f_b = body_specific_force(s, phi_mid);
   if (have_prev) update_stillness(s, omega_ib_b, f_b, inc / dt, dt);
   if (!levelled_) {
@@ -339,6 +340,11 @@ Euler TwinEstimator::attitude_sigma(double h) const {
   sig.pitch = std::sqrt(std::max(0.0, right.dot(Ph * right)));
   sig.roll = std::sqrt(std::max(0.0, fwd.dot(Ph * fwd)));
   return sig;
+}
+
+Vec3 TwinEstimator::omega_nb_b() const {
+  // omega_nb_b = omega_ib_b - C_n_b omega_ie_n (MODEL.md §2; omega_en_n neglected)
+  return omega_ib_b_ - attitude_.q_b_n().conjugate() * earth::omega_ie_n(options_.latitude);
 }
 
 void TwinEstimator::advance_head(const SyncedSample& s, double dt) {

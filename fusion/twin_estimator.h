@@ -146,6 +146,11 @@ class TwinEstimator {
   void set_encoder_corrections(const EncoderCorrection& a, const EncoderCorrection& b);
   /// Is the vehicle still (every mode; over AlignmentOptions::still's window)?
   [[nodiscard]] const Stillness& stillness() const { return stillness_; }
+  /// The body rate against the navigation frame at the last sample, rad/s in body axes:
+  /// the corrected gyro body rate less the Earth rate (the transport rate is left out:
+  /// below 1e-5 rad/s at vehicle speeds). Unlike a difference of attitudes it holds no
+  /// steps from the filters' corrections.
+  [[nodiscard]] Vec3 omega_nb_b() const;
   /// Where the alignment stands.
   [[nodiscard]] AlignmentProgress alignment() const;
   /// What the filters have learnt so far, as a prior for a later run.
@@ -212,6 +217,7 @@ class TwinEstimator {
   bool head_from_encoders_ = false;  // the newest sample lacks a gyro row
   Eigen::Vector2d head_phi_ = Eigen::Vector2d::Zero();
   Vec3 last_omega_ = Vec3::Zero();
+  Vec3 omega_ib_b_ = Vec3::Zero();  // the last sample's body rate, every mode
   AttitudeIntegrator attitude_;
   bool levelled_ = false;
   double level_start_t_ = 0.0;
