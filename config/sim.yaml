@@ -38,6 +38,7 @@ publish:
   estimates_hz: 10
   health_hz: 1
   samples: true                 # every synchronised sample on <prefix>samples
+  start_after_readers: 0        # the sensors start once the data topics have this many readers in all (0: at once)
 dds:
   domain_id: 0                  # data topics
   command_domain_id: 1          # Command / CommandReply, never over shared memory

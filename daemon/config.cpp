@@ -181,7 +181,10 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                 {{"attitude_hz", [&](auto& v, auto& kk) { c.publish.attitude_hz = number(file, v, kk, 0.1, 1000.0); }},
                  {"estimates_hz", [&](auto& v, auto& kk) { c.publish.estimates_hz = number(file, v, kk, 0.1, 100.0); }},
                  {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
-                 {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }}});
+                 {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }},
+                 {"start_after_readers", [&](auto& v, auto& kk) {
+                    c.publish.start_after_readers = static_cast<int>(integer(file, v, kk, 0, 64));
+                  }}});
          }},
         {"dds", [&](auto& n, auto& k) { walk(file, n, k, dds_keys(file, c.dds)); }},
         {"logging",
@@ -285,6 +288,7 @@ std::vector<std::string> describe(const DaemonConfig& c) {
   out.push_back(fmt::format("publish.estimates_hz = {:.4g} Hz", c.publish.estimates_hz));
   out.push_back(fmt::format("publish.health_hz = {:.4g} Hz", c.publish.health_hz));
   out.push_back(fmt::format("publish.samples = {}", c.publish.samples));
+  out.push_back(fmt::format("publish.start_after_readers = {}", c.publish.start_after_readers));
   out.push_back(fmt::format("dds.domain_id = {}", c.dds.domain_id));
   out.push_back(fmt::format("dds.command_domain_id = {}", c.dds.command_domain_id));
   out.push_back(fmt::format("dds.topic_prefix = {}", c.dds.topic_prefix));

@@ -50,6 +50,10 @@ struct PublishConfig {
   double estimates_hz = 10.0;
   double health_hz = 1.0;
   bool samples = true;  // every synchronised sample on <prefix>samples
+  /// The sensors start once the data writers have this many matched readers in all (0: at
+  /// once), so subscribers started before the daemon see the run from its first sample
+  /// (a replay or a simulated run watched or recorded from the start).
+  int start_after_readers = 0;
 };
 
 /// dds: domain ids, topic prefix, transport (daemon/bus/domains.h).

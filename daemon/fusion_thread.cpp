@@ -35,6 +35,10 @@ std::string DdsOutputs::transports() const {
                      transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
 }
 
+std::uint32_t DdsOutputs::readers() const {
+  return attitude_.matched() + estimates_.matched() + health_.matched() + samples_.matched();
+}
+
 FusionThread::FusionThread(const FusionThreadDeps& deps)
     : deps_(deps),
       outputs_(deps.data, deps.log),
@@ -105,10 +109,7 @@ void FusionThread::run() {
   const auto health_period_ns = static_cast<std::int64_t>(1e9 / deps_.config.publish.health_hz);
   while (!stop_.load(std::memory_order_relaxed)) {
     beat_.beat();
-    if (deps_.wakeup.try_acquire_for(std::chrono::milliseconds(20))) {
-      while (deps_.wakeup.try_acquire()) {
-      }
-    }
+    deps_.wakeup.wait_for(std::chrono::milliseconds(20));
     try {
       // Bounded batches, so commands are answered promptly on a virtual clock too.
       drain(256);

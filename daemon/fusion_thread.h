@@ -30,6 +30,8 @@ class DdsOutputs final : public Outputs {
   }
   /// "topic: shm|udp" for every writer (logged at start-up, checked by tests).
   [[nodiscard]] std::string transports() const;
+  /// Readers matched by the data writers, summed over the topics.
+  [[nodiscard]] std::uint32_t readers() const;
 
  private:
   bus::Writer<twinspin_bus_Attitude> attitude_;

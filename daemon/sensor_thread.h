@@ -6,7 +6,6 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <semaphore>
 #include <thread>
 
 #include <spdlog/logger.h>
@@ -14,6 +13,7 @@
 #include "daemon/backends.h"
 #include "daemon/heartbeat.h"
 #include "daemon/spsc_queue.h"
+#include "daemon/wakeup.h"
 
 namespace twinspin::daemon {
 
@@ -27,8 +27,6 @@ struct StampedSample {
 };
 
 using SampleQueue = SpscQueue<StampedSample>;
-/// Wakes the fusion thread; released once per pushed sample.
-using Wakeup = std::counting_semaphore<(1 << 30)>;
 
 class SensorThread {
  public:

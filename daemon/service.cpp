@@ -124,7 +124,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     Backends backends = make_backends(config);
     log->info("sensors: {}; motors: {}", backends.sensors->describe(), backends.motor->describe());
     SampleQueue queue(config.sample_queue);
-    Wakeup wakeup(0);
+    Wakeup wakeup;
     MotorThread motor(*backends.motor, config.sim.options.table_a, config.sim.options.table_b, config.motor_rate_hz,
                       logging.get("motor"));
     FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
@@ -139,6 +139,13 @@ int run_service(const DaemonConfig& config, Signals& signals) {
 
     motor.start();
     fusion.start();
+    if (const int n = config.publish.start_after_readers; n > 0) {
+      log->info("waiting for {} reader(s) of the data topics before the sensors start (publish.start_after_readers)",
+                n);
+      while (fusion.outputs().readers() < static_cast<std::uint32_t>(n) && signals.terminate.load() == 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      log->info("{} reader(s) matched: the sensors start", fusion.outputs().readers());
+    }
     sensors.start();
 
     const double stall_s = config.watchdog_stall_s;

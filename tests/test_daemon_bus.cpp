@@ -39,15 +39,15 @@ std::string raw_command(const bus::BusOptions& o, const std::string& client, con
   bus::CommandDomain cmd(o);
   bus::Writer<twinspin_bus_Command> w(cmd.participant(), cmd.command, bus::kCommandQos);
   bus::Reader<twinspin_bus_CommandReply> r(cmd.participant(), cmd.reply, bus::kCommandQos);
-  if (!eventually(10.0, [&] { return w.matched() > 0 && r.matched() > 0; })) return "";
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Commands and replies are transient-local: matched on this side is enough.
+  if (!eventually(30.0, [&] { return w.matched() > 0 && r.matched() > 0; })) return "";
   twinspin_bus_Command c{};
   c.request_id = 4242;
   c.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast): C type
   c.name = const_cast<char*>(name.c_str());      // NOLINT(cppcoreguidelines-pro-type-const-cast): C type
   w.write(c);
   std::string reason;
-  eventually(5.0, [&] {
+  eventually(30.0, [&] {
     r.take([&](const twinspin_bus_CommandReply& rep) {
       if (rep.request_id != 4242) return;
       accepted = rep.accepted;
@@ -69,17 +69,16 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
                                            {R"(duration_s: \d+)", "duration_s: 100000"},
                                            {R"(still_s: \d+)", "still_s: 30"},
                                            {R"(attitude_hz: \d+)", "attitude_hz: 10"},
-                                           {R"(samples: true)", "samples: false"}});
+                                           {R"(samples: true)", "samples: false"},
+                                           {R"(start_after_readers: \d+)", "start_after_readers: 1"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
 
-  // WHEN a subscriber process listens and the daemon runs
-  twinspin::testing::Child echo({tool_path("twinspinctl").string(), "--config", config, "--timeout", "30", "echo",
-                                 "attitude", "--json", "--count", "400"},
-                                path("echo.out"), path("echo.err"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // WHEN a subscriber process listens and the daemon runs (its sensors start once the
+  // subscriber's reader is matched)
+  twinspin::testing::Child echo = this->echo(config, "attitude", "echo", {"--count", "400"});
   start_daemon(config);
-  ASSERT_TRUE(daemon_ready(10.0)) << daemon_log();
-  ASSERT_EQ(echo.wait(60.0), 0) << slurp(path("echo.err"));
+  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
+  ASSERT_EQ(echo.wait(120.0), 0) << slurp(path("echo.err"));
 
   // THEN the daemon's writers are on shared memory, its command entities are not
   const std::string log = daemon_log();
@@ -128,16 +127,22 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
 
 TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStopsTheTables) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
-  // GIVEN the paper scenario at 5x real time: levelling until 10 s, still until 60 s
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 5"},
-                                           {R"(duration_s: \d+)", "duration_s: 2000"},
-                                           {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}});
+  // GIVEN a still vehicle at 5x real time, the alignment ending only on command (every
+  // refusal below is then a state of the daemon, not a moment of the clock; the refusals
+  // of a moving vehicle are checked in process, DaemonModes in test_daemon_core), fixes
+  // accepted up to 30 s old (a busy machine may hold up the program that writes them)
+  const std::string config =
+      write_config({{R"(time_scale: \S+)", "time_scale: 5"},
+                    {R"(duration_s: \d+)", "duration_s: 5000"},
+                    {R"(scenario: \S+)", "scenario: still"},
+                    {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
+                    {R"(gnss_timeout_s: \S+)", "gnss_timeout_s: 30"},
+                    {R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  const auto t0 = std::chrono::steady_clock::now();
   start_daemon(config);
-  // THEN it is up within seconds, on UDP, with a warning
-  ASSERT_TRUE(daemon_ready(5.0)) << daemon_log();
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  // THEN it is up on UDP with a warning, well before the 60 s that Cyclone would block
+  // for with shared memory on and no RouDi
+  ASSERT_TRUE(daemon_ready(30.0)) << daemon_log();
   EXPECT_NE(daemon_log().find("RouDi is not running"), std::string::npos) << daemon_log();
   EXPECT_NE(daemon_log().find(prefix_ + "attitude: udp"), std::string::npos) << daemon_log();
 
@@ -149,12 +154,14 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
       return json_text(out, "mode") == mode;
     });
   };
-  // WHEN GNSS-aided is asked for during levelling: refused with the reason
+  // WHEN GNSS-aided is asked for during the alignment: refused with the reason
   EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1) << out << err;
   EXPECT_NE(err.find("refused: alignment not finished"), std::string::npos) << err;
-  // Levelling ends: autonomous
-  ASSERT_TRUE(attitude_mode_becomes("autonomous", 20.0)) << out << err;
+  // The alignment ends on command once the levelling time is in: autonomous
+  ASSERT_TRUE(eventually(60.0, [&] { return ctl(config, "mode autonomous", out, err) == 0; })) << out << err;
+  ASSERT_TRUE(attitude_mode_becomes("autonomous", 30.0)) << out << err;
   EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
+  EXPECT_NE(out.find("already autonomous"), std::string::npos) << out;
   EXPECT_EQ(ctl(config, "mode gnss-aided", out, err), 1);
   EXPECT_NE(err.find("no GNSS fix"), std::string::npos) << err;
 
@@ -171,16 +178,16 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
         f.sigma_velocity_mps = 0.1;
         f.sigma_position_m = 2.0;
         w.write(f);
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the fixes' rate (20 Hz), not a wait
       }
     });
-    const bool accepted = eventually(10.0, [&] { return ctl(config, "mode gnss-aided", out, err) == 0; });
+    const bool accepted = eventually(60.0, [&] { return ctl(config, "mode gnss-aided", out, err) == 0; });
     EXPECT_TRUE(accepted) << out << err;
     EXPECT_NE(out.find("the fixes go to the estimator"), std::string::npos) << out;
     // ... the estimator fuses them (the published mode is its own) ...
-    EXPECT_TRUE(attitude_mode_becomes("gnss_aided", 10.0)) << out << err;
+    EXPECT_TRUE(attitude_mode_becomes("gnss_aided", 30.0)) << out << err;
     EXPECT_EQ(ctl(config, "mode autonomous", out, err), 0) << out << err;
-    EXPECT_NE(out.find("left gnss_aided"), std::string::npos) << out;
+    EXPECT_NE(out.find("left gnss_aided"), std::string::npos) << out << daemon_log();
     stop.store(true);
     gnss.join();
   }
@@ -194,37 +201,27 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   EXPECT_NE(raw_command(c.dds, "", "mode.autonomous", accepted).find("malformed"), std::string::npos);
   EXPECT_FALSE(accepted);
 
-  // Re-alignment while still is accepted ...
+  // Re-alignment while still is accepted: the attitude levels again, and ends on command
   EXPECT_EQ(ctl(config, "mode alignment --heading-deg 0", out, err), 0) << out << err;
-  // ... and refused once the vehicle moves (the paper motion starts at 60 s)
-  ASSERT_TRUE(eventually(30.0,
-                         [&] {
-                           ctl(config, "echo attitude --json --count 1", out, err);
-                           return twinspin::testing::json_value(out, "t") > 66.0;
-                         }))
-      << out << err;
-  EXPECT_EQ(ctl(config, "mode alignment", out, err), 1);
-  EXPECT_NE(err.find("moving"), std::string::npos) << err;
+  EXPECT_TRUE(attitude_mode_becomes("alignment", 30.0)) << out << err;
+  ASSERT_TRUE(eventually(60.0, [&] { return ctl(config, "mode autonomous", out, err) == 0; })) << out << err;
 
   // SIGHUP reopens the log with the file's level
   ASSERT_EQ(::kill(daemon_.pid(), SIGHUP), 0);
-  EXPECT_TRUE(eventually(5.0, [&] {
-    return daemon_log().find("SIGHUP: log reopened, level info") != std::string::npos;
-  })) << daemon_log();
+  EXPECT_TRUE(daemon_logged("SIGHUP: log reopened, level info", 30.0)) << daemon_log();
 
   // WHEN SIGTERM arrives while a subscriber watches the health
-  twinspin::testing::Child health(
-      {tool_path("twinspinctl").string(), "--config", config, "--timeout", "10", "echo", "health", "--json"},
-      path("health.out"), path("health.err"));
-  ASSERT_TRUE(eventually(10.0, [&] { return !slurp(path("health.out")).empty(); }));
-  // THEN the tables stop, the daemon exits 0 and its last Health says so
-  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
+  twinspin::testing::Child health = echo(config, "health", "health");
+  ASSERT_TRUE(eventually(60.0, [&] { return !slurp(path("health.out")).empty(); }));
+  // THEN the tables stop, the daemon exits 0 and its last Health, written on the way out,
+  // says so
+  EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
   EXPECT_NE(daemon_log().find("motor: tables stopped"), std::string::npos) << daemon_log();
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  health.stop(5.0);
-  const auto health_lines = lines_of(slurp(path("health.out")));
-  ASSERT_FALSE(health_lines.empty());
-  EXPECT_NE(health_lines.back().find(R"("motor": {"state": "stopped")"), std::string::npos) << health_lines.back();
+  EXPECT_TRUE(eventually(30.0, [&] {
+    const auto lines = lines_of(slurp(path("health.out")));
+    return !lines.empty() && lines.back().find(R"("motor": {"state": "stopped")") != std::string::npos;
+  })) << slurp(path("health.out"));
+  health.stop(10.0);
 
   // AND without a daemon twinspinctl gives up with exit code 2
   EXPECT_EQ(ctl(config, "--timeout 1 mode autonomous", out, err), 2);
@@ -233,23 +230,31 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
 
 TEST_F(DaemonBus, ImuADropoutOnTheBusAttitudeContinuesHealthShowsItFilterResumes) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
-  // GIVEN IMU A missing from 15 s to 25 s of simulated time, at 10x real time, Health at 10 Hz
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 10"},
-                                           {R"(duration_s: \d+)", "duration_s: 2000"},
+  // GIVEN IMU A missing from 15 s to 25 s of simulated time, 35 s of data at 5x real time,
+  // Health at 10 Hz, and the sensors held until both subscribers below are matched
+  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 5"},
+                                           {R"(duration_s: \d+)", "duration_s: 35"},
                                            {R"(dropouts: \[\])", "dropouts: [{imu: a, from_s: 15, duration_s: 10}]"},
                                            {R"(health_hz: \d+)", "health_hz: 10"},
-                                           {R"(attitude_hz: \d+)", "attitude_hz: 20"}});
-  twinspin::testing::Child health({tool_path("twinspinctl").string(), "--config", config, "--timeout", "20", "echo",
-                                   "health", "--json", "--count", "45"},
-                                  path("health.out"), path("health.err"));
-  twinspin::testing::Child attitude({tool_path("twinspinctl").string(), "--config", config, "--timeout", "20", "echo",
-                                     "attitude", "--json", "--count", "700"},
-                                    path("attitude.out"), path("attitude.err"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+                                           {R"(attitude_hz: \d+)", "attitude_hz: 20"},
+                                           {R"(start_after_readers: \d+)", "start_after_readers: 2"}});
+  twinspin::testing::Child health = echo(config, "health", "health");
+  twinspin::testing::Child attitude = echo(config, "attitude", "attitude");
+  // WHEN the daemon runs to the end of its data
   start_daemon(config);
-  ASSERT_TRUE(daemon_ready(5.0)) << daemon_log();
-  ASSERT_EQ(health.wait(30.0), 0) << slurp(path("health.err"));
-  ASSERT_EQ(attitude.wait(30.0), 0) << slurp(path("attitude.err"));
+  ASSERT_EQ(daemon_.wait(180.0), 0) << daemon_log();
+  // (the last attitude is at 34.95 s, the last Health written at shutdown: the subscribers
+  // end once they have arrived)
+  for (const char* name : {"attitude", "health"}) {
+    EXPECT_TRUE(eventually(30.0,
+                           [&] {
+                             const auto lines = lines_of(slurp(path(std::string(name) + ".out")));
+                             return !lines.empty() && twinspin::testing::json_value(lines.back(), "t") > 34.9;
+                           }))
+        << name << ": " << slurp(path(std::string(name) + ".err"));
+  }
+  attitude.stop(10.0);
+  health.stop(10.0);
   // THEN the attitude kept coming through the gap at its rate (20 Hz: 200 in 10 s)
   std::size_t in_gap = 0;
   for (const auto& line : lines_of(slurp(path("attitude.out")))) {
@@ -280,5 +285,4 @@ TEST_F(DaemonBus, ImuADropoutOnTheBusAttitudeContinuesHealthShowsItFilterResumes
   EXPECT_TRUE(ok_after);
   EXPECT_LT(pseudo_in_gap_last - pseudo_in_gap_first, 50.0);
   EXPECT_GT(pseudo_end - pseudo_after, 500.0);
-  EXPECT_EQ(daemon_.stop(10.0), 0) << daemon_log();
 }

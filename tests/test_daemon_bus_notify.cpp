@@ -71,7 +71,7 @@ TEST_F(DaemonNotify, ReadyStatusWatchdogAndStopping) {
   unsetenv("WATCHDOG_USEC");
   std::vector<std::string> msgs;
   // Levelling (10 s simulated) ends after ~1 s at 10x: mode autonomous.
-  const bool seen = twinspin::testing::eventually(10.0, [&] {
+  const bool seen = twinspin::testing::eventually(60.0, [&] {
     sock.drain(msgs);
     return any_contains(msgs, "STATUS=mode autonomous");
   });

@@ -158,7 +158,7 @@ class DaemonState : public twinspin::testing::DaemonTest {
 TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
   // GIVEN a first run of 300 s of still data (virtual clock), no state file yet
   const std::string first = config(300, "0");
-  ASSERT_EQ(run_to_end(first, 30.0), 0) << daemon_log();
+  ASSERT_EQ(run_to_end(first, 180.0), 0) << daemon_log();
   EXPECT_NE(daemon_log().find("no state file"), std::string::npos) << daemon_log();
   EXPECT_NE(daemon_log().find("state: saved at shutdown to " + path("learned.yaml")), std::string::npos)
       << daemon_log();
@@ -169,15 +169,17 @@ TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
   const double learnt_sigma = std::sqrt(saved.state->prior.P.diagonal().segment<3>(state::kEpsA).maxCoeff());
   EXPECT_LT(learnt_sigma, 0.3 * table1) << learnt_sigma / kDph << " deg/h vs Table 1 " << table1 / kDph;
 
-  // WHEN the daemon starts again (20x real time, a subscriber on the estimates)
-  const std::string second = config(40, "20");
-  twinspin::testing::Child echo({tool_path("twinspinctl").string(), "--config", second, "--timeout", "20", "echo",
-                                 "estimates", "--json", "--count", "40"},
-                                path("echo.out"), path("echo.err"));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // WHEN the daemon starts again (12 s of data at 2x real time) with a subscriber on the
+  // estimates, its sensors held until the subscriber is matched
+  const std::string second = config(12, "2", {{R"(start_after_readers: \d+)", "start_after_readers: 1"}});
+  twinspin::testing::Child echo = this->echo(second, "estimates", "echo");
   start_daemon(second);
-  ASSERT_EQ(echo.wait(20.0), 0) << slurp(path("echo.err"));
-  EXPECT_EQ(daemon_.wait(20.0), 0) << daemon_log();
+  EXPECT_EQ(daemon_.wait(120.0), 0) << daemon_log();
+  EXPECT_TRUE(eventually(30.0, [&] {
+    const auto lines = lines_of(slurp(path("echo.out")));
+    return !lines.empty() && twinspin::testing::json_value(lines.back(), "t") > 11.8;
+  })) << slurp(path("echo.err"));
+  echo.stop(10.0);
   // THEN the log says the prior was loaded ...
   EXPECT_NE(daemon_log().find("state: prior loaded from " + path("learned.yaml")), std::string::npos) << daemon_log();
   // ... and the gyro bias sigmas start near the learnt ones, far below Table 1's
@@ -217,7 +219,7 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
     if (k.flip) text[text.find("x: [") + 6] ^= 0x04;
     std::ofstream(file, std::ios::trunc) << text;
     // WHEN the daemon starts with it
-    ASSERT_EQ(run_to_end(cfg, 30.0), 0) << k.name << "\n" << daemon_log();
+    ASSERT_EQ(run_to_end(cfg, 120.0), 0) << k.name << "\n" << daemon_log();
     // THEN a warning with the reason, a Table 1 start, a normal run that saves a good file
     const std::string log = daemon_log();
     EXPECT_NE(log.find("warning state: prior ignored: "), std::string::npos) << k.name << "\n" << log;
@@ -235,7 +237,7 @@ TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWa
   const std::string cfg =
       config(3000, "20", {{R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
   start_daemon(cfg);
-  ASSERT_TRUE(daemon_ready(10.0)) << daemon_log();
+  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   std::string out, err;
   // WHEN a run is asked for during the alignment: refused with the reason
   EXPECT_EQ(ctl(cfg, "calibrate encoders", out, err), 1) << out << err;
@@ -244,21 +246,22 @@ TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWa
   EXPECT_EQ(ctl(cfg, "calibrate encoders --duration-s 10 --rate-dps 36", out, err), 1) << out << err;
   EXPECT_NE(err.find("1 revolutions; the fit needs at least 5"), std::string::npos) << err;
   // AND the alignment ended on command (accepted once the levelling time is in)
-  ASSERT_TRUE(eventually(20.0, [&] { return ctl(cfg, "mode autonomous", out, err) == 0; })) << out << err;
-  ASSERT_TRUE(eventually(20.0,
+  ASSERT_TRUE(eventually(60.0, [&] { return ctl(cfg, "mode autonomous", out, err) == 0; })) << out << err;
+  ASSERT_TRUE(eventually(60.0,
                          [&] {
                            ctl(cfg, "echo attitude --json --count 1", out, err);
                            return out.find("\"mode\": \"autonomous\"") != std::string::npos;
                          }))
       << out << err;
   // THEN after it: 60 s at 36 deg/s run to the end, with the progress shown
-  EXPECT_EQ(ctl(cfg, "--timeout 10 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err), 0)
+  EXPECT_EQ(ctl(cfg, "--timeout 30 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err), 0)
       << out << err << daemon_log();
   EXPECT_NE(out.find("accepted: encoder calibration started"), std::string::npos) << out;
   EXPECT_NE(out.find("encoders running"), std::string::npos) << out;
   EXPECT_NE(out.find("encoders done: fit residual RMS"), std::string::npos) << out;
-  EXPECT_NE(daemon_log().find("table law: constant rate 36 deg/s"), std::string::npos) << daemon_log();
-  EXPECT_NE(daemon_log().find("table law: modulation"), std::string::npos) << daemon_log();
+  EXPECT_TRUE(daemon_logged("table law: constant rate 36 deg/s", 30.0)) << daemon_log();
+  // (the motor thread writes this line when it applies the law, after the reply)
+  EXPECT_TRUE(daemon_logged("table law: modulation", 30.0)) << daemon_log();
   EXPECT_EQ(ctl(cfg, "status", out, err), 0) << err;
   EXPECT_NE(out.find("calibrate  encoders done"), std::string::npos) << out;
   EXPECT_NE(out.find("state      prior no file"), std::string::npos) << out;

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "daemon/bus/domains.h"
+#include "tests/support/eventually.h"
 #include "tests/support/tool_runner.h"
 
 using namespace twinspin;
@@ -82,10 +83,10 @@ TEST(Transport, WriterAndReaderMatchOverUdpAndErrorsNameTheTopic) {
   h.seq = 7;
   w.write(h);
   std::uint64_t got = 0;
-  for (int i = 0; i < 200 && got == 0; ++i) {
+  twinspin::testing::eventually(30.0, [&] {
     r.take([&](const twinspin_bus_Health& m) { got = m.seq; });
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+    return got != 0;
+  });
   EXPECT_EQ(got, 7u);
   // An invalid topic name: the error names the call, the topic and the type.
   try {

@@ -157,7 +157,7 @@ template <class T>
 int echo_topic(const bus::BusOptions& o, const bus::Topic bus::DataDomain::*topic, bool json, long count,
                double timeout_s, std::string (*text)(const T&)) {
   auto data = open_data(o);
-  bus::Reader<T> reader(data->participant(), (*data).*topic, bus::kStreamQos);
+  bus::Reader<T> reader(data->participant(), (*data).*topic, bus::kStreamRecordQos);
   long n = 0;
   const bool got = receive(reader, data->participant(), timeout_s, [&](const T& m) {
     std::printf("%s\n", json ? bus::to_json(m).c_str() : text(m).c_str());
@@ -194,8 +194,8 @@ int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeo
                  o.command_domain_id, cmd.names.command.c_str(), timeout_s);
     return kExitNoDaemon;
   }
-  // Both sides must have discovered each other before a volatile reply can arrive.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // Commands and replies are transient-local (bus::kCommandQos): the daemon's side of the
+  // discovery may still be under way; its reader and writer catch up with both.
   char host[64] = "host";
   gethostname(host, sizeof host - 1);
   const std::string client = fmt::format("twinspinctl@{}:{}", host, getpid());

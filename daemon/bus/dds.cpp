@@ -18,7 +18,7 @@ class Qos {
     if (qos_ == nullptr) throw DdsError("dds_create_qos: out of memory");
     dds_qset_reliability(qos_, spec.reliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT, DDS_MSECS(100));
     dds_qset_history(qos_, DDS_HISTORY_KEEP_LAST, spec.depth);
-    dds_qset_durability(qos_, DDS_DURABILITY_VOLATILE);
+    dds_qset_durability(qos_, spec.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   }
   ~Qos() { dds_delete_qos(qos_); }
   Qos(const Qos&) = delete;

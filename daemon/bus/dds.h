@@ -52,11 +52,13 @@ class Entity {
   dds_entity_t handle_ = 0;
 };
 
-/// The QoS of every reader and writer of the bus: KEEP_LAST `depth`, VOLATILE, reliable
-/// or best effort. (Shared memory needs KEEP_LAST and VOLATILE; see cyclonedds.md.)
+/// The QoS of every reader and writer of the bus: KEEP_LAST `depth`, reliable or best
+/// effort, VOLATILE or TRANSIENT_LOCAL (a reader that matches late still gets the writer's
+/// last `depth` samples). Shared memory needs KEEP_LAST and VOLATILE; see cyclonedds.md.
 struct QosSpec {
   bool reliable = true;
   std::int32_t depth = 1;
+  bool transient_local = false;
 };
 
 /// A domain created with an explicit XML configuration (instead of CYCLONEDDS_URI).

@@ -26,9 +26,16 @@ struct TopicNames {
 };
 
 /// Streams: reliable, KEEP_LAST 16, volatile (shared memory allowed; the reader's depth
-/// is its iceoryx queue). Commands: reliable, KEEP_LAST 16, volatile.
+/// is its iceoryx queue).
 inline constexpr QosSpec kStreamQos{true, 16};
-inline constexpr QosSpec kCommandQos{true, 16};
+/// A subscriber that must not lose messages while it is briefly descheduled (twinspinctl
+/// echo): the same stream QoS with a deeper reader history (256 attitudes = 2.56 s at
+/// 100 Hz; iceoryx 2.0's largest subscriber queue is 256).
+inline constexpr QosSpec kStreamRecordQos{true, 256};
+/// Commands and replies: reliable, KEEP_LAST 16, transient-local, so that neither side's
+/// discovery of the other has to be complete before a request or its reply is written:
+/// a reader that matches late still receives them (never over shared memory).
+inline constexpr QosSpec kCommandQos{true, 16, true};
 
 std::uint8_t to_bus(Mode m);
 std::string_view mode_text(std::uint8_t m);

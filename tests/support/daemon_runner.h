@@ -21,6 +21,7 @@
 #include <sys/statvfs.h>
 
 #include "daemon/bus/transport.h"
+#include "tests/support/eventually.h"
 #include "tests/support/tool_runner.h"
 #include "tools/lib/child_process.h"
 
@@ -31,17 +32,6 @@
 namespace twinspin::testing {
 
 using tools::Child;
-
-/// Polls until pred() or the timeout; true when pred() became true.
-template <class Pred>
-bool eventually(double timeout_s, Pred&& pred) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (std::chrono::steady_clock::now() < until) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return pred();
-}
 
 /// Fixture: a temp dir (ToolTest), the test's own domain ids and prefix, RouDi and
 /// twinspind on demand.
@@ -103,14 +93,25 @@ class DaemonTest : public ToolTest {
   }
   std::string daemon_log() const { return slurp(path("daemon.err")); }
   /// Waits until the daemon logged "ready".
-  bool daemon_ready(double timeout_s) {
-    return eventually(timeout_s,
-                      [&] { return daemon_log().find("ready: sensors and filter running") != std::string::npos; });
-  }
+  bool daemon_ready(double timeout_s) { return daemon_logged("ready: sensors and filter running", timeout_s); }
 
-  /// twinspinctl with the config; exit code, stdout, stderr.
+  /// twinspinctl with the config; exit code, stdout, stderr. Without a --timeout in `args`
+  /// it waits up to 30 s for the daemon (a busy machine may need more than the default 5).
   int ctl(const std::string& config, const std::string& args, std::string& out, std::string& err) const {
-    return run("twinspinctl", fmt::format("--config '{}' {}", config, args), out, err);
+    const char* timeout = args.find("--timeout") == std::string::npos ? "--timeout 30 " : "";
+    return run("twinspinctl", fmt::format("--config '{}' {}{}", config, timeout, args), out, err);
+  }
+  /// `twinspinctl echo TOPIC --json [more]` as a child process writing to NAME.out/.err.
+  Child echo(const std::string& config, const std::string& topic, const std::string& name,
+             const std::vector<std::string>& more = {}) const {
+    std::vector<std::string> argv = {
+        tool_path("twinspinctl").string(), "--config", config, "--timeout", "60", "echo", topic, "--json"};
+    argv.insert(argv.end(), more.begin(), more.end());
+    return Child(argv, path(name + ".out"), path(name + ".err"));
+  }
+  /// Waits until the daemon's log contains `text`.
+  bool daemon_logged(const std::string& text, double timeout_s) {
+    return eventually(timeout_s, [&] { return daemon_log().find(text) != std::string::npos; });
   }
 
   int domain_ = 0;
