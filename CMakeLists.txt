@@ -35,6 +35,7 @@ find_package(CycloneDDS 0.10 REQUIRED)  # brings idlc_generate(); the generated 
 add_subdirectory(fusion)
 add_subdirectory(motor)
 add_subdirectory(sensors)
+add_subdirectory(config)
 add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(daemon)

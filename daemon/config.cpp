@@ -5,12 +5,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "config/yaml_fields.h"
 #include "fusion/encoder_calibration.h"
-#include "tools/lib/yaml_fields.h"
 
 namespace twinspin::daemon {
 
-using namespace tools::yaml;
+using namespace config::yaml;
 
 namespace {
 
@@ -174,7 +174,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                 {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk, true); }},
                  {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
          }},
-        {"estimator", [&](auto& n, auto& k) { c.estimator = tools::parse_estimator_node(n, file, k, c.estimator); }},
+        {"estimator", [&](auto& n, auto& k) { c.estimator = config::parse_estimator_node(n, file, k, c.estimator); }},
         {"publish",
          [&](auto& n, auto& k) {
            walk(file, n, k,
@@ -280,7 +280,7 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("replay.file = {}", c.replay.file));
     out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));
   }
-  for (const auto& line : tools::describe(c.estimator)) out.push_back("estimator." + line);
+  for (const auto& line : config::describe(c.estimator)) out.push_back("estimator." + line);
   out.push_back(fmt::format("publish.attitude_hz = {:.4g} Hz", c.publish.attitude_hz));
   out.push_back(fmt::format("publish.estimates_hz = {:.4g} Hz", c.publish.estimates_hz));
   out.push_back(fmt::format("publish.health_hz = {:.4g} Hz", c.publish.health_hz));

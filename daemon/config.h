@@ -1,7 +1,7 @@
 // The daemon's configuration: one YAML file (config/sim.yaml, config/twinspin.yaml),
 // every key checked (unknown key, wrong type, out of range -> ConfigError naming file,
 // line and key). The estimator's options are the `estimator:` section, read by the same
-// loader as config/estimator.yaml (tools/lib/estimator_config.h).
+// loader as config/estimator.yaml (config/estimator_config.h).
 #pragma once
 
 #include <cstddef>
@@ -9,15 +9,15 @@
 #include <string>
 #include <vector>
 
+#include "config/estimator_config.h"  // ConfigError
 #include "daemon/bus/domains.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
-#include "tools/lib/estimator_config.h"  // ConfigError
 
 namespace twinspin::daemon {
 
-using tools::ConfigError;
+using config::ConfigError;
 
 enum class SensorBackendKind { kSim, kReplay, kHardware };
 enum class MotorBackendKind { kSim, kNone, kHardware };

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include "config/estimator_config.h"
 #include "fusion/error_filter_options.h"
 #include "tests/support/tool_runner.h"
-#include "tools/lib/estimator_config.h"
 
 namespace twinspin {
 namespace {
@@ -39,11 +39,13 @@ TEST_F(CalibrateTool, TablesOfAConstantRateRunAreReadBackByTheConfig) {
   ASSERT_FALSE(HasFatalFailure());
   // WHEN it is calibrated
   std::string out, err;
-  ASSERT_EQ(run("twinspin-calibrate", "encoders " + path("cal.samples.csv") + " -o " + path("enc.yaml") + " --json", out, err), 0)
+  ASSERT_EQ(run("twinspin-calibrate", "encoders " + path("cal.samples.csv") + " -o " + path("enc.yaml") + " --json",
+                out, err),
+            0)
       << err;
   EXPECT_NEAR(testing::json_value(out, "revolutions"), 20.0, 0.1) << out;
   // THEN the tables in the file load as the estimator's corrections and match the error
-  const EstimatorOptions o = tools::load_estimator_config(path("enc.yaml"));
+  const EstimatorOptions o = config::load_estimator_config(path("enc.yaml"));
   for (const EncoderCorrection* c : {&o.encoder_a, &o.encoder_b}) {
     ASSERT_EQ(c->size(), 4u);
     for (double phi : {0.0, 0.7, 2.0, -2.5}) {
@@ -58,7 +60,8 @@ TEST_F(CalibrateTool, StoppedTablesAreRefusedWithTheReason) {
   simulate("still", "stopped");
   ASSERT_FALSE(HasFatalFailure());
   std::string out, err;
-  EXPECT_EQ(run("twinspin-calibrate", "encoders " + path("still.samples.csv") + " -o " + path("enc.yaml"), out, err), 1);
+  EXPECT_EQ(run("twinspin-calibrate", "encoders " + path("still.samples.csv") + " -o " + path("enc.yaml"), out, err),
+            1);
   EXPECT_NE(err.find("turned too little"), std::string::npos) << err;
   EXPECT_EQ(run("twinspin-calibrate", "encoders " + path("missing.csv"), out, err), 2);
 }

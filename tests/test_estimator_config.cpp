@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/lib/estimator_config.h"
+#include "config/estimator_config.h"
 
-namespace twinspin::tools {
+namespace twinspin::config {
 namespace {
 
 std::string error_of(const std::string& yaml) {
@@ -126,4 +126,4 @@ TEST(EstimatorConfig, GnssKeysAreReadAndChecked) {
 }
 
 }  // namespace
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -8,9 +8,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/lib/hardware_config.h"
+#include "config/hardware_config.h"
 
-namespace twinspin::tools {
+namespace twinspin::config {
 namespace {
 
 constexpr double kDegree = std::numbers::pi / 180.0;
@@ -124,4 +124,4 @@ TEST(AxisRemap, TheTwentyFourProperRotations) {
 }
 
 }  // namespace
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -17,12 +17,12 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "config/estimator_config.h"
 #include "fusion/encoder_calibration.h"
 #include "fusion/error_filter_options.h"
 #include "fusion/temperature_calibration.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/samples_csv.h"
-#include "tools/lib/estimator_config.h"
 #include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
@@ -112,7 +112,7 @@ int run_temperature(const std::string& samples_path, const std::string& output_p
   EstimatorOptions options;
   TemperatureRegression reg_a, reg_b;
   try {
-    if (!config_path.empty()) options = tools::load_estimator_config(config_path);
+    if (!config_path.empty()) options = config::load_estimator_config(config_path);
     reg_a = TemperatureRegression(options.temp_ref);
     reg_b = TemperatureRegression(options.temp_ref);
     csv::SamplesReader reader(samples_path);
@@ -134,7 +134,7 @@ int run_temperature(const std::string& samples_path, const std::string& output_p
   } catch (const csv::FormatError& e) {
     std::fprintf(stderr, "twinspin-calibrate: %s\n", e.what());
     return 2;
-  } catch (const tools::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "twinspin-calibrate: %s\n", e.what());
     return 2;
   }

@@ -14,8 +14,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "config/hardware_config.h"
 #include "tools/lib/guarded_main.h"
-#include "tools/lib/hardware_config.h"
 #include "tools/lib/hw_backend.h"
 #include "tools/lib/hwcheck.h"
 
@@ -69,8 +69,8 @@ int run(int argc, char** argv) {
 
   twinspin::hw::HardwareConfig config;
   try {
-    if (!config_path.empty()) config = twinspin::tools::load_hardware_config(config_path);
-  } catch (const twinspin::tools::ConfigError& e) {
+    if (!config_path.empty()) config = twinspin::config::load_hardware_config(config_path);
+  } catch (const twinspin::config::ConfigError& e) {
     std::fprintf(stderr, "twinspin-hwcheck: %s\n", e.what());
     return kExitCannotOpen;
   }

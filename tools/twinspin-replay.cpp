@@ -8,11 +8,11 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "config/estimator_config.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
-#include "tools/lib/estimator_config.h"
 #include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
@@ -65,9 +65,9 @@ int run(int argc, char** argv) {
 
   EstimatorOptions options;
   try {
-    if (!config_path.empty()) options = tools::load_estimator_config(config_path);
-    if (!calibration_path.empty()) options = tools::load_estimator_config(calibration_path, options);
-  } catch (const tools::ConfigError& e) {
+    if (!config_path.empty()) options = config::load_estimator_config(config_path);
+    if (!calibration_path.empty()) options = config::load_estimator_config(calibration_path, options);
+  } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "twinspin-replay: %s\n", e.what());
     return 2;
   }

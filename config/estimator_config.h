@@ -6,14 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "config/yaml_fields.h"  // ConfigError
 #include "fusion/twin_estimator.h"
-#include "tools/lib/yaml_fields.h"  // ConfigError
 
 namespace YAML {
 class Node;
 }
 
-namespace twinspin::tools {
+namespace twinspin::config {
 
 /// Loads options from a YAML file over the defaults in `base`.
 EstimatorOptions load_estimator_config(const std::string& path, const EstimatorOptions& base = {});
@@ -28,4 +28,4 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
 /// Every resolved value with its unit, one "key = value unit" line each (for start-up logs).
 std::vector<std::string> describe(const EstimatorOptions& o);
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

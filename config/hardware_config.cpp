@@ -1,11 +1,11 @@
-#include "tools/lib/hardware_config.h"
+#include "config/hardware_config.h"
 
 #include <map>
 #include <numbers>
 
 #include <fmt/format.h>
 
-namespace twinspin::tools {
+namespace twinspin::config {
 
 namespace {
 
@@ -222,4 +222,4 @@ std::vector<std::string> describe(const hw::HardwareConfig& c) {
   return out;
 }
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "config/yaml_fields.h"
 #include "sensors/hw/hardware_config.h"
-#include "tools/lib/yaml_fields.h"
 
-namespace twinspin::tools {
+namespace twinspin::config {
 
 hw::HardwareConfig load_hardware_config(const std::string& path, const hw::HardwareConfig& base = {});
 /// The same from YAML text (`file` names it in messages).
@@ -19,4 +19,4 @@ hw::HardwareConfig parse_hardware_config(const std::string& yaml_text, const std
 /// Every resolved value with its unit, one "key = value unit" line each.
 std::vector<std::string> describe(const hw::HardwareConfig& c);
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -16,7 +16,7 @@
 #include "fusion/encoder_harmonics.h"
 #include "fusion/frames.h"
 
-namespace twinspin::tools {
+namespace twinspin::config {
 
 class ConfigError : public std::runtime_error {
  public:
@@ -57,4 +57,4 @@ YAML::Node parse(const std::string& yaml_text, const std::string& file);
 std::string read_file(const std::string& path);
 
 }  // namespace yaml
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -1,4 +1,4 @@
-#include "tools/lib/estimator_config.h"
+#include "config/estimator_config.h"
 
 #include <map>
 #include <numbers>
@@ -9,9 +9,9 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include "tools/lib/yaml_fields.h"
+#include "config/yaml_fields.h"
 
-namespace twinspin::tools {
+namespace twinspin::config {
 
 using yaml::boolean;
 using yaml::choice;
@@ -263,4 +263,4 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
   };
 }
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::config

@@ -1,4 +1,4 @@
-#include "tools/lib/yaml_fields.h"
+#include "config/yaml_fields.h"
 
 #include <cmath>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-namespace twinspin::tools::yaml {
+namespace twinspin::config::yaml {
 
 std::vector<EncoderHarmonic> harmonic_table(const std::string& file, const YAML::Node& n, const std::string& key) {
   constexpr double kDegree = 0.017453292519943295;
@@ -137,4 +137,4 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-}  // namespace twinspin::tools::yaml
+}  // namespace twinspin::config::yaml
