@@ -15,8 +15,8 @@
 #include <CLI/CLI.hpp>
 
 #include "config/hardware_config.h"
+#include "sensors/hw/hw_backend.h"
 #include "tools/lib/guarded_main.h"
-#include "tools/lib/hw_backend.h"
 #include "tools/lib/hwcheck.h"
 
 namespace {
@@ -27,7 +27,7 @@ constexpr int kExitCannotOpen = 2;
 
 int run(int argc, char** argv) {
   std::string faults_help = "with --emulate: a fault to give the emulated rig (repeatable):";
-  for (const auto& f : twinspin::tools::emulated_faults()) faults_help += " " + f;
+  for (const auto& f : twinspin::hw::emulated_faults()) faults_help += " " + f;
   CLI::App app{
       "Checks the twinspin rig's hardware: probes IMU A and B on the I2C bus (WHO_AM_I),\n"
       "reads each for --imu-seconds (sample rate in Hz against the configured rate, |acc| in\n"
@@ -46,7 +46,7 @@ int run(int argc, char** argv) {
   app.add_option("--config", config_path, "hardware configuration (config/hardware.yaml); default: built-in wiring")
       ->check(CLI::ExistingFile);
   app.add_flag("--emulate", emulate, "check the emulated rig instead of the hardware");
-  app.add_option("--emulate-fault", faults, faults_help)->check(CLI::IsMember(twinspin::tools::emulated_faults()));
+  app.add_option("--emulate-fault", faults, faults_help)->check(CLI::IsMember(twinspin::hw::emulated_faults()));
   app.add_option("--imu-seconds", o.imu_seconds, "seconds of IMU data to read, s")->check(CLI::Range(0.1, 600.0));
   app.add_option("--revolution-seconds", o.revolution_seconds, "time for each table's revolution, s")
       ->check(CLI::Range(0.5, 600.0));
@@ -74,10 +74,10 @@ int run(int argc, char** argv) {
     std::fprintf(stderr, "twinspin-hwcheck: %s\n", e.what());
     return kExitCannotOpen;
   }
-  std::unique_ptr<twinspin::tools::HwBackend> hw;
+  std::unique_ptr<twinspin::hw::HwBackend> hw;
   try {
-    hw = emulate ? twinspin::tools::open_emulated(config, std::set<std::string>(faults.begin(), faults.end()))
-                 : twinspin::tools::open_rig(config);
+    hw = emulate ? twinspin::hw::open_emulated(config, std::set<std::string>(faults.begin(), faults.end()))
+                 : twinspin::hw::open_rig(config);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "twinspin-hwcheck: cannot open the hardware: %s\n", e.what());
     return kExitCannotOpen;

@@ -25,7 +25,7 @@ struct ImuRun {
   double t_first = 0.0, t_last = 0.0;
 };
 
-void check_imus(HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& o,
+void check_imus(hw::HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& o,
                 std::vector<CheckItem>& items) {
   std::array<const hw::ImuConfig*, 2> cfg = {&config.imu_a, &config.imu_b};
   std::array<std::unique_ptr<hw::Mpu6050Driver>, 2> drv;
@@ -102,8 +102,8 @@ void drain(hw::EdgeEventSource& src, hw::QuadratureDecoder& dec) {
   }
 }
 
-void check_table(HwBackend& hw, int i, const hw::TableConfig& t, const hw::EncoderConfig& e, const HwCheckOptions& o,
-                 std::vector<CheckItem>& items) {
+void check_table(hw::HwBackend& hw, int i, const hw::TableConfig& t, const hw::EncoderConfig& e,
+                 const HwCheckOptions& o, std::vector<CheckItem>& items) {
   const std::string name = t.controller.name;
   hw::QuadratureOptions qo = e.decoder;
   qo.zero_at_index = false;  // counts from the start of the revolution
@@ -168,7 +168,7 @@ std::string json_escape(const std::string& s) {
 
 }  // namespace
 
-std::vector<CheckItem> run_hwcheck(HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& options) {
+std::vector<CheckItem> run_hwcheck(hw::HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& options) {
   std::vector<CheckItem> items;
   if (options.imus) check_imus(hw, config, options, items);
   if (options.tables) {

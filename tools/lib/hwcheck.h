@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "sensors/hw/hardware_config.h"
-#include "tools/lib/hw_backend.h"
+#include "sensors/hw/hw_backend.h"
 
 namespace twinspin::tools {
 
@@ -28,7 +28,7 @@ struct HwCheckOptions {
   double max_gyro_offset_dps = 20.0;      // zero-rate offset limit (product specification ±20 deg/s)
 };
 
-std::vector<CheckItem> run_hwcheck(HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& options);
+std::vector<CheckItem> run_hwcheck(hw::HwBackend& hw, const hw::HardwareConfig& config, const HwCheckOptions& options);
 
 std::string format_check_table(const std::vector<CheckItem>& items);
 std::string format_check_json(const std::vector<CheckItem>& items, const std::string& backend);

@@ -16,7 +16,7 @@
 #include "sensors/hw/hardware_config.h"
 #include "sensors/hw/i2c_bus.h"
 
-namespace twinspin::tools {
+namespace twinspin::hw {
 
 class HwBackend {
  public:
@@ -48,4 +48,4 @@ inline const std::set<std::string>& emulated_faults() {
 /// The emulated rig, still, with the given faults (names from emulated_faults()).
 std::unique_ptr<HwBackend> open_emulated(const hw::HardwareConfig& config, const std::set<std::string>& faults);
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::hw

@@ -1,4 +1,4 @@
-#include "tools/lib/hw_backend.h"
+#include "sensors/hw/hw_backend.h"
 
 #include <cmath>
 #include <numbers>
@@ -16,7 +16,7 @@
 #include "sensors/hw/linux_i2c_bus.h"
 #include "sensors/hw/mpu6050_emulator.h"
 
-namespace twinspin::tools {
+namespace twinspin::hw {
 
 namespace {
 
@@ -165,4 +165,4 @@ std::unique_ptr<HwBackend> open_emulated(const hw::HardwareConfig& config, const
   return std::make_unique<EmulatedBackend>(config, faults);
 }
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::hw
