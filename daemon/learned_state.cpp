@@ -17,14 +17,14 @@ std::string table_text(const std::vector<EncoderHarmonic>& hs) {
   return out;
 }
 
-std::uint8_t prior_code(tools::LoadFailure f) {
+std::uint8_t prior_code(LoadFailure f) {
   switch (f) {
-    case tools::LoadFailure::kNone: return twinspin_bus_PRIOR_LOADED;
-    case tools::LoadFailure::kNoFile: return twinspin_bus_PRIOR_NO_FILE;
-    case tools::LoadFailure::kCorrupt: return twinspin_bus_PRIOR_CORRUPT;
-    case tools::LoadFailure::kOtherFormat: return twinspin_bus_PRIOR_OTHER_FORMAT;
-    case tools::LoadFailure::kForeignRig: return twinspin_bus_PRIOR_FOREIGN_RIG;
-    case tools::LoadFailure::kTooOld: return twinspin_bus_PRIOR_TOO_OLD;
+    case LoadFailure::kNone: return twinspin_bus_PRIOR_LOADED;
+    case LoadFailure::kNoFile: return twinspin_bus_PRIOR_NO_FILE;
+    case LoadFailure::kCorrupt: return twinspin_bus_PRIOR_CORRUPT;
+    case LoadFailure::kOtherFormat: return twinspin_bus_PRIOR_OTHER_FORMAT;
+    case LoadFailure::kForeignRig: return twinspin_bus_PRIOR_FOREIGN_RIG;
+    case LoadFailure::kTooOld: return twinspin_bus_PRIOR_TOO_OLD;
   }
   return twinspin_bus_PRIOR_CORRUPT;
 }
@@ -52,7 +52,7 @@ std::string rig_id(const DaemonConfig& c) {
     kind = "replay";
     what = std::filesystem::absolute(c.replay.file).lexically_normal().string();
   }
-  return fmt::format("{}-{:016x}", kind, tools::fnv1a64(what));
+  return fmt::format("{}-{:016x}", kind, fnv1a64(what));
 }
 
 std::string state_path(const StateConfig& s, const char* state_directory_env, std::string& why) {
@@ -83,14 +83,13 @@ EstimatorOptions startup_options(const DaemonConfig& c, const std::string& path,
     status.text = "persistence off";
     return o;
   }
-  const tools::LoadResult r = tools::load_state(path, rig_id(c), now_unix_s, c.state.max_age_s);
+  const LoadResult r = load_state(path, rig_id(c), now_unix_s, c.state.max_age_s);
   if (!r.state) {
     status.code = prior_code(r.failure);
-    status.text =
-        r.failure == tools::LoadFailure::kNoFile ? fmt::format("no state file {} (first start)", path) : r.reason;
+    status.text = r.failure == LoadFailure::kNoFile ? fmt::format("no state file {} (first start)", path) : r.reason;
     return o;
   }
-  const tools::LearnedState& s = *r.state;
+  const LearnedState& s = *r.state;
   status.age_s = std::max(0.0, now_unix_s - s.saved_unix_s);
   const ErrorPrior old = aged(s.prior, status.age_s, theta_floor(o));
   const char* why = "";
@@ -122,8 +121,8 @@ EstimatorOptions startup_options(const DaemonConfig& c, const std::string& path,
   return o;
 }
 
-tools::LearnedState to_learned_state(const LearnedSnapshot& s, const std::string& rig, double now_unix_s) {
-  tools::LearnedState l;
+LearnedState to_learned_state(const LearnedSnapshot& s, const std::string& rig, double now_unix_s) {
+  LearnedState l;
   l.rig_id = rig;
   l.saved_unix_s = now_unix_s;
   l.prior = s.prior;
@@ -173,7 +172,7 @@ bool StateSaver::save_now(const LearnedSnapshot& s) {
 bool StateSaver::write(const LearnedSnapshot& s) {
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    tools::save_state(path_, to_learned_state(s, rig_, unix_now_s()));
+    save_state(path_, to_learned_state(s, rig_, unix_now_s()));
   } catch (const std::exception& e) {
     ++failures_;
     log_->warn("{}", e.what());

@@ -1,7 +1,7 @@
 // The daemon's persisted learned state (issue 5): what the filter has learnt about this rig
 // (the 27 states and their covariance, theta^, the accelerometer biases: fusion/error_prior.h),
 // the encoder tables of the last calibration run and the gyro temperature coefficients in
-// use, saved with tools/lib/state_file.h (YAML, format version, checksum, atomic rename)
+// use, saved with daemon/state_file.h (YAML, format version, checksum, atomic rename)
 // to the state directory — periodically and at shutdown — and loaded at the next start
 // as the filters' prior when valid. A corrupt file, one from another rig (its id: the
 // configured serial or a hash of the rig's configuration), one too old or in another
@@ -25,9 +25,9 @@
 #include <spdlog/logger.h>
 
 #include "daemon/config.h"
+#include "daemon/state_file.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_prior.h"
-#include "tools/lib/state_file.h"
 
 namespace twinspin::daemon {
 
@@ -63,7 +63,7 @@ EstimatorOptions startup_options(const DaemonConfig& c, const std::string& path,
                                  PriorStatus& status);
 
 /// The file's content for a snapshot.
-tools::LearnedState to_learned_state(const LearnedSnapshot& s, const std::string& rig, double now_unix_s);
+LearnedState to_learned_state(const LearnedSnapshot& s, const std::string& rig, double now_unix_s);
 
 /// Wall clock, s since the epoch.
 double unix_now_s();

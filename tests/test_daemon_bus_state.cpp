@@ -18,8 +18,8 @@
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "daemon/learned_state.h"
+#include "daemon/state_file.h"
 #include "tests/support/daemon_runner.h"
-#include "tools/lib/state_file.h"
 #include "twinspin.h"
 
 using namespace twinspin;
@@ -66,7 +66,7 @@ TEST(LearnedState, AValidFileBecomesTheAgedPriorAndBadOnesAreIgnoredWithTheReaso
   const std::string file = dir + "/learned.yaml";
   const double now = 1.9e9;
   const LearnedSnapshot snap = learnt(c);
-  tools::save_state(file, to_learned_state(snap, rig_id(c), now - 3600.0));
+  save_state(file, to_learned_state(snap, rig_id(c), now - 3600.0));
 
   // GIVEN a valid file an hour old: the prior, aged by theta^2 x 1 h on the biases
   PriorStatus st;
@@ -91,7 +91,7 @@ TEST(LearnedState, AValidFileBecomesTheAgedPriorAndBadOnesAreIgnoredWithTheReaso
   flipped[text.find("theta: ") + 9] ^= 0x01;
   std::string other = text.substr(0, text.rfind("checksum: "));
   other.replace(other.find("format: 1"), 9, "format: 2");
-  other += fmt::format("checksum: {:016x}\n", tools::fnv1a64(other));
+  other += fmt::format("checksum: {:016x}\n", fnv1a64(other));
   DaemonConfig foreign = c;
   foreign.sim.options.seed = 2;  // another simulated rig
   const std::vector<Case> cases = {
@@ -163,7 +163,7 @@ TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
   EXPECT_NE(daemon_log().find("state: saved at shutdown to " + path("learned.yaml")), std::string::npos)
       << daemon_log();
   const daemon::DaemonConfig c = daemon::load_daemon_config(first);
-  const tools::LoadResult saved = tools::load_state(path("learned.yaml"), rig_id(c), unix_now_s(), 3600.0);
+  const LoadResult saved = load_state(path("learned.yaml"), rig_id(c), unix_now_s(), 3600.0);
   ASSERT_TRUE(saved.state.has_value()) << saved.reason;
   const double table1 = c.estimator.filter.sigma_bias0;  // the filters' start without a prior
   const double learnt_sigma = std::sqrt(saved.state->prior.P.diagonal().segment<3>(state::kEpsA).maxCoeff());
@@ -213,7 +213,7 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
       {"old", rig_id(c), c.state.max_age_s + 3600.0, false, "s old, more than the limit"},
   };
   for (const Case& k : cases) {
-    std::string text = tools::serialise(to_learned_state(snap, k.rig, unix_now_s() - k.age_s));
+    std::string text = serialise(to_learned_state(snap, k.rig, unix_now_s() - k.age_s));
     if (k.flip) text[text.find("x: [") + 6] ^= 0x04;
     std::ofstream(file, std::ios::trunc) << text;
     // WHEN the daemon starts with it
@@ -224,7 +224,7 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
     EXPECT_NE(log.find(k.words), std::string::npos) << k.name << "\n" << log;
     EXPECT_NE(log.find("the filters start from Table 1"), std::string::npos) << k.name;
     EXPECT_NE(log.find("state: saved at shutdown"), std::string::npos) << k.name << "\n" << log;
-    const tools::LoadResult now = tools::load_state(file, rig_id(c), unix_now_s(), 3600.0);
+    const LoadResult now = load_state(file, rig_id(c), unix_now_s(), 3600.0);
     EXPECT_TRUE(now.state.has_value()) << k.name << ": " << now.reason;
   }
 }

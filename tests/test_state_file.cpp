@@ -1,4 +1,4 @@
-// The persisted learned state (tools/lib/state_file.h): round trip, and refusals —
+// The persisted learned state (daemon/state_file.h): round trip, and refusals —
 // truncated, bit-flipped, foreign, too old, missing — with a message and no crash.
 #include <filesystem>
 #include <fstream>
@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/lib/state_file.h"
+#include "daemon/state_file.h"
 
-namespace twinspin::tools {
+namespace twinspin::daemon {
 namespace {
 
 LearnedState sample_state() {
@@ -86,4 +86,4 @@ TEST(StateFile, SaveIntoAMissingDirectoryFailsWithThePath) {
 }
 
 }  // namespace
-}  // namespace twinspin::tools
+}  // namespace twinspin::daemon

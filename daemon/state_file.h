@@ -1,7 +1,6 @@
-// The daemon's learned state (issue 5, "persisted calibration"): what the filter has
-// learnt about this rig — the 27 states with their covariance, theta^, the encoder
-// tables, the accelerometer biases, the gyro temperature coefficients — saved to the
-// state directory and loaded as the filter's prior at the next start.
+// The daemon's learned state: what the filter has learnt about this rig — the 27 states
+// with their covariance, theta^, the encoder tables, the accelerometer biases, the gyro
+// temperature coefficients — saved to the state directory and loaded as the filter's prior at the next start.
 //
 // Format: a YAML text (readable with any YAML tool) whose last line is
 // `checksum: <FNV-1a 64 of every byte before that line, hex>`; `format: 1` first. Written
@@ -21,7 +20,7 @@
 #include "fusion/error_prior.h"
 #include "fusion/frames.h"
 
-namespace twinspin::tools {
+namespace twinspin::daemon {
 
 struct LearnedState {
   std::string rig_id;
@@ -58,4 +57,4 @@ LoadResult load_state(const std::string& path, const std::string& rig_id, double
 LoadResult parse_state(const std::string& text, const std::string& name, const std::string& rig_id, double now_unix_s,
                        double max_age_s);
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::daemon

@@ -1,4 +1,4 @@
-#include "tools/lib/state_file.h"
+#include "daemon/state_file.h"
 
 #include <cerrno>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
-namespace twinspin::tools {
+namespace twinspin::daemon {
 
 namespace {
 
@@ -161,4 +161,4 @@ LoadResult load_state(const std::string& path, const std::string& rig_id, double
   return parse_state(ss.str(), path, rig_id, now_unix_s, max_age_s);
 }
 
-}  // namespace twinspin::tools
+}  // namespace twinspin::daemon
