@@ -32,6 +32,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)  # brings idlc_generate(); the generated code is C
 
+add_subdirectory(common)
 add_subdirectory(fusion)
 add_subdirectory(motor)
 add_subdirectory(sensors)

@@ -13,11 +13,11 @@
 #include <fmt/format.h>
 
 #include "bench/support/simulated_runs.h"
+#include "common/guarded_main.h"
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
 #include "tests/support/consistency.h"
-#include "tools/lib/guarded_main.h"
 
 namespace twinspin {
 namespace {
@@ -281,4 +281,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("bench_accuracy", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("bench_accuracy", run, argc, argv); }

@@ -19,11 +19,11 @@
 
 #include "bench/support/simulated_runs.h"
 #include "bench/support/table.h"
+#include "common/guarded_main.h"
 #include "fusion/accel_bias_alignment.h"
 #include "fusion/attitude.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
-#include "tools/lib/guarded_main.h"
 
 namespace twinspin {
 namespace {
@@ -217,4 +217,4 @@ int run_main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("bench_alignment", run_main, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("bench_alignment", run_main, argc, argv); }

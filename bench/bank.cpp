@@ -18,10 +18,10 @@
 
 #include "bench/support/simulated_runs.h"
 #include "bench/support/table.h"
+#include "common/guarded_main.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/truth_state.h"
 #include "tests/support/consistency.h"
-#include "tools/lib/guarded_main.h"
 
 namespace twinspin {
 namespace {
@@ -298,4 +298,4 @@ int run_main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("bench_bank", run_main, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("bench_bank", run_main, argc, argv); }

@@ -17,11 +17,11 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/guarded_main.h"
 #include "daemon/backends.h"
 #include "daemon/bus/domains.h"
 #include "daemon/config.h"
 #include "tools/lib/child_process.h"
-#include "tools/lib/guarded_main.h"
 
 using namespace twinspin;
 
@@ -179,4 +179,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return tools::guarded_main("bench_daemon", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("bench_daemon", run, argc, argv); }

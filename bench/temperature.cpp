@@ -29,9 +29,9 @@
 
 #include "bench/support/simulated_runs.h"
 #include "bench/support/table.h"
+#include "common/guarded_main.h"
 #include "fusion/temperature_calibration.h"
 #include "fusion/twin_estimator.h"
-#include "tools/lib/guarded_main.h"
 
 namespace twinspin {
 namespace {
@@ -229,4 +229,4 @@ int run_main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("bench_temperature", run_main, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("bench_temperature", run_main, argc, argv); }

@@ -14,12 +14,12 @@ file(GLOB TWINSPIN_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 list(REMOVE_ITEM TWINSPIN_DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/twinspind.cpp)
 add_library(twinspin_daemon STATIC ${TWINSPIN_DAEMON_SOURCES})
 target_include_directories(twinspin_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twinspin_toolkit twinspin_config twinspin_sensors
+target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twinspin_common twinspin_config twinspin_sensors
                                              twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD
                                              Threads::Threads)
 
 add_executable(twinspind twinspind.cpp)
-target_link_libraries(twinspind PRIVATE twinspin_daemon)
+target_link_libraries(twinspind PRIVATE twinspin_daemon CLI11::CLI11)
 include(GNUInstallDirs)
 install(TARGETS twinspind RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The units expect /usr/bin and /etc/twinspin: a package maps <prefix>/etc to /etc.

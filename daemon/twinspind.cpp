@@ -3,10 +3,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/guarded_main.h"
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "daemon/service.h"
-#include "tools/lib/guarded_main.h"
 
 namespace {
 
@@ -49,4 +49,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspind", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspind", run, argc, argv); }

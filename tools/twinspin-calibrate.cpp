@@ -17,13 +17,13 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/guarded_main.h"
 #include "config/estimator_config.h"
 #include "fusion/encoder_calibration.h"
 #include "fusion/error_filter_options.h"
 #include "fusion/temperature_calibration.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/samples_csv.h"
-#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 using namespace twinspin;
@@ -204,4 +204,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-calibrate", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-calibrate", run, argc, argv); }

@@ -13,12 +13,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/guarded_main.h"
 #include "sensors/csv/csv_table.h"
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
 #include "tools/lib/evaluation.h"
-#include "tools/lib/guarded_main.h"
 
 namespace {
 
@@ -113,4 +113,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-eval", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-eval", run, argc, argv); }

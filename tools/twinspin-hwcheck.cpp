@@ -14,9 +14,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/guarded_main.h"
 #include "config/hardware_config.h"
 #include "sensors/hw/hw_backend.h"
-#include "tools/lib/guarded_main.h"
 #include "tools/lib/hwcheck.h"
 
 namespace {
@@ -93,4 +93,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-hwcheck", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-hwcheck", run, argc, argv); }

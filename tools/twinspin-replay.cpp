@@ -8,12 +8,12 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "common/guarded_main.h"
 #include "config/estimator_config.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
-#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 using namespace twinspin;
@@ -176,4 +176,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-replay", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-replay", run, argc, argv); }

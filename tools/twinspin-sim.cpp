@@ -20,6 +20,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "common/guarded_main.h"
 #include "sensors/csv/csv_table.h"
 #include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
@@ -27,7 +28,6 @@
 #include "sensors/csv/truth_yaml.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/rig_simulator.h"
-#include "tools/lib/guarded_main.h"
 #include "tools/lib/progress.h"
 
 namespace {
@@ -270,4 +270,4 @@ static int run(int argc, char** argv) {
   return kExitOk;
 }
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspin-sim", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-sim", run, argc, argv); }

@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "common/guarded_main.h"
 #include "daemon/bus/domains.h"
 #include "daemon/bus/json.h"
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "fusion/error_filter_options.h"  // kDeg
-#include "tools/lib/guarded_main.h"
 
 using namespace twinspin;
 
@@ -485,4 +485,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspinctl", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspinctl", run, argc, argv); }
