@@ -116,17 +116,6 @@ std::map<std::string, Handler> table_keys(const std::string& file, hw::TableConf
       {"enable_settle_ms",
        [&](auto& n, auto& k) { c.timing.enable_settle_s = number(file, n, k, 0.0, 1000.0) * 1e-3; }},
       {"max_step_rate_hz", [&](auto& n, auto& k) { c.timing.max_rate_steps_s = number(file, n, k, 1.0, 200000.0); }},
-      {"law",
-       [&](auto& n, auto& k) {
-         const std::string v = choice(file, n, k, {"sine", "constant_rate", "stopped"});
-         o.law.kind = v == "sine"            ? motor::ModulationLaw::Kind::kSine
-                      : v == "constant_rate" ? motor::ModulationLaw::Kind::kConstantRate
-                                             : motor::ModulationLaw::Kind::kStopped;
-       }},
-      {"amplitude_deg", [&](auto& n, auto& k) { o.law.amplitude = number(file, n, k, 0.0, 3600.0) * kDegree; }},
-      {"period_s", [&](auto& n, auto& k) { o.law.period = number(file, n, k, 0.1, 3600.0); }},
-      {"phase_deg", [&](auto& n, auto& k) { o.law.phase = number(file, n, k, -360.0, 360.0) * kDegree; }},
-      {"rate_dps", [&](auto& n, auto& k) { o.law.rate = number(file, n, k, -3600.0, 3600.0) * kDegree; }},
       {"max_rate_dps", [&](auto& n, auto& k) { o.limits.max_rate_rad_s = number(file, n, k, 0.01, 3600.0) * kDegree; }},
       {"max_accel_dps2",
        [&](auto& n, auto& k) { o.limits.max_accel_rad_s2 = number(file, n, k, 0.01, 36000.0) * kDegree; }},
@@ -209,15 +198,9 @@ std::vector<std::string> describe(const hw::HardwareConfig& c) {
         "{}: lines STEP {} DIR {} ENABLE {}{}, {:.0f} steps/rev, pulse {:.1f} us, DIR set-up {:.1f} us", o.name,
         t->lines.step, t->lines.dir, t->lines.enable, t->lines.enable_active_low ? " (active low)" : "",
         o.steps_per_rev, t->timing.min_pulse_s * 1e6, t->timing.dir_setup_s * 1e6));
-    out.push_back(
-        fmt::format("{}: law {} amplitude {:.2f} deg period {:.2f} s rate {:.2f} deg/s; limits {:.1f} deg/s, "
-                    "{:.1f} deg/s^2; stall {:.2f} deg for {:.2f} s",
-                    o.name,
-                    o.law.kind == motor::ModulationLaw::Kind::kSine           ? "sine"
-                    : o.law.kind == motor::ModulationLaw::Kind::kConstantRate ? "constant_rate"
-                                                                              : "stopped",
-                    o.law.amplitude / kDegree, o.law.period, o.law.rate / kDegree, o.limits.max_rate_rad_s / kDegree,
-                    o.limits.max_accel_rad_s2 / kDegree, o.stall_threshold_rad / kDegree, o.stall_time_s));
+    out.push_back(fmt::format("{}: limits {:.1f} deg/s, {:.1f} deg/s^2; stall {:.2f} deg for {:.2f} s", o.name,
+                              o.limits.max_rate_rad_s / kDegree, o.limits.max_accel_rad_s2 / kDegree,
+                              o.stall_threshold_rad / kDegree, o.stall_time_s));
   }
   return out;
 }

@@ -1,5 +1,5 @@
 // The hardware's YAML configuration (config/hardware.yaml): bus and GPIO wiring, IMU
-// settings and mounting, encoders, stepper timing and the tables' laws. Every key is
+// settings and mounting, encoders, stepper timing and the tables' limits. Every key is
 // checked — unknown key, wrong type or out-of-range value raises ConfigError naming file,
 // line and key — and a GPIO line used twice is refused. Degrees live only in the file.
 #pragma once

@@ -7,6 +7,19 @@ sensors:
 motor:
   backend: hardware             # the stepper drivers (issue 6); sim | none meanwhile
   rate_hz: 50                   # motor thread loop rate
+tables:                         # the modulation laws (MODEL.md §1): the motor drives them, the simulator turns by them
+  a:
+    law: sine                   # sine | constant_rate | stopped
+    amplitude_deg: 90           # phi = amplitude sin(2 pi t / period + phase)
+    period_s: 20
+    phase_deg: 0
+    rate_dps: 0                 # constant_rate only
+  b:
+    law: sine
+    amplitude_deg: 90
+    period_s: 20
+    phase_deg: 0
+    rate_dps: 0
 sim:
   time_scale: 1                 # 1 real time; 0 virtual clock, as fast as possible (same results); k: k x real time
   duration_s: 86400             # the daemon stops cleanly at the end of the simulated data

@@ -167,6 +167,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                   }},
                  {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
          }},
+        {"tables", [&](auto& n, auto& k) { c.tables = config::parse_tables_node(n, file, k, c.tables); }},
         {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
         {"replay",
          [&](auto& n, auto& k) {
@@ -224,7 +225,9 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   }
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
-  // The simulated rig stands at the estimator's site.
+  // The simulated rig stands at the estimator's site; its tables turn by the laws the motor drives.
+  c.sim.options.table_a = c.tables.a;
+  c.sim.options.table_b = c.tables.b;
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
   try {
@@ -254,6 +257,8 @@ std::vector<std::string> describe(const DaemonConfig& c) {
       fmt::format("sensors.backend = {}", sensors),
       fmt::format("motor.backend = {}", motor),
       fmt::format("motor.rate_hz = {:.4g} Hz", c.motor_rate_hz),
+      fmt::format("tables.a = {}", config::describe(c.tables.a)),
+      fmt::format("tables.b = {}", config::describe(c.tables.b)),
   };
   if (c.sensors == SensorBackendKind::kSim) {
     out.push_back(fmt::format("sim.time_scale = {:.4g} ({})", c.sim.time_scale,

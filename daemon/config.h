@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/estimator_config.h"  // ConfigError
+#include "config/table_law.h"
 #include "daemon/bus/domains.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
@@ -30,7 +31,7 @@ struct ImuDropout {
 };
 
 struct SimConfig {
-  sim::SimOptions options;  // duration, rate, profile, tables, errors, seed
+  sim::SimOptions options;  // duration, rate, profile, errors, seed; its table laws are DaemonConfig::tables
   /// 1 = real time, 0 = virtual clock as fast as the filter goes (no sample is dropped;
   /// the result equals a real-time run), k > 0 = k times real time.
   double time_scale = 1.0;
@@ -83,6 +84,7 @@ struct DaemonConfig {
   bool source_is_file = false;        // false: built-in text (SIGHUP cannot re-read it)
   SensorBackendKind sensors = SensorBackendKind::kSim;
   MotorBackendKind motor = MotorBackendKind::kSim;
+  config::TableLaws tables;  // tables.a, tables.b: the laws the motor drives and the simulator turns by
   SimConfig sim;
   ReplayConfig replay;
   EstimatorOptions estimator;

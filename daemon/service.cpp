@@ -125,8 +125,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     log->info("sensors: {}; motors: {}", backends.sensors->describe(), backends.motor->describe());
     SampleQueue queue(config.sample_queue);
     Wakeup wakeup(0);
-    MotorThread motor(*backends.motor, config.sim.options.table_a, config.sim.options.table_b, config.motor_rate_hz,
-                      logging.get("motor"));
+    MotorThread motor(*backends.motor, config.tables.a, config.tables.b, config.motor_rate_hz, logging.get("motor"));
     FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
                          logging.get("fusion")});
     SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));

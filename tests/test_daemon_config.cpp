@@ -1,6 +1,7 @@
 // twinspind's configuration: the shipped files load, every error names file, line and
 // key (the estimator section included), and twinspind refuses to start on a bad file.
 #include <fstream>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -59,6 +60,33 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
       << error_of("estimator:\n  site:\n    latitude_deg: 89.5\n");
   EXPECT_NE(error_of("sim:\n  dropouts: [{imu: c, from_s: 1, duration_s: 1}]\n").find("sim.dropouts[0].imu"),
             std::string::npos);
+}
+
+TEST(DaemonConfig, TheTablesSectionSetsTheLawsOfTheMotorAndOfTheSimulator) {
+  constexpr double kDegree = std::numbers::pi / 180.0;
+  using Kind = motor::ModulationLaw::Kind;
+  const DaemonConfig c =
+      parse_daemon_config("tables:\n  a:\n    law: constant_rate\n    rate_dps: 10\n  b:\n    phase_deg: 45\n", "x");
+  EXPECT_EQ(c.tables.a.kind, Kind::kConstantRate);
+  EXPECT_NEAR(c.tables.a.rate, 10.0 * kDegree, 1e-12);
+  EXPECT_EQ(c.tables.b.kind, Kind::kSine);
+  EXPECT_NEAR(c.tables.b.phase, 45.0 * kDegree, 1e-12);
+  // The simulated tables turn by the same laws.
+  EXPECT_EQ(c.sim.options.table_a.kind, Kind::kConstantRate);
+  EXPECT_NEAR(c.sim.options.table_a.rate, 10.0 * kDegree, 1e-12);
+  EXPECT_NEAR(c.sim.options.table_b.phase, 45.0 * kDegree, 1e-12);
+  // The shipped file gives both tables the law of MODEL.md §1.
+  const DaemonConfig e = parse_daemon_config(kEmbeddedConfig, "embedded");
+  for (const motor::ModulationLaw* l : {&e.tables.a, &e.tables.b}) {
+    EXPECT_EQ(l->kind, Kind::kSine);
+    EXPECT_NEAR(l->amplitude, 90.0 * kDegree, 1e-12);
+    EXPECT_NEAR(l->period, 20.0, 1e-12);
+  }
+  EXPECT_EQ(error_of("tables:\n  a:\n    law: wobble\n"),
+            "x.yaml:3: key 'tables.a.law': 'wobble' is not one of: sine, constant_rate, stopped");
+  EXPECT_EQ(error_of("tables:\n  c:\n    law: sine\n"), "x.yaml:2: key 'tables.c': unknown key");
+  EXPECT_EQ(error_of("tables:\n  b:\n    period_s: 0\n"),
+            "x.yaml:3: key 'tables.b.period_s': 0 is out of range [0.1, 3600]");
 }
 
 TEST(DaemonConfig, SimulatedGnssKeysAreReadAndChecked) {

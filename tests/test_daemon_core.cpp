@@ -40,7 +40,7 @@ struct SimTables final : TableLaws {
   SimMotor& motor;
   motor::ModulationLaw a, b;
   int constant = 0, modulated = 0;
-  SimTables(SimMotor& m, const DaemonConfig& c) : motor(m), a(c.sim.options.table_a), b(c.sim.options.table_b) {}
+  SimTables(SimMotor& m, const DaemonConfig& c) : motor(m), a(c.tables.a), b(c.tables.b) {}
   void constant_rate(double rate) override {
     motor::ModulationLaw law;
     law.kind = motor::ModulationLaw::Kind::kConstantRate;

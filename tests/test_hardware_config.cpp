@@ -46,6 +46,8 @@ TEST(HardwareConfig, TheShippedFileLoadsWithItsValuesInSi) {
 
 TEST(HardwareConfig, MistakesNameFileLineAndKey) {
   EXPECT_EQ(error_of("imu_a:\n  adress: 0x68\n"), "hw.yaml:2: key 'imu_a.adress': unknown key");
+  // The tables' law is the daemon configuration's (tables:), not the wiring's.
+  EXPECT_EQ(error_of("table_a:\n  law: sine\n"), "hw.yaml:2: key 'table_a.law': unknown key");
   EXPECT_EQ(error_of("imu_a:\n  dlpf_cfg: 7\n"), "hw.yaml:2: key 'imu_a.dlpf_cfg': 7 is out of range [0, 6]");
   EXPECT_EQ(error_of("imu_b:\n  dlpf_cfg: fast\n"), "hw.yaml:2: key 'imu_b.dlpf_cfg': not a whole number: 'fast'");
   EXPECT_EQ(error_of("imu_a:\n  gyro_range_dps: 300\n"),

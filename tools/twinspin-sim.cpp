@@ -21,6 +21,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/guarded_main.h"
+#include "config/table_law.h"
 #include "sensors/csv/csv_table.h"
 #include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
@@ -64,28 +65,16 @@ Law make_law(Law::Kind kind, double rate_rad_s) {
   return law;
 }
 
-const char* law_text(const Law& law, char* buf, std::size_t size) {
-  switch (law.kind) {
-    case Law::Kind::kSine:
-      std::snprintf(buf, size, "sine, amplitude %.4g deg, period %.4g s, phase %.4g deg", law.amplitude / kDeg,
-                    law.period, law.phase / kDeg);
-      break;
-    case Law::Kind::kConstantRate: std::snprintf(buf, size, "constant rate %.6g deg/s", law.rate / kDeg); break;
-    case Law::Kind::kStopped: std::snprintf(buf, size, "stopped"); break;
-  }
-  return buf;
-}
-
 void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& prefix) {
   const twinspin::sim::SimOptions& o = sim.options();
   const twinspin::TruthConstants& c = sim.constants();
-  char a[160], b[160];
   std::printf("twinspin-sim: scenario %s, %zu rows at %.6g Hz (%.6g s), seed %llu\n", sim.profile().name().data(),
               sim.sample_count(), o.rate_hz, static_cast<double>(sim.sample_count()) / o.rate_hz,
               static_cast<unsigned long long>(o.seed));
   std::printf("  site: lat %.6f deg, height %.1f m; initial heading %.4g deg; still for %.6g s\n", o.lat / kDeg,
               o.height, o.profile.initial.heading / kDeg, o.profile.still_duration);
-  std::printf("  table A: %s\n  table B: %s\n", law_text(o.table_a, a, sizeof a), law_text(o.table_b, b, sizeof b));
+  std::printf("  table A: %s\n  table B: %s\n", twinspin::config::describe(o.table_a).c_str(),
+              twinspin::config::describe(o.table_b).c_str());
   if (!o.errors_enabled) {
     std::printf("  sensors: ideal (--no-errors)\n");
   } else {

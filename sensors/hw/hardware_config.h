@@ -1,6 +1,6 @@
 // Everything the hardware needs to know of the rig (config/hardware.yaml, loaded by
 // config/hardware_config.h): the I2C bus and both IMUs, the GPIO lines of the encoders
-// and the stepper drivers, the tables' laws and limits. Defaults here are the reference
+// and the stepper drivers, the tables' limits (their law: config/table_law.h). Defaults are the reference
 // rig's; every value is SI inside (the YAML keys carry the units they are written in).
 #pragma once
 
