@@ -5,12 +5,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "config/yaml_fields.h"
 #include "fusion/encoder_calibration.h"
-#include "tools/lib/yaml_fields.h"
 
 namespace twinspin::daemon {
 
-using namespace tools::yaml;
+using namespace config::yaml;
 
 namespace {
 
@@ -167,6 +167,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                   }},
                  {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
          }},
+        {"tables", [&](auto& n, auto& k) { c.tables = config::parse_tables_node(n, file, k, c.tables); }},
         {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
         {"replay",
          [&](auto& n, auto& k) {
@@ -174,7 +175,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                 {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk, true); }},
                  {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
          }},
-        {"estimator", [&](auto& n, auto& k) { c.estimator = tools::parse_estimator_node(n, file, k, c.estimator); }},
+        {"estimator", [&](auto& n, auto& k) { c.estimator = config::parse_estimator_node(n, file, k, c.estimator); }},
         {"publish",
          [&](auto& n, auto& k) {
            walk(file, n, k,
@@ -227,7 +228,9 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   }
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
-  // The simulated rig stands at the estimator's site.
+  // The simulated rig stands at the estimator's site; its tables turn by the laws the motor drives.
+  c.sim.options.table_a = c.tables.a;
+  c.sim.options.table_b = c.tables.b;
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
   try {
@@ -257,6 +260,8 @@ std::vector<std::string> describe(const DaemonConfig& c) {
       fmt::format("sensors.backend = {}", sensors),
       fmt::format("motor.backend = {}", motor),
       fmt::format("motor.rate_hz = {:.4g} Hz", c.motor_rate_hz),
+      fmt::format("tables.a = {}", config::describe(c.tables.a)),
+      fmt::format("tables.b = {}", config::describe(c.tables.b)),
   };
   if (c.sensors == SensorBackendKind::kSim) {
     out.push_back(fmt::format("sim.time_scale = {:.4g} ({})", c.sim.time_scale,
@@ -283,7 +288,7 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("replay.file = {}", c.replay.file));
     out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));
   }
-  for (const auto& line : tools::describe(c.estimator)) out.push_back("estimator." + line);
+  for (const auto& line : config::describe(c.estimator)) out.push_back("estimator." + line);
   out.push_back(fmt::format("publish.attitude_hz = {:.4g} Hz", c.publish.attitude_hz));
   out.push_back(fmt::format("publish.estimates_hz = {:.4g} Hz", c.publish.estimates_hz));
   out.push_back(fmt::format("publish.health_hz = {:.4g} Hz", c.publish.health_hz));
