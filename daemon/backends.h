@@ -53,6 +53,10 @@ class MotorBackend {
   virtual void laws_changed(const motor::ModulationLaw& a, const motor::ModulationLaw& b) = 0;
   [[nodiscard]] virtual bool running() const = 0;
   [[nodiscard]] virtual std::uint64_t faults() const = 0;
+  /// Why the tables stopped on their own and cannot run again (a step generator whose
+  /// GPIO chip vanished: motor/step_generator.h fault()); "" while they can. The motor
+  /// thread treats it as it treats an exception from drive() or set_running().
+  [[nodiscard]] virtual std::string fault() const { return {}; }
   [[nodiscard]] virtual std::string describe() const = 0;
 };
 

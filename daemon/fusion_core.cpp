@@ -125,13 +125,24 @@ ImuView FusionCore::imu(char which) const {
   return v;
 }
 
+template <class F>
+void FusionCore::emit(const char* what, F&& write) {
+  try {
+    write();
+  } catch (const std::exception& e) {
+    if (output_errors_++ % 1000 == 0) {
+      out_.note(true, fmt::format("{} not published ({} output errors so far): {}", what, output_errors_, e.what()));
+    }
+  }
+}
+
 void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   ++samples_;
   last_t_ = s.t;
   last_stamp_ns_ = stamp_ns;
   track(imu_a_, s.valid_a, s.t);
   track(imu_b_, s.valid_b, s.t);
-  if (publish_.samples) out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++));
+  if (publish_.samples) emit("sample", [&] { out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++)); });
   if (!estimator_.process(s, estimate_)) return;
   // The raw readings (the estimator applies the tables in use to its own copy).
   if (calibration_.running() && calibration_.add(s, estimator_.stillness())) calibration_ended();
@@ -155,9 +166,10 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   }
 
   if (due(s.t, publish_.attitude_hz, last_attitude_slot_))
-    out_.attitude(bus::to_attitude(estimate_, omega_nb_b_, mode_, stamp_ns, seq_attitude_++));
+    emit("attitude",
+         [&] { out_.attitude(bus::to_attitude(estimate_, omega_nb_b_, mode_, stamp_ns, seq_attitude_++)); });
   if (due(s.t, publish_.estimates_hz, last_estimates_slot_))
-    out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++));
+    emit("estimates", [&] { out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++)); });
 }
 
 void FusionCore::calibration_ended() {

@@ -11,7 +11,9 @@
 // constant rate (TableLaws), fits the encoder tables and applies them
 // (set_encoder_corrections) without a jump. GNSS fixes (from the bus, or the simulator's
 // with their sample time) are checked, counted and given to the estimator (add_gnss) only
-// while `mode.gnss_aided` is requested; the published mode is the estimator's.
+// while `mode.gnss_aided` is requested; the published mode is the estimator's. An output
+// that throws (a DDS write error) is counted (output_errors(), Health write_errors) and
+// the sample goes on to the filter.
 #pragma once
 
 #include <cmath>
@@ -99,6 +101,8 @@ class FusionCore {
   [[nodiscard]] double mean_nis() const;
   [[nodiscard]] double last_t() const { return last_t_; }
   [[nodiscard]] std::uint64_t samples() const { return samples_; }
+  /// Outputs that threw (each counted once, the sample processed all the same).
+  [[nodiscard]] std::uint64_t output_errors() const { return output_errors_; }
   [[nodiscard]] const CalibrationStatus& calibration() const { return calibration_.status(); }
   /// What the estimator has learnt, with the encoder tables and temperature coefficients in
   /// use, for the state file (fixed size, no allocation).
@@ -118,6 +122,9 @@ class FusionCore {
   [[nodiscard]] std::int64_t clock_ns() const { return std::llround(last_t_ * 1e9); }
   void end_gnss();
   void calibration_ended();
+  /// Calls one output; counts and notes (the first, then every 1000th) what it throws.
+  template <class F>
+  void emit(const char* what, F&& write);
 
   PublishConfig publish_;
   Outputs& out_;
@@ -136,6 +143,7 @@ class FusionCore {
   std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1;
   std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0;
   std::uint64_t samples_ = 0;
+  std::uint64_t output_errors_ = 0;
   double last_t_ = 0.0;
   std::int64_t last_stamp_ns_ = 0;
   double time_scale_ = 1.0;

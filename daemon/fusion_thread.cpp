@@ -182,9 +182,7 @@ void FusionThread::publish_health() {
                  sc.lost_counts_a};
   h.encoder_b = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
                  sc.lost_counts_b};
-  MotorBackend& motor = deps_.motor.backend();
-  h.motor.state = motor.running() ? twinspin_bus_DEVICE_OK : twinspin_bus_DEVICE_STOPPED;
-  h.motor.faults = motor.faults();
+  h.motor = deps_.motor.health();
   h.sample_queue.fill = static_cast<std::uint32_t>(deps_.queue.size());
   h.sample_queue.capacity = static_cast<std::uint32_t>(deps_.queue.capacity());
   h.sample_queue.drops = deps_.queue.drops();
@@ -194,6 +192,7 @@ void FusionThread::publish_health() {
   h.mode = bus::to_bus(core_.mode());
   h.uptime_s = static_cast<double>(now - start_ns_) * 1e-9;
   h.cpu_load = wall > 0 ? (cpu - last_cpu_s_) / wall : 0.0;
+  h.write_errors = core_.output_errors() + health_write_errors_;
   h.commands = commands_;
   h.commands_refused = refused_;
   core_.fill_health(h);
@@ -205,7 +204,11 @@ void FusionThread::publish_health() {
     h.state.last_save_duration_s = deps_.saver->last_duration_s();
     h.state.last_save_t = deps_.saver->last_t();
   }
-  outputs_.health(h);
+  try {
+    outputs_.health(h);
+  } catch (const bus::DdsError& e) {
+    if (health_write_errors_++ % 1000 == 0) deps_.log->error("Health not published: {}", e.what());
+  }
   last_health_ns_ = now;
   last_cpu_s_ = cpu;
 }

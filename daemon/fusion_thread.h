@@ -94,7 +94,7 @@ class FusionThread {
   Heartbeat beat_;
   std::int64_t start_ns_ = 0, last_health_ns_ = 0;
   double last_cpu_s_ = 0.0;
-  std::uint64_t seq_health_ = 0, commands_ = 0, refused_ = 0;
+  std::uint64_t seq_health_ = 0, commands_ = 0, refused_ = 0, health_write_errors_ = 0;
   double last_offer_t_ = 0.0;  // sample time of the last snapshot offered to the saver
   std::thread thread_;
 };

@@ -33,6 +33,10 @@ std::uint8_t prior_code(tools::LoadFailure f) {
 /// that knows nothing of theta still ages.
 double theta_floor(const EstimatorOptions& o) { return o.filter.theta; }
 
+/// How far in the future a saved state may be stamped before the clock counts as having
+/// gone back, s (an NTP correction of less than this is not a clock that went back).
+constexpr double kClockSlack_s = 60.0;
+
 }  // namespace
 
 double unix_now_s() {
@@ -91,10 +95,23 @@ EstimatorOptions startup_options(const DaemonConfig& c, const std::string& path,
     return o;
   }
   const tools::LearnedState& s = *r.state;
+  if (now_unix_s - s.saved_unix_s < -kClockSlack_s) {
+    status.code = twinspin_bus_PRIOR_FROM_FUTURE;
+    status.text = fmt::format("{}: saved {:.0f} s in the future: the clock went back, the prior's age is unknown", path,
+                              s.saved_unix_s - now_unix_s);
+    return o;
+  }
   status.age_s = std::max(0.0, now_unix_s - s.saved_unix_s);
   const ErrorPrior old = aged(s.prior, status.age_s, theta_floor(o));
   const char* why = "";
   std::optional<EncoderCorrection> enc_a, enc_b;
+  for (const auto* table : {&s.encoder_a, &s.encoder_b}) {
+    if (!harmonics_in_range(*table, &why)) {
+      status.code = twinspin_bus_PRIOR_UNUSABLE;
+      status.text = fmt::format("{}: encoder table {}: {}", path, table == &s.encoder_a ? 'a' : 'b', why);
+      return o;
+    }
+  }
   try {
     if (!s.encoder_a.empty()) enc_a = EncoderCorrection(s.encoder_a);
     if (!s.encoder_b.empty()) enc_b = EncoderCorrection(s.encoder_b);

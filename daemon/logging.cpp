@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 
+#include <fmt/format.h>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/dist_sink.h>
 #include <spdlog/sinks/stdout_sinks.h>
@@ -20,7 +21,11 @@ void Logging::install(const LoggingConfig& config) {
     sink->set_pattern("%n: %v");  // the journal stamps time and priority itself
     destination_ = "journal";
   } else if (!config.file.empty()) {
-    sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(config.file);
+    try {
+      sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(config.file);
+    } catch (const spdlog::spdlog_ex& e) {  // the old sink stays
+      throw ConfigError(fmt::format("logging.file '{}': cannot open for appending: {}", config.file, e.what()));
+    }
     sink->set_pattern("%Y-%m-%d %H:%M:%S.%e %l %n: %v");
     destination_ = "file";
   } else {

@@ -15,8 +15,10 @@ namespace twinspin::daemon {
 
 class Logging {
  public:
+  /// Throws ConfigError naming logging.file when the file cannot be opened.
   explicit Logging(const LoggingConfig& config);
-  /// SIGHUP: reopen the log file and apply a new level.
+  /// SIGHUP: reopen the log file and apply a new level. Throws ConfigError naming
+  /// logging.file when the file cannot be opened; the log then goes where it went.
   void reopen(const LoggingConfig& config);
   std::shared_ptr<spdlog::logger> get(const std::string& subsystem);
   [[nodiscard]] const char* destination() const { return destination_; }

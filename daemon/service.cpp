@@ -2,8 +2,12 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <memory>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include <fmt/format.h>
@@ -25,14 +29,27 @@ namespace {
 // NOLINTNEXTLINE(cppcoreguidelines-avoid-non-const-global-variables): for the signal handler
 Signals* g_signals = nullptr;
 
-extern "C" void on_signal(int sig) {
+extern "C" void on_signal(int sig, siginfo_t* info, void* /*context*/) {
   if (g_signals == nullptr) return;
   if (sig == SIGHUP) {
     g_signals->hangup.store(true);
   } else {
+    g_signals->sender.store(info != nullptr ? info->si_pid : 0);
     g_signals->terminate.store(sig);
   }
 }
+
+/// The command name of a process ("" when it is gone).
+std::string process_name(int pid) {
+  if (pid <= 0) return "";
+  std::ifstream in(fmt::format("/proc/{}/comm", pid));
+  std::string name;
+  std::getline(in, name);
+  return name;
+}
+
+/// Whether a termination came from RouDi going away (it SIGTERMs its clients when it stops).
+bool from_roudi(int sender) { return process_name(sender) == "iox-roudi"; }
 
 struct Backends {
   std::unique_ptr<SensorBackend> sensors;
@@ -60,15 +77,13 @@ Backends make_backends(const DaemonConfig& c) {
 /// the log is reopened with the same settings).
 void reload_logging(const DaemonConfig& config, Logging& logging, spdlog::logger& log) {
   LoggingConfig next = config.logging;
-  if (config.source_is_file) {
-    try {
-      next = load_daemon_config(config.source).logging;
-    } catch (const std::exception& e) {
-      log.error("SIGHUP: {}; logging unchanged", e.what());
-      return;
-    }
+  try {
+    if (config.source_is_file) next = load_daemon_config(config.source).logging;
+    logging.reopen(next);
+  } catch (const std::exception& e) {
+    log.error("SIGHUP: {}; logging unchanged", e.what());
+    return;
   }
-  logging.reopen(next);
   log.info("SIGHUP: log reopened, level {}", next.level);
 }
 
@@ -81,7 +96,8 @@ std::string status_text(Mode m, bool shm) {
 void install_signal_handlers(Signals& signals) {
   g_signals = &signals;
   struct sigaction sa {};
-  sa.sa_handler = on_signal;
+  sa.sa_sigaction = on_signal;
+  sa.sa_flags = SA_SIGINFO;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGINT, &sa, nullptr);
@@ -89,7 +105,14 @@ void install_signal_handlers(Signals& signals) {
 }
 
 int run_service(const DaemonConfig& config, Signals& signals) {
-  Logging logging(config.logging);
+  std::optional<Logging> opened;
+  try {
+    opened.emplace(config.logging);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "twinspind: %s\n", e.what());
+    return 2;
+  }
+  Logging& logging = *opened;
   auto log = logging.get("main");
   auto bus_log = logging.get("bus");
   log->info("twinspind starting; logging to {}", logging.destination());
@@ -147,8 +170,20 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     Mode last_mode = Mode::kAlignment;
     bool was_progressing = true;
     auto last_watchdog = std::chrono::steady_clock::now() - std::chrono::hours(1);
+    auto last_roudi_check = std::chrono::steady_clock::now();
     while (signals.terminate.load() == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (transport.shared_memory && std::chrono::steady_clock::now() - last_roudi_check > std::chrono::seconds(1)) {
+        last_roudi_check = std::chrono::steady_clock::now();
+        if (!bus::roudi_running()) {  // died without a word (SIGKILL): its socket refuses
+          bus_log->error(
+              "RouDi is gone (no answer on {}): the shared-memory bus is down; exiting with status {} "
+              "so that twinspind is restarted",
+              bus::kRoudiSocket, kExitBusLost);
+          exit_code = kExitBusLost;
+          break;
+        }
+      }
       if (signals.hangup.exchange(false)) {
         reload_logging(config, logging, *log);
       }
@@ -190,7 +225,18 @@ int run_service(const DaemonConfig& config, Signals& signals) {
         break;
       }
     }
-    if (const int sig = signals.terminate.load(); sig != 0) log->info("{}: shutting down", strsignal(sig));
+    if (const int sig = signals.terminate.load(); sig != 0) {
+      const int sender = signals.sender.load();
+      if (transport.shared_memory && from_roudi(sender)) {
+        bus_log->error(
+            "{} from RouDi (pid {}): the shared-memory bus is going away; exiting with status {} so that "
+            "twinspind is restarted",
+            strsignal(sig), sender, kExitBusLost);
+        exit_code = kExitBusLost;
+      } else {
+        log->info("{}: shutting down", strsignal(sig));
+      }
+    }
     notify::stopping();
     if (motor.stop_tables(1.0)) {
       logging.get("motor")->info("tables stopped");

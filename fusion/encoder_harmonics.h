@@ -23,6 +23,17 @@ struct EncoderHarmonic {
 /// Most harmonics a correction table holds.
 inline constexpr std::size_t kMaxEncoderHarmonics = 16;
 
+/// Largest harmonic number and amplitude sqrt(a^2 + b^2) a usable correction table has
+/// (MODEL.md §9 fits a few harmonics of a few tenths of a degree).
+inline constexpr int kMaxEncoderHarmonicNumber = 64;
+inline constexpr double kMaxEncoderHarmonicAmplitude = 0.035;  // rad, 2 deg
+
+/// Whether a table from a file can correct readings: finite coefficients, 1 <= k <=
+/// kMaxEncoderHarmonicNumber, amplitudes at most kMaxEncoderHarmonicAmplitude, and
+/// sum k amplitude_k < 1 (reading - dphi0(reading) then still increases with the reading).
+/// `why` says what is wrong ("" when usable).
+[[nodiscard]] bool harmonics_in_range(const std::vector<EncoderHarmonic>& harmonics, const char** why);
+
 /// A calibrated encoder's correction table: reading - dphi0(reading). Evaluating dphi0 at
 /// the reading instead of the true angle leaves an error of dphi0' dphi0 (below 0.002 deg
 /// for +-0.3 deg in the first four harmonics). Fixed size: applied to every sample.

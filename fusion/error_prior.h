@@ -25,8 +25,22 @@ struct ErrorPrior {
 /// (rad/s^2/sqrt(Hz)), so a prior that knows nothing of theta still ages.
 [[nodiscard]] ErrorPrior aged(const ErrorPrior& prior, double age_s, double theta_floor);
 
-/// Whether x and P are finite and P is symmetric with a non-negative diagonal (a prior
-/// from a file must pass before a filter starts from it); `why` says what is wrong.
+/// The largest magnitudes a usable prior's estimates and 1-sigmas may have. A prior from a
+/// file beyond them is not the rig's: each is 10-100 times what Table 1 (MODEL.md §4)
+/// and the MPU6050's data sheet allow, so none cuts off a real rig.
+struct PriorBounds {
+  double gyro_bias = 0.7;           // rad/s: 40 deg/s, twice the MPU6050's zero-rate tolerance
+  double scale_misalignment = 0.1;  // each element of C_A, C_B: 10 % scale, 5.7 deg (Table 1: 0.002, 1 deg)
+  double delta = 0.2;               // rad: 11 deg (Table 1: 1 deg)
+  double theta = 1e-3;              // rad/s^2/sqrt(Hz): 100 x Table 1's 6e-4 deg/s^2/sqrt(Hz)
+  double accel_bias = 5.0;          // m/s^2: 10 x the raw MPU6050's 0.5 m/s^2
+};
+inline constexpr PriorBounds kPriorBounds{};
+
+/// Whether the prior can start a filter (a prior from a file must pass first): x, P,
+/// theta and the accelerometer biases finite; P symmetric and positive semi-definite
+/// (its x~ block; the table angles are not used); estimates and 1-sigmas within
+/// kPriorBounds. `why` says what is wrong.
 [[nodiscard]] bool usable(const ErrorPrior& prior, const char** why);
 
 }  // namespace twinspin

@@ -17,9 +17,7 @@ double SimulatedTable::step_angle() const {
   return kTwoPi / (opt_.full_steps_per_rev * opt_.microsteps * opt_.gear_ratio);
 }
 
-void SimulatedTable::set_rate(double steps_per_s) {
-  rate_ = std::clamp(steps_per_s, -opt_.max_rate_steps_s, opt_.max_rate_steps_s);
-}
+void SimulatedTable::set_rate(double steps_per_s) { rate_ = sanitized_rate(steps_per_s, opt_.max_rate_steps_s); }
 
 std::int64_t SimulatedTable::missed_steps() const {
   const double motor_step = kTwoPi / (opt_.full_steps_per_rev * opt_.microsteps);

@@ -16,6 +16,7 @@ const char* to_string(TableState s) {
     case TableState::kRunning: return "running";
     case TableState::kStalled: return "stalled";
     case TableState::kHomingFailed: return "homing_failed";
+    case TableState::kFault: return "fault";
   }
   return "?";
 }
@@ -44,12 +45,22 @@ void TableController::halt(TableState state, const std::string& why) {
 
 void TableController::start(const EncoderReading& r, bool home) {
   status_ = {};
+  if (!std::isfinite(r.angle) || !std::isfinite(r.t)) {
+    ++status_.bad_readings;
+    halt(TableState::kFault, "not started: the encoder reading is not finite");
+    return;
+  }
+  if (const std::string f = gen_.fault(); !f.empty()) {
+    halt(TableState::kFault, "not started: step generator: " + f);
+    return;
+  }
   status_.t = r.t;
   gen_.set_rate(0.0);
   gen_.enable(true);
   steps_at_sync_ = gen_.position();
   angle_at_sync_ = r.angle;
   stall_since_ = -1.0;
+  bad_since_ = -1.0;
   last_t_ = r.t;
   if (home || !r.index_seen) {
     status_.state = TableState::kHoming;
@@ -76,9 +87,27 @@ void TableController::stop() {
 }
 
 void TableController::update(const EncoderReading& r) {
-  if (status_.state == TableState::kIdle || status_.state == TableState::kStalled ||
-      status_.state == TableState::kHomingFailed)
+  if (status_.state != TableState::kHoming && status_.state != TableState::kRunning)
     return;  // the status keeps the time and angles of the stop
+  if (const std::string f = gen_.fault(); !f.empty()) {
+    halt(TableState::kFault, "step generator: " + f);
+    return;
+  }
+  if (!std::isfinite(r.t)) {
+    ++status_.bad_readings;
+    halt(TableState::kFault, "encoder reading without a finite time: stopped");
+    return;
+  }
+  if (!std::isfinite(r.angle)) {  // skipped: the last command stands, for stall_time_s at most
+    ++status_.bad_readings;
+    if (bad_since_ < 0.0) bad_since_ = r.t;
+    if (r.t - bad_since_ >= opt_.stall_time_s) {
+      halt(TableState::kFault, fmt::format("encoder angle not finite for {:.2f} s ({} readings): stopped",
+                                           r.t - bad_since_, status_.bad_readings));
+    }
+    return;
+  }
+  bad_since_ = -1.0;
   status_.t = r.t;
   status_.encoder_angle = r.angle;
 

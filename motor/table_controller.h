@@ -8,7 +8,9 @@
 // need not follow the law exactly): a dead band of a few encoder counts, a low gain and a
 // clamp. A stall — commanded (step count) and encoder angle apart by more than
 // stall_threshold_rad for longer than stall_time_s — stops the motor and is reported;
-// restarting is the caller's decision.
+// restarting is the caller's decision. So do a step generator that failed (its fault())
+// and encoder readings that are not finite for stall_time_s: such a reading never
+// reaches the correction or the stall test.
 #pragma once
 
 #include <cstdint>
@@ -39,7 +41,7 @@ struct TableControllerOptions {
   double homing_timeout_s = 30.0;  // > one revolution at the homing rate
 };
 
-enum class TableState { kIdle, kHoming, kRunning, kStalled, kHomingFailed };
+enum class TableState { kIdle, kHoming, kRunning, kStalled, kHomingFailed, kFault };
 const char* to_string(TableState s);
 
 /// What the motor thread knows of the encoder at one time.
@@ -59,7 +61,8 @@ struct TableStatus {
   double correction = 0.0;       // rad/s added to the reference rate
   double peak_following_error = 0.0;
   std::uint64_t stalls = 0;
-  std::string message;  // why it stopped
+  std::uint64_t bad_readings = 0;  // encoder readings skipped: angle or time not finite
+  std::string message;             // why it stopped
 };
 
 class TableController {
@@ -96,6 +99,7 @@ class TableController {
   double angle_at_sync_ = 0.0;
   double homing_started_ = 0.0;
   double stall_since_ = -1.0;
+  double bad_since_ = -1.0;  // s (the caller's clock): first of the current run of bad readings
   double last_t_ = 0.0;
 };
 

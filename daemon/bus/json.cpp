@@ -100,15 +100,15 @@ std::string to_json(const twinspin_bus_Health& m) {
   return header("health", m.t, m.stamp_ns, m.seq) +
          fmt::format(
              R"(, "mode": "{}", "imu_a": {}, "imu_b": {}, "encoder_a": {}, "encoder_b": {}, )"
-             R"("motor": {{"state": "{}", "faults": {}}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
+             R"("motor": {{"state": "{}", "faults": {}, "failure": "{}"}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
              R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
-             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}, "alignment": {}, "calibration": {}, )"
+             R"("write_errors": {}, "gnss_fixes": {}, "commands": {}, "commands_refused": {}, "alignment": {}, "calibration": {}, )"
              R"("state": {}, "gnss": {}}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
-             device_text(m.motor.state), m.motor.faults, m.sample_queue.fill, m.sample_queue.capacity,
-             m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis), num(m.uptime_s),
-             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused, alignment(m.alignment),
-             calibration(m.calibration), state(m.state), gnss(m.gnss));
+             device_text(m.motor.state), m.motor.faults, motor_failure_text(m.motor.failure), m.sample_queue.fill,
+             m.sample_queue.capacity, m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis),
+             num(m.uptime_s), num(m.cpu_load), m.write_errors, m.gnss_fixes, m.commands, m.commands_refused,
+             alignment(m.alignment), calibration(m.calibration), state(m.state), gnss(m.gnss));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

@@ -40,6 +40,14 @@ std::string_view device_text(std::uint8_t s) {
   }
 }
 
+std::string_view motor_failure_text(std::uint8_t f) {
+  switch (f) {
+    case twinspin_bus_MOTOR_NO_FAILURE: return "none";
+    case twinspin_bus_MOTOR_DRIVER_FAILED: return "driver failed";
+    default: return "unknown";
+  }
+}
+
 std::string_view bank_text(std::uint8_t s) {
   switch (s) {
     case twinspin_bus_BANK_SINGLE: return "single";
@@ -96,6 +104,7 @@ std::string_view prior_text(std::uint8_t p) {
     case twinspin_bus_PRIOR_FOREIGN_RIG: return "foreign rig";
     case twinspin_bus_PRIOR_TOO_OLD: return "too old";
     case twinspin_bus_PRIOR_UNUSABLE: return "unusable";
+    case twinspin_bus_PRIOR_FROM_FUTURE: return "from the future";
     default: return "unknown";
   }
 }

@@ -33,6 +33,8 @@ inline constexpr QosSpec kCommandQos{true, 16};
 std::uint8_t to_bus(Mode m);
 std::string_view mode_text(std::uint8_t m);
 std::string_view device_text(std::uint8_t s);
+/// MotorHealth.failure as text.
+std::string_view motor_failure_text(std::uint8_t f);
 std::string_view bank_text(std::uint8_t s);
 std::string_view alignment_wait_text(std::uint8_t w);  // ALIGN_*
 std::string_view calibration_text(std::uint8_t s);     // CALIBRATION_IDLE .. _FAILED
