@@ -31,10 +31,12 @@ TEST_F(DaemonRoudi, RoudiStoppingEndsTheDaemonWithTheBusLostStatusAndTheRestartR
   EXPECT_NE(daemon_log().find("the shared-memory bus is going away"), std::string::npos) << daemon_log();
 
   // AND started again (as systemd does), it runs on UDP
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
-  EXPECT_NE(daemon_log().find("(UDP): "), std::string::npos) << daemon_log();
-  EXPECT_EQ(daemon_.stop(20.0), 0) << daemon_log();
+  daemon_ = Child({TWINSPIN_DAEMON_PATH, "--config", config}, path("restart.out"), path("restart.err"));
+  const auto log = [&] { return slurp(path("restart.err")); };
+  ASSERT_TRUE(eventually(60.0, [&] { return log().find("ready: sensors and filter running") != std::string::npos; }))
+      << log();
+  EXPECT_NE(log().find("(UDP): "), std::string::npos) << log();
+  EXPECT_EQ(daemon_.stop(20.0), 0) << log();
 }
 
 }  // namespace
