@@ -93,6 +93,7 @@ GpiodStepGenerator::~GpiodStepGenerator() {
 }
 
 std::string GpiodStepGenerator::fault() const {
+  if (!failed_) return {};  // the controller asks every update: no lock while all is well
   const std::lock_guard lock(fault_mutex_);
   return fault_;
 }

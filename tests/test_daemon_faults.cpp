@@ -26,21 +26,14 @@
 #include "daemon/motor_thread.h"
 #include "daemon/sim_backend.h"
 #include "tests/support/tool_runner.h"
+#include "tests/support/wait_for.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
 
 namespace {
 
-template <class F>
-bool wait_for(F&& done, double timeout_s = 20.0) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return true;
-}
+using twinspin::testing::wait_for;
 
 /// A motor backend whose driver fails after `fail_after` drive() calls: by throwing what
 /// libgpiod throws when the chip is gone, or by reporting a fault.

@@ -16,9 +16,12 @@
 #include "motor/gpiod_step_generator.h"
 #include "motor/simulated_table.h"
 #include "motor/table_controller.h"
+#include "tests/support/wait_for.h"
 
 namespace twinspin::motor {
 namespace {
+
+using twinspin::testing::wait_for;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -41,16 +44,6 @@ struct FlakyOutputs final : StepOutputs {
     enable_level = level;
   }
 };
-
-template <class F>
-bool wait_for(F&& done, double timeout_s = 20.0) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!done()) {
-    if (std::chrono::steady_clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  return true;
-}
 
 TEST(StepTiming, RatesThatAreNotFiniteStopAndTinyRatesGiveABoundedPeriod) {
   EXPECT_EQ(sanitized_rate(kNaN, 20000.0), 0.0);
