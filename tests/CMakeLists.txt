@@ -23,8 +23,9 @@ endforeach()
 
 # The soak and kill check, short (tools/soak.sh): half an hour of samples on the virtual
 # clock with commands, dropouts and outages, then 5 SIGKILLs at random points. UDP only,
-# but one at a time with the tests that start RouDi (the lock the daemon tests take).
+# but one at a time with the tests that start RouDi: the machine-wide lock the daemon
+# tests take (soak.sh takes it unless `flock /tmp/twinspin-roudi.lock ctest` holds it).
 add_test(NAME Soak.short
-         COMMAND flock /tmp/twinspin-roudi.lock ${PROJECT_SOURCE_DIR}/tools/soak.sh --daemon $<TARGET_FILE:twinspind>
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/soak.sh --lock /tmp/twinspin-roudi.lock --daemon $<TARGET_FILE:twinspind>
                  --ctl $<TARGET_FILE:twinspinctl> --kills 5 0.5)
 set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 300)

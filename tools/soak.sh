@@ -32,6 +32,8 @@ usage: tools/soak.sh [options] HOURS
   --ctl PATH     twinspinctl (default build/tools/twinspinctl)
   --seed N       random seed for dropouts, outages, commands and kill points (default 1)
   --keep DIR     work in DIR and keep it (default: a temp dir, removed on success)
+  --lock FILE    hold flock(1) on FILE for the run (the machine-wide daemon-test lock),
+                 unless a parent process holds it already (flock FILE ctest ...)
 Prints the resource samples' summary and one line per kill. Exit 0 all checks passed,
 1 a check failed (the reason is printed), 2 bad arguments.
 EOF
@@ -43,6 +45,7 @@ ctl=$root/build/tools/twinspinctl
 kills=50
 seed=1
 keep=""
+lock=""
 hours=""
 while [[ $# -gt 0 ]]; do
   case $1 in
@@ -51,6 +54,7 @@ while [[ $# -gt 0 ]]; do
     --ctl) ctl=${2:?}; shift 2 ;;
     --seed) seed=${2:?}; shift 2 ;;
     --keep) keep=${2:?}; shift 2 ;;
+    --lock) lock=${2:?}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     -*) echo "soak: unknown option $1" >&2; usage >&2; exit 2 ;;
     *) [[ -z $hours ]] || { echo "soak: one HOURS only" >&2; exit 2; }; hours=$1; shift ;;
@@ -63,6 +67,26 @@ for exe in "$daemon" "$ctl"; do
   [[ -x $exe ]] || { echo "soak: $exe not found or not executable (build twinspind and twinspinctl)" >&2; exit 2; }
 done
 RANDOM=$seed
+
+# True when an ancestor keeps $lock open (flock(1) holds its fd while its command runs).
+lock_held_above() {
+  local p=$PPID fd
+  while ((p > 1)); do
+    for fd in /proc/"$p"/fd/*; do
+      [[ $(readlink "$fd" 2>/dev/null) == "$lock" ]] && return 0
+    done
+    p=$(awk '/^PPid:/ { print $2 }' "/proc/$p/status" 2>/dev/null) || return 1
+    [[ -n $p ]] || return 1
+  done
+  return 1
+}
+if [[ -n $lock ]]; then
+  lock=$(realpath -m "$lock")
+  if ! lock_held_above; then
+    exec 9>>"$lock"
+    flock 9
+  fi
+fi
 
 if [[ -n $keep ]]; then
   work=$keep
