@@ -140,7 +140,7 @@ start_daemon() {  # $1: log file
 }
 wait_log() {  # $1 log, $2 text, $3 timeout s
   local until=$((SECONDS + $3))
-  until grep -qF -- "$2" "$1"; do
+  until grep -qsF -- "$2" "$1"; do
     kill -0 "$pid" 2>/dev/null || fail "twinspind ended before logging '$2' (see $1)"
     ((SECONDS < until)) || fail "no '$2' within $3 s (see $1)"
     sleep 0.05
