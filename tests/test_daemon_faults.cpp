@@ -155,6 +155,7 @@ TEST(DaemonFaults, ADdsWriteErrorIsCountedAndTheSampleStillReachesTheFilter) {
 class DaemonFaultsFiles : public twinspin::testing::ToolTest {};
 
 TEST_F(DaemonFaultsFiles, ALogFileThatCannotBeOpenedOnSighupLeavesTheLogWhereItWas) {
+  spdlog::drop("main");  // loggers are process-wide: none left from an earlier test in this process
   LoggingConfig good;
   good.file = path("daemon.log");
   Logging logging(good);
