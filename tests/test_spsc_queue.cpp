@@ -1,5 +1,9 @@
 // The sensor -> fusion queue: order, drop-oldest accounting, try_push, and a concurrent
-// producer and consumer that must see every item at most once and in order.
+// producer and consumer that must see every item at most once and in order. The
+// concurrent tests are the ones ThreadSanitizer runs (tools/sanitize.sh tsan): a slot the
+// producer writes while the consumer copies it is a data race even when the copy is thrown
+// away.
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <thread>
@@ -68,4 +72,46 @@ TEST(SpscQueue, ConcurrentProducerNeverBlocksAndConsumerSeesIncreasingItems) {
   EXPECT_EQ(bad, 0u);
   EXPECT_EQ(popped + q.drops(), kN);
   EXPECT_EQ(last, kN);  // the newest item is never dropped
+}
+
+TEST(SpscQueue, AFullQueueOfLargeItemsOverwrittenWhileTheConsumerCopiesGivesNoTornItem) {
+  // Two slots and items of 1 KiB: the producer drops (and rewrites) the item the consumer
+  // is copying most of the time.
+  struct Item {
+    std::array<std::uint64_t, 128> words{};
+  };
+  SpscQueue<Item> q(2);
+  constexpr std::uint64_t kN = 200'000;
+  std::atomic<bool> done{false};
+  std::uint64_t popped = 0, last = 0, torn = 0, reordered = 0;
+  auto check = [&](const Item& it) {
+    for (std::uint64_t w : it.words)
+      if (w != it.words[0]) ++torn;
+    if (popped > 0 && it.words[0] <= last) ++reordered;
+    last = it.words[0];
+    ++popped;
+  };
+  std::thread consumer([&] {
+    Item it;
+    for (;;) {
+      if (q.pop(it)) {
+        check(it);
+      } else if (done.load()) {
+        while (q.pop(it)) check(it);
+        break;
+      }
+    }
+  });
+  Item item;
+  for (std::uint64_t i = 1; i <= kN; ++i) {
+    item.words.fill(i);
+    q.push(item);
+  }
+  done.store(true);
+  consumer.join();
+  EXPECT_EQ(torn, 0u);
+  EXPECT_EQ(reordered, 0u);
+  EXPECT_EQ(popped + q.drops(), kN);
+  EXPECT_GT(q.drops(), 0u);  // the producer did overwrite: the case under test happened
+  EXPECT_EQ(last, kN);
 }
