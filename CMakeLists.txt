@@ -25,6 +25,13 @@ endif()
 if(TWINSPIN_NATIVE)
   add_compile_options(-march=native)
 endif()
+# A comma-separated -fsanitize= list for a checking build tree, e.g. "address,undefined" or
+# "thread" (tools/sanitize.sh; clang). Any UBSan finding aborts, so a test fails on it.
+set(TWINSPIN_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread); empty: none")
+if(TWINSPIN_SANITIZE)
+  add_compile_options(-fsanitize=${TWINSPIN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${TWINSPIN_SANITIZE})
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

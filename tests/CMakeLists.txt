@@ -14,8 +14,9 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
                    twinspind)
   if(name MATCHES "^test_daemon_bus")
     # iceoryx 2.0 allows one RouDi per machine: the tests that start RouDi or need it
-    # absent run one at a time (tests/support/daemon_runner.h).
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK roudi)
+    # absent run one at a time (tests/support/daemon_runner.h); the label lets a script
+    # run them apart from the rest (tools/sanitize.sh).
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK roudi LABELS roudi)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()

@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The suite under the sanitizers, each in a build tree of its own (clang; tools/install-deps.sh).
+#   tools/sanitize.sh asan   AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer,
+#                            build-asan/, the whole suite
+#   tools/sanitize.sh tsan   ThreadSanitizer, build-tsan/, the tests that run threads (the
+#                            queue, the daemon's threads and processes, the drivers' threads)
+#                            and the programs they start
+# Extra arguments go to the cmake configure step (e.g. -DTWINSPIN_FUZZ=ON).
+# Every process reports into $tree/sanitizer-logs/ (the tests start twinspind, twinspinctl and
+# the tools as children, whose stderr the tests read): any report there fails the run, even
+# when the test that started the process did not look at its exit code. Exit 0 clean, 1 a test
+# failed or a sanitizer reported, 2 bad arguments.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+kind=${1:-}
+case "$kind" in
+  asan) sanitize=address,undefined ;;
+  tsan) sanitize=thread ;;
+  *) echo "usage: $0 asan|tsan [cmake -D options]" >&2; exit 2 ;;
+esac
+shift
+tree=build-$kind
+jobs=$(nproc 2>/dev/null || echo 2)
+supp=$PWD/tools/sanitizers
+logs=$PWD/$tree/sanitizer-logs
+
+# The threaded tests: the queue, the daemon core, the daemon as a process on the bus (its
+# sensor, fusion, motor and state-writer threads driving the simulated drivers, Cyclone's
+# threads, the CLI). Their targets build twinspind and twinspinctl, which they start.
+tsan_tests=(test_spsc_queue test_daemon_core test_daemon_bus test_daemon_bus_notify test_daemon_bus_state
+            test_daemon_bus_transport)
+tsan_regex='^(SpscQueue|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
+
+# -O1 with line tables: readable reports at a run time the CI budget affords; asserts stay on.
+cmake -S . -B "$tree" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DTWINSPIN_WERROR=ON \
+  -DTWINSPIN_BUILD_BENCH=OFF -DTWINSPIN_SANITIZE="$sanitize" "$@"
+
+if [ "$kind" = asan ]; then
+  cmake --build "$tree" -j "$jobs"
+else
+  cmake --build "$tree" -j "$jobs" --target "${tsan_tests[@]}"
+fi
+
+rm -rf "$logs"
+mkdir -p "$logs"
+# exitcode 86: distinct from the tools' own codes (1 failed, 2 bad input) that tests expect.
+common="exitcode=86:halt_on_error=1:log_path=$logs/report"
+export ASAN_OPTIONS="$common:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1"
+export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="$common:print_stacktrace=1:suppressions=$supp/ubsan.supp"
+export TSAN_OPTIONS="$common:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+
+ctest_args=(--test-dir "$tree" --output-on-failure --timeout 600)
+[ "$kind" = tsan ] && ctest_args+=(-R "$tsan_regex")
+# TSan maps its shadow at fixed addresses; with the kernel's high mmap entropy
+# (vm.mmap_rnd_bits > 28) a randomised layout collides with it. Without randomisation the
+# layout is the one TSan expects; children inherit the personality.
+no_aslr=()
+if [ "$kind" = tsan ] && [ "$(cat /proc/sys/vm/mmap_rnd_bits 2>/dev/null || echo 0)" -gt 28 ]; then
+  no_aslr=(setarch "$(uname -m)" -R)
+fi
+# iceoryx allows one RouDi per machine: the tests labelled roudi run one at a time under the
+# machine-wide lock that every test run takes for them, the others in parallel.
+lock=${TWINSPIN_ROUDI_LOCK:-/tmp/twinspin-roudi.lock}
+
+status=0
+"${no_aslr[@]}" ctest "${ctest_args[@]}" -j "$jobs" -LE roudi || status=1
+flock "$lock" "${no_aslr[@]}" ctest "${ctest_args[@]}" -L roudi || status=1
+if compgen -G "$logs/report*" >/dev/null; then
+  echo "== sanitizer reports ($kind):" >&2
+  for f in "$logs"/report*; do
+    echo "--- $f" >&2
+    cat "$f" >&2
+  done
+  status=1
+fi
+exit $status
