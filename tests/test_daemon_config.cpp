@@ -1,5 +1,7 @@
 // twinspind's configuration: the shipped files load, every error names file, line and
 // key (the estimator section included), and twinspind refuses to start on a bad file.
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -59,6 +61,22 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
       << error_of("estimator:\n  site:\n    latitude_deg: 89.5\n");
   EXPECT_NE(error_of("sim:\n  dropouts: [{imu: c, from_s: 1, duration_s: 1}]\n").find("sim.dropouts[0].imu"),
             std::string::npos);
+}
+
+TEST(DaemonConfig, HostileYamlIsRefusedWithThePlace) {
+  // Keys that are not words: a list, a mapping, null (yaml-cpp's conversion threw here).
+  EXPECT_EQ(error_of("sim:\n  ? [a, b]\n  : 1\n"),
+            "x.yaml:2: key 'sim': a key must be a word, not a list, a mapping or null");
+  EXPECT_EQ(error_of("{a: 1}: 2\n"),
+            "x.yaml:1: key '(top level)': a key must be a word, not a list, a mapping or null");
+  EXPECT_EQ(error_of("publish:\n  ~: 1\n"),
+            "x.yaml:2: key 'publish': a key must be a word, not a list, a mapping or null");
+  // NaN, infinities and absurd magnitudes.
+  EXPECT_EQ(error_of("sim:\n  time_scale: .nan\n"), "x.yaml:2: key 'sim.time_scale': nan is out of range [0, 1000]");
+  EXPECT_EQ(error_of("sim:\n  duration_s: -.inf\n"), "x.yaml:2: key 'sim.duration_s': -inf is out of range [1, 1e+08]");
+  EXPECT_EQ(error_of("sim:\n  duration_s: 1e999\n"), "x.yaml:2: key 'sim.duration_s': not a number: '1e999'");
+  EXPECT_EQ(error_of("dds:\n  domain_id: 99999999999999999999\n"),
+            "x.yaml:2: key 'dds.domain_id': not a whole number: '99999999999999999999'");
 }
 
 TEST(DaemonConfig, SimulatedGnssKeysAreReadAndChecked) {
@@ -132,4 +150,30 @@ TEST_F(DaemonConfigTool, BadConfigRefusesToStartWithTheMessage) {
   };
   EXPECT_EQ(WEXITSTATUS(check(bad)), 2);
   EXPECT_EQ(WEXITSTATUS(check(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR))), 0);
+}
+
+TEST_F(DaemonConfigTool, CheckConfigRefusesHostileFilesWithExit2AndThePlace) {
+  // GIVEN a non-scalar key, a file of 2 MiB (one comment line) and a directory
+  const std::string list_key = path("list_key.yaml"), huge = path("huge.yaml"), dir = path("a_directory");
+  std::ofstream(list_key) << "publish:\n  attitude_hz: 10\n  [x, y]: 1\n";
+  std::ofstream(huge) << "# " << std::string(2 << 20, 'x') << "\n";
+  std::filesystem::create_directories(dir);
+  // WHEN twinspind checks each
+  const auto check = [](const std::string& file, std::string& out) {
+    out.clear();
+    FILE* p = popen(fmt::format("'{}' --check-config '{}' 2>&1", TWINSPIN_DAEMON_PATH, file).c_str(), "r");
+    char buf[4096];
+    for (std::size_t n = 0; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    const int status = pclose(p);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  };
+  std::string out;
+  // THEN each exits 2 (no core dump) naming the file, and the line and key where there is one
+  EXPECT_EQ(check(list_key, out), 2) << out;
+  EXPECT_NE(out.find("list_key.yaml:3: key 'publish': a key must be a word"), std::string::npos) << out;
+  EXPECT_EQ(check(huge, out), 2) << out.substr(0, 200);
+  EXPECT_NE(out.find("huge.yaml: larger than 1048576 bytes: not a configuration file"), std::string::npos)
+      << out.substr(0, 200);
+  EXPECT_EQ(check(dir, out), 2) << out;
+  EXPECT_NE(out.find("a_directory: is a directory, not a configuration file"), std::string::npos) << out;
 }

@@ -327,6 +327,23 @@ TEST_F(ToolsPipeline, UnknownConfigKeyIsReportedWithItsLine) {
   EXPECT_NE(err.find("bogus_key"), std::string::npos) << err;
 }
 
+TEST_F(ToolsPipeline, NonScalarConfigKeyIsBadInputWithItsLine) {
+  // GIVEN a valid samples file and an estimator YAML whose key on line 3 is a list
+  simulate("s", 7, 2.0);
+  ASSERT_FALSE(HasFatalFailure());
+  std::ofstream(path("list_key.yaml")) << "filter:\n  theta_dps2_rthz: 0.001\n  [a, b]: 1\n";
+
+  // WHEN it is replayed with that configuration
+  std::string out, err;
+  const int code =
+      run("twinspin-replay", path("s.samples.csv") + " -o " + path("s.est.csv") + " --config " + path("list_key.yaml"),
+          out, err);
+
+  // THEN the exit code is 2 (not an abort) and stderr names the file, line 3 and the section
+  EXPECT_EQ(code, 2) << err;
+  EXPECT_NE(err.find("list_key.yaml:3: key 'filter': a key must be a word"), std::string::npos) << err;
+}
+
 TEST_F(ToolsPipeline, SameSeedSameSamples) {
   // GIVEN two simulations with the same seed and one with another seed
   simulate("a", 7, 30.0);

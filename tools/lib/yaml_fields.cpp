@@ -1,8 +1,9 @@
 #include "tools/lib/yaml_fields.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <system_error>
 
 #include <fmt/format.h>
 
@@ -111,7 +112,10 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
           const std::map<std::string, Handler>& handlers) {
   if (!map.IsMap()) fail(file, map, prefix.empty() ? "(top level)" : prefix, "expected a mapping");
   for (const auto& kv : map) {
-    const auto key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar() || kv.first.Scalar().empty())
+      fail(file, kv.first, prefix.empty() ? "(top level)" : prefix,
+           "a key must be a word, not a list, a mapping or null");
+    const std::string& key = kv.first.Scalar();
     std::string full = prefix;  // "prefix.key", or "key" at the top level
     if (!full.empty()) full += '.';
     full += key;
@@ -130,11 +134,18 @@ YAML::Node parse(const std::string& yaml_text, const std::string& file) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(fmt::format("{}: is a directory, not a configuration file", path));
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(fmt::format("{}: cannot open the configuration file", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  std::string text(kMaxFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw ConfigError(fmt::format("{}: read error", path));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxFileBytes)
+    throw ConfigError(fmt::format("{}: larger than {} bytes: not a configuration file", path, kMaxFileBytes));
+  return text;
 }
 
 }  // namespace twinspin::tools::yaml

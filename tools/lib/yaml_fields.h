@@ -4,6 +4,7 @@
 // estimator's and the hardware's configuration loaders.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -53,7 +54,10 @@ void walk(const std::string& file, const YAML::Node& map, const std::string& pre
           const std::map<std::string, Handler>& handlers);
 /// Parses YAML text; a syntax error fails with file and line.
 YAML::Node parse(const std::string& yaml_text, const std::string& file);
-/// The content of a file; a file that cannot be opened fails.
+/// Largest configuration file read_file takes, bytes (the shipped ones are a few KiB).
+inline constexpr std::size_t kMaxFileBytes = 1 << 20;
+/// The content of a file; a file that cannot be opened or read, a directory or a file
+/// larger than kMaxFileBytes fails.
 std::string read_file(const std::string& path);
 
 }  // namespace yaml
