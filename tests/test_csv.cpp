@@ -584,6 +584,58 @@ TEST_F(CsvTest, SamplesWriterRejectsNonIncreasingTime) {
   EXPECT_THROW(w.write(s), csv::CsvError);
 }
 
+TEST_F(CsvTest, LineLongerThanTheLimitIsRejectedWithItsLine) {
+  // GIVEN a row of exactly kMaxLineBytes (padded with spaces) and then a longer one
+  const std::string row1 = "1," + std::string(csv::kMaxLineBytes - 3, ' ') + "2";
+  ASSERT_EQ(row1.size(), csv::kMaxLineBytes);
+  const std::string p =
+      write_file("long.csv", "# c\nt,x\n" + row1 + "\n2," + std::string(csv::kMaxLineBytes, '3') + "\n");
+  csv::CsvReader reader(p);
+  csv::Row row;
+  // THEN the first is read, the second refused naming the file and its line
+  ASSERT_TRUE(reader.next(row));
+  EXPECT_EQ(reader.number(row, 1), 2.0);
+  try {
+    reader.next(row);
+    FAIL() << "no error";
+  } catch (const csv::CsvError& e) {
+    EXPECT_EQ(e.line(), 4u);
+    EXPECT_EQ(std::string(e.what()), p + ":4: line longer than 1048576 bytes");
+  }
+  // AND a file without any line break fails at its header line
+  const std::string q = write_file("one_line.csv", std::string(3 << 20, 'x'));
+  try {
+    csv::SamplesReader samples(q);
+    FAIL() << "no error";
+  } catch (const csv::CsvError& e) {
+    EXPECT_EQ(std::string(e.what()), q + ":1: line longer than 1048576 bytes");
+  }
+}
+
+TEST_F(CsvTest, LongLinesEmptyLinesAndALastLineWithoutLineBreakAreRead) {
+  // Rows of lengths around the reader's 4 KiB pieces, the last one without '\n'.
+  const auto row = [](int t, std::size_t length) {
+    std::string r = std::to_string(t) + ",";
+    return r + std::string(length - r.size() - 1, ' ') + "7";
+  };
+  const std::vector<std::size_t> lengths = {4095, 4096, 4094, 8190, 8191, 1, 8190};
+  std::string text = "t,x\n\n";
+  for (std::size_t i = 0; i + 1 < lengths.size(); ++i)
+    text += (lengths[i] == 1 ? std::string("\r") : row(static_cast<int>(i), lengths[i])) + "\n";
+  text += row(9, lengths.back());
+  const std::string p = write_file("long_rows.csv", text);
+  csv::CsvReader reader(p);
+  csv::Row r;
+  for (std::size_t i = 0; i < lengths.size(); ++i) {
+    if (lengths[i] == 1) continue;  // a line with only '\r' is empty
+    ASSERT_TRUE(reader.next(r)) << i;
+    EXPECT_EQ(r.line(), i + 3);
+    EXPECT_EQ(reader.number(r, 0), i + 1 < lengths.size() ? static_cast<double>(i) : 9.0);
+    EXPECT_EQ(reader.number(r, 1), 7.0);
+  }
+  EXPECT_FALSE(reader.next(r));
+}
+
 TEST_F(CsvTest, MissingFileIsACsvError) {
   try {
     csv::SamplesReader reader(path("nope.samples.csv"));

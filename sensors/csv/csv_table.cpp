@@ -156,9 +156,28 @@ CsvReader::CsvReader(std::string path, std::string time_column)
 }
 
 bool CsvReader::read_line(std::string& line) {
-  if (!std::getline(in_, line)) {
+  // In chunks, up to kMaxLineBytes: a longer line (a file without line breaks) fails
+  // instead of filling the memory.
+  line.clear();
+  std::array<char, 4096> chunk;
+  for (bool first = true;; first = false) {
+    in_.getline(chunk.data(), chunk.size());
+    const auto extracted = static_cast<std::size_t>(in_.gcount());
     if (in_.bad()) throw CsvError(path_, line_no_ + 1, "", "read error");
-    return false;
+    bool more = false;
+    if (!in_.fail()) {
+      // The '\n' was extracted, not stored, unless the last line ends without one.
+      line.append(chunk.data(), in_.eof() ? extracted : extracted - 1);
+    } else if (extracted == chunk.size() - 1) {
+      line.append(chunk.data(), extracted);  // the chunk is full: the line goes on
+      in_.clear();
+      more = true;
+    } else if (first) {
+      return false;  // nothing left: the end of the file
+    }                // else the file ends right after a full chunk: the line is complete
+    if (line.size() > kMaxLineBytes)
+      throw CsvError(path_, line_no_ + 1, "", "line longer than " + std::to_string(kMaxLineBytes) + " bytes");
+    if (!more) break;
   }
   ++line_no_;
   if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -7,7 +7,8 @@
 // and a leading UTF-8 byte-order mark are dropped, spaces and tabs around a field are
 // ignored. The first line that is neither a comment nor empty is the header. Every
 // data row must have as many fields as the header. Line numbers are 1-based physical
-// line numbers of the file, comment lines included.
+// line numbers of the file, comment lines included. A line longer than kMaxLineBytes is
+// an error.
 #pragma once
 
 #include <cstddef>
@@ -21,6 +22,9 @@
 #include <vector>
 
 namespace twinspin::csv {
+
+/// Longest line a CsvReader takes, bytes (an estimates row with a bank of 32 is ~3 KiB).
+inline constexpr std::size_t kMaxLineBytes = 1 << 20;
 
 /// A malformed input file (CSV or YAML). what() reads
 /// `FILE:LINE: column 'NAME': MESSAGE` (the `LINE:` part is left out when line() == 0,
