@@ -204,8 +204,10 @@ bool FusionCore::gnss_fix(const twinspin_bus_GnssFix& f) {
   GnssFix fix;
   // No sample yet, or a virtual clock: the stamp cannot be placed on the samples' time.
   const bool placeable = samples_ > 0 && time_scale_ > 0.0;
-  fix.t = placeable ? last_t_ + static_cast<double>(f.stamp_ns - last_stamp_ns_) * 1e-9 * time_scale_
-                    : std::numeric_limits<double>::quiet_NaN();
+  // The difference in double: any two int64 stamps (a hostile one too) without overflow.
+  fix.t = placeable
+              ? last_t_ + (static_cast<double>(f.stamp_ns) - static_cast<double>(last_stamp_ns_)) * 1e-9 * time_scale_
+              : std::numeric_limits<double>::quiet_NaN();
   fix.lat = f.latitude_rad;
   fix.lon = f.longitude_rad;
   fix.h = f.height_m;
