@@ -551,3 +551,27 @@ TEST(DaemonGnss, ABadFixIsCountedAndSkipped) {
   EXPECT_GT(h.gnss.used, 20u);
   EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_GNSS_AIDED);
 }
+
+TEST(DaemonGnss, BusFixStampedAtTheEndsOfTheClockIsRefused) {
+  // GIVEN a core with samples, on a real-time clock
+  Recorder rec;
+  bool earliest = true, latest = true;
+  std::uint64_t invalid_before = 1, invalid_after = 0;
+  run_sim(gnss_config(3.0), rec, [&](FusionCore& core, const SyncedSample& s) {
+    if (std::lround(s.t * 100.0) != 200) return;
+    core.set_time_scale(1.0);
+    // WHEN bus fixes stamped at the smallest and largest CLOCK_MONOTONIC ns arrive
+    twinspin_bus_GnssFix b{};
+    b.sigma_velocity_mps = 0.1;
+    invalid_before = core.gnss_counters().invalid;
+    b.stamp_ns = std::numeric_limits<std::int64_t>::min();
+    earliest = core.gnss_fix(b);
+    b.stamp_ns = std::numeric_limits<std::int64_t>::max();
+    latest = core.gnss_fix(b);
+    invalid_after = core.gnss_counters().invalid;
+  });
+  // THEN both are refused and counted (the stamp difference does not overflow)
+  EXPECT_FALSE(earliest);
+  EXPECT_FALSE(latest);
+  EXPECT_EQ(invalid_after, invalid_before + 2);
+}
