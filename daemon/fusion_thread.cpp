@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include "daemon/command_intake.h"
 #include "daemon/motor_thread.h"
 
 namespace twinspin::daemon {
@@ -129,16 +130,12 @@ void FusionThread::run() {
 void FusionThread::handle_commands() {
   command_reader_.take([&](const twinspin_bus_Command& c) {
     ++commands_;
-    CommandRequest req;
-    req.name = c.name != nullptr ? c.name : "";
-    req.has_heading = c.has_heading;
-    req.heading = c.heading_rad;
-    req.duration_s = c.duration_s;
-    req.table_rate = c.table_rate;
-    const std::string client = c.client != nullptr ? c.client : "";
+    const CommandIntake in = take_command(c);
+    const CommandRequest& req = in.request;
+    const std::string& client = in.client;
     CommandResult r;
-    if (client.empty()) {
-      r.reason = "malformed command: no client id";
+    if (!in.refusal.empty()) {
+      r.reason = in.refusal;
     } else {
       r = core_.command(req);
     }
