@@ -25,6 +25,18 @@ endif()
 if(TWINSPIN_NATIVE)
   add_compile_options(-march=native)
 endif()
+# libFuzzer targets (tests/fuzz): clang only. Every library is built with the coverage
+# instrumentation (-fsanitize=fuzzer-no-link); the targets link libFuzzer's main. Combine
+# with AddressSanitizer and UBSan (tools/fuzz.sh) so that memory errors and undefined
+# behaviour stop the run, not only crashes.
+option(TWINSPIN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(TWINSPIN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TWINSPIN_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++ "
+                        "(C: ${CMAKE_C_COMPILER_ID}, C++: ${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -43,6 +55,9 @@ if(TWINSPIN_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+  if(TWINSPIN_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()
 if(TWINSPIN_BUILD_BENCH)
   find_package(benchmark REQUIRED)

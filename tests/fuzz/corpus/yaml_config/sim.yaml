@@ -1,0 +1,70 @@
+# twinspind on the rig simulator: the embedded default (twinspind without --config).
+# Units are in the key names: _s seconds, _hz hertz, _deg degrees, _dps °/s.
+# Every key is checked; `twinspind --check-config FILE` prints the resolved values.
+sensors:
+  backend: sim                  # sim | replay | hardware (issue 6)
+motor:
+  backend: sim                  # sim | none | hardware (issue 6)
+  rate_hz: 50                   # motor thread loop rate
+sim:
+  time_scale: 1                 # 1 real time; 0 virtual clock, as fast as possible (same results); k: k x real time
+  duration_s: 86400             # the daemon stops cleanly at the end of the simulated data
+  rate_hz: 100                  # sensor sample rate, 100..1000 Hz
+  seed: 1
+  scenario: paper               # paper | still | turns | random (MODEL.md §10)
+  still_s: 60                   # still at the start (levelling needs >= estimator.attitude.level_duration_s)
+  heading_deg: 0                # true initial heading
+  errors: true                  # Table 1 sensor errors (false: ideal sensors)
+  dropouts: []                  # e.g. [{imu: a, from_s: 120, duration_s: 10}]: IMU reported missing
+  encoder_harmonics_a_deg: []   # systematic encoder error [[k, cos_deg, sin_deg], ...], e.g. [[1, 0.25, -0.1], [2, 0.1, 0.05]]
+  encoder_harmonics_b_deg: []
+  gnss_rate_hz: 5               # simulated GNSS fixes (velocity, position) for `twinspinctl mode gnss-aided`; 0 = none
+  gnss_velocity_sigma_mps: 0.1  # white velocity noise per component (also the fixes' reported sigma)
+  gnss_position_sigma_m: 2      # horizontal position error per axis (wanders over 60 s)
+  gnss_outages_s: []            # e.g. [[300, 360]]: no fixes from 300 s to 360 s
+  gnss_outlier_probability: 0   # per fix: a large error in one fix (the estimator's gate rejects it)
+estimator:                      # the keys of config/estimator.yaml
+  bank:
+    size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)
+    forgetting_time_s: 900      # let theta^ follow a change (temperature) within ~15 min
+  attitude:
+    level_duration_s: 10
+  site:
+    latitude_deg: 59.94
+    height_m: 0
+    heading_deg: 0              # the given heading for levelling (no magnetometer)
+publish:
+  attitude_hz: 100
+  estimates_hz: 10
+  health_hz: 1
+  samples: true                 # every synchronised sample on <prefix>samples
+dds:
+  domain_id: 0                  # data topics
+  command_domain_id: 1          # Command / CommandReply, never over shared memory
+  topic_prefix: twinspin/
+  shared_memory: auto           # auto: when RouDi runs (else UDP, with a warning) | on | off
+  interface: lo                 # loopback only; "" lets Cyclone choose
+  multicast: false
+  peers: [127.0.0.1]
+logging:
+  level: info                   # trace | debug | info | warn | error
+  file: ""                      # "" = stderr (the journal under systemd)
+threads:
+  sample_queue: 1024            # sensor -> fusion queue, samples (oldest dropped when full)
+  watchdog_stall_s: 2           # a thread without progress this long withholds WATCHDOG=1
+modes:
+  gnss_timeout_s: 2             # gnss_aided needs a fix at most this old
+  still_rate_dps: 0.5           # alignment and calibration are refused while the body turns faster
+calibration:
+  encoders:                     # `twinspinctl calibrate encoders` (MODEL.md §9): vehicle still, tables at a constant rate
+    duration_s: 600             # 10..7200; duration x rate must give >= 5 revolutions
+    rate_dps: 36                # both tables, 1..360 deg/s
+    harmonics: 4                # harmonics fitted per encoder, 1..8
+    trend_degree: 6             # degree of the slow gyro trend (bias drift) in the fit, 0..10
+    rate_tolerance: 0.1         # the run counts once both tables are within this fraction of the rate (1 s means)
+state:                          # what the filter learnt, kept across restarts (daemon/README.md, "State file")
+  enabled: true
+  file: ""                      # "" = $STATE_DIRECTORY/learned.yaml (systemd StateDirectory=), else /var/lib/twinspin/learned.yaml if that exists
+  save_interval_s: 600          # s of sample time between saves; one more at shutdown
+  max_age_h: 168                # an older file is ignored (the filters start from Table 1)
+  rig_id: ""                    # "" = a hash of the rig's configuration; else e.g. the rig's serial
