@@ -73,7 +73,8 @@ TEST(DaemonConfig, HostileYamlIsRefusedWithThePlace) {
             "x.yaml:2: key 'publish': a key must be a word, not a list, a mapping or null");
   // NaN, infinities and absurd magnitudes.
   EXPECT_EQ(error_of("sim:\n  time_scale: .nan\n"), "x.yaml:2: key 'sim.time_scale': nan is out of range [0, 1000]");
-  EXPECT_EQ(error_of("sim:\n  duration_s: -.inf\n"), "x.yaml:2: key 'sim.duration_s': -inf is out of range [1, 1e+08]");
+  EXPECT_EQ(error_of("sim:\n  duration_s: -.inf\n"),
+            "x.yaml:2: key 'sim.duration_s': -inf is out of range [1, 100000000]");
   EXPECT_EQ(error_of("sim:\n  duration_s: 1e999\n"), "x.yaml:2: key 'sim.duration_s': not a number: '1e999'");
   EXPECT_EQ(error_of("dds:\n  domain_id: 99999999999999999999\n"),
             "x.yaml:2: key 'dds.domain_id': not a whole number: '99999999999999999999'");
