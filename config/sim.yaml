@@ -40,12 +40,28 @@ publish:
   samples: true                 # every synchronised sample on <prefix>samples
 dds:
   domain_id: 0                  # data topics
-  command_domain_id: 1          # Command / CommandReply, never over shared memory
+  command_domain_id: 1          # Command, CommandReply, GnssFix: never over shared memory, secured
   topic_prefix: twinspin/
   shared_memory: auto           # auto: when RouDi runs (else UDP, with a warning) | on | off
   interface: lo                 # loopback only; "" lets Cyclone choose
   multicast: false
   peers: [127.0.0.1]
+  security:                     # DDS Security on the command domain: only the certified twinspinctl commands
+    enabled: true               # false: any local process may command the daemon and feed it GNSS fixes
+    dir: dds-certs              # made by tools/make-dds-certs.sh DIR; relative to this file's directory
+    # The files in dir (or absolute paths): identity_ca: ca.pem, permissions_ca: ca.pem,
+    # governance: governance.p7s; twinspind's certificate: twinspind.pem, private_key:
+    # twinspind_key.pem, permissions: twinspind_permissions.p7s; twinspinctl's
+    # ctl_certificate: twinspinctl.pem, ctl_private_key: twinspinctl_key.pem,
+    # ctl_permissions: twinspinctl_permissions.p7s
+commands:
+  rate_hz: 5                    # commands/s per client, sustained; beyond: refused "rate limit", not run
+  burst: 20                     # commands a client may send at once
+  remembered: 256               # replies kept: a repeated request id is answered again, not run again
+gnss_input:                     # bounds on the GnssFix messages of the command domain
+  max_future_s: 0.05            # a fix stamped this far after the daemon's clock is refused (counted)
+  max_age_s: 1                  # a fix older than this on arrival is refused (counted)
+  max_speed_mps: 100            # |velocity| above this is refused (counted)
 logging:
   level: info                   # trace | debug | info | warn | error
   file: ""                      # "" = stderr (the journal under systemd)

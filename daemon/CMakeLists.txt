@@ -6,7 +6,7 @@ find_package(Threads REQUIRED)
 # config/sim.yaml is the embedded default configuration.
 file(READ ${PROJECT_SOURCE_DIR}/config/sim.yaml TWINSPIN_SIM_YAML)
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/daemon/embedded_config.h
-     CONTENT "// Generated from config/sim.yaml by daemon/CMakeLists.txt.\n#pragma once\nnamespace twinspin::daemon {\ninline constexpr const char* kEmbeddedConfig = R\"yaml(@TWINSPIN_SIM_YAML@)yaml\";\n}\n"
+     CONTENT "// Generated from config/sim.yaml by daemon/CMakeLists.txt.\n#pragma once\nnamespace twinspin::daemon {\ninline constexpr const char* kEmbeddedConfig = R\"yaml(@TWINSPIN_SIM_YAML@)yaml\";\n// Where relative paths of the embedded config resolve (dds.security.dir).\ninline constexpr const char* kEmbeddedConfigDir = \"@PROJECT_SOURCE_DIR@/config\";\n}\n"
      @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/sim.yaml)
 

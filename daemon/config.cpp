@@ -1,10 +1,12 @@
 #include "daemon/config.h"
 
+#include <filesystem>
 #include <numbers>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "daemon/embedded_config.h"
 #include "fusion/encoder_calibration.h"
 #include "tools/lib/yaml_fields.h"
 
@@ -101,6 +103,53 @@ std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
   };
 }
 
+/// dds.security, with the file names as written (resolved by resolve_security).
+struct SecurityText {
+  std::string dir = "dds-certs";
+  std::string identity_ca = "ca.pem", permissions_ca = "ca.pem", governance = "governance.p7s";
+  bus::Identity daemon{"twinspind.pem", "twinspind_key.pem", "twinspind_permissions.p7s"};
+  bus::Identity ctl{"twinspinctl.pem", "twinspinctl_key.pem", "twinspinctl_permissions.p7s"};
+};
+
+std::map<std::string, Handler> security_keys(const std::string& file, bool& enabled, SecurityText& t) {
+  const auto path = [&](std::string& out) {
+    return [&file, &out](auto& n, auto& k) {
+      out = text(file, n, k);
+      if (out.find('\0') != std::string::npos) fail(file, n, k, "a path may not contain NUL");
+    };
+  };
+  return {
+      {"enabled", [&](auto& n, auto& k) { enabled = boolean(file, n, k); }},
+      {"dir", path(t.dir)},
+      {"identity_ca", path(t.identity_ca)},
+      {"permissions_ca", path(t.permissions_ca)},
+      {"governance", path(t.governance)},
+      {"certificate", path(t.daemon.certificate)},
+      {"private_key", path(t.daemon.private_key)},
+      {"permissions", path(t.daemon.permissions)},
+      {"ctl_certificate", path(t.ctl.certificate)},
+      {"ctl_private_key", path(t.ctl.private_key)},
+      {"ctl_permissions", path(t.ctl.permissions)},
+  };
+}
+
+std::string resolve(const std::filesystem::path& base, const std::string& p) {
+  const std::filesystem::path path(p);
+  return std::filesystem::absolute(path.is_absolute() ? path : base / path).lexically_normal().string();
+}
+
+void resolve_security(const SecurityText& t, const std::string& base_dir, bus::SecurityOptions& o) {
+  const std::filesystem::path dir = resolve(base_dir.empty() ? "." : base_dir, t.dir);
+  o.identity_ca = resolve(dir, t.identity_ca);
+  o.permissions_ca = resolve(dir, t.permissions_ca);
+  o.governance = resolve(dir, t.governance);
+  const auto identity = [&](const bus::Identity& in, bus::Identity& out) {
+    out = {resolve(dir, in.certificate), resolve(dir, in.private_key), resolve(dir, in.permissions)};
+  };
+  identity(t.daemon, o.daemon);
+  identity(t.ctl, o.ctl);
+}
+
 std::map<std::string, Handler> state_keys(const std::string& file, StateConfig& s) {
   return {
       {"enabled", [&](auto& n, auto& k) { s.enabled = boolean(file, n, k); }},
@@ -138,11 +187,17 @@ YAML::Node section(const YAML::Node& root, const char* key) {
 
 }  // namespace
 
-DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file) {
+DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file,
+                                 const std::string& base_dir) {
   DaemonConfig c;
   c.source = file;
+  c.dds.security.enabled = true;
+  SecurityText security;
   const YAML::Node root = parse(yaml_text, file);
-  if (root.IsNull()) return c;
+  if (root.IsNull()) {
+    resolve_security(security, base_dir, c.dds.security);
+    return c;
+  }
   walk(file, root, "",
        {{"sensors",
          [&](auto& n, auto& k) {
@@ -183,7 +238,32 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                  {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
                  {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }}});
          }},
-        {"dds", [&](auto& n, auto& k) { walk(file, n, k, dds_keys(file, c.dds)); }},
+        {"dds",
+         [&](auto& n, auto& k) {
+           auto keys = dds_keys(file, c.dds);
+           keys.emplace("security", [&](auto& v, auto& kk) {
+             walk(file, v, kk, security_keys(file, c.dds.security.enabled, security));
+           });
+           walk(file, n, k, keys);
+         }},
+        {"commands",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"rate_hz", [&](auto& v, auto& kk) { c.commands.rate_hz = number(file, v, kk, 0.01, 1000.0); }},
+                 {"burst", [&](auto& v, auto& kk) { c.commands.burst = number(file, v, kk, 1.0, 10000.0); }},
+                 {"remembered", [&](auto& v, auto& kk) {
+                    c.commands.remembered = static_cast<std::size_t>(integer(file, v, kk, 1, 65536));
+                  }}});
+         }},
+        {"gnss_input",
+         [&](auto& n, auto& k) {
+           walk(file, n, k,
+                {{"max_future_s",
+                  [&](auto& v, auto& kk) { c.gnss_input.max_future_s = number(file, v, kk, 0.0, 10.0); }},
+                 {"max_age_s", [&](auto& v, auto& kk) { c.gnss_input.max_age_s = number(file, v, kk, 0.01, 60.0); }},
+                 {"max_speed_mps",
+                  [&](auto& v, auto& kk) { c.gnss_input.max_speed_mps = number(file, v, kk, 0.1, 10000.0); }}});
+         }},
         {"logging",
          [&](auto& n, auto& k) {
            walk(file, n, k,
@@ -224,6 +304,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   }
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
+  resolve_security(security, base_dir, c.dds.security);
   // The simulated rig stands at the estimator's site.
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
@@ -237,9 +318,13 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
 }
 
 DaemonConfig load_daemon_config(const std::string& path) {
-  DaemonConfig c = parse_daemon_config(read_file(path), path);
+  DaemonConfig c = parse_daemon_config(read_file(path), path, std::filesystem::path(path).parent_path().string());
   c.source_is_file = true;
   return c;
+}
+
+DaemonConfig embedded_daemon_config() {
+  return parse_daemon_config(kEmbeddedConfig, "(embedded config/sim.yaml)", kEmbeddedConfigDir);
 }
 
 std::vector<std::string> describe(const DaemonConfig& c) {
@@ -294,6 +379,25 @@ std::vector<std::string> describe(const DaemonConfig& c) {
   out.push_back(fmt::format("dds.interface = {}", t.interface.empty() ? "(Cyclone's choice)" : t.interface));
   out.push_back(fmt::format("dds.multicast = {}", t.multicast));
   out.push_back(fmt::format("dds.peers = [{}]", peers));
+  const bus::SecurityOptions& sec = c.dds.security;
+  out.push_back(fmt::format("dds.security.enabled = {}", sec.enabled));
+  if (sec.enabled) {
+    out.push_back(fmt::format("dds.security.identity_ca = {}", sec.identity_ca));
+    out.push_back(fmt::format("dds.security.permissions_ca = {}", sec.permissions_ca));
+    out.push_back(fmt::format("dds.security.governance = {}", sec.governance));
+    out.push_back(fmt::format("dds.security.certificate = {}", sec.daemon.certificate));
+    out.push_back(fmt::format("dds.security.private_key = {}", sec.daemon.private_key));
+    out.push_back(fmt::format("dds.security.permissions = {}", sec.daemon.permissions));
+    out.push_back(fmt::format("dds.security.ctl_certificate = {}", sec.ctl.certificate));
+    out.push_back(fmt::format("dds.security.ctl_private_key = {}", sec.ctl.private_key));
+    out.push_back(fmt::format("dds.security.ctl_permissions = {}", sec.ctl.permissions));
+  }
+  out.push_back(fmt::format("commands.rate_hz = {:.4g} commands/s per client", c.commands.rate_hz));
+  out.push_back(fmt::format("commands.burst = {:.4g} commands", c.commands.burst));
+  out.push_back(fmt::format("commands.remembered = {} replies", c.commands.remembered));
+  out.push_back(fmt::format("gnss_input.max_future_s = {:.4g} s", c.gnss_input.max_future_s));
+  out.push_back(fmt::format("gnss_input.max_age_s = {:.4g} s", c.gnss_input.max_age_s));
+  out.push_back(fmt::format("gnss_input.max_speed_mps = {:.4g} m/s", c.gnss_input.max_speed_mps));
   out.push_back(fmt::format("logging.level = {}", c.logging.level));
   out.push_back(fmt::format("logging.file = {}", c.logging.file.empty() ? "(stderr)" : c.logging.file));
   out.push_back(fmt::format("threads.sample_queue = {} samples", c.sample_queue));

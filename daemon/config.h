@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "daemon/bus/domains.h"
+#include "daemon/command_guard.h"
+#include "daemon/gnss_intake.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
@@ -52,7 +54,9 @@ struct PublishConfig {
   bool samples = true;  // every synchronised sample on <prefix>samples
 };
 
-/// dds: domain ids, topic prefix, transport (daemon/bus/domains.h).
+/// dds: domain ids, topic prefix, transport, security (daemon/bus/domains.h). The security
+/// files' paths are absolute once loaded: relative ones resolve against dds.security.dir,
+/// which resolves against the config file's directory.
 using DdsConfig = bus::BusOptions;
 
 struct LoggingConfig {
@@ -96,12 +100,20 @@ struct DaemonConfig {
   double still_rate_dps = 0.5;      // alignment is refused above this body rate
   StateConfig state;
   CalibrationConfig calibration;
+  CommandLimits commands;  // commands: rate limit and remembered replies (command_guard.h)
+  GnssLimits gnss_input;   // gnss_input: bounds on fixes (gnss_intake.h)
 };
 
-/// The configuration from a YAML text; `file` names it in messages.
-DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file);
-/// The configuration from a file (ConfigError when it cannot be read or is wrong).
+/// The configuration from a YAML text; `file` names it in messages; relative paths of
+/// dds.security resolve against `base_dir` ("" = the current directory).
+DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file,
+                                 const std::string& base_dir = "");
+/// The configuration from a file (ConfigError when it cannot be read or is wrong);
+/// relative paths resolve against the file's directory.
 DaemonConfig load_daemon_config(const std::string& path);
+/// The embedded config/sim.yaml; its relative paths resolve against the config/ directory
+/// of the source tree it was built from.
+DaemonConfig embedded_daemon_config();
 
 /// Every resolved value with its unit, one "key = value unit" line each.
 std::vector<std::string> describe(const DaemonConfig& c);

@@ -200,31 +200,33 @@ void FusionCore::end_gnss() {
   mode_ = Mode::kAutonomous;
 }
 
-bool FusionCore::gnss_fix(const twinspin_bus_GnssFix& f) {
-  GnssFix fix;
-  // No sample yet, or a virtual clock: the stamp cannot be placed on the samples' time.
-  const bool placeable = samples_ > 0 && time_scale_ > 0.0;
-  fix.t = placeable ? last_t_ + static_cast<double>(f.stamp_ns - last_stamp_ns_) * 1e-9 * time_scale_
-                    : std::numeric_limits<double>::quiet_NaN();
-  fix.lat = f.latitude_rad;
-  fix.lon = f.longitude_rad;
-  fix.h = f.height_m;
-  fix.v_n = Vec3(f.velocity_enu[0], f.velocity_enu[1], f.velocity_enu[2]);
-  fix.sigma_p = f.sigma_position_m;
-  fix.sigma_v = f.sigma_velocity_mps;
+bool FusionCore::refuse(GnssVerdict v) {
+  switch (v) {
+    case GnssVerdict::kFuture: ++gnss_.future; break;
+    case GnssVerdict::kStale: ++gnss_.stale; break;
+    case GnssVerdict::kSpeed: ++gnss_.speed; break;
+    default: ++gnss_.invalid; break;
+  }
+  return false;
+}
+
+bool FusionCore::gnss_fix(const twinspin_bus_GnssFix& f, std::int64_t now_ns) {
+  if (const GnssVerdict v = check_stamp(f.stamp_ns, now_ns, gnss_limits_); v != GnssVerdict::kOk) {
+    ++gnss_.received;
+    return refuse(v);
+  }
+  GnssFix fix = from_bus(f);
+  // No sample yet, or a virtual clock: the stamp cannot be placed on the samples' time (NaN).
+  if (samples_ > 0 && time_scale_ > 0.0)
+    fix.t = last_t_ + static_cast<double>(f.stamp_ns - last_stamp_ns_) * 1e-9 * time_scale_;
   return gnss(fix);
 }
 
 bool FusionCore::gnss(const GnssFix& fix) {
   ++gnss_.received;
-  const bool finite = std::isfinite(fix.t) && std::isfinite(fix.lat) && std::isfinite(fix.lon) &&
-                      std::isfinite(fix.h) && fix.v_n.allFinite();
-  const bool sigmas = std::isfinite(fix.sigma_v) && fix.sigma_v > 0.0 && fix.sigma_v <= kMaxGnssSigmaV &&
-                      (std::isnan(fix.sigma_p) || (std::isfinite(fix.sigma_p) && fix.sigma_p >= 0.0));
-  if (!finite || !sigmas || samples_ == 0 || std::abs(fix.t - last_t_) > kMaxGnssTimeOffset) {
-    ++gnss_.invalid;
-    return false;
-  }
+  if (const GnssVerdict v = check_fix(fix, gnss_limits_); v != GnssVerdict::kOk) return refuse(v);
+  if (!std::isfinite(fix.t) || samples_ == 0 || std::abs(fix.t - last_t_) > kMaxGnssTimeOffset)
+    return refuse(GnssVerdict::kInvalid);
   gnss_.any = true;
   gnss_.last_t = fix.t;
   modes_.gnss_fix(std::llround(fix.t * 1e9));
@@ -309,6 +311,9 @@ void FusionCore::fill_health(twinspin_bus_Health& h) const {
   h.gnss.received = gnss_.received;
   h.gnss.invalid = gnss_.invalid;
   h.gnss.unused = gnss_.unused;
+  h.gnss.refused_future = gnss_.future;
+  h.gnss.refused_stale = gnss_.stale;
+  h.gnss.refused_speed = gnss_.speed;
   h.gnss.given = st.gnss_fixes;
   h.gnss.used = st.gnss_used;
   h.gnss.rejected_gate = st.gnss_rejected_gate;

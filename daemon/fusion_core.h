@@ -23,6 +23,7 @@
 #include "daemon/bus/messages.h"
 #include "daemon/config.h"
 #include "daemon/encoder_calibration_run.h"
+#include "daemon/gnss_intake.h"
 #include "daemon/learned_state.h"
 #include "daemon/mode_machine.h"
 #include "fusion/twin_estimator.h"
@@ -48,14 +49,14 @@ struct GnssCounters {
   std::uint64_t received = 0;  // every fix offered
   std::uint64_t invalid = 0;   // refused: not finite, absurd sigma, no time base, far from the samples' time
   std::uint64_t unused = 0;    // valid, but gnss_aided not requested: not given to the estimator
+  std::uint64_t future = 0;    // bus fixes stamped after the receiving clock (gnss_intake.h)
+  std::uint64_t stale = 0;     // bus fixes older than gnss_input.max_age_s on arrival
+  std::uint64_t speed = 0;     // fixes faster than gnss_input.max_speed_mps
   double last_t = 0.0;         // s, sample time of the last valid fix
   bool any = false;            // a valid fix arrived
 };
 
-/// Largest reported velocity sigma a fix may have to count as valid, m/s (above: a broken
-/// receiver message; the estimator's gnss.max_sigma_v_mps rejects poor fixes below this).
-inline constexpr double kMaxGnssSigmaV = 100.0;
-/// A bus fix whose stamp maps further than this from the newest sample is invalid, s.
+/// A simulator fix whose sample time is further than this from the newest sample is invalid, s.
 inline constexpr double kMaxGnssTimeOffset = 10.0;
 
 /// Per-IMU view for Health.
@@ -78,12 +79,16 @@ class FusionCore {
   /// time_scale: 1 real time, k paced k times faster, 0 virtual clock: stamps carry no
   /// sample time, bus fixes are then invalid). Default 1.
   void set_time_scale(double scale) { time_scale_ = scale; }
-  /// A fix from the bus: its CLOCK_MONOTONIC stamp_ns goes onto the samples' time base
-  /// through the newest sample's (t, stamp_ns); then as gnss(). False when refused.
-  bool gnss_fix(const twinspin_bus_GnssFix& f);
-  /// A fix on the samples' time base (fix.t; the simulator's): refused and counted as
-  /// invalid when a number is not finite, sigma_v is not in (0, kMaxGnssSigmaV], sigma_p is
-  /// negative or not finite (NaN allowed: not reported), or there is no sample yet; given
+  /// The bounds on fixes (gnss_input:); default GnssLimits{}.
+  void set_gnss_limits(const GnssLimits& limits) { gnss_limits_ = limits; }
+  /// A fix from the bus received at now_ns (CLOCK_MONOTONIC): refused and counted when its
+  /// stamp is in the future or too old (check_stamp); else its stamp goes onto the samples'
+  /// time base through the newest sample's (t, stamp_ns), then as gnss(). False when refused.
+  bool gnss_fix(const twinspin_bus_GnssFix& f, std::int64_t now_ns);
+  /// A fix on the samples' time base (fix.t; the simulator's): refused and counted when
+  /// check_fix refuses it (invalid: a number not finite, sigma_v not in (0, kMaxGnssSigmaV],
+  /// sigma_p negative or not finite (NaN allowed: not reported); speed), there is no sample
+  /// yet or fix.t is further than kMaxGnssTimeOffset from the newest sample (invalid); given
   /// to the estimator only while gnss_aided is requested. False when refused.
   bool gnss(const GnssFix& fix);
 
@@ -117,6 +122,8 @@ class FusionCore {
   /// The mode machine's clock: the newest sample time, ns.
   [[nodiscard]] std::int64_t clock_ns() const { return std::llround(last_t_ * 1e9); }
   void end_gnss();
+  /// Counts a refused fix by its verdict; false.
+  bool refuse(GnssVerdict v);
   void calibration_ended();
 
   PublishConfig publish_;
@@ -139,6 +146,7 @@ class FusionCore {
   double last_t_ = 0.0;
   std::int64_t last_stamp_ns_ = 0;
   double time_scale_ = 1.0;
+  GnssLimits gnss_limits_;
   GnssCounters gnss_;
   ImuTrack imu_a_, imu_b_;
 };

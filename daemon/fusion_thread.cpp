@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
+#include "daemon/bus/printable.h"
 #include "daemon/motor_thread.h"
 
 namespace twinspin::daemon {
@@ -19,6 +20,11 @@ double cpu_seconds() {
 }
 
 const char* transport(bool shm) { return shm ? "shm" : "udp"; }
+
+// Per loop: a flood of commands or fixes waits in the readers (KEEP_LAST, the oldest goes)
+// instead of holding the samples back.
+constexpr std::size_t kMaxCommandsPerLoop = 16;
+constexpr std::size_t kMaxFixesPerLoop = 32;
 
 }  // namespace
 
@@ -42,9 +48,11 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
             deps.config.motor == MotorBackendKind::kNone || deps.config.sensors != SensorBackendKind::kSim
                 ? nullptr
                 : static_cast<TableLaws*>(&deps.motor)),
-      command_reader_(deps.commands.participant(), deps.commands.command, bus::kCommandQos),
-      reply_writer_(deps.commands.participant(), deps.commands.reply, bus::kCommandQos),
-      gnss_reader_(deps.data.participant(), deps.data.gnss, bus::kStreamQos) {
+      command_reader_(deps.commands.participant(), deps.commands.command(), bus::kCommandQos),
+      reply_writer_(deps.commands.participant(), deps.commands.reply(), bus::kCommandQos),
+      gnss_reader_(deps.commands.participant(), deps.commands.gnss(), bus::kStreamQos),
+      guard_(deps.config.commands) {
+  core_.set_gnss_limits(deps.config.gnss_input);
   core_.set_time_scale(deps.config.sensors == SensorBackendKind::kSim      ? deps.config.sim.time_scale
                        : deps.config.sensors == SensorBackendKind::kReplay ? deps.config.replay.time_scale
                                                                            : 1.0);
@@ -114,7 +122,9 @@ void FusionThread::run() {
       drain(256);
       maybe_save();
       handle_commands();
-      gnss_reader_.take([&](const twinspin_bus_GnssFix& f) { core_.gnss_fix(f); });
+      gnss_reader_.take_some(
+          [&](const twinspin_bus_GnssFix& f, const dds_sample_info_t&) { core_.gnss_fix(f, monotonic_ns()); },
+          kMaxFixesPerLoop);
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
     } catch (const bus::DdsError& e) {
       deps_.log->error("{}", e.what());  // one message lost; the bus stays up
@@ -127,35 +137,60 @@ void FusionThread::run() {
 }
 
 void FusionThread::handle_commands() {
-  command_reader_.take([&](const twinspin_bus_Command& c) {
-    ++commands_;
-    CommandRequest req;
-    req.name = c.name != nullptr ? c.name : "";
-    req.has_heading = c.has_heading;
-    req.heading = c.heading_rad;
-    req.duration_s = c.duration_s;
-    req.table_rate = c.table_rate;
-    const std::string client = c.client != nullptr ? c.client : "";
-    CommandResult r;
-    if (client.empty()) {
-      r.reason = "malformed command: no client id";
-    } else {
-      r = core_.command(req);
-    }
-    if (!r.accepted) ++refused_;
-    mode_.store(core_.mode());
-    (r.accepted ? deps_.log->info("command {} #{} from {}: accepted: {}", req.name, c.request_id, client, r.reason)
-                : deps_.log->warn("command '{}' #{} from {}: refused: {}", req.name.substr(0, 64), c.request_id, client,
-                                  r.reason));
-    twinspin_bus_CommandReply reply{};
-    reply.request_id = c.request_id;
-    // The C type has char* fields; dds_write only reads them.
-    reply.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
-    reply.accepted = r.accepted;
-    reply.reason = const_cast<char*>(r.reason.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
-    reply.mode = bus::to_bus(core_.mode());
-    reply_writer_.write(reply);
-  });
+  command_reader_.take_some(
+      [&](const twinspin_bus_Command& c, const dds_sample_info_t& info) {
+        ++commands_;
+        const std::string client = c.client != nullptr ? c.client : "";
+        const std::string name = c.name != nullptr ? c.name : "";
+        switch (guard_.admit(info.publication_handle, client, c.request_id, monotonic_ns())) {
+          case CommandGuard::Verdict::kDropped: ++refused_; return;
+          case CommandGuard::Verdict::kRateLimited:
+            ++refused_;
+            deps_.log->warn("command #{} from {}: {}", c.request_id, bus::printable(client, 64),
+                            guard_.rate_limit_reason());
+            reply(c.request_id, client, false, guard_.rate_limit_reason());
+            return;
+          case CommandGuard::Verdict::kRepeat: {
+            const RememberedReply* r = guard_.repeat_of(client, c.request_id);
+            reply(c.request_id, client, r->accepted, "repeated request id, not run again: " + r->reason);
+            return;
+          }
+          case CommandGuard::Verdict::kRun: break;
+        }
+        CommandRequest req;
+        req.name = name;
+        req.has_heading = c.has_heading;
+        req.heading = c.heading_rad;
+        req.duration_s = c.duration_s;
+        req.table_rate = c.table_rate;
+        CommandResult r;
+        if (client.empty()) {
+          r.reason = "malformed command: no client id";
+        } else {
+          r = core_.command(req);
+        }
+        if (!r.accepted) ++refused_;
+        mode_.store(core_.mode());
+        (r.accepted ? deps_.log->info("command {} #{} from {}: accepted: {}", bus::printable(req.name, 64),
+                                      c.request_id, bus::printable(client, 64), r.reason)
+                    : deps_.log->warn("command '{}' #{} from {}: refused: {}", bus::printable(req.name, 64),
+                                      c.request_id, bus::printable(client, 64), r.reason));
+        guard_.remember(client, c.request_id, {r.accepted, r.reason});
+        reply(c.request_id, client, r.accepted, r.reason);
+      },
+      kMaxCommandsPerLoop);
+}
+
+void FusionThread::reply(std::uint64_t request_id, const std::string& client, bool accepted,
+                         const std::string& reason) {
+  twinspin_bus_CommandReply reply{};
+  reply.request_id = request_id;
+  // The C type has char* fields; dds_write only reads them.
+  reply.client = const_cast<char*>(client.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  reply.accepted = accepted;
+  reply.reason = const_cast<char*>(reason.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  reply.mode = bus::to_bus(core_.mode());
+  reply_writer_.write(reply);
 }
 
 void FusionThread::publish_health() {
@@ -196,6 +231,8 @@ void FusionThread::publish_health() {
   h.cpu_load = wall > 0 ? (cpu - last_cpu_s_) / wall : 0.0;
   h.commands = commands_;
   h.commands_refused = refused_;
+  h.commands_repeated = guard_.repeats();
+  h.commands_rate_limited = guard_.rate_limited();
   core_.fill_health(h);
   h.state.prior = deps_.prior.code;
   h.state.prior_age_s = deps_.prior.age_s;

@@ -1,5 +1,6 @@
 // The fusion thread: takes samples off the queue into the FusionCore, publishes its
-// outputs and Health on the data domain, and answers Commands on the command domain.
+// outputs and Health on the data domain, and answers Commands and takes GNSS fixes on the
+// command domain (each command through the CommandGuard: rate limit, repeated ids).
 #pragma once
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <spdlog/logger.h>
 
 #include "daemon/bus/domains.h"
+#include "daemon/command_guard.h"
 #include "daemon/fusion_core.h"
 #include "daemon/heartbeat.h"
 #include "daemon/sensor_thread.h"
@@ -79,6 +81,7 @@ class FusionThread {
   void run();
   std::size_t drain(std::size_t max_items);
   void handle_commands();
+  void reply(std::uint64_t request_id, const std::string& client, bool accepted, const std::string& reason);
   void publish_health();
   /// Offers a snapshot to the saver when save_interval_s of sample time have passed.
   void maybe_save();
@@ -89,6 +92,7 @@ class FusionThread {
   bus::Reader<twinspin_bus_Command> command_reader_;
   bus::Writer<twinspin_bus_CommandReply> reply_writer_;
   bus::Reader<twinspin_bus_GnssFix> gnss_reader_;
+  CommandGuard guard_;
   std::atomic<bool> stop_{false}, running_{false}, failed_{false};
   std::atomic<Mode> mode_{Mode::kAlignment};
   Heartbeat beat_;

@@ -100,7 +100,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     const bus::TransportDecision transport = bus::decide_transport(config.dds.transport);
     if (!transport.warning.empty()) bus_log->warn("{}", transport.warning);
     const bus::DataDomain data(config.dds, transport.shared_memory);
-    const bus::CommandDomain commands(config.dds);
+    const bus::CommandDomain commands(config.dds, config.dds.security.daemon);
 
     // The learned state of the last run as the filters' prior (ignored with a warning when
     // it is not valid); the saver writes it periodically and at shutdown.
@@ -130,12 +130,15 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
                          logging.get("fusion")});
     SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
-    bus_log->info("data domain {} ({}): {}, {}: {} (reader)", config.dds.domain_id,
-                  transport.shared_memory ? "shared memory" : "UDP", fusion.outputs().transports(), data.names.gnss,
-                  fusion.gnss_reader_shm() ? "shm" : "udp");
-    bus_log->info("command domain {} (UDP only): {}: {}, {}: {}", config.dds.command_domain_id, commands.names.command,
-                  fusion.command_reader_shm() ? "shm" : "udp", commands.names.reply,
-                  fusion.reply_writer_shm() ? "shm" : "udp");
+    bus_log->info("data domain {} ({}): {}", config.dds.domain_id, transport.shared_memory ? "shared memory" : "UDP",
+                  fusion.outputs().transports());
+    bus_log->info("command domain {} (UDP only, {}): {}: {}, {}: {}, {}: {} (reader)", config.dds.command_domain_id,
+                  config.dds.security.enabled ? "DDS Security: authenticated, access-controlled, encrypted"
+                                              : "NOT secured: dds.security.enabled is false",
+                  commands.names.command, fusion.command_reader_shm() ? "shm" : "udp", commands.names.reply,
+                  fusion.reply_writer_shm() ? "shm" : "udp", commands.names.gnss, fusion.gnss_reader_shm() ? "shm" : "udp");
+    if (!config.dds.security.enabled)
+      bus_log->warn("dds.security.enabled is false: any local process can command twinspind and feed it GNSS fixes");
 
     motor.start();
     fusion.start();

@@ -3,8 +3,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "daemon/bus/security.h"
 #include "daemon/config.h"
-#include "daemon/embedded_config.h"
 #include "daemon/service.h"
 #include "tools/lib/guarded_main.h"
 
@@ -17,6 +17,8 @@ int run(int argc, char** argv) {
       "samples CSV, or hardware), runs the dual-IMU filter and publishes attitude, estimates, health and\n"
       "samples on Cyclone DDS (shared memory when RouDi runs, else UDP on loopback); answers commands.\n"
       "Without --config it runs the embedded simulator configuration (config/sim.yaml).\n"
+      "The command domain uses DDS Security (dds.security): --check-config and the start check that\n"
+      "twinspind's certificate, key, permissions, CA and governance files can be read.\n"
       "Exit codes: 0 clean shutdown (SIGTERM, SIGINT, end of data), 1 failure, 2 bad config or arguments.",
       "twinspind"};
   std::string config_path, check_path;
@@ -30,17 +32,26 @@ int run(int argc, char** argv) {
   }
   DaemonConfig config;
   try {
-    if (!check_path.empty()) {
-      config = load_daemon_config(check_path);
-      for (const auto& line : describe(config)) std::printf("%s\n", line.c_str());
-      std::printf("twinspind: %s is valid\n", check_path.c_str());
-      return 0;
-    }
-    config = config_path.empty() ? parse_daemon_config(kEmbeddedConfig, "(embedded config/sim.yaml)")
-                                 : load_daemon_config(config_path);
+    config = !check_path.empty()    ? load_daemon_config(check_path)
+             : config_path.empty() ? embedded_daemon_config()
+                                   : load_daemon_config(config_path);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "twinspind: %s\n", e.what());
     return 2;
+  }
+  if (!check_path.empty()) {
+    for (const auto& line : describe(config)) std::printf("%s\n", line.c_str());
+  }
+  // The daemon's security files, before DDS (whose error would not name the file).
+  const auto unreadable = twinspin::bus::unreadable_files(config.dds.security, config.dds.security.daemon, "");
+  for (const auto& line : unreadable) std::fprintf(stderr, "twinspind: %s: %s\n", config.source.c_str(), line.c_str());
+  if (!unreadable.empty()) {
+    std::fprintf(stderr, "twinspind: make them with tools/make-dds-certs.sh DIR (or set dds.security.enabled: false)\n");
+    return 2;
+  }
+  if (!check_path.empty()) {
+    std::printf("twinspind: %s is valid\n", check_path.c_str());
+    return 0;
   }
   static Signals signals;
   install_signal_handlers(signals);

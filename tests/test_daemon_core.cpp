@@ -531,7 +531,7 @@ TEST(DaemonGnss, ABadFixIsCountedAndSkipped) {
       b.sigma_velocity_mps = 0.1;
       b.latitude_rad = c.estimator.latitude;
       core.set_time_scale(0.0);
-      bus_virtual = core.gnss_fix(b);
+      bus_virtual = core.gnss_fix(b, b.stamp_ns);
       core.set_time_scale(1.0);
     }
     if (k == 2900) core.fill_health(h);

@@ -16,8 +16,8 @@
 
 #include "daemon/bus/domains.h"
 #include "daemon/bus/json.h"
+#include "daemon/bus/printable.h"
 #include "daemon/config.h"
-#include "daemon/embedded_config.h"
 #include "fusion/error_filter_options.h"  // kDeg
 #include "tools/lib/guarded_main.h"
 
@@ -183,9 +183,13 @@ struct CommandArgs {
 int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeout_s) {
   const std::string& name = args.name;
   const std::optional<double>& heading_deg = args.heading_deg;
-  bus::CommandDomain cmd(o);
-  bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command, bus::kCommandQos);
-  bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply, bus::kCommandQos);
+  // twinspinctl's identity (dds.security.ctl_*), before DDS (whose error would not name the file).
+  const auto unreadable = bus::unreadable_files(o.security, o.security.ctl, "ctl_");
+  for (const auto& line : unreadable) std::fprintf(stderr, "twinspinctl: %s\n", line.c_str());
+  if (!unreadable.empty()) return kExitUsage;
+  bus::CommandDomain cmd(o, o.security.ctl);
+  bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command(), bus::kCommandQos);
+  bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply(), bus::kCommandQos);
   const auto deadline = after(timeout_s);
   while ((writer.matched() == 0 || reader.matched() == 0) && !expired(deadline) && !g_stop.load())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -217,7 +221,8 @@ int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeo
     ws.wait(DDS_MSECS(100));
     reader.take([&](const twinspin_bus_CommandReply& r) {
       if (r.request_id != request_id || r.client == nullptr || client != r.client) return;
-      const std::string reason = r.reason != nullptr ? r.reason : "";
+      // Written by another process: shown with control characters escaped.
+      const std::string reason = bus::printable(r.reason != nullptr ? r.reason : "");
       if (r.accepted) {
         std::printf("accepted: %s (mode %s)\n", reason.c_str(), std::string(bus::mode_text(r.mode)).c_str());
         result = kExitDone;
@@ -387,7 +392,9 @@ int run(int argc, char** argv) {
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view\n"
       "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
-      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments.",
+      "Commands go over DDS Security with twinspinctl's identity (dds.security.ctl_* of the config).\n"
+      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments\n"
+      "or config (an unreadable security file).",
       "twinspinctl"};
   std::string config_path;
   double timeout_s = 5.0;
@@ -445,9 +452,7 @@ int run(int argc, char** argv) {
 
   bus::BusOptions o;
   try {
-    o = (config_path.empty() ? daemon::parse_daemon_config(daemon::kEmbeddedConfig, "(embedded config/sim.yaml)")
-                             : daemon::load_daemon_config(config_path))
-            .dds;
+    o = (config_path.empty() ? daemon::embedded_daemon_config() : daemon::load_daemon_config(config_path)).dds;
   } catch (const daemon::ConfigError& e) {
     std::fprintf(stderr, "twinspinctl: %s\n", e.what());
     return kExitUsage;

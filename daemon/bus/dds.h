@@ -116,17 +116,20 @@ class ReaderBase {
   [[nodiscard]] dds_entity_t get() const { return entity_.get(); }
 
  protected:
-  /// Takes up to kBatch loaned samples; calls fn(const void*) for each valid one.
+  static constexpr std::size_t kBatch = 16;
+  /// Takes up to `batch` (<= kBatch) loaned samples; calls fn(const void*, const
+  /// dds_sample_info_t&) for each valid one; returns how many samples were taken.
   template <class F>
-  std::size_t take_raw(F&& fn) {
-    constexpr std::size_t kBatch = 16;
+  std::size_t take_raw(F&& fn, std::size_t batch = kBatch) {
     void* buf[kBatch] = {};
     dds_sample_info_t info[kBatch];
-    const dds_return_t n = check(dds_take(entity_.get(), buf, info, kBatch, kBatch), "dds_take on " + topic_);
+    batch = batch < kBatch ? batch : kBatch;
+    const dds_return_t n = check(dds_take(entity_.get(), buf, info, batch, static_cast<std::uint32_t>(batch)),
+                                 "dds_take on " + topic_);
     std::size_t valid = 0;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!info[i].valid_data) continue;
-      fn(static_cast<const void*>(buf[i]));
+      fn(static_cast<const void*>(buf[i]), info[i]);
       ++valid;
     }
     if (n > 0) check(dds_return_loan(entity_.get(), buf, n), "dds_return_loan on " + topic_);
@@ -154,9 +157,21 @@ class Reader : public ReaderBase {
   std::size_t take(F&& fn) {
     std::size_t total = 0, got = 0;
     do {
-      got = take_raw([&](const void* p) { fn(*static_cast<const T*>(p)); });
+      got = take_raw([&](const void* p, const dds_sample_info_t&) { fn(*static_cast<const T*>(p)); });
       total += got;
     } while (got > 0);
+    return total;
+  }
+  /// Calls fn(const T&, const dds_sample_info_t&) for at most `max` samples waiting (the
+  /// rest stay for the next call: a flood cannot hold the caller); returns how many.
+  template <class F>
+  std::size_t take_some(F&& fn, std::size_t max) {
+    std::size_t total = 0, got = 0;
+    do {
+      got = take_raw([&](const void* p, const dds_sample_info_t& i) { fn(*static_cast<const T*>(p), i); },
+                     max - total);
+      total += got;
+    } while (got > 0 && total < max);
     return total;
   }
 };

@@ -26,14 +26,18 @@ DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
       attitude(participant_, twinspin_bus_Attitude_desc, names.attitude),
       estimates(participant_, twinspin_bus_ErrorEstimates_desc, names.estimates),
       health(participant_, twinspin_bus_Health_desc, names.health),
-      samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
-      gnss(participant_, twinspin_bus_GnssFix_desc, names.gnss) {}
+      samples(participant_, twinspin_bus_SyncedSample_desc, names.samples) {}
 
-CommandDomain::CommandDomain(const BusOptions& o)
-    : domain_(o.command_domain_id, domain_xml(o.transport, false)),
+CommandDomain::CommandDomain(const BusOptions& o, const Identity& who)
+    : domain_(o.command_domain_id,
+              domain_xml(o.transport, false, o.security.enabled ? security_xml(o.security, who) : "")),
       participant_(domain_),
-      names(o.topic_prefix),
-      command(participant_, twinspin_bus_Command_desc, names.command),
-      reply(participant_, twinspin_bus_CommandReply_desc, names.reply) {}
+      names(o.topic_prefix) {}
+
+const Topic& CommandDomain::topic(std::unique_ptr<Topic>& t, const dds_topic_descriptor_t& type,
+                                  const std::string& name) const {
+  if (!t) t = std::make_unique<Topic>(participant_, type, name);
+  return *t;
+}
 
 }  // namespace twinspin::bus

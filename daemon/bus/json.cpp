@@ -63,10 +63,11 @@ std::string state(const twinspin_bus_StateHealth& s) {
 
 std::string gnss(const twinspin_bus_GnssHealth& g) {
   return fmt::format(
-      R"({{"received": {}, "invalid": {}, "unused": {}, "given": {}, "used": {}, "rejected_gate": {}, )"
+      R"({{"received": {}, "invalid": {}, "unused": {}, "refused_future": {}, "refused_stale": {}, )"
+      R"("refused_speed": {}, "given": {}, "used": {}, "rejected_gate": {}, )"
       R"("rejected_accuracy": {}, "dropped": {}, "requested": {}, "aided": {}, "last_fix_age_s": {}, "last_nis": {}, )"
       R"("innovation_en": {}, "sigma_velocity_mps": {}}})",
-      g.received, g.invalid, g.unused, g.given, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped, g.requested,
+      g.received, g.invalid, g.unused, g.refused_future, g.refused_stale, g.refused_speed, g.given, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped, g.requested,
       g.aided, num(g.last_fix_age_s), num(g.last_nis), array(g.innovation_en, 2), array(g.sigma_velocity_mps, 2));
 }
 
@@ -102,12 +103,14 @@ std::string to_json(const twinspin_bus_Health& m) {
              R"(, "mode": "{}", "imu_a": {}, "imu_b": {}, "encoder_a": {}, "encoder_b": {}, )"
              R"("motor": {{"state": "{}", "faults": {}}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
              R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
-             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}, "alignment": {}, "calibration": {}, )"
+             R"("gnss_fixes": {}, "commands": {}, "commands_refused": {}, "commands_repeated": {}, )"
+             R"("commands_rate_limited": {}, "alignment": {}, "calibration": {}, )"
              R"("state": {}, "gnss": {}}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
              device_text(m.motor.state), m.motor.faults, m.sample_queue.fill, m.sample_queue.capacity,
              m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis), num(m.uptime_s),
-             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused, alignment(m.alignment),
+             num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused, m.commands_repeated,
+             m.commands_rate_limited, alignment(m.alignment),
              calibration(m.calibration), state(m.state), gnss(m.gnss));
 }
 

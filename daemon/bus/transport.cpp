@@ -22,7 +22,7 @@ bool roudi_running(const std::string& socket_path) {
   return alive;
 }
 
-std::string domain_xml(const TransportOptions& o, bool shared_memory) {
+std::string domain_xml(const TransportOptions& o, bool shared_memory, const std::string& security) {
   std::string xml = R"(<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any"><General>)";
   if (!o.interface.empty())
     xml += fmt::format(R"(<Interfaces><NetworkInterface name="{}"/></Interfaces>)", o.interface);
@@ -38,6 +38,7 @@ std::string domain_xml(const TransportOptions& o, bool shared_memory) {
   }
   xml += "</Discovery>";
   if (shared_memory) xml += "<SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel></SharedMemory>";
+  xml += security;
   xml += "</Domain></CycloneDDS>";
   return xml;
 }

@@ -3,8 +3,8 @@
 // Shared memory (iceoryx) needs a running RouDi: with shared memory enabled and no RouDi,
 // Cyclone 0.10.2 blocks ~60 s in dds_create_participant and then aborts the process. So
 // RouDi is probed first (roudi_running) and, when absent, the data domain goes over UDP
-// on loopback instead. The command domain never uses shared memory (no DDS Security
-// there, and its types carry strings).
+// on loopback instead. The command domain never uses shared memory (DDS Security does not
+// cover it, and its types carry strings).
 #pragma once
 
 #include <string>
@@ -30,7 +30,8 @@ struct TransportOptions {
   int max_participants = 20;  // MaxAutoParticipantIndex: processes per domain on one host
 };
 
-/// The Cyclone XML of a domain with or without shared memory.
-std::string domain_xml(const TransportOptions& options, bool shared_memory);
+/// The Cyclone XML of a domain with or without shared memory; `security` is a <Security>
+/// element (security.h security_xml) or "".
+std::string domain_xml(const TransportOptions& options, bool shared_memory, const std::string& security = "");
 
 }  // namespace twinspin::bus
