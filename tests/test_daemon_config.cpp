@@ -7,6 +7,7 @@
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "tests/support/daemon_runner.h"
+#include "tests/support/dds_certs.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
@@ -127,9 +128,64 @@ TEST_F(DaemonConfigTool, BadConfigRefusesToStartWithTheMessage) {
   EXPECT_NE(daemon_log().find("bad.yaml:3: key 'sim.rate_hz': 5000 is out of range [100, 1000]"), std::string::npos)
       << daemon_log();
 
-  const auto check = [](const std::string& file) {
-    return std::system(fmt::format("'{}' --check-config '{}' >/dev/null 2>&1", TWINSPIN_DAEMON_PATH, file).c_str());
+  const auto check = [&](const std::string& file) {
+    return std::system(
+        fmt::format("'{}' --check-config '{}' >/dev/null 2>'{}'", TWINSPIN_DAEMON_PATH, file, path("check.err"))
+            .c_str());
   };
   EXPECT_EQ(WEXITSTATUS(check(bad)), 2);
-  EXPECT_EQ(WEXITSTATUS(check(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR))), 0);
+  // config/sim.yaml next to its DDS Security files (dds.security.dir: dds-certs) is valid
+  const std::string good = path("sim.yaml");
+  std::filesystem::copy_file(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR), good);
+  ASSERT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));
+  EXPECT_EQ(WEXITSTATUS(check(good)), 0) << twinspin::testing::slurp(path("check.err"));
+  // a missing key file: --check-config and the start refuse it, naming the key and the file
+  std::filesystem::remove(path("dds-certs/twinspind_key.pem"));
+  EXPECT_EQ(WEXITSTATUS(check(good)), 2);
+  const std::string missing =
+      fmt::format("dds.security.private_key: cannot read '{}': No such file", path("dds-certs/twinspind_key.pem"));
+  EXPECT_NE(twinspin::testing::slurp(path("check.err")).find(missing), std::string::npos) << twinspin::testing::slurp(path("check.err"));
+  start_daemon(good);
+  EXPECT_EQ(daemon_.wait(10.0), 2);
+  EXPECT_NE(daemon_log().find(missing), std::string::npos) << daemon_log();
+}
+
+TEST(DaemonConfig, SecurityCommandAndGnssInputKeysAreReadAndChecked) {
+  // Relative paths resolve against dds.security.dir, which resolves against the base directory.
+  DaemonConfig c = parse_daemon_config(
+      "dds:\n  security:\n    dir: certs\n    governance: /etc/g.p7s\n    ctl_private_key: ../k.pem\n", "x",
+      "/srv/rig");
+  const bus::SecurityOptions& s = c.dds.security;
+  EXPECT_TRUE(s.enabled);
+  EXPECT_EQ(s.identity_ca, "/srv/rig/certs/ca.pem");
+  EXPECT_EQ(s.governance, "/etc/g.p7s");
+  EXPECT_EQ(s.daemon.certificate, "/srv/rig/certs/twinspind.pem");
+  EXPECT_EQ(s.daemon.permissions, "/srv/rig/certs/twinspind_permissions.p7s");
+  EXPECT_EQ(s.ctl.certificate, "/srv/rig/certs/twinspinctl.pem");
+  EXPECT_EQ(s.ctl.private_key, "/srv/rig/k.pem");
+  // load_daemon_config: against the file's directory; the embedded config: the source's config/
+  EXPECT_EQ(load_daemon_config(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR)).dds.security.daemon.certificate,
+            fmt::format("{}/config/dds-certs/twinspind.pem", TWINSPIN_SOURCE_DIR));
+  EXPECT_EQ(embedded_daemon_config().dds.security.ctl.permissions,
+            fmt::format("{}/config/dds-certs/twinspinctl_permissions.p7s", TWINSPIN_SOURCE_DIR));
+  EXPECT_FALSE(parse_daemon_config("dds:\n  security:\n    enabled: false\n", "x").dds.security.enabled);
+  EXPECT_TRUE(parse_daemon_config("publish:\n  samples: false\n", "x").dds.security.enabled);  // on by default
+  EXPECT_EQ(error_of("dds:\n  security:\n    enabled: maybe\n").find("x.yaml:3: key 'dds.security.enabled'"), 0u);
+  EXPECT_EQ(error_of("dds:\n  security:\n    keyfile: a.pem\n"), "x.yaml:3: key 'dds.security.keyfile': unknown key");
+  EXPECT_NE(error_of("dds:\n  security:\n    private_key: \"\"\n").find("x.yaml:3: key 'dds.security.private_key'"),
+            std::string::npos);
+  // commands: and gnss_input:
+  c = parse_daemon_config("commands:\n  rate_hz: 2\n  burst: 4\n  remembered: 10\ngnss_input:\n  max_future_s: 0.2\n"
+                          "  max_age_s: 3\n  max_speed_mps: 50\n",
+                          "x");
+  EXPECT_DOUBLE_EQ(c.commands.rate_hz, 2.0);
+  EXPECT_DOUBLE_EQ(c.commands.burst, 4.0);
+  EXPECT_EQ(c.commands.remembered, 10u);
+  EXPECT_DOUBLE_EQ(c.gnss_input.max_future_s, 0.2);
+  EXPECT_DOUBLE_EQ(c.gnss_input.max_age_s, 3.0);
+  EXPECT_DOUBLE_EQ(c.gnss_input.max_speed_mps, 50.0);
+  EXPECT_EQ(error_of("commands:\n  rate_hz: 0\n"), "x.yaml:2: key 'commands.rate_hz': 0 is out of range [0.01, 1000]");
+  EXPECT_EQ(error_of("gnss_input:\n  max_speed_mps: -1\n"),
+            "x.yaml:2: key 'gnss_input.max_speed_mps': -1 is out of range [0.1, 10000]");
+  EXPECT_EQ(error_of("gnss_input:\n  max_future: 1\n"), "x.yaml:2: key 'gnss_input.max_future': unknown key");
 }

@@ -551,3 +551,67 @@ TEST(DaemonGnss, ABadFixIsCountedAndSkipped) {
   EXPECT_GT(h.gnss.used, 20u);
   EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_GNSS_AIDED);
 }
+
+TEST(DaemonGnss, BusFixesStampedInTheFutureTooOldOrTooFastAreRefusedCountedAndDoNotHoldBackTheNext) {
+  // GIVEN a still vehicle whose receiver's fixes come as bus fixes, received at their stamp
+  DaemonConfig c = gnss_config(30.0);
+  c.sim.gnss.outages.clear();
+  auto rig = std::make_shared<SimRig>(c.sim);
+  SimSensors sensors(rig);
+  Recorder rec;
+  FusionCore core(c.estimator, c.publish, mode_options(c), calibration_options(c), rec, nullptr);
+  core.set_gnss_limits(c.gnss_input);
+  SyncedSample s;
+  std::int64_t stamp = 0;
+  GnssFix fix;
+  std::uint64_t used_at_25 = 0, given_before = 0, given_after = 1;
+  bool future = true, stale = true, fast = true;
+  twinspin_bus_Health h{};
+  while (sensors.read(s, stamp)) {
+    core.on_sample(s, stamp);
+    const auto k = std::lround(s.t * 100.0);
+    if (sensors.gnss(fix)) {
+      twinspin_bus_GnssFix b{};
+      b.stamp_ns = stamp;
+      b.latitude_rad = fix.lat;
+      b.longitude_rad = fix.lon;
+      b.height_m = fix.h;
+      for (int i = 0; i < 3; ++i) b.velocity_enu[i] = fix.v_n[i];
+      b.sigma_position_m = fix.sigma_p;
+      b.sigma_velocity_mps = fix.sigma_v;
+      if (k == 2500) {
+        // WHEN one fix stamped 5 s ahead (it would wait in the estimator's time-ordered queue
+        // and hold back every real fix for 5 s), one 5 s old and one at 500 m/s arrive first
+        given_before = core.stats().gnss_fixes;
+        twinspin_bus_GnssFix bad = b;
+        bad.stamp_ns = stamp + 5LL * 1'000'000'000;
+        future = core.gnss_fix(bad, stamp);
+        bad.stamp_ns = stamp - 5LL * 1'000'000'000;
+        stale = core.gnss_fix(bad, stamp);
+        bad = b;
+        bad.velocity_enu[0] = 500.0;
+        fast = core.gnss_fix(bad, stamp);
+        given_after = core.stats().gnss_fixes;
+        used_at_25 = core.stats().gnss_used;
+      }
+      EXPECT_TRUE(core.gnss_fix(b, stamp)) << s.t;
+    }
+    if (k == 2200) {
+      EXPECT_TRUE(core.command({"mode.gnss_aided"}).accepted);
+    }
+  }
+  core.fill_health(h);
+  // THEN each is refused and counted by its reason, none reaches the estimator
+  EXPECT_FALSE(future);
+  EXPECT_FALSE(stale);
+  EXPECT_FALSE(fast);
+  EXPECT_EQ(given_after, given_before);
+  EXPECT_EQ(h.gnss.refused_future, 1u);
+  EXPECT_EQ(h.gnss.refused_stale, 1u);
+  EXPECT_EQ(h.gnss.refused_speed, 1u);
+  EXPECT_EQ(h.gnss.invalid, 0u);
+  // AND the real fixes after them are used (5 Hz for 5 s) and the aiding goes on
+  EXPECT_GE(h.gnss.used - used_at_25, 20u);
+  EXPECT_TRUE(h.gnss.aided);
+  EXPECT_EQ(rec.attitudes.back().mode, twinspin_bus_MODE_GNSS_AIDED);
+}
