@@ -16,8 +16,9 @@ CommandGuard::Bucket& CommandGuard::bucket(std::uint64_t sender, std::int64_t no
   auto it = buckets_.find(sender);
   if (it == buckets_.end()) {
     if (buckets_.size() >= limits_.senders) {
-      const auto idle = std::min_element(buckets_.begin(), buckets_.end(),
-                                         [](const auto& a, const auto& b) { return a.second.last_ns < b.second.last_ns; });
+      const auto idle = std::min_element(buckets_.begin(), buckets_.end(), [](const auto& a, const auto& b) {
+        return a.second.last_ns < b.second.last_ns;
+      });
       buckets_.erase(idle);
     }
     it = buckets_.emplace(sender, Bucket{limits_.burst, 1.0, now_ns}).first;

@@ -187,8 +187,7 @@ YAML::Node section(const YAML::Node& root, const char* key) {
 
 }  // namespace
 
-DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file,
-                                 const std::string& base_dir) {
+DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file, const std::string& base_dir) {
   DaemonConfig c;
   c.source = file;
   c.dds.security.enabled = true;
@@ -198,102 +197,102 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
     resolve_security(security, base_dir, c.dds.security);
     return c;
   }
-  walk(file, root, "",
-       {{"sensors",
-         [&](auto& n, auto& k) {
-           walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
-                                const std::string b = choice(file, v, kk, {"sim", "replay", "hardware"});
-                                if (b == "hardware") {
-                                  fail(file, v, kk,
-                                       "the hardware backend is not built yet (issue 6); use sim or replay");
-                                }
-                                c.sensors = b == "replay" ? SensorBackendKind::kReplay : SensorBackendKind::kSim;
-                              }}});
-         }},
-        {"motor",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"backend",
-                  [&](auto& v, auto& kk) {
-                    const std::string b = choice(file, v, kk, {"sim", "none", "hardware"});
-                    if (b == "hardware")
-                      fail(file, v, kk, "the hardware backend is not built yet (issue 6); use sim or none");
-                    c.motor = b == "none" ? MotorBackendKind::kNone : MotorBackendKind::kSim;
-                  }},
-                 {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
-         }},
-        {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
-        {"replay",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk, true); }},
-                 {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
-         }},
-        {"estimator", [&](auto& n, auto& k) { c.estimator = tools::parse_estimator_node(n, file, k, c.estimator); }},
-        {"publish",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"attitude_hz", [&](auto& v, auto& kk) { c.publish.attitude_hz = number(file, v, kk, 0.1, 1000.0); }},
-                 {"estimates_hz", [&](auto& v, auto& kk) { c.publish.estimates_hz = number(file, v, kk, 0.1, 100.0); }},
-                 {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
-                 {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }}});
-         }},
-        {"dds",
-         [&](auto& n, auto& k) {
-           auto keys = dds_keys(file, c.dds);
-           keys.emplace("security", [&](auto& v, auto& kk) {
-             walk(file, v, kk, security_keys(file, c.dds.security.enabled, security));
-           });
-           walk(file, n, k, keys);
-         }},
-        {"commands",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"rate_hz", [&](auto& v, auto& kk) { c.commands.rate_hz = number(file, v, kk, 0.01, 1000.0); }},
-                 {"burst", [&](auto& v, auto& kk) { c.commands.burst = number(file, v, kk, 1.0, 10000.0); }},
-                 {"remembered", [&](auto& v, auto& kk) {
-                    c.commands.remembered = static_cast<std::size_t>(integer(file, v, kk, 1, 65536));
-                  }}});
-         }},
-        {"gnss_input",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"max_future_s",
-                  [&](auto& v, auto& kk) { c.gnss_input.max_future_s = number(file, v, kk, 0.0, 10.0); }},
-                 {"max_age_s", [&](auto& v, auto& kk) { c.gnss_input.max_age_s = number(file, v, kk, 0.01, 60.0); }},
-                 {"max_speed_mps",
-                  [&](auto& v, auto& kk) { c.gnss_input.max_speed_mps = number(file, v, kk, 0.1, 10000.0); }}});
-         }},
-        {"logging",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"level",
-                  [&](auto& v, auto& kk) {
-                    c.logging.level = choice(file, v, kk, {"trace", "debug", "info", "warn", "error"});
-                  }},
-                 {"file", [&](auto& v, auto& kk) { c.logging.file = text(file, v, kk, true); }}});
-         }},
-        {"threads",
-         [&](auto& n, auto& k) {
-           walk(
-               file, n, k,
+  walk(
+      file, root, "",
+      {{"sensors",
+        [&](auto& n, auto& k) {
+          walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
+                               const std::string b = choice(file, v, kk, {"sim", "replay", "hardware"});
+                               if (b == "hardware") {
+                                 fail(file, v, kk,
+                                      "the hardware backend is not built yet (issue 6); use sim or replay");
+                               }
+                               c.sensors = b == "replay" ? SensorBackendKind::kReplay : SensorBackendKind::kSim;
+                             }}});
+        }},
+       {"motor",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"backend",
+                 [&](auto& v, auto& kk) {
+                   const std::string b = choice(file, v, kk, {"sim", "none", "hardware"});
+                   if (b == "hardware")
+                     fail(file, v, kk, "the hardware backend is not built yet (issue 6); use sim or none");
+                   c.motor = b == "none" ? MotorBackendKind::kNone : MotorBackendKind::kSim;
+                 }},
+                {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
+        }},
+       {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
+       {"replay",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk, true); }},
+                {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
+        }},
+       {"estimator", [&](auto& n, auto& k) { c.estimator = tools::parse_estimator_node(n, file, k, c.estimator); }},
+       {"publish",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"attitude_hz", [&](auto& v, auto& kk) { c.publish.attitude_hz = number(file, v, kk, 0.1, 1000.0); }},
+                {"estimates_hz", [&](auto& v, auto& kk) { c.publish.estimates_hz = number(file, v, kk, 0.1, 100.0); }},
+                {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
+                {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }}});
+        }},
+       {"dds",
+        [&](auto& n, auto& k) {
+          auto keys = dds_keys(file, c.dds);
+          keys.emplace("security", [&](auto& v, auto& kk) {
+            walk(file, v, kk, security_keys(file, c.dds.security.enabled, security));
+          });
+          walk(file, n, k, keys);
+        }},
+       {"commands",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"rate_hz", [&](auto& v, auto& kk) { c.commands.rate_hz = number(file, v, kk, 0.01, 1000.0); }},
+                {"burst", [&](auto& v, auto& kk) { c.commands.burst = number(file, v, kk, 1.0, 10000.0); }},
+                {"remembered", [&](auto& v, auto& kk) {
+                   c.commands.remembered = static_cast<std::size_t>(integer(file, v, kk, 1, 65536));
+                 }}});
+        }},
+       {"gnss_input",
+        [&](auto& n, auto& k) {
+          walk(
+              file, n, k,
+              {{"max_future_s", [&](auto& v, auto& kk) { c.gnss_input.max_future_s = number(file, v, kk, 0.0, 10.0); }},
+               {"max_age_s", [&](auto& v, auto& kk) { c.gnss_input.max_age_s = number(file, v, kk, 0.01, 60.0); }},
+               {"max_speed_mps",
+                [&](auto& v, auto& kk) { c.gnss_input.max_speed_mps = number(file, v, kk, 0.1, 10000.0); }}});
+        }},
+       {"logging",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"level",
+                 [&](auto& v, auto& kk) {
+                   c.logging.level = choice(file, v, kk, {"trace", "debug", "info", "warn", "error"});
+                 }},
+                {"file", [&](auto& v, auto& kk) { c.logging.file = text(file, v, kk, true); }}});
+        }},
+       {"threads",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
                {{"sample_queue",
                  [&](auto& v, auto& kk) {
                    c.sample_queue = static_cast<std::size_t>(integer(file, v, kk, 16, 1 << 20));
                  }},
                 {"watchdog_stall_s", [&](auto& v, auto& kk) { c.watchdog_stall_s = number(file, v, kk, 0.1, 60.0); }}});
-         }},
-        {"modes",
-         [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
-                 {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
-         }},
-        {"state", [&](auto& n, auto& k) { walk(file, n, k, state_keys(file, c.state)); }},
-        {"calibration", [&](auto& n, auto& k) {
-           walk(file, n, k,
-                {{"encoders", [&](auto& v, auto& kk) { walk(file, v, kk, calibration_keys(file, c.calibration)); }}});
-         }}});
+        }},
+       {"modes",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
+                {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
+        }},
+       {"state", [&](auto& n, auto& k) { walk(file, n, k, state_keys(file, c.state)); }},
+       {"calibration", [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"encoders", [&](auto& v, auto& kk) { walk(file, v, kk, calibration_keys(file, c.calibration)); }}});
+        }}});
   if (const double rev = c.calibration.duration_s * c.calibration.rate / (2.0 * std::numbers::pi); rev < 5.0) {
     fail(file, section(root, "calibration"), "calibration.encoders",
          fmt::format("duration_s x rate_dps gives {:.3g} revolutions; the fit needs at least 5", rev));

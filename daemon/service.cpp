@@ -136,7 +136,8 @@ int run_service(const DaemonConfig& config, Signals& signals) {
                   config.dds.security.enabled ? "DDS Security: authenticated, access-controlled, encrypted"
                                               : "NOT secured: dds.security.enabled is false",
                   commands.names.command, fusion.command_reader_shm() ? "shm" : "udp", commands.names.reply,
-                  fusion.reply_writer_shm() ? "shm" : "udp", commands.names.gnss, fusion.gnss_reader_shm() ? "shm" : "udp");
+                  fusion.reply_writer_shm() ? "shm" : "udp", commands.names.gnss,
+                  fusion.gnss_reader_shm() ? "shm" : "udp");
     if (!config.dds.security.enabled)
       bus_log->warn("dds.security.enabled is false: any local process can command twinspind and feed it GNSS fixes");
 

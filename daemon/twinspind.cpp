@@ -32,7 +32,7 @@ int run(int argc, char** argv) {
   }
   DaemonConfig config;
   try {
-    config = !check_path.empty()    ? load_daemon_config(check_path)
+    config = !check_path.empty()   ? load_daemon_config(check_path)
              : config_path.empty() ? embedded_daemon_config()
                                    : load_daemon_config(config_path);
   } catch (const ConfigError& e) {
@@ -46,7 +46,8 @@ int run(int argc, char** argv) {
   const auto unreadable = twinspin::bus::unreadable_files(config.dds.security, config.dds.security.daemon, "");
   for (const auto& line : unreadable) std::fprintf(stderr, "twinspind: %s: %s\n", config.source.c_str(), line.c_str());
   if (!unreadable.empty()) {
-    std::fprintf(stderr, "twinspind: make them with tools/make-dds-certs.sh DIR (or set dds.security.enabled: false)\n");
+    std::fprintf(stderr,
+                 "twinspind: make them with tools/make-dds-certs.sh DIR (or set dds.security.enabled: false)\n");
     return 2;
   }
   if (!check_path.empty()) {

@@ -144,7 +144,8 @@ TEST_F(DaemonConfigTool, BadConfigRefusesToStartWithTheMessage) {
   EXPECT_EQ(WEXITSTATUS(check(good)), 2);
   const std::string missing =
       fmt::format("dds.security.private_key: cannot read '{}': No such file", path("dds-certs/twinspind_key.pem"));
-  EXPECT_NE(twinspin::testing::slurp(path("check.err")).find(missing), std::string::npos) << twinspin::testing::slurp(path("check.err"));
+  EXPECT_NE(twinspin::testing::slurp(path("check.err")).find(missing), std::string::npos)
+      << twinspin::testing::slurp(path("check.err"));
   start_daemon(good);
   EXPECT_EQ(daemon_.wait(10.0), 2);
   EXPECT_NE(daemon_log().find(missing), std::string::npos) << daemon_log();
@@ -175,9 +176,10 @@ TEST(DaemonConfig, SecurityCommandAndGnssInputKeysAreReadAndChecked) {
   EXPECT_NE(error_of("dds:\n  security:\n    private_key: \"\"\n").find("x.yaml:3: key 'dds.security.private_key'"),
             std::string::npos);
   // commands: and gnss_input:
-  c = parse_daemon_config("commands:\n  rate_hz: 2\n  burst: 4\n  remembered: 10\ngnss_input:\n  max_future_s: 0.2\n"
-                          "  max_age_s: 3\n  max_speed_mps: 50\n",
-                          "x");
+  c = parse_daemon_config(
+      "commands:\n  rate_hz: 2\n  burst: 4\n  remembered: 10\ngnss_input:\n  max_future_s: 0.2\n"
+      "  max_age_s: 3\n  max_speed_mps: 50\n",
+      "x");
   EXPECT_DOUBLE_EQ(c.commands.rate_hz, 2.0);
   EXPECT_DOUBLE_EQ(c.commands.burst, 4.0);
   EXPECT_EQ(c.commands.remembered, 10u);

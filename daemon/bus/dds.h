@@ -124,8 +124,8 @@ class ReaderBase {
     void* buf[kBatch] = {};
     dds_sample_info_t info[kBatch];
     batch = batch < kBatch ? batch : kBatch;
-    const dds_return_t n = check(dds_take(entity_.get(), buf, info, batch, static_cast<std::uint32_t>(batch)),
-                                 "dds_take on " + topic_);
+    const dds_return_t n =
+        check(dds_take(entity_.get(), buf, info, batch, static_cast<std::uint32_t>(batch)), "dds_take on " + topic_);
     std::size_t valid = 0;
     for (dds_return_t i = 0; i < n; ++i) {
       if (!info[i].valid_data) continue;
@@ -168,8 +168,7 @@ class Reader : public ReaderBase {
   std::size_t take_some(F&& fn, std::size_t max) {
     std::size_t total = 0, got = 0;
     do {
-      got = take_raw([&](const void* p, const dds_sample_info_t& i) { fn(*static_cast<const T*>(p), i); },
-                     max - total);
+      got = take_raw([&](const void* p, const dds_sample_info_t& i) { fn(*static_cast<const T*>(p), i); }, max - total);
       total += got;
     } while (got > 0 && total < max);
     return total;

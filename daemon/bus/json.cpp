@@ -67,8 +67,9 @@ std::string gnss(const twinspin_bus_GnssHealth& g) {
       R"("refused_speed": {}, "given": {}, "used": {}, "rejected_gate": {}, )"
       R"("rejected_accuracy": {}, "dropped": {}, "requested": {}, "aided": {}, "last_fix_age_s": {}, "last_nis": {}, )"
       R"("innovation_en": {}, "sigma_velocity_mps": {}}})",
-      g.received, g.invalid, g.unused, g.refused_future, g.refused_stale, g.refused_speed, g.given, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped, g.requested,
-      g.aided, num(g.last_fix_age_s), num(g.last_nis), array(g.innovation_en, 2), array(g.sigma_velocity_mps, 2));
+      g.received, g.invalid, g.unused, g.refused_future, g.refused_stale, g.refused_speed, g.given, g.used,
+      g.rejected_gate, g.rejected_accuracy, g.dropped, g.requested, g.aided, num(g.last_fix_age_s), num(g.last_nis),
+      array(g.innovation_en, 2), array(g.sigma_velocity_mps, 2));
 }
 
 }  // namespace
@@ -110,8 +111,7 @@ std::string to_json(const twinspin_bus_Health& m) {
              device_text(m.motor.state), m.motor.faults, m.sample_queue.fill, m.sample_queue.capacity,
              m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis), num(m.uptime_s),
              num(m.cpu_load), m.gnss_fixes, m.commands, m.commands_refused, m.commands_repeated,
-             m.commands_rate_limited, alignment(m.alignment),
-             calibration(m.calibration), state(m.state), gnss(m.gnss));
+             m.commands_rate_limited, alignment(m.alignment), calibration(m.calibration), state(m.state), gnss(m.gnss));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

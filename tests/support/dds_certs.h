@@ -21,7 +21,8 @@ namespace twinspin::testing {
 /// false (with a test failure) when the script fails.
 inline bool make_dds_certs(const std::string& dir) {
   if (std::filesystem::exists(dir + "/ca.pem")) return true;
-  const std::string cmd = fmt::format("'{}/tools/make-dds-certs.sh' '{}' >'{}.log' 2>&1", TWINSPIN_SOURCE_DIR, dir, dir);
+  const std::string cmd =
+      fmt::format("'{}/tools/make-dds-certs.sh' '{}' >'{}.log' 2>&1", TWINSPIN_SOURCE_DIR, dir, dir);
   const int rc = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd << " failed";
   return WIFEXITED(rc) && WEXITSTATUS(rc) == 0;
