@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   cyclonedds-dev cyclonedds-tools iceoryx libiceoryx-binding-c-dev
   libgpiod-dev libsystemd-dev systemd iproute2
+  openssl
 )
 
 missing=()

@@ -15,7 +15,7 @@
 # Exit codes: 0 made, 1 failed (openssl's message), 2 bad arguments or DIR already holds files.
 set -euo pipefail
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
 
 force=0 days=3650 dir=""
 while [ $# -gt 0 ]; do

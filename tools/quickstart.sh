@@ -6,6 +6,7 @@
 #   tools/quickstart.sh demo   install what is missing, build, run the paper scenario offline
 #                              (simulate -> replay -> evaluate) and print the accuracy table
 #   tools/quickstart.sh test   install what is missing, build (warnings are errors), run ctest
+# run and test make config/dds-certs/ (DDS Security on the command domain) when it is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -17,6 +18,11 @@ esac
 
 tools/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
+# The command domain's DDS Security files (config/sim.yaml: dds.security.dir: dds-certs).
+if [ "$cmd" != demo ] && [ ! -e config/dds-certs/ca.pem ]; then
+  echo "== making the DDS Security certificates (tools/make-dds-certs.sh config/dds-certs)"
+  tools/make-dds-certs.sh config/dds-certs
+fi
 
 if [ "$cmd" = test ]; then
   cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTWINSPIN_WERROR=ON

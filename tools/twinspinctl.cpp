@@ -83,11 +83,12 @@ std::string estimates_text(const twinspin_bus_ErrorEstimates& e) {
 std::string health_text(const twinspin_bus_Health& h) {
   return fmt::format(
       "t {:10.3f} s  {}  imu_a {} ({} invalid)  imu_b {} ({} invalid)  motor {}  queue {}/{} ({} dropped)  "
-      "filter steps {} NIS {:.3f}  cpu {:.1f} %  gnss fixes {}  commands {} ({} refused)  up {:.0f} s",
+      "filter steps {} NIS {:.3f}  cpu {:.1f} %  gnss fixes {}  commands {} ({} refused, {} rate-limited, {} repeats)  "
+      "up {:.0f} s",
       h.t, bus::mode_text(h.mode), bus::device_text(h.imu_a.state), h.imu_a.invalid, bus::device_text(h.imu_b.state),
       h.imu_b.invalid, bus::device_text(h.motor.state), h.sample_queue.fill, h.sample_queue.capacity,
       h.sample_queue.drops, h.filter_steps, h.filter_nis, 100.0 * h.cpu_load, h.gnss_fixes, h.commands,
-      h.commands_refused, h.uptime_s);
+      h.commands_refused, h.commands_rate_limited, h.commands_repeated, h.uptime_s);
 }
 
 std::string alignment_text(const twinspin_bus_AlignmentHealth& a) {
@@ -127,10 +128,10 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
 
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
   std::string out = fmt::format(
-      "{}{}; fixes {} ({} invalid, {} unused), estimator used {}, rejected {} gate / {} "
-      "accuracy, dropped {}",
+      "{}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
+      "rejected {} gate / {} accuracy, dropped {}",
       g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "", g.received, g.invalid, g.unused,
-      g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
+      g.refused_future, g.refused_stale, g.refused_speed, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
   if (g.last_fix_age_s >= 0.0) out += fmt::format("; last fix {:.1f} s ago", g.last_fix_age_s);
   if (g.aided) {
     out += fmt::format("; NIS {:.2f}, velocity sigma {:.3f} {:.3f} m/s", g.last_nis, g.sigma_velocity_mps[0],
