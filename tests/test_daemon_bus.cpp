@@ -1,5 +1,6 @@
 // twinspind end to end over DDS, as separate processes: RouDi, the daemon on the
-// simulator, twinspinctl as the command client and as the subscriber.
+// simulator, twinspinctl as the command client and as the subscriber (the command domain
+// with DDS Security, as shipped; test_daemon_bus_security tests what that keeps out).
 //   * with RouDi: every data topic really uses shared memory and the command topics do
 //     not (dds_is_shared_memory_available on the daemon's and a subscriber's entities);
 //     the attitude a subscriber reads matches the simulator's truth (virtual clock);
@@ -36,9 +37,9 @@ std::string json_text(const std::string& json, const std::string& key) {
 /// Sends one raw Command (what a buggy client could send) and returns the reply's reason
 /// ("" when no reply came); accepted in `accepted`.
 std::string raw_command(const bus::BusOptions& o, const std::string& client, const std::string& name, bool& accepted) {
-  bus::CommandDomain cmd(o);
-  bus::Writer<twinspin_bus_Command> w(cmd.participant(), cmd.command, bus::kCommandQos);
-  bus::Reader<twinspin_bus_CommandReply> r(cmd.participant(), cmd.reply, bus::kCommandQos);
+  bus::CommandDomain cmd(o, o.security.ctl);
+  bus::Writer<twinspin_bus_Command> w(cmd.participant(), cmd.command(), bus::kCommandQos);
+  bus::Reader<twinspin_bus_CommandReply> r(cmd.participant(), cmd.reply(), bus::kCommandQos);
   if (!eventually(10.0, [&] { return w.matched() > 0 && r.matched() > 0; })) return "";
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   twinspin_bus_Command c{};
@@ -85,8 +86,9 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
   const std::string log = daemon_log();
   for (const char* topic : {"attitude", "estimates", "health", "samples"})
     EXPECT_NE(log.find(prefix_ + topic + ": shm"), std::string::npos) << topic << "\n" << log;
-  EXPECT_NE(log.find(prefix_ + "gnss_fix: shm (reader)"), std::string::npos) << log;
-  EXPECT_NE(log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp"), std::string::npos) << log;
+  EXPECT_NE(log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp, " + prefix_ + "gnss_fix: udp (reader)"),
+            std::string::npos)
+      << log;
   // AND so are a subscriber's readers (another process: this one must not be a RouDi
   // client, RouDi SIGTERMs its clients when it stops)
   std::string out, err;
@@ -162,8 +164,10 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   {
     std::atomic<bool> stop{false};
     std::thread gnss([&] {
-      const bus::DataDomain data(c.dds, false);
-      bus::Writer<twinspin_bus_GnssFix> w(data.participant(), data.gnss, bus::kStreamQos);
+      // On the secured command domain, as make-dds-certs.sh's `gnss` identity.
+      const bus::CommandDomain d(c.dds, {path("dds-certs/gnss.pem"), path("dds-certs/gnss_key.pem"),
+                                         path("dds-certs/gnss_permissions.p7s")});
+      bus::Writer<twinspin_bus_GnssFix> w(d.participant(), d.gnss(), bus::kStreamQos);
       while (!stop.load()) {
         twinspin_bus_GnssFix f{};
         f.stamp_ns = daemon::monotonic_ns();  // the rig is still: zero velocity

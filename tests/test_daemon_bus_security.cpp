@@ -102,9 +102,8 @@ struct HealthWatch {
 
 class DaemonBusSecurity : public twinspin::testing::DaemonTest {
  protected:
-  /// config/sim.yaml next to its own security files; real time, no simulated GNSS.
+  /// config/sim.yaml next to its own security files (write_config); real time, no simulated GNSS.
   std::string secured_config(const std::vector<std::pair<std::string, std::string>>& edits = {}) {
-    EXPECT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));
     auto all = edits;
     all.emplace_back(R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0");
     return write_config(all);

@@ -2,7 +2,7 @@
 // config/roudi.toml, always stopped with SIGTERM so it cleans up), twinspind as a child
 // process (stopped with SIGTERM, killed only if it does not exit), and a configuration
 // derived from config/sim.yaml with the test's own domain ids and topic prefix, so tests
-// running in parallel do not see each other's topics.
+// running in parallel do not see each other's topics, and DDS Security files of its own.
 //
 // iceoryx 2.0 has one RouDi per machine: every test that starts or needs its absence
 // holds the ctest RESOURCE_LOCK "roudi" (tests/CMakeLists.txt, test_daemon_*).
@@ -21,6 +21,7 @@
 #include <sys/statvfs.h>
 
 #include "daemon/bus/transport.h"
+#include "tests/support/dds_certs.h"
 #include "tests/support/tool_runner.h"
 #include "tools/lib/child_process.h"
 
@@ -93,6 +94,8 @@ class DaemonTest : public ToolTest {
     // The learned state in the test's own directory (never /var/lib/twinspin).
     set(R"(  file: "" +# "" = \$STATE_DIRECTORY)", fmt::format("  file: {}  #", path("learned.yaml")));
     for (const auto& [pattern, replacement] : edits) set(pattern, replacement);
+    // The command domain's security files next to it (dds.security.dir: dds-certs).
+    EXPECT_TRUE(make_dds_certs(path("dds-certs")));
     const std::string p = path(name);
     std::ofstream(p) << text;
     return p;
