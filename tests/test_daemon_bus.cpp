@@ -86,8 +86,9 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
   const std::string log = daemon_log();
   for (const char* topic : {"attitude", "estimates", "health", "samples"})
     EXPECT_NE(log.find(prefix_ + topic + ": shm"), std::string::npos) << topic << "\n" << log;
-  EXPECT_NE(log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp, " + prefix_ + "gnss_fix: udp (reader)"),
-            std::string::npos)
+  EXPECT_NE(
+      log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp, " + prefix_ + "gnss_fix: udp (reader)"),
+      std::string::npos)
       << log;
   // AND so are a subscriber's readers (another process: this one must not be a RouDi
   // client, RouDi SIGTERMs its clients when it stops)
@@ -165,8 +166,7 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
     std::atomic<bool> stop{false};
     std::thread gnss([&] {
       // On the secured command domain, as make-dds-certs.sh's `gnss` identity.
-      const bus::CommandDomain d(c.dds, {path("dds-certs/gnss.pem"), path("dds-certs/gnss_key.pem"),
-                                         path("dds-certs/gnss_permissions.p7s")});
+      const bus::CommandDomain d(c.dds, twinspin::testing::gnss_identity(path("dds-certs")));
       bus::Writer<twinspin_bus_GnssFix> w(d.participant(), d.gnss(), bus::kStreamQos);
       while (!stop.load()) {
         twinspin_bus_GnssFix f{};

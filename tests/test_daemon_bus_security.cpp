@@ -108,6 +108,13 @@ class DaemonBusSecurity : public twinspin::testing::DaemonTest {
     all.emplace_back(R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0");
     return write_config(all);
   }
+  /// Starts twinspind on secured_config() and waits until it runs; its configuration.
+  daemon::DaemonConfig start_secured() {
+    const std::string config = secured_config();
+    start_daemon(config);
+    EXPECT_TRUE(daemon_ready(20.0)) << daemon_log();
+    return daemon::load_daemon_config(config);
+  }
 };
 
 TEST_F(DaemonBusSecurity, OnlyTheCertifiedClientCommandsThePlainAndTheForeignNeverReachTheDaemon) {
@@ -143,9 +150,7 @@ TEST_F(DaemonBusSecurity, OnlyTheCertifiedClientCommandsThePlainAndTheForeignNev
   EXPECT_NE(err.find("no twinspind on command domain"), std::string::npos) << err;
   // AND an identity allowed only GNSS fixes tries to make a command writer
   {
-    bus::Identity gnss{path("dds-certs/gnss.pem"), path("dds-certs/gnss_key.pem"),
-                       path("dds-certs/gnss_permissions.p7s")};
-    bus::CommandDomain g(c.dds, gnss);
+    bus::CommandDomain g(c.dds, twinspin::testing::gnss_identity(path("dds-certs")));
     EXPECT_THROW(bus::Writer<twinspin_bus_Command>(g.participant(), g.command(), bus::kCommandQos), bus::DdsError);
   }
   // THEN the certified twinspinctl is answered (the handshake included) ...
@@ -163,10 +168,7 @@ TEST_F(DaemonBusSecurity, OnlyTheCertifiedClientCommandsThePlainAndTheForeignNev
 }
 
 TEST_F(DaemonBusSecurity, ARepeatedRequestIdIsAnsweredAgainAndNotRunAgain) {
-  const std::string config = secured_config();
-  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(20.0)) << daemon_log();
+  const daemon::DaemonConfig c = start_secured();
   HealthWatch health(c.dds);
   // (a re-alignment is refused until the stillness window is full)
   ASSERT_TRUE(
@@ -210,11 +212,8 @@ TEST_F(DaemonBusSecurity, ARepeatedRequestIdIsAnsweredAgainAndNotRunAgain) {
 }
 
 TEST_F(DaemonBusSecurity, AFloodIsRateLimitedWithAReplyWhileHealthKeepsItsRate) {
-  const std::string config = secured_config();
-  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+  const daemon::DaemonConfig c = start_secured();
   ASSERT_DOUBLE_EQ(c.publish.health_hz, 1.0);
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(20.0)) << daemon_log();
   Client flooder(c.dds, c.dds.security.ctl);
   ASSERT_TRUE(flooder.matched(30.0));
   HealthWatch health(c.dds);
@@ -300,10 +299,7 @@ TEST_F(DaemonBusSecurity, TwinspinctlPrintsAReplysControlCharactersEscaped) {
 }
 
 TEST_F(DaemonBusSecurity, GnssFixesComeOnlyFromTheSecuredDomainAndAFutureStampIsRefused) {
-  const std::string config = secured_config();
-  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(20.0)) << daemon_log();
+  const daemon::DaemonConfig c = start_secured();
   HealthWatch health(c.dds);
   const auto fix = [&](std::int64_t stamp_ns) {
     twinspin_bus_GnssFix f{};

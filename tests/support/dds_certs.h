@@ -11,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include "daemon/bus/security.h"
+
 #ifndef TWINSPIN_SOURCE_DIR
 #error "TWINSPIN_SOURCE_DIR must be defined (tests/CMakeLists.txt)"
 #endif
@@ -26,6 +28,11 @@ inline bool make_dds_certs(const std::string& dir) {
   const int rc = std::system(cmd.c_str());
   EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd << " failed";
   return WIFEXITED(rc) && WEXITSTATUS(rc) == 0;
+}
+
+/// The `gnss` identity of make_dds_certs(dir): it may publish GNSS fixes, nothing else.
+inline bus::Identity gnss_identity(const std::string& dir) {
+  return {dir + "/gnss.pem", dir + "/gnss_key.pem", dir + "/gnss_permissions.p7s"};
 }
 
 }  // namespace twinspin::testing
