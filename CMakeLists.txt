@@ -32,9 +32,11 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)  # brings idlc_generate(); the generated code is C
 
+add_subdirectory(common)
 add_subdirectory(fusion)
 add_subdirectory(motor)
 add_subdirectory(sensors)
+add_subdirectory(config)
 add_subdirectory(tools)
 add_subdirectory(idl)
 add_subdirectory(daemon)

@@ -1,7 +1,7 @@
 // The daemon's configuration: one YAML file (config/sim.yaml, config/twinspin.yaml),
 // every key checked (unknown key, wrong type, out of range -> ConfigError naming file,
 // line and key). The estimator's options are the `estimator:` section, read by the same
-// loader as config/estimator.yaml (tools/lib/estimator_config.h).
+// loader as config/estimator.yaml (config/estimator_config.h).
 #pragma once
 
 #include <cstddef>
@@ -9,17 +9,18 @@
 #include <string>
 #include <vector>
 
+#include "config/estimator_config.h"  // ConfigError
+#include "config/table_law.h"
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/gnss_intake.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
-#include "tools/lib/estimator_config.h"  // ConfigError
 
 namespace twinspin::daemon {
 
-using tools::ConfigError;
+using config::ConfigError;
 
 enum class SensorBackendKind { kSim, kReplay, kHardware };
 enum class MotorBackendKind { kSim, kNone, kHardware };
@@ -32,7 +33,7 @@ struct ImuDropout {
 };
 
 struct SimConfig {
-  sim::SimOptions options;  // duration, rate, profile, tables, errors, seed
+  sim::SimOptions options;  // duration, rate, profile, errors, seed; its table laws are DaemonConfig::tables
   /// 1 = real time, 0 = virtual clock as fast as the filter goes (no sample is dropped;
   /// the result equals a real-time run), k > 0 = k times real time.
   double time_scale = 1.0;
@@ -52,6 +53,10 @@ struct PublishConfig {
   double estimates_hz = 10.0;
   double health_hz = 1.0;
   bool samples = true;  // every synchronised sample on <prefix>samples
+  /// The sensors start once the data writers have this many matched readers in all (0: at
+  /// once), so subscribers started before the daemon see the run from its first sample
+  /// (a replay or a simulated run watched or recorded from the start).
+  int start_after_readers = 0;
 };
 
 /// dds: domain ids, topic prefix, transport, security (daemon/bus/domains.h). The security
@@ -87,6 +92,7 @@ struct DaemonConfig {
   bool source_is_file = false;        // false: built-in text (SIGHUP cannot re-read it)
   SensorBackendKind sensors = SensorBackendKind::kSim;
   MotorBackendKind motor = MotorBackendKind::kSim;
+  config::TableLaws tables;  // tables.a, tables.b: the laws the motor drives and the simulator turns by
   SimConfig sim;
   ReplayConfig replay;
   EstimatorOptions estimator;

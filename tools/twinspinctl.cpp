@@ -14,12 +14,12 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include "common/guarded_main.h"
 #include "daemon/bus/domains.h"
 #include "daemon/bus/json.h"
 #include "daemon/bus/printable.h"
 #include "daemon/config.h"
 #include "fusion/error_filter_options.h"  // kDeg
-#include "tools/lib/guarded_main.h"
 
 using namespace twinspin;
 
@@ -158,7 +158,7 @@ template <class T>
 int echo_topic(const bus::BusOptions& o, const bus::Topic bus::DataDomain::*topic, bool json, long count,
                double timeout_s, std::string (*text)(const T&)) {
   auto data = open_data(o);
-  bus::Reader<T> reader(data->participant(), (*data).*topic, bus::kStreamQos);
+  bus::Reader<T> reader(data->participant(), (*data).*topic, bus::kStreamRecordQos);
   long n = 0;
   const bool got = receive(reader, data->participant(), timeout_s, [&](const T& m) {
     std::printf("%s\n", json ? bus::to_json(m).c_str() : text(m).c_str());
@@ -199,8 +199,8 @@ int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeo
                  o.command_domain_id, cmd.names.command.c_str(), timeout_s);
     return kExitNoDaemon;
   }
-  // Both sides must have discovered each other before a volatile reply can arrive.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // Commands and replies are transient-local (bus::kCommandQos): the daemon's side of the
+  // discovery may still be under way; its reader and writer catch up with both.
   char host[64] = "host";
   gethostname(host, sizeof host - 1);
   const std::string client = fmt::format("twinspinctl@{}:{}", host, getpid());
@@ -491,4 +491,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return twinspin::tools::guarded_main("twinspinctl", run, argc, argv); }
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspinctl", run, argc, argv); }
