@@ -50,7 +50,8 @@ std::string raw_command(const bus::BusOptions& o, const std::string& client, con
   std::string reason;
   eventually(30.0, [&] {
     r.take([&](const twinspin_bus_CommandReply& rep) {
-      if (rep.request_id != 4242) return;
+      // Replies are transient-local: an earlier command's reply to the same id may come first.
+      if (rep.request_id != 4242 || rep.client == nullptr || client != rep.client) return;
       accepted = rep.accepted;
       reason = rep.reason != nullptr ? rep.reason : "(null)";
     });
