@@ -10,6 +10,7 @@ packages=(
   cyclonedds-dev cyclonedds-tools iceoryx libiceoryx-binding-c-dev
   libgpiod-dev libsystemd-dev systemd iproute2
   clang libclang-rt-14-dev ninja-build  # tools/sanitize.sh and tools/fuzz.sh: the sanitizer and libFuzzer trees
+  openssl
 )
 
 missing=()

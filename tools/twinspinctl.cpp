@@ -17,8 +17,8 @@
 #include "common/guarded_main.h"
 #include "daemon/bus/domains.h"
 #include "daemon/bus/json.h"
+#include "daemon/bus/printable.h"
 #include "daemon/config.h"
-#include "daemon/embedded_config.h"
 #include "fusion/error_filter_options.h"  // kDeg
 
 using namespace twinspin;
@@ -83,11 +83,12 @@ std::string estimates_text(const twinspin_bus_ErrorEstimates& e) {
 std::string health_text(const twinspin_bus_Health& h) {
   return fmt::format(
       "t {:10.3f} s  {}  imu_a {} ({} invalid)  imu_b {} ({} invalid)  motor {}  queue {}/{} ({} dropped)  "
-      "filter steps {} NIS {:.3f}  cpu {:.1f} %  gnss fixes {}  commands {} ({} refused)  up {:.0f} s",
+      "filter steps {} NIS {:.3f}  cpu {:.1f} %  gnss fixes {}  commands {} ({} refused, {} rate-limited, {} repeats)  "
+      "up {:.0f} s",
       h.t, bus::mode_text(h.mode), bus::device_text(h.imu_a.state), h.imu_a.invalid, bus::device_text(h.imu_b.state),
       h.imu_b.invalid, bus::device_text(h.motor.state), h.sample_queue.fill, h.sample_queue.capacity,
       h.sample_queue.drops, h.filter_steps, h.filter_nis, 100.0 * h.cpu_load, h.gnss_fixes, h.commands,
-      h.commands_refused, h.uptime_s);
+      h.commands_refused, h.commands_rate_limited, h.commands_repeated, h.uptime_s);
 }
 
 std::string alignment_text(const twinspin_bus_AlignmentHealth& a) {
@@ -127,10 +128,10 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
 
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
   std::string out = fmt::format(
-      "{}{}; fixes {} ({} invalid, {} unused), estimator used {}, rejected {} gate / {} "
-      "accuracy, dropped {}",
+      "{}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
+      "rejected {} gate / {} accuracy, dropped {}",
       g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "", g.received, g.invalid, g.unused,
-      g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
+      g.refused_future, g.refused_stale, g.refused_speed, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
   if (g.last_fix_age_s >= 0.0) out += fmt::format("; last fix {:.1f} s ago", g.last_fix_age_s);
   if (g.aided) {
     out += fmt::format("; NIS {:.2f}, velocity sigma {:.3f} {:.3f} m/s", g.last_nis, g.sigma_velocity_mps[0],
@@ -183,9 +184,13 @@ struct CommandArgs {
 int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeout_s) {
   const std::string& name = args.name;
   const std::optional<double>& heading_deg = args.heading_deg;
-  bus::CommandDomain cmd(o);
-  bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command, bus::kCommandQos);
-  bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply, bus::kCommandQos);
+  // twinspinctl's identity (dds.security.ctl_*), before DDS (whose error would not name the file).
+  const auto unreadable = bus::unreadable_files(o.security, o.security.ctl, "ctl_");
+  for (const auto& line : unreadable) std::fprintf(stderr, "twinspinctl: %s\n", line.c_str());
+  if (!unreadable.empty()) return kExitUsage;
+  bus::CommandDomain cmd(o, o.security.ctl);
+  bus::Writer<twinspin_bus_Command> writer(cmd.participant(), cmd.command(), bus::kCommandQos);
+  bus::Reader<twinspin_bus_CommandReply> reader(cmd.participant(), cmd.reply(), bus::kCommandQos);
   const auto deadline = after(timeout_s);
   while ((writer.matched() == 0 || reader.matched() == 0) && !expired(deadline) && !g_stop.load())
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -217,7 +222,8 @@ int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeo
     ws.wait(DDS_MSECS(100));
     reader.take([&](const twinspin_bus_CommandReply& r) {
       if (r.request_id != request_id || r.client == nullptr || client != r.client) return;
-      const std::string reason = r.reason != nullptr ? r.reason : "";
+      // Written by another process: shown with control characters escaped.
+      const std::string reason = bus::printable(r.reason != nullptr ? r.reason : "");
       if (r.accepted) {
         std::printf("accepted: %s (mode %s)\n", reason.c_str(), std::string(bus::mode_text(r.mode)).c_str());
         result = kExitDone;
@@ -387,7 +393,9 @@ int run(int argc, char** argv) {
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view\n"
       "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
-      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments.",
+      "Commands go over DDS Security with twinspinctl's identity (dds.security.ctl_* of the config).\n"
+      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments\n"
+      "or config (an unreadable security file).",
       "twinspinctl"};
   std::string config_path;
   double timeout_s = 5.0;
@@ -445,9 +453,7 @@ int run(int argc, char** argv) {
 
   bus::BusOptions o;
   try {
-    o = (config_path.empty() ? daemon::parse_daemon_config(daemon::kEmbeddedConfig, "(embedded config/sim.yaml)")
-                             : daemon::load_daemon_config(config_path))
-            .dds;
+    o = (config_path.empty() ? daemon::embedded_daemon_config() : daemon::load_daemon_config(config_path)).dds;
   } catch (const daemon::ConfigError& e) {
     std::fprintf(stderr, "twinspinctl: %s\n", e.what());
     return kExitUsage;

@@ -185,7 +185,7 @@ inline void run_script(std::string_view text, bool fixes, bool commands) {
       f.velocity_enu[2] = e.number("vu", 0.0);
       f.sigma_position_m = e.number("sigma_p", 2.0);
       f.sigma_velocity_mps = e.number("sigma_v", 0.1);
-      core.gnss_fix(f);
+      core.gnss_fix(f, e.integer("now_ns", stamp_ns));  // received at the samples' clock unless the script says
     } else if (e.kind == "command" && commands) {
       std::string client = e.field("client") ? *e.field("client") : "fuzz";
       std::string name = e.field("name") ? *e.field("name") : "mode.autonomous";
