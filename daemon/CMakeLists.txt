@@ -31,3 +31,4 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspind.service ${PROJECT_SOURCE_D
         DESTINATION lib/systemd/system)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspin.sysusers.conf DESTINATION lib/sysusers.d
         RENAME twinspin.conf)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/60-twinspin.rules DESTINATION lib/udev/rules.d)
