@@ -75,6 +75,7 @@ TEST_F(SystemdUnits, DaemonUnitKeepsDevicesAndRealTimeAndIsHardened) {
                            "Wants=twinspin-roudi.service",
                            "After=twinspin-roudi.service",
                            "After=time-sync.target",
+                           "StartLimitIntervalSec=0",
                            "IPAddressDeny=any",
                            "IPAddressAllow=localhost",
                            "MemoryMax=",
