@@ -75,18 +75,35 @@ void AttitudeIntegrator::step(const Vec3& omega_ib_b, const Vec3& f_ib_b, double
   // that the velocity and position are advanced first, with a predicted q_n_i for the
   // mid-interval attitude (the n frame turns by ~1e-6 rad per step, so predicting it with
   // the start-of-interval rate is more than accurate enough there).
-  const Quat q_n_i_old = q_n_i_;
   const Vec3 v_old = v_n_;
+  if (options_.velocity_source == AttitudeOptions::VelocitySource::kAccelerometers) {
+    const Vec3 omega_in_start = earth::omega_ie_n(lat_) + earth::omega_en_n(lat_, h_, v_n_);
+    Quat q_n_i_pred = q_n_i_ * quat_from_rotvec(omega_in_start * dt);
+    renormalise(q_n_i_pred);
+    Quat q_b_n_new = q_n_i_pred.conjugate() * q_b_i_;
+    renormalise(q_b_n_new);
+    integrate_velocity(q_b_n_old.slerp(0.5, q_b_n_new), f_ib_b, dt);
+  }
+  advance_frame(v_old, dt);
+}
+
+void AttitudeIntegrator::coast(const Vec3& omega_nb_b, double dt) {
+  if (!(dt > 0.0)) return;
+  // C_b_n turns by omega_nb_b dt about body axes (on the right, as in step()); q_b_i
+  // follows from the advanced n frame: q_b_i = q_n_i ⊗ q_b_n. No reading, no coning.
+  Quat q_b_n_new = q_b_n() * quat_from_rotvec(omega_nb_b * dt);
+  renormalise(q_b_n_new);
+  advance_frame(v_n_, dt);
+  q_b_i_ = q_n_i_ * q_b_n_new;
+  renormalise(q_b_i_);
+  prev_dtheta_.setZero();
+  have_prev_ = false;
+}
+
+void AttitudeIntegrator::advance_frame(const Vec3& v_old, double dt) {
+  const Quat q_n_i_old = q_n_i_;
   const double lat_old = lat_;
   if (options_.velocity_source != AttitudeOptions::VelocitySource::kNone) {
-    if (options_.velocity_source == AttitudeOptions::VelocitySource::kAccelerometers) {
-      const Vec3 omega_in_start = earth::omega_ie_n(lat_) + earth::omega_en_n(lat_, h_, v_n_);
-      Quat q_n_i_pred = q_n_i_old * quat_from_rotvec(omega_in_start * dt);
-      renormalise(q_n_i_pred);
-      Quat q_b_n_new = q_n_i_pred.conjugate() * q_b_i_;
-      renormalise(q_b_n_new);
-      integrate_velocity(q_b_n_old.slerp(0.5, q_b_n_new), f_ib_b, dt);
-    }
     // Trapezoidal position update with the radii of curvature (earth.h); height is held
     // in every mode (the transport rate hardly depends on it).
     const Vec3 v_mean = 0.5 * (v_old + v_n_);

@@ -38,6 +38,12 @@ class AttitudeIntegrator {
   /// used only with VelocitySource::kAccelerometers). dt <= 0 (or NaN) is ignored.
   void step(const Vec3& omega_ib_b, const Vec3& f_ib_b, double dt);
 
+  /// Advance over an interval without readings (a gap in the samples, MODEL.md §6): the
+  /// body turns against the n frame at the constant rate omega_nb_b (rad/s, body axes; 0
+  /// holds the attitude in n), the n frame with Earth and transport rate, the velocity is
+  /// held and the position moves with it. dt <= 0 (or NaN) is ignored.
+  void coast(const Vec3& omega_nb_b, double dt);
+
   /// External velocity (VelocitySource::kExternal), m/s ENU; held until the next call.
   /// With kAccelerometers it resets the integrated velocity (vertical part dropped);
   /// with kNone it has no effect (velocity stays zero).
@@ -61,6 +67,8 @@ class AttitudeIntegrator {
  private:
   /// Horizontal velocity update over dt with the mid-interval attitude (MODEL.md §6).
   void integrate_velocity(const Quat& q_b_n_mid, const Vec3& f_ib_b, double dt);
+  /// Position (trapezoidal from v_old and the current velocity) and q_n_i over dt.
+  void advance_frame(const Vec3& v_old, double dt);
 
   AttitudeOptions options_;
   Quat q_b_i_ = Quat::Identity();

@@ -216,6 +216,27 @@ void ErrorFilter::start_attitude(const Mat3& P_psi) {
 
 void ErrorFilter::remove_attitude_error(const Vec3& psi_hat) { x_.segment<3>(kPsi) -= psi_hat; }
 
+void ErrorFilter::inflate_attitude(const Mat3& Q_psi) { P_.block<3, 3>(kPsi, kPsi) += Q_psi; }
+
+void ErrorFilter::restart_table_angles(double dt, double phi_a, double phi_b) {
+  add_bias_noise(P_, options_.theta * options_.theta * dt);
+  const double q = options_.held_rate_sigma * dt;
+  const double phi[2] = {phi_a, phi_b};
+  for (int i = 0; i < 2; ++i) {
+    const int k = kPhiA + i;
+    if (!std::isfinite(phi[i])) {
+      P_(k, k) += q * q;
+      continue;
+    }
+    // Marginalise the old angle (its row and column go) and measure it with the encoder
+    // against a flat prior: mean = reading, variance = the encoder's, uncorrelated.
+    P_.row(k).setZero();
+    P_.col(k).setZero();
+    P_(k, k) = encoder_variance();
+    x_(k) = phi[i];
+  }
+}
+
 void ErrorFilter::start_velocity(const Eigen::Matrix2d& P_dv) {
   stop_velocity();
   P_.block<2, 2>(kDV, kDV) = P_dv;

@@ -120,6 +120,14 @@ class ErrorFilter {
   /// The caller has removed psi_hat from its attitude: psi <- psi - psi_hat (covariance
   /// unchanged; psi_hat = this filter's psi leaves psi = 0).
   void remove_attitude_error(const Vec3& psi_hat);
+  /// A gap in the samples (docs/filter.md, "A gap in the samples"): the attitude error
+  /// gains Q_psi (rad^2, n frame) for the time the attitude was not integrated.
+  void inflate_attitude(const Mat3& Q_psi);
+  /// The filter resumes after dt s it did not see: the table angles are marginalised and
+  /// measured anew by the encoders (rad; a non-finite reading leaves its angle with the
+  /// held-rate growth), the biases walk theta^2 dt; nothing else is known better or worse
+  /// (the other error states are constants). The velocity aiding must have ended.
+  void restart_table_angles(double dt, double phi_a, double phi_b);
   /// The velocity aiding starts (MODEL.md §8): dV = 0 with covariance P_dv ((m/s)^2), the
   /// bias b = 0 with sigma accel_bias_sigma0, uncorrelated with the rest.
   void start_velocity(const Eigen::Matrix2d& P_dv);

@@ -123,6 +123,16 @@ void GridBank::remove_attitude_error(const Vec3& psi_hat) {
   combine();
 }
 
+void GridBank::inflate_attitude(const Mat3& Q_psi) {
+  for (ErrorFilter& f : filters_) f.inflate_attitude(Q_psi);
+  combine();
+}
+
+void GridBank::restart_table_angles(double dt, double phi_a, double phi_b) {
+  for (ErrorFilter& f : filters_) f.restart_table_angles(dt, phi_a, phi_b);
+  combine();
+}
+
 BankReport GridBank::step(const FilterInput& in) {
   if (options_.linearisation == BankLinearisation::kCombined && in.gyro_valid) {
     // One model at the combined estimate for every filter (it does not depend on theta).

@@ -83,6 +83,11 @@ class GridBank {
   /// every filter's psi estimate is now relative to the corrected attitude.
   void remove_attitude_error(const Vec3& psi_hat);
 
+  /// A gap in the samples (ErrorFilter's inflate_attitude and restart_table_angles in
+  /// every filter; the weights do not move: no evidence).
+  void inflate_attitude(const Mat3& Q_psi);
+  void restart_table_angles(double dt, double phi_a, double phi_b);
+
   /// The velocity aiding starts / ends / its estimate was removed (ErrorFilter's
   /// start_velocity, stop_velocity, remove_velocity_error in every filter).
   void start_velocity(const Eigen::Matrix2d& P_dv);

@@ -74,12 +74,18 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
     const auto max_lag = static_cast<double>(kMaxLag);
     lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
     nominal_dt_known_ = true;
+    nominal_dt_ = dt;
     // The accelerometer noise was given per sample at 100 Hz: per sample at this rate.
     accel_align_ = AccelBiasAlignment(options_.accel_noise_100hz * std::sqrt(0.01 / dt));
   }
+  // After a gap the sample starts afresh (its readings cover its own nominal interval,
+  // not the gap): no interval to integrate or difference.
+  const bool gap = have_prev && dt > kGapIntervals * nominal_dt_;
+  if (gap) begin_gap(s, dt);
+  const bool interval = have_prev && !gap;
   window_.push(s);
 
-  if (have_prev) advance_head(s, dt);
+  if (interval) advance_head(s, dt);
   run_filter();
 
   out = Estimate{};
@@ -99,15 +105,15 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
-  const Vec3 omega_ib_b = have_prev ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+  const Vec3 omega_ib_b = interval ? body_rate(s, phi_mid, inc / dt) : last_omega_;
   const Vec3 f_b = body_specific_force(s, phi_mid);
-  if (have_prev) update_stillness(s, omega_ib_b, f_b, inc / dt, dt);
+  if (interval) update_stillness(s, omega_ib_b, f_b, inc / dt, dt);
   if (!levelled_) {
-    align_step(s, phi_mid, have_prev);
+    align_step(s, phi_mid, interval);
     out.mode = Mode::kAlignment;
   } else {
     last_omega_ = omega_ib_b;
-    attitude_.step(omega_ib_b, f_b, dt);
+    if (interval) attitude_.step(omega_ib_b, f_b, dt);  // (across a gap begin_gap coasted)
     trace.active = s.valid_a && s.valid_b;
     trace.omega = omega_ib_b;
     trace.f_n = attitude_.q_b_n() * f_b;
@@ -130,6 +136,78 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   return true;
 }
 
+void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
+  ++stats_.gaps;
+  stats_.gap_time += dt - nominal_dt_;
+  if (levelled_) coast_attitude(dt);
+  // The integrated velocity went unobserved: the aiding ends (the next two fixes that
+  // agree start it again), and fixes from inside the gap have no velocity to meet.
+  if (gnss_.aided) stop_aiding();
+  gnss_candidate_ = false;
+  while (gnss_pending_.size() > 0 && gnss_pending_[0].t <= s.t) {
+    gnss_pending_.pop_oldest();
+    ++stats_.gnss_dropped;
+  }
+  // Nothing is differenced or smoothed across the gap: the windows start again at s (the
+  // samples before it the filter had not reached yet are skipped), the table angles come
+  // from the encoders, and the filter restarts its angles when it steps again.
+  window_.clear();
+  increments_.clear();
+  trace_.clear();
+  if (std::isfinite(s.enc_a)) head_phi_(0) = s.enc_a;
+  if (std::isfinite(s.enc_b)) head_phi_(1) = s.enc_b;
+  head_from_encoders_ = false;
+  filter_restart_ = filter_started_;
+  // A gap is not motion: the stillness test starts a new window.
+  still_.reset();
+  stillness_ = Stillness{};
+}
+
+void TwinEstimator::coast_attitude(double dt) {
+  // docs/filter.md, "A gap in the samples" (MODEL.md §6 without readings). A still vehicle
+  // (the stillness window before the gap) keeps its attitude in n; a moving one turns on
+  // at its mean body rate of the last samples. The error of that assumption per axis:
+  // sigma_rate dt, with sigma_rate the smallest steady rate the stillness window would
+  // miss (margin x the rate noise density / sqrt(window)) when still, else the body rate's
+  // RMS over the window (how fast the vehicle turned; it may turn as fast the other way).
+  // Before the stillness window is full again after a gap, nothing new is known: the
+  // previous gap's assumption stands. The next full window checks it (update_stillness).
+  if (stillness_.window_full) {
+    gap_still_ = stillness_.still;
+    gap_sigma_rate_ = gap_rate_sigma(stillness_);
+  }
+  const double sigma_rate = gap_sigma_rate_;
+  gap_t2_ += dt * dt;
+  Vec3 omega_nb_b = Vec3::Zero();
+  if (!gap_still_) {
+    const std::size_t n = std::min(trace_.size(), std::max<std::size_t>(lag_, 10));
+    Vec3 sum = Vec3::Zero();
+    int used = 0;
+    for (std::size_t i = trace_.size() - n; i < trace_.size(); ++i) {
+      if (!trace_[i].active) continue;
+      sum += trace_[i].omega;
+      ++used;
+    }
+    const Vec3 omega_ie_b = attitude_.q_b_n().conjugate() * earth::omega_ie_n(attitude_.lat());
+    if (used > 0) omega_nb_b = sum / used - omega_ie_b;
+  }
+  attitude_.coast(omega_nb_b, dt);
+  // Also the readings the attitude integrated but the filter will not see (lag samples on
+  // each side of the gap): their white noise, 2 density^2 per axis and second at most.
+  const double density =
+      std::max(options_.filter.gyro_noise_density_a.maxCoeff(), options_.filter.gyro_noise_density_b.maxCoeff());
+  const double unfiltered = 2.0 * static_cast<double>(lag_) * nominal_dt_;
+  const double psi_sigma = std::min(sigma_rate * dt, kMaxGapAttitudeSigma);
+  const double q = psi_sigma * psi_sigma + 2.0 * density * density * unfiltered;
+  bank_.inflate_attitude(q * Mat3::Identity());
+}
+
+double TwinEstimator::gap_rate_sigma(const Stillness& verdict) const {
+  const StillnessOptions st = stillness_options(options_);
+  const double floor = st.margin * st.rate_density / std::sqrt(st.window);
+  return verdict.window_full && verdict.still ? floor : std::max(floor, verdict.rate_rms);
+}
+
 Euler TwinEstimator::levelled_attitude() const {
   if (level_n_ == 0) return Euler{options_.initial_heading, 0.0, 0.0};
   return level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
@@ -148,6 +226,16 @@ void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib
                       std::abs(phi_rate(1)) * (std::sqrt(std::max(0.0, var.segment<9>(kCB).maxCoeff())) +
                                                std::sqrt(std::max(0.0, var(kDelta))));
   stillness_ = still_.add(dt, omega_ib_b, f_ib_b, gravity_, leak);
+  if (stillness_.window_full && gap_t2_ > 0.0) {
+    // The first full window after gaps: a vehicle that moves now may have started during
+    // them; what it turns now beyond the rate sigma they assumed goes into psi.
+    const double after = gap_rate_sigma(stillness_);
+    if (levelled_ && after > gap_sigma_rate_) {
+      const double q = (after * after - gap_sigma_rate_ * gap_sigma_rate_) * gap_t2_;
+      bank_.inflate_attitude(std::min(q, kMaxGapAttitudeSigma * kMaxGapAttitudeSigma) * Mat3::Identity());
+    }
+    gap_t2_ = 0.0;
+  }
 }
 
 void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev) {
@@ -386,6 +474,10 @@ void TwinEstimator::run_filter() {
     bank_.reset(p.enc_a, p.enc_b);
     if (options_.prior) bank_.start_from(*options_.prior);
     filter_started_ = true;
+  } else if (filter_restart_) {
+    // The first step after a gap: the filter did not see the time since its last step.
+    bank_.restart_table_angles(p.t - filter_t_, p.enc_a, p.enc_b);
+    filter_restart_ = false;
   }
   FilterInput in;
   in.dt = c.t - p.t;
@@ -407,6 +499,7 @@ void TwinEstimator::run_filter() {
   in.omega_used = tr.omega;
   if (gnss_.aided) velocity_input(in, center);
   const BankReport rep = bank_.step(in);
+  filter_t_ = c.t;
   last_report_ = rep.best;
   use_gnss(c.t, center);
   if (levelled_) {

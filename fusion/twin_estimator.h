@@ -32,6 +32,14 @@
 
 namespace twinspin {
 
+/// A gap in sample time: more than this many nominal sample intervals (the first
+/// interval's) since the previous sample (samples lost before the estimator; jitter stays
+/// well below it). Nothing is differenced across a gap (docs/filter.md).
+inline constexpr double kGapIntervals = 2.5;
+/// The largest 1-sigma per axis (rad) a gap adds to the attitude error: beyond it the
+/// attitude is lost and a small-angle error means nothing more.
+inline constexpr double kMaxGapAttitudeSigma = 1.0;
+
 struct EstimatorOptions {
   ErrorFilterOptions filter;
   /// The grid bank over theta (MODEL.md §7); size 1 = the single EKF at filter.theta.
@@ -80,6 +88,11 @@ struct EstimatorOptions {
 struct EstimatorStats {
   std::uint64_t samples = 0;
   std::uint64_t invalid_samples = 0;  // a sample with an IMU flagged or non-finite
+  // Gaps in sample time (samples lost before the estimator: more than kGapIntervals
+  // nominal intervals since the previous sample) and the time they took out, s (each
+  // gap's interval less the one nominal interval it would have had).
+  std::uint64_t gaps = 0;
+  double gap_time = 0.0;
   std::uint64_t filter_steps = 0;
   std::uint64_t pseudo_updates = 0;
   double nis_sum = 0.0;             // sum of the pseudo-measurement NIS
@@ -164,6 +177,11 @@ class TwinEstimator {
 
  private:
   void run_filter();
+  /// A gap before sample s of dt s: the attitude coasts over it, the windows restart.
+  void begin_gap(const SyncedSample& s, double dt);
+  void coast_attitude(double dt);
+  /// The rate sigma (rad/s) a gap assumes for the stillness verdict st (docs/filter.md).
+  [[nodiscard]] double gap_rate_sigma(const Stillness& st) const;
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
   void start_attitude();
@@ -209,6 +227,15 @@ class TwinEstimator {
   std::size_t lag_ = 0;
   bool filter_started_ = false;
   bool nominal_dt_known_ = false;
+  double nominal_dt_ = 0.0;      // s, the first interval
+  bool filter_restart_ = false;  // after a gap: the next filter step restarts the angles
+  double filter_t_ = 0.0;        // s, the time of the last filter step
+  // The gaps' attitude assumption (coast_attitude): the rate sigma used, whether the
+  // vehicle was taken for still, and the sum of the squared gap lengths (s^2) the next
+  // full stillness window has yet to confirm.
+  double gap_sigma_rate_ = 0.0;
+  bool gap_still_ = false;
+  double gap_t2_ = 0.0;
   bool head_from_encoders_ = false;  // the newest sample lacks a gyro row
   Eigen::Vector2d head_phi_ = Eigen::Vector2d::Zero();
   Vec3 last_omega_ = Vec3::Zero();

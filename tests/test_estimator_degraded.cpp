@@ -8,16 +8,13 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/attitude_error.h"
 
 namespace twinspin {
 namespace {
 
 using namespace state;
-
-double max_attitude_error(const Estimate& e, const TruthRow& t) {
-  return std::max({std::abs(wrap_pi(e.euler.heading - t.euler.heading)),
-                   std::abs(wrap_pi(e.euler.pitch - t.euler.pitch)), std::abs(wrap_pi(e.euler.roll - t.euler.roll))});
-}
+using testing::max_attitude_error;
 
 class Degraded : public ::testing::TestWithParam<bool> {};  // true: IMU A drops, false: IMU B
 
