@@ -37,6 +37,7 @@ Stillness StillnessDetector::add(double dt, const Vec3& w, const Vec3& f, double
   r.force_std = std::sqrt(var_f.maxCoeff());
   r.gravity_error = mean_f.norm() - g;
   const double rate_sigma = std::hypot(options_.rate_density / std::sqrt(dt), rate_uncertainty);
+  r.rate_sigma = rate_sigma;
   const double force_sigma = options_.force_density / std::sqrt(dt);
   r.still = r.window_full && r.rate_rms < options_.margin * rate_sigma && r.force_std < options_.margin * force_sigma &&
             std::abs(r.gravity_error) < options_.gravity_tolerance;

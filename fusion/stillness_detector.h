@@ -29,6 +29,7 @@ struct Stillness {
   bool still = false;
   bool window_full = false;
   double rate_rms = 0.0;       // rad/s, RMS of the body rate over the window
+  double rate_sigma = 0.0;     // rad/s, per-sample sigma of a still body rate (noise, uncertainty)
   double force_std = 0.0;      // m/s^2, per-axis standard deviation of f (largest axis)
   double gravity_error = 0.0;  // m/s^2, |mean f| - g
 };

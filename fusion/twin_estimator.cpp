@@ -105,15 +105,22 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   AttitudeTrace trace;
   const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
   const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
-  const Vec3 omega_ib_b = interval ? body_rate(s, phi_mid, inc / dt) : last_omega_;
+  // The sample after a gap has readings of its own nominal interval (begin_gap coasted
+  // over the rest): its body rate with the model's table rates at its encoder angles.
+  const double dt_own = gap ? nominal_dt_ : dt;
+  const bool rated = interval || (gap && s.valid_a && s.valid_b && filter_started_);
+  const Eigen::Vector2d phi_rate = !gap    ? Eigen::Vector2d(inc / dt_own)
+                                   : rated ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s))
+                                           : Eigen::Vector2d::Zero();
+  const Vec3 omega_ib_b = rated ? body_rate(s, phi_mid, phi_rate) : last_omega_;
   const Vec3 f_b = body_specific_force(s, phi_mid);
-  if (interval) update_stillness(s, omega_ib_b, f_b, inc / dt, dt);
+  if (rated) update_stillness(s, omega_ib_b, f_b, phi_rate, dt_own);
   if (!levelled_) {
     align_step(s, phi_mid, interval);
     out.mode = Mode::kAlignment;
   } else {
     last_omega_ = omega_ib_b;
-    if (interval) attitude_.step(omega_ib_b, f_b, dt);  // (across a gap begin_gap coasted)
+    if (have_prev) attitude_.step(omega_ib_b, f_b, dt_own);
     trace.active = s.valid_a && s.valid_b;
     trace.omega = omega_ib_b;
     trace.f_n = attitude_.q_b_n() * f_b;
@@ -139,7 +146,7 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
 void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
   ++stats_.gaps;
   stats_.gap_time += dt - nominal_dt_;
-  if (levelled_) coast_attitude(dt);
+  if (levelled_) coast_attitude(dt - nominal_dt_);  // (the sample's own interval follows)
   // The integrated velocity went unobserved: the aiding ends (the next two fixes that
   // agree start it again), and fixes from inside the gap have no velocity to meet.
   if (gnss_.aided) stop_aiding();
@@ -166,7 +173,7 @@ void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
 void TwinEstimator::coast_attitude(double dt) {
   // docs/filter.md, "A gap in the samples" (MODEL.md §6 without readings). A still vehicle
   // (the stillness window before the gap) keeps its attitude in n; a moving one turns on
-  // at its mean body rate of the last samples. The error of that assumption per axis:
+  // at its mean body rate of the last max(lag, 10) samples. The error of that assumption per axis:
   // sigma_rate dt, with sigma_rate the smallest steady rate the stillness window would
   // miss (margin x the rate noise density / sqrt(window)) when still, else the body rate's
   // RMS over the window (how fast the vehicle turned; it may turn as fast the other way).
@@ -226,15 +233,21 @@ void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib
                       std::abs(phi_rate(1)) * (std::sqrt(std::max(0.0, var.segment<9>(kCB).maxCoeff())) +
                                                std::sqrt(std::max(0.0, var(kDelta))));
   stillness_ = still_.add(dt, omega_ib_b, f_ib_b, gravity_, leak);
-  if (stillness_.window_full && gap_t2_ > 0.0) {
-    // The first full window after gaps: a vehicle that moves now may have started during
-    // them; what it turns now beyond the rate sigma they assumed goes into psi.
-    const double after = gap_rate_sigma(stillness_);
-    if (levelled_ && after > gap_sigma_rate_) {
-      const double q = (after * after - gap_sigma_rate_ * gap_sigma_rate_) * gap_t2_;
-      bank_.inflate_attitude(std::min(q, kMaxGapAttitudeSigma * kMaxGapAttitudeSigma) * Mat3::Identity());
+  if (gap_t2_ > 0.0) {
+    // After gaps: a vehicle that moves now may have started during them; what it turns
+    // now beyond the rate sigma they assumed goes into psi, as soon as the motion is
+    // evident (RMS rate above the still limit, even over a partial window) and at
+    // the latest when the window is full.
+    const bool evident = stillness_.rate_rms > options_.alignment.still.margin * stillness_.rate_sigma;
+    if (stillness_.window_full || evident) {
+      const double after = gap_rate_sigma(stillness_);
+      if (levelled_ && after > gap_sigma_rate_) {
+        const double q = (after * after - gap_sigma_rate_ * gap_sigma_rate_) * gap_t2_;
+        bank_.inflate_attitude(std::min(q, kMaxGapAttitudeSigma * kMaxGapAttitudeSigma) * Mat3::Identity());
+        gap_sigma_rate_ = after;
+      }
+      if (stillness_.window_full) gap_t2_ = 0.0;
     }
-    gap_t2_ = 0.0;
   }
 }
 

@@ -42,10 +42,12 @@ TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
   // (the first 70 s warm up: levelling done, filter and attitude running)
   const std::size_t warm = 7000;
   for (std::size_t k = 0; k < warm; ++k) est->process(samples[k], e);
-  // WHEN the remaining samples are processed, one flagged invalid now and then
+  // WHEN the remaining samples are processed, one flagged invalid now and then, and 5 s
+  // of them lost (a gap in sample time)
   g_mallocs = 0;
   g_counting = true;
   for (std::size_t k = warm; k < samples.size(); ++k) {
+    if (k >= 9000 && k < 9500) continue;
     SyncedSample x = samples[k];
     if (k % 997 == 0) x.valid_b = false;
     est->process(x, e);
