@@ -5,8 +5,8 @@
 #include <fmt/format.h>
 #include <sys/resource.h>
 
-#include "daemon/command_intake.h"
 #include "daemon/bus/printable.h"
+#include "daemon/command_intake.h"
 #include "daemon/motor_thread.h"
 
 namespace twinspin::daemon {

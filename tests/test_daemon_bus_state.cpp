@@ -232,10 +232,10 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
 }
 
 TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWait) {
-  // GIVEN the still scenario at 20x real time, the alignment ending only on command (so
-  // the refusal below does not race the levelling's 10 s = 0.5 s of wall time)
+  // GIVEN the still scenario at 10x real time, the alignment ending only on command (so
+  // the refusal below does not race the levelling's 10 s = 1 s of wall time)
   const std::string cfg =
-      config(3000, "20", {{R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
+      config(3000, "10", {{R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
   start_daemon(cfg);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   std::string out, err;
@@ -253,9 +253,14 @@ TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWa
                            return out.find("\"mode\": \"autonomous\"") != std::string::npos;
                          }))
       << out << err;
-  // THEN after it: 60 s at 36 deg/s run to the end, with the progress shown
-  EXPECT_EQ(ctl(cfg, "--timeout 30 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err), 0)
-      << out << err << daemon_log();
+  // THEN after it: 60 s at 36 deg/s run to the end, with the progress shown (asked again
+  // while the stillness test's window is still filling after the alignment)
+  int rc = -1;
+  EXPECT_TRUE(eventually(60.0, [&] {
+    rc = ctl(cfg, "--timeout 30 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err);
+    return rc != 1 || err.find("stillness is not yet known") == std::string::npos;
+  })) << err;
+  EXPECT_EQ(rc, 0) << out << err << daemon_log();
   EXPECT_NE(out.find("accepted: encoder calibration started"), std::string::npos) << out;
   EXPECT_NE(out.find("encoders running"), std::string::npos) << out;
   EXPECT_NE(out.find("encoders done: fit residual RMS"), std::string::npos) << out;

@@ -25,8 +25,9 @@
 #include "daemon/logging.h"
 #include "daemon/motor_thread.h"
 #include "daemon/sim_backend.h"
-#include "tests/support/tool_runner.h"
+#include "tests/support/dds_certs.h"
 #include "tests/support/eventually.h"
+#include "tests/support/tool_runner.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
@@ -183,6 +184,7 @@ TEST_F(DaemonFaultsFiles, ALogFileThatCannotBeOpenedAtStartIsACleanExit2NamingIt
                             std::regex_constants::format_first_only);
   ASSERT_NE(text.find("  file: " + dir), std::string::npos);
   std::ofstream(path("bad-log.yaml")) << text;
+  ASSERT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));  // the shipped dds.security, next to it
   const std::string cmd = std::string("env -u JOURNAL_STREAM ") + TWINSPIN_DAEMON_PATH + " --config " +
                           path("bad-log.yaml") + " >" + path("out") + " 2>" + path("err");
   const int status = std::system(cmd.c_str());

@@ -9,7 +9,9 @@
 #      every 1-3 s. RSS, open fds and threads are read from /proc/PID every 0.5 s.
 #      After the warm-up (the first fifth of the samples) and up to the shutdown (the last
 #      2 s, when the threads end) they must stay flat:
-#        threads: exactly the warm-up count (no thread is made per event);
+#        threads: the warm-up count, or 1 above it: Cyclone's security plugins start one
+#                 thread at the first secured client's handshake and keep it (a thread per
+#                 command would show as more over the run's commands);
 #        fds:     at most 2 above it (the state file's .tmp while a save is under way);
 #        RSS:     at most 8 MiB above it. A leak of one 16-byte allocation per sample
 #                 would be 5.5 MiB per simulated hour at 100 Hz; a leak per command or
@@ -132,6 +134,7 @@ sed -e "s|^  time_scale: .*|  time_scale: 0|" \
     -e "s|^  save_interval_s: .*|  save_interval_s: 60|" \
     "$root/config/sim.yaml" >"$config"
 grep -q "^  file: $work/learned.yaml" "$config" || fail "could not set state.file in $config"
+"$root/tools/make-dds-certs.sh" "$work/dds-certs" >/dev/null || fail "could not make the DDS Security files in $work/dds-certs"
 "$daemon" --check-config "$config" >/dev/null || fail "the edited config $config is refused"
 
 start_daemon() {  # $1: log file
@@ -207,15 +210,17 @@ read -r base_rss base_fds base_thr < <(awk -v k=$((n / 5 + 1)) 'NR == k { print 
 read -r max_rss max_fds max_thr min_thr < <(awk -v k=$((n / 5 + 1)) -v n=$n 'NR >= k && NR <= n {
     if ($2 > r) r = $2; if ($3 > f) f = $3; if ($4 > t) t = $4; if (m == "" || $4 < m) m = $4 }
   END { print r, f, t, m }' "$samples")
+last_thr=$(awk -v n=$n 'NR == n { print $4 }' "$samples")
 first_rss=$(awk 'NR == 1 { print $2 }' "$samples")
 last_rss=$(awk -v n=$n 'NR == n { print $2 }' "$samples")
 saves=$(grep -c "saved to " "$log" || true)
 echo "soak: ran $hours simulated hours in $wall s wall; $sent commands ($refused refused, $unanswered unanswered), $saves saves"
 echo "soak: RSS kB first $first_rss, after warm-up $base_rss, max after $max_rss, last $last_rss (bound +8192)"
-echo "soak: fds after warm-up $base_fds, max $max_fds (bound +2); threads $base_thr, range $min_thr..$max_thr (bound: equal)"
+echo "soak: fds after warm-up $base_fds, max $max_fds (bound +2); threads $base_thr, range $min_thr..$max_thr, last $last_thr (bound: +1, the security plugins' thread)"
 ((max_rss <= base_rss + 8192)) || fail "RSS grew from $base_rss kB to $max_rss kB"
 ((max_fds <= base_fds + 2)) || fail "open fds grew from $base_fds to $max_fds"
-((max_thr == base_thr && min_thr == base_thr)) || fail "threads changed from $base_thr to $min_thr..$max_thr"
+((max_thr <= base_thr + 1 && min_thr >= base_thr)) ||
+  fail "threads changed from $base_thr to $min_thr..$max_thr (last $last_thr)"
 
 # ---- 2. kill -9 at random points ------------------------------------------------------
 [[ -f $work/learned.yaml ]] || fail "no state file after the soak run"
