@@ -25,14 +25,8 @@ namespace {
 constexpr double kDps = kDeg;             // °/s -> rad/s
 constexpr double kPer100Hz = 1.0 / 10.0;  // sigma per sample at 100 Hz -> density (1/sqrt(100 Hz))
 
-using yaml::boolean;
-using yaml::choice;
 using yaml::fail;
-using yaml::Handler;
 using yaml::integer;
-using yaml::number;
-using yaml::vec3;
-using yaml::walk;
 
 }  // namespace
 
