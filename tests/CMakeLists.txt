@@ -1,6 +1,12 @@
 # Every tests/test_<name>.cpp is one GoogleTest executable; ctest discovers its cases.
 include(GoogleTest)
 file(GLOB TWINSPIN_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+if(TWINSPIN_SANITIZE)
+  # The allocation-counting tests replace malloc and operator new (support/malloc_counter.h),
+  # which the sanitizers' allocator must own (ASan aborts before main). They run in the
+  # ordinary build.
+  list(FILTER TWINSPIN_TEST_SOURCES EXCLUDE REGEX "_no_allocation\\.cpp$")
+endif()
 foreach(src ${TWINSPIN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
