@@ -175,8 +175,8 @@ TEST_F(DaemonBusSecurity, ARepeatedRequestIdIsAnsweredAgainAndNotRunAgain) {
       health.until(30.0, [](const twinspin_bus_Health& h) { return h.alignment.still_known && h.alignment.still; }));
   Client ctl_id(c.dds, c.dds.security.ctl);
   ASSERT_TRUE(ctl_id.matched(30.0));
-  // The daemon's reply writer must have matched our reader before a volatile reply is sent:
-  // the first request is answered once that is so (retried with the same id: that is the point).
+  // The first request is sent until a reply comes (every retry with the same id, so the
+  // daemon runs it once whatever arrives twice; replies are transient-local, kCommandQos).
   std::uint64_t id = 7001;
   ASSERT_TRUE(eventually(30.0, [&] {
     ctl_id.send(id, "mode.alignment", 90.0 * kDeg);
