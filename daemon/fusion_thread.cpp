@@ -6,7 +6,7 @@
 #include <sys/resource.h>
 
 #include "daemon/bus/printable.h"
-#include "daemon/command_intake.h"
+#include "daemon/command_dispatch.h"
 #include "daemon/motor_thread.h"
 
 namespace twinspin::daemon {
@@ -142,38 +142,26 @@ void FusionThread::handle_commands() {
   command_reader_.take_some(
       [&](const twinspin_bus_Command& c, const dds_sample_info_t& info) {
         ++commands_;
-        const CommandIntake in = take_command(c);
-        const std::string& client = in.client;
-        const CommandRequest& req = in.request;
-        switch (guard_.admit(info.publication_handle, client, c.request_id, monotonic_ns())) {
+        const CommandOutcome o = dispatch_command(c, info.publication_handle, monotonic_ns(), guard_, core_);
+        const std::string& client = o.intake.client;
+        const std::string& name = o.intake.request.name;
+        switch (o.verdict) {
           case CommandGuard::Verdict::kDropped: ++refused_; return;
           case CommandGuard::Verdict::kRateLimited:
             ++refused_;
-            deps_.log->warn("command #{} from {}: {}", c.request_id, bus::printable(client, 64),
-                            guard_.rate_limit_reason());
-            reply(c.request_id, client, false, guard_.rate_limit_reason());
-            return;
-          case CommandGuard::Verdict::kRepeat: {
-            const RememberedReply* r = guard_.repeat_of(client, c.request_id);
-            reply(c.request_id, client, r->accepted, "repeated request id, not run again: " + r->reason);
-            return;
-          }
-          case CommandGuard::Verdict::kRun: break;
+            deps_.log->warn("command #{} from {}: {}", c.request_id, bus::printable(client, 64), o.reason);
+            break;
+          case CommandGuard::Verdict::kRepeat: break;
+          case CommandGuard::Verdict::kRun:
+            if (!o.accepted) ++refused_;
+            mode_.store(core_.mode());
+            (o.accepted ? deps_.log->info("command {} #{} from {}: accepted: {}", bus::printable(name, 64),
+                                          c.request_id, bus::printable(client, 64), o.reason)
+                        : deps_.log->warn("command '{}' #{} from {}: refused: {}", bus::printable(name, 64),
+                                          c.request_id, bus::printable(client, 64), o.reason));
+            break;
         }
-        CommandResult r;
-        if (!in.refusal.empty()) {
-          r.reason = in.refusal;
-        } else {
-          r = core_.command(req);
-        }
-        if (!r.accepted) ++refused_;
-        mode_.store(core_.mode());
-        (r.accepted ? deps_.log->info("command {} #{} from {}: accepted: {}", bus::printable(req.name, 64),
-                                      c.request_id, bus::printable(client, 64), r.reason)
-                    : deps_.log->warn("command '{}' #{} from {}: refused: {}", bus::printable(req.name, 64),
-                                      c.request_id, bus::printable(client, 64), r.reason));
-        guard_.remember(client, c.request_id, {r.accepted, r.reason});
-        reply(c.request_id, client, r.accepted, r.reason);
+        reply(c.request_id, client, o.accepted, o.reason);
       },
       kMaxCommandsPerLoop);
 }

@@ -7,6 +7,8 @@ if(TWINSPIN_SANITIZE)
   # ordinary build.
   list(FILTER TWINSPIN_TEST_SOURCES EXCLUDE REGEX "_no_allocation\\.cpp$")
 endif()
+set(TWINSPIN_TEST_PROGRAMS twinspin-sim twinspin-replay twinspin-eval twinspin-calibrate twinspin-hwcheck twinspinctl
+                           twinspind)
 foreach(src ${TWINSPIN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -15,9 +17,25 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                                              TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              TWINSPIN_DAEMON_PATH="$<TARGET_FILE:twinspind>")
-  # Tests may run the tools (tests/support/tool_runner.h): building a test builds them.
-  add_dependencies(${name} twinspin-sim twinspin-replay twinspin-eval twinspin-calibrate twinspin-hwcheck twinspinctl
-                   twinspind)
+  # Tests may run the programs (tests/support/tool_runner.h): building a test builds those it
+  # names ("twinspin-sim") and, through the daemon runner, twinspind and twinspinctl. A program
+  # a test runs but does not name fails that test with "not built", never silently. Building
+  # only what a test runs keeps the sanitizer trees small (tools/sanitize.sh tsan).
+  file(READ ${src} test_text)
+  set(programs "")
+  if(test_text MATCHES "tests/support/daemon_runner.h|TWINSPIN_DAEMON_PATH")
+    list(APPEND programs twinspind twinspinctl)
+  endif()
+  foreach(program ${TWINSPIN_TEST_PROGRAMS})
+    string(FIND "${test_text}" "\"${program}\"" at)
+    if(at GREATER -1)
+      list(APPEND programs ${program})
+    endif()
+  endforeach()
+  if(programs)
+    list(REMOVE_DUPLICATES programs)
+    add_dependencies(${name} ${programs})
+  endif()
   if(name MATCHES "^test_daemon_bus")
     # iceoryx 2.0 allows one RouDi per machine: the tests that start RouDi or need it
     # absent run one at a time (tests/support/daemon_runner.h); the label lets a script

@@ -8,8 +8,11 @@
 //                           a twinspin_bus_GnssFix as it comes from the bus (default: a good
 //                           fix stamped with the newest sample's stamp); numbers by strtod
 //                           and strtoll, so nan, inf, 1e999 and out-of-range integers occur
-//   command id= client= name= has_heading= heading= duration_s= table_rate=
+//   command id= client= name= has_heading= heading= duration_s= table_rate= sender= at_ns=
 //                           a twinspin_bus_Command (client=- and name=- send null strings)
+//                           from writer `sender` (default 1) received at at_ns (default: 1 ms
+//                           after the previous command), through the daemon's whole command
+//                           path (dispatch_command: intake, rate limit and repeats, core)
 //
 // The cores are made once per process (LLVMFuzzerInitialize): "aligning" after 5 s of a
 // still simulated rig, "aided" after 25 s with 5 Hz fixes and mode.gnss_aided requested at
@@ -29,7 +32,7 @@
 #include <string_view>
 #include <vector>
 
-#include "daemon/command_intake.h"
+#include "daemon/command_dispatch.h"
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "daemon/fusion_core.h"
@@ -157,14 +160,16 @@ inline const Cores& cores() {
 }
 
 /// Runs the script's events of the kinds allowed (others are skipped) on a copy of a
-/// prepared core. Every command goes through the daemon's intake (take_command) as the
-/// fusion thread does.
+/// prepared core. Every command goes through the daemon's command path (dispatch_command)
+/// with a guard of the config's limits, as the fusion thread does.
 inline void run_script(std::string_view text, bool fixes, bool commands) {
   const std::vector<Event> events = parse_script(text);
   const Cores& all = cores();
   const bool aligning = !events.empty() && events.front().kind == "core" && events.front().field("aligning");
   const PreparedCore& p = aligning ? all.aligning : all.aided;
   daemon::FusionCore core = *p.core;
+  daemon::CommandGuard guard(all.config.commands);
+  std::int64_t command_ns = 0;
   std::size_t next = 0;
   std::int64_t stamp_ns = std::llround(core.last_t() * 1e9);
   for (const Event& e : events) {
@@ -197,9 +202,10 @@ inline void run_script(std::string_view text, bool fixes, bool commands) {
       c.heading_rad = e.number("heading", 0.0);
       c.duration_s = e.number("duration_s", 0.0);
       c.table_rate = e.number("table_rate", 0.0);
-      const daemon::CommandIntake in = daemon::take_command(c);
-      const daemon::CommandResult r = in.refusal.empty() ? core.command(in.request) : daemon::CommandResult{};
-      if (in.refusal.empty() && r.reason.empty()) std::abort();  // an answer always says what or why
+      command_ns = e.integer("at_ns", command_ns + 1'000'000);
+      const auto sender = static_cast<std::uint64_t>(e.integer("sender", 1));
+      const daemon::CommandOutcome o = daemon::dispatch_command(c, sender, command_ns, guard, core);
+      if (o.replied() && o.reason.empty()) std::abort();  // an answer always says what or why
     }
   }
 }
