@@ -154,7 +154,10 @@ proc_sample() {  # rss_kB fds threads of $pid, or nothing when it is gone
   rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$pid/status" 2>/dev/null) || return 0
   fds=$(find "/proc/$pid/fd" -mindepth 1 -maxdepth 1 2>/dev/null | wc -l)
   thr=$(find "/proc/$pid/task" -mindepth 1 -maxdepth 1 2>/dev/null | wc -l)
-  [[ -n $rss ]] && echo "$SECONDS $rss $fds $thr"
+  # A daemon that has just ended is a zombie until waited for: no VmRSS line. Not a failure
+  # (under set -e a false test as the last command would end the script silently).
+  [[ -n $rss ]] || return 0
+  echo "$SECONDS $rss $fds $thr"
 }
 saved_unix() { awk '/^saved_unix_s:/ { print $2 }' "$work/learned.yaml" 2>/dev/null || true; }
 
@@ -199,10 +202,14 @@ pid=""
 wall=$((SECONDS - t0))
 wait  # the commands still under way
 [[ $rc -eq 0 ]] || fail "the soak run ended with exit $rc (see $log)"
-unanswered=$(cat "$work"/ctl/*.rc 2>/dev/null | awk '$1 > 1 && $2 == 1' | wc -l)
-refused=$(cat "$work"/ctl/*.rc 2>/dev/null | awk '$1 == 1' | wc -l)
+shopt -s nullglob
+rc_files=("$work"/ctl/*.rc)
+shopt -u nullglob
+((${#rc_files[@]} == sent)) || fail "$sent commands sent but ${#rc_files[@]} finished (see $work/ctl)"
+unanswered=$(awk '$1 > 1 && $2 == 1' /dev/null "${rc_files[@]}" | wc -l)
+refused=$(awk '$1 == 1' /dev/null "${rc_files[@]}" | wc -l)
 grep -qF "the sensor backend has no more data: shutting down" "$log" || fail "the soak run did not reach the end of its data"
-((unanswered == 0)) || fail "$unanswered of $sent commands got no reply: $(awk '$1 > 1 && $2 == 1' "$work"/ctl/*.rc | head -3)"
+((unanswered == 0)) || fail "$unanswered of $sent commands got no reply: $(awk '$1 > 1 && $2 == 1' /dev/null "${rc_files[@]}" | head -3)"
 # The last 2 s are the shutdown (threads ending): not judged.
 n=$(($(wc -l <"$samples") - 4))
 ((n >= 10)) || fail "only $n resource samples: the run was too short to judge (use more HOURS)"
@@ -237,7 +244,7 @@ for ((k = 1; k <= kills; k++)); do
     wait_log "$klog" "ready: sensors and filter running" 60
     sleep "$((RANDOM % 3)).$((RANDOM % 10))"
   fi
-  kill -KILL "$pid"
+  kill -KILL "$pid" 2>/dev/null || fail "twinspind ended by itself before kill $k (see $klog)"
   wait "$pid" 2>/dev/null || true
   pid=""
   now_saved=$(saved_unix)
