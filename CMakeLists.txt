@@ -16,6 +16,10 @@ option(TWINSPIN_BUILD_TESTS "Build the unit tests" ON)
 option(TWINSPIN_BUILD_BENCH "Build the benchmarks" ON)
 # Off: binaries for any x86-64 (Debian's baseline). On: for the CPU that builds them (a
 # vehicle computer building its own daemon); the filter step is ~1.4x faster with AVX2/FMA.
+# Precompiled headers: the tests share one of gtest, Eigen and the common library headers
+# (tests/support/precompiled.h). Off: every file parses its own includes (checks that each
+# includes what it uses).
+option(TWINSPIN_PCH "Precompile the headers the tests share" ON)
 option(TWINSPIN_NATIVE "Optimise for the building machine's CPU (-march=native)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

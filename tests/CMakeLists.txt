@@ -9,14 +9,31 @@ if(TWINSPIN_SANITIZE)
 endif()
 set(TWINSPIN_TEST_PROGRAMS twinspin-sim twinspin-replay twinspin-eval twinspin-calibrate twinspin-hwcheck twinspinctl
                            twinspind)
+# What every test target compiles and links with (one function: the precompiled header is
+# only valid for targets compiled exactly like the one that made it).
+function(twinspin_test_usage target)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE twinspin_daemon twinspin_toolkit twinspin_common twinspin_config twinspin_hw
+                                          twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
+                                               TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               TWINSPIN_DAEMON_PATH="$<TARGET_FILE:twinspind>")
+endfunction()
+if(TWINSPIN_PCH)
+  # Made once, used by every test: gtest, Eigen, spdlog, yaml-cpp and the standard headers
+  # take most of a test file's parse time.
+  add_library(twinspin_test_pch OBJECT support/precompiled.cpp)
+  twinspin_test_usage(twinspin_test_pch)
+  target_precompile_headers(twinspin_test_pch PRIVATE support/precompiled.h)
+endif()
+
 foreach(src ${TWINSPIN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE twinspin_daemon twinspin_toolkit twinspin_common twinspin_config twinspin_hw twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
-                                             TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             TWINSPIN_DAEMON_PATH="$<TARGET_FILE:twinspind>")
+  twinspin_test_usage(${name})
+  if(TWINSPIN_PCH)
+    target_precompile_headers(${name} REUSE_FROM twinspin_test_pch)
+  endif()
   # Tests may run the programs (tests/support/tool_runner.h): building a test builds those it
   # names ("twinspin-sim") and, through the daemon runner, twinspind and twinspinctl. A program
   # a test runs but does not name fails that test with "not built", never silently. Building

@@ -28,14 +28,16 @@ logs=$PWD/$tree/sanitizer-logs
 # The threaded tests: the queue, the daemon core, the daemon as a process on the bus (its
 # sensor, fusion, motor and state-writer threads driving the simulated drivers, Cyclone's
 # threads, the CLI). Their targets build twinspind and twinspinctl, which they start.
-tsan_tests=(test_spsc_queue test_daemon_core test_daemon_bus test_daemon_bus_notify test_daemon_bus_state
-            test_daemon_bus_transport)
-tsan_regex='^(SpscQueue|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
+tsan_tests=(test_spsc_queue test_wakeup test_step_faults test_daemon_core test_daemon_bus test_daemon_bus_notify
+            test_daemon_bus_state test_daemon_bus_transport)
+tsan_regex='^(SpscQueue|Wakeup|StepTiming|StepGenerator|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
 
-# -O1 with line tables: readable reports at a run time the CI budget affords; asserts stay on.
+# -O2 with line tables; asserts stay on. At -O1 Eigen's small functions are not inlined and
+# the estimator tests ran ~100x slower than in Release (30-160 s each), more than the CI
+# budget affords.
 cmake -S . -B "$tree" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -DTWINSPIN_WERROR=ON \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" -DTWINSPIN_WERROR=ON \
   -DTWINSPIN_BUILD_BENCH=OFF -DTWINSPIN_SANITIZE="$sanitize" "$@"
 
 if [ "$kind" = asan ]; then
