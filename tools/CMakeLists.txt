@@ -12,3 +12,7 @@ endforeach()
 # twinspinctl talks to the daemon over DDS (daemon/bus).
 target_link_libraries(twinspinctl PRIVATE twinspin_daemon)
 install(TARGETS twinspinctl RUNTIME DESTINATION bin)
+# twinspin-plot is Python (Debian's python3-numpy and python3-matplotlib): copied beside the
+# other tools in the build tree, installed with them.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/twinspin-plot ${CMAKE_CURRENT_BINARY_DIR}/twinspin-plot COPYONLY)
+install(PROGRAMS ${CMAKE_CURRENT_SOURCE_DIR}/twinspin-plot DESTINATION bin)
