@@ -9,8 +9,11 @@ foreach(src ${TWINSPIN_TOOL_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE twinspin_toolkit)
 endforeach()
-# twinspinctl talks to the daemon over DDS (daemon/bus).
-target_link_libraries(twinspinctl PRIVATE twinspin_daemon)
+# twinspinctl talks to the daemon over DDS (daemon/bus); ctl/ has its views.
+add_library(twinspin_ctl STATIC ${CMAKE_CURRENT_SOURCE_DIR}/ctl/monitor_view.cpp)
+target_include_directories(twinspin_ctl PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(twinspin_ctl PUBLIC twinspin_daemon)
+target_link_libraries(twinspinctl PRIVATE twinspin_daemon twinspin_ctl)
 install(TARGETS twinspinctl RUNTIME DESTINATION bin)
 # twinspin-plot is Python (Debian's python3-numpy and python3-matplotlib): copied beside the
 # other tools in the build tree, installed with them.

@@ -20,6 +20,7 @@
 #include "daemon/bus/printable.h"
 #include "daemon/config.h"
 #include "fusion/error_filter_options.h"  // kDeg
+#include "tools/ctl/monitor_view.h"
 
 using namespace twinspin;
 
@@ -240,13 +241,7 @@ int send_command(const bus::BusOptions& o, const CommandArgs& args, double timeo
   return result;
 }
 
-/// The newest message of each stream, for status and monitor.
-struct Latest {
-  std::optional<twinspin_bus_Attitude> attitude;
-  std::optional<twinspin_bus_ErrorEstimates> estimates;
-  std::optional<twinspin_bus_Health> health;
-  std::string transports;  // how this subscriber's readers receive
-};
+using ctl::Latest;
 
 /// Collects the newest messages until `done(latest)` or the deadline; false when no Health came.
 bool collect(const bus::BusOptions& o, Latest& latest, Clock::time_point deadline,
@@ -360,18 +355,21 @@ int status(const bus::BusOptions& o, double timeout_s) {
   return kExitDone;
 }
 
+/// The live view: on a terminal the block is redrawn in place twice a second; elsewhere one
+/// plain line a second.
 int monitor(const bus::BusOptions& o, double duration_s, double timeout_s) {
   Latest l;
-  auto last_draw = Clock::now() - std::chrono::seconds(1);
-  const auto first_deadline = after(timeout_s);
   const bool tty = isatty(STDOUT_FILENO) != 0;
+  const auto period = std::chrono::milliseconds(tty ? 500 : 1000);
+  auto last_draw = Clock::now() - period;
+  const auto first_deadline = after(timeout_s);
+  if (tty) std::printf("\033[2J");
   const bool got = collect(o, l, duration_s > 0 ? after(duration_s) : Clock::time_point::max(), [&](const Latest& x) {
     if (!x.health && expired(first_deadline)) return false;
-    if (Clock::now() - last_draw < std::chrono::milliseconds(500)) return true;
+    if (!x.health || Clock::now() - last_draw < period) return true;
     last_draw = Clock::now();
-    if (tty) std::printf("\033[H\033[J");
-    std::printf("twinspind on domain %d, prefix %s (Ctrl-C ends)\n", o.domain_id, o.topic_prefix.c_str());
-    print_view(x);
+    const std::string view = tty ? ctl::monitor_screen({o.domain_id, o.topic_prefix}, x) : ctl::monitor_line(x) + "\n";
+    std::fputs(view.c_str(), stdout);
     std::fflush(stdout);
     return true;
   });
@@ -391,7 +389,8 @@ int run(int argc, char** argv) {
       "  calibrate cancel                                              end a running calibration\n"
       "  status                                                       mode, health, main estimates\n"
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
-      "  monitor [--duration S]                                       live view\n"
+      "  monitor [--duration S]                                       live view (redrawn on a terminal,\n"
+      "                                                               one line a second elsewhere)\n"
       "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
       "Commands go over DDS Security with twinspinctl's identity (dds.security.ctl_* of the config).\n"
       "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments\n"
