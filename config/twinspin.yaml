@@ -48,8 +48,12 @@ publish:
   health_hz: 1
   samples: true                 # every synchronised sample on <prefix>samples
   start_after_readers: 0        # the sensors start once the data topics have this many readers in all (0: at once)
+ros:                            # sensor_msgs/msg/Imu for ROS 2: ROS topic /<dds.topic_prefix>imu on the data domain (docs/ros.md)
+  enabled: true
+  imu_hz: 100
+  frame_id: imu_link            # header.frame_id
 dds:
-  domain_id: 0                  # data topics
+  domain_id: 0                  # data topics (and the ROS 2 Imu: ROS_DOMAIN_ID of the ROS nodes that read it)
   command_domain_id: 1          # Command, CommandReply, GnssFix: never over shared memory, secured
   topic_prefix: twinspin/
   shared_memory: auto           # auto: when RouDi runs (else UDP, with a warning) | on | off

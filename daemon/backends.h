@@ -74,5 +74,7 @@ class TableLaws {
 
 /// CLOCK_MONOTONIC now, ns.
 std::int64_t monotonic_ns();
+/// CLOCK_REALTIME minus CLOCK_MONOTONIC now, ns: a monotonic stamp plus this is wall time.
+std::int64_t realtime_offset_ns();
 
 }  // namespace twinspin::daemon

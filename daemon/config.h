@@ -57,6 +57,13 @@ struct PublishConfig {
   /// once), so subscribers started before the daemon see the run from its first sample
   /// (a replay or a simulated run watched or recorded from the start).
   int start_after_readers = 0;
+  /// ros: sensor_msgs/msg/Imu on rt/<dds.topic_prefix>imu of the data domain, for ROS 2
+  /// (daemon/bus/ros_imu.h, docs/ros.md).
+  struct Ros {
+    bool enabled = true;
+    double imu_hz = 100.0;
+    std::string frame_id = "imu_link";
+  } ros;
 };
 
 /// dds: domain ids, topic prefix, transport, security (daemon/bus/domains.h). The security

@@ -138,6 +138,7 @@ void FusionCore::emit(const char* what, F&& write) {
 
 void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   ++samples_;
+  if (samples_ > 1 && s.t > last_t_) sample_dt_ = s.t - last_t_;
   last_t_ = s.t;
   last_stamp_ns_ = stamp_ns;
   track(imu_a_, s.valid_a, s.t);
@@ -163,6 +164,36 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
          [&] { out_.attitude(bus::to_attitude(estimate_, omega_nb_b_, mode_, stamp_ns, seq_attitude_++)); });
   if (due(s.t, publish_.estimates_hz, last_estimates_slot_))
     emit("estimates", [&] { out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++)); });
+  if (publish_.ros.enabled && due(s.t, publish_.ros.imu_hz, last_imu_slot_))
+    emit("imu", [&] { out_.imu(imu_output(stamp_ns)); });
+}
+
+bus::ImuOutput FusionCore::imu_output(std::int64_t stamp_ns) const {
+  bus::ImuOutput m;
+  m.t = estimate_.t;
+  m.stamp_ns = stamp_ns;
+  m.q_b_n = estimate_.q_b_n;
+  m.sigma_euler = estimate_.sigma_euler;
+  m.omega_ib_b = estimator_.omega_ib_b();
+  m.f_ib_b = estimator_.f_ib_b();
+  // Per body axis, for the mean of the two IMUs (docs/ros.md): a quarter of the sum of
+  // their residual gyro-bias variances (MODEL.md §5 eps_A, eps_B, averaged over the sensor
+  // axes, which turn with the tables) and of their white-noise variances at the sample rate.
+  const EstimatorOptions& o = estimator_.options();
+  const double rate_hz = sample_dt_ > 0.0 ? 1.0 / sample_dt_ : 100.0;
+  const double bias_var = (estimate_.sigma.segment<3>(state::kEpsA).squaredNorm() +
+                           estimate_.sigma.segment<3>(state::kEpsB).squaredNorm()) /
+                          3.0;
+  const double noise_var =
+      (o.filter.gyro_noise_density_a.squaredNorm() + o.filter.gyro_noise_density_b.squaredNorm()) / 3.0 * rate_hz;
+  m.sigma_omega = 0.5 * std::sqrt(bias_var + noise_var);
+  // Specific force, the mean of two IMUs: their accelerometer-bias sigma from the alignment
+  // (before one, the filter's prior sigma of that mean) and their white noise (given at 100 Hz).
+  const double fitted = estimator_.alignment().accel_bias_sigma;
+  const double bias_f2 = fitted > 0.0 ? fitted * fitted / 2.0 : o.filter.accel_bias_sigma0 * o.filter.accel_bias_sigma0;
+  const double noise_f2 = o.accel_noise_100hz * o.accel_noise_100hz * rate_hz / 100.0 / 2.0;
+  m.sigma_f = std::sqrt(bias_f2 + noise_f2);
+  return m;
 }
 
 void FusionCore::calibration_ended() {

@@ -23,6 +23,7 @@
 
 #include "daemon/backends.h"
 #include "daemon/bus/messages.h"
+#include "daemon/bus/ros_imu.h"
 #include "daemon/config.h"
 #include "daemon/encoder_calibration_run.h"
 #include "daemon/gnss_intake.h"
@@ -39,6 +40,8 @@ class Outputs {
   virtual void attitude(const twinspin_bus_Attitude& a) = 0;
   virtual void estimates(const twinspin_bus_ErrorEstimates& e) = 0;
   virtual void sample(const twinspin_bus_SyncedSample& s) = 0;
+  /// The ROS 2 Imu's content (publish.ros); ignored by default.
+  virtual void imu(const bus::ImuOutput& m) { (void)m; }
   /// Something worth a log line happened (a calibration run ended); rare.
   virtual void note(bool warning, const std::string& text) {
     (void)warning;
@@ -144,7 +147,11 @@ class FusionCore {
   Estimate estimate_;
   Mode mode_ = Mode::kAlignment;
   Vec3 omega_nb_b_ = Vec3::Zero();
-  std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1;
+  /// The ROS Imu's content at the last sample (rates, specific force, their sigma).
+  [[nodiscard]] bus::ImuOutput imu_output(std::int64_t stamp_ns) const;
+
+  std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1, last_imu_slot_ = -1;
+  double sample_dt_ = 0.0;  // s, the last interval between samples (the white noise's bandwidth)
   std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0;
   std::uint64_t samples_ = 0;
   std::uint64_t output_errors_ = 0;

@@ -29,17 +29,30 @@ constexpr std::size_t kMaxFixesPerLoop = 32;
 
 }  // namespace
 
-DdsOutputs::DdsOutputs(const bus::DataDomain& d, std::shared_ptr<spdlog::logger> log)
+DdsOutputs::DdsOutputs(const bus::DataDomain& d, const PublishConfig& publish, std::shared_ptr<spdlog::logger> log)
     : attitude_(d.participant(), d.attitude, bus::kStreamQos),
       estimates_(d.participant(), d.estimates, bus::kStreamQos),
       health_(d.participant(), d.health, bus::kStreamQos),
       samples_(d.participant(), d.samples, bus::kStreamQos),
-      log_(std::move(log)) {}
+      frame_id_(publish.ros.frame_id),
+      log_(std::move(log)) {
+  // ROS 2's default QoS: reliable, volatile, KEEP_LAST 10.
+  if (publish.ros.enabled) ros_imu_.emplace(d.participant(), d.ros_imu, bus::QosSpec{true, 10});
+}
+
+void DdsOutputs::imu(const bus::ImuOutput& m) {
+  if (!ros_imu_) return;
+  const sensor_msgs_msg_dds__Imu_ msg = bus::to_ros_imu(m, m.stamp_ns + realtime_offset_ns(), frame_id_);
+  ros_imu_->write(msg);
+}
 
 std::string DdsOutputs::transports() const {
-  return fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
-                     estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
-                     transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
+  std::string out =
+      fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
+                  estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
+                  transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
+  if (ros_imu_) out += fmt::format(", {}: {}", ros_imu_->topic_name(), transport(ros_imu_->shared_memory()));
+  return out;
 }
 
 std::uint32_t DdsOutputs::readers() const {
@@ -48,7 +61,7 @@ std::uint32_t DdsOutputs::readers() const {
 
 FusionThread::FusionThread(const FusionThreadDeps& deps)
     : deps_(deps),
-      outputs_(deps.data, deps.log),
+      outputs_(deps.data, deps.config.publish, deps.log),
       core_(deps.estimator, deps.config.publish, mode_options(deps.config), calibration_options(deps.config), outputs_,
             deps.config.motor == MotorBackendKind::kNone || deps.config.sensors != SensorBackendKind::kSim
                 ? nullptr

@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include <spdlog/logger.h>
@@ -22,10 +24,13 @@ class MotorThread;
 /// The data writers: the core's Outputs on DDS.
 class DdsOutputs final : public Outputs {
  public:
-  DdsOutputs(const bus::DataDomain& d, std::shared_ptr<spdlog::logger> log);
+  DdsOutputs(const bus::DataDomain& d, const PublishConfig& publish, std::shared_ptr<spdlog::logger> log);
   void attitude(const twinspin_bus_Attitude& a) override { attitude_.write(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { estimates_.write(e); }
   void sample(const twinspin_bus_SyncedSample& s) override { samples_.write(s); }
+  /// The ROS 2 Imu: header.stamp on CLOCK_REALTIME (the sample's monotonic stamp moved by
+  /// the clocks' offset now), as ROS time is.
+  void imu(const bus::ImuOutput& m) override;
   void health(const twinspin_bus_Health& h) { health_.write(h); }
   void note(bool warning, const std::string& text) override {
     warning ? log_->warn("{}", text) : log_->info("{}", text);
@@ -40,6 +45,8 @@ class DdsOutputs final : public Outputs {
   bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
   bus::Writer<twinspin_bus_Health> health_;
   bus::Writer<twinspin_bus_SyncedSample> samples_;
+  std::optional<bus::Writer<sensor_msgs_msg_dds__Imu_>> ros_imu_;  // publish.ros.enabled
+  std::string frame_id_;
   std::shared_ptr<spdlog::logger> log_;
 };
 

@@ -115,6 +115,7 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   const Vec3 omega_ib_b = rated ? body_rate(s, phi_mid, phi_rate) : last_omega_;
   omega_ib_b_ = omega_ib_b;
   const Vec3 f_b = body_specific_force(s, phi_mid);
+  f_ib_b_ = f_b;
   if (rated) update_stillness(s, omega_ib_b, f_b, phi_rate, dt_own);
   if (!levelled_) {
     align_step(s, phi_mid, interval);

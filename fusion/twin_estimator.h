@@ -164,6 +164,11 @@ class TwinEstimator {
   /// below 1e-5 rad/s at vehicle speeds). Unlike a difference of attitudes it holds no
   /// steps from the filters' corrections.
   [[nodiscard]] Vec3 omega_nb_b() const;
+  /// The last sample's corrected absolute body rate omega_ib_b (rad/s, body axes: the two
+  /// IMUs' rates with the estimated errors removed, MODEL.md §5) and specific force
+  /// (m/s^2, body axes: the mean of the valid IMUs' accelerometers, MODEL.md §4).
+  [[nodiscard]] const Vec3& omega_ib_b() const { return omega_ib_b_; }
+  [[nodiscard]] const Vec3& f_ib_b() const { return f_ib_b_; }
   /// Where the alignment stands.
   [[nodiscard]] AlignmentProgress alignment() const;
   /// What the filters have learnt so far, as a prior for a later run.
@@ -245,6 +250,7 @@ class TwinEstimator {
   Eigen::Vector2d head_phi_ = Eigen::Vector2d::Zero();
   Vec3 last_omega_ = Vec3::Zero();
   Vec3 omega_ib_b_ = Vec3::Zero();  // the last sample's body rate, every mode
+  Vec3 f_ib_b_ = Vec3::Zero();      // the last sample's specific force, body axes
   AttitudeIntegrator attitude_;
   bool levelled_ = false;
   double level_start_t_ = 0.0;

@@ -264,3 +264,20 @@ TEST_F(DaemonConfigTool, CheckConfigRefusesHostileFilesWithExit2AndThePlace) {
   EXPECT_EQ(check(dir, out), 2) << out;
   EXPECT_NE(out.find("a_directory: is a directory, not a configuration file"), std::string::npos) << out;
 }
+
+TEST(DaemonConfig, RosKeysAreReadAndChecked) {
+  // On by default (config/sim.yaml and without the section), at 100 Hz, frame imu_link
+  for (const DaemonConfig& c : {parse_daemon_config(kEmbeddedConfig, "embedded"), parse_daemon_config("{}", "x")}) {
+    EXPECT_TRUE(c.publish.ros.enabled);
+    EXPECT_DOUBLE_EQ(c.publish.ros.imu_hz, 100.0);
+    EXPECT_EQ(c.publish.ros.frame_id, "imu_link");
+  }
+  const DaemonConfig c = parse_daemon_config("ros:\n  enabled: false\n  imu_hz: 50\n  frame_id: base_imu\n", "x");
+  EXPECT_FALSE(c.publish.ros.enabled);
+  EXPECT_DOUBLE_EQ(c.publish.ros.imu_hz, 50.0);
+  EXPECT_EQ(c.publish.ros.frame_id, "base_imu");
+  EXPECT_EQ(error_of("ros:\n  imu_hz: 0\n"), "x.yaml:2: key 'ros.imu_hz': 0 is out of range [0.1, 1000]");
+  EXPECT_EQ(error_of("ros:\n  enable: true\n"), "x.yaml:2: key 'ros.enable': unknown key");
+  EXPECT_NE(error_of("ros:\n  frame_id: \"\"\n").find("x.yaml:2: key 'ros.frame_id'"), std::string::npos)
+      << error_of("ros:\n  frame_id: \"\"\n");
+}

@@ -21,8 +21,10 @@ struct TopicNames {
         samples(prefix + "samples"),
         gnss(prefix + "gnss_fix"),
         command(prefix + "command"),
-        reply(prefix + "command_reply") {}
+        reply(prefix + "command_reply"),
+        ros_imu("rt/" + prefix + "imu") {}
   std::string attitude, estimates, health, samples, gnss, command, reply;
+  std::string ros_imu;  // ROS 2's DDS name of the ROS topic /<prefix>imu
 };
 
 /// Streams: reliable, KEEP_LAST 16, volatile (shared memory allowed; the reader's depth
