@@ -25,7 +25,8 @@ install(TARGETS twinspind RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The units expect /usr/bin and /etc/twinspin: a package maps <prefix>/etc to /etc.
 install(FILES ${PROJECT_SOURCE_DIR}/config/twinspin.yaml ${PROJECT_SOURCE_DIR}/config/sim.yaml
               ${PROJECT_SOURCE_DIR}/config/roudi.toml ${PROJECT_SOURCE_DIR}/config/cyclonedds-shm.xml
-              ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml
+              ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml ${PROJECT_SOURCE_DIR}/config/cyclonedds-vehicle.xml
+              ${PROJECT_SOURCE_DIR}/config/vehicle-network.yaml
         DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/twinspin)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspind.service ${PROJECT_SOURCE_DIR}/systemd/twinspin-roudi.service
         DESTINATION lib/systemd/system)

@@ -68,11 +68,12 @@ class DaemonTest : public ToolTest {
     }
   }
 
-  /// config/sim.yaml with this test's domain ids and prefix, then `edits` applied: each
-  /// pair replaces the first match of a regex (the key and the rest of its line).
+  /// config/sim.yaml (or the YAML text `base`) with this test's domain ids and prefix, then
+  /// `edits` applied: each pair replaces the first match of a regex (the key and the rest of
+  /// its line).
   std::string write_config(const std::vector<std::pair<std::string, std::string>>& edits,
-                           const std::string& name = "daemon.yaml") {
-    std::string text = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+                           const std::string& name = "daemon.yaml", const std::string& base = "") {
+    std::string text = base.empty() ? slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR)) : base;
     auto set = [&](const std::string& pattern, const std::string& replacement) {
       const std::regex re(pattern);
       EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in config/sim.yaml";
