@@ -112,11 +112,11 @@ std::string monitor_screen(const MonitorHeader& head, const Latest& l) {
     std::string flags;
     for (const Device& d : devices(h))
       flags += fmt::format("{} {}  ", d.name, paint(bus::device_text(d.state), device_tone(d.state)));
-    flags +=
-        fmt::format("queue {}/{} ({} dropped)", h.sample_queue.fill, h.sample_queue.capacity,
-                    paint(fmt::format("{}", h.sample_queue.drops), h.sample_queue.drops ? Tone::kWarn : Tone::kGood));
+    flags += fmt::format(
+        "queue {}/{} ({} dropped)", h.sample_queue.fill, h.sample_queue.capacity,
+        paint(fmt::format("{}", h.sample_queue.drops), h.sample_queue.drops > 0 ? Tone::kWarn : Tone::kGood));
     flags += fmt::format("  write errors {}",
-                         paint(fmt::format("{}", h.write_errors), h.write_errors ? Tone::kBad : Tone::kGood));
+                         paint(fmt::format("{}", h.write_errors), h.write_errors > 0 ? Tone::kBad : Tone::kGood));
     line(out, "health", flags);
     line(out, "filter",
          fmt::format("steps {}  NIS {:.3f} (expected 1)  cpu {:.1f} %  commands {} ({} refused)", h.filter_steps,
