@@ -4,14 +4,17 @@
 // subscribes) receives it over UDP; each message matches the daemon's own Attitude of the
 // same sample converted to ROS's frames (REP 103: ENU, body FLU), its covariances are the
 // filter's sigma squared and non-negative, and the specific force of a level vehicle points
-// up (z of FLU). The simulator turns (heading swings) at 2x real time.
+// up (z of FLU); the serialized bytes are XCDR1 little endian in the ROS 2 layout. The
+// simulator turns (heading swings) at 2x real time.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <string>
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 #include <gtest/gtest.h>
 
 #include "daemon/backends.h"
@@ -75,6 +78,9 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
   const dds_entity_t reader = dds_create_reader(data.participant().get(), topic, qos, nullptr);
   dds_delete_qos(qos);
   ASSERT_GT(reader, 0) << dds_strretcode(reader);
+  // ... and one that takes the serialized bytes, as they cross the network
+  const dds_entity_t raw = dds_create_reader(data.participant().get(), topic, nullptr, nullptr);
+  ASSERT_GT(raw, 0) << dds_strretcode(raw);
 
   // WHEN the daemon runs
   start_daemon(config);
@@ -169,6 +175,42 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
   EXPECT_LT(worst_rate, 1e-4) << "the rate is not the body rate in FLU (fastest " << fastest << " rad/s)";
   EXPECT_GT(fastest, 0.15) << "the vehicle never turned: the rate check proves little";
   EXPECT_GT(level, matched * 9 / 10) << "the specific force of a level vehicle is not up in FLU";
+
+  // AND on the wire it is plain XCDR1 little endian (encapsulation 0x0001, which
+  // rmw_cyclonedds reads) in the ROS 2 layout: stamp, frame_id (length with the NUL), then
+  // the doubles aligned to 8 from the payload's start; 4 + 320 bytes in all
+  std::string wire;
+  ASSERT_TRUE(eventually(30.0, [&] {
+    ddsi_serdata* sd = nullptr;
+    dds_sample_info_t info;
+    if (dds_takecdr(raw, &sd, 1, &info, DDS_ANY_STATE) <= 0) return false;
+    if (info.valid_data) {
+      wire.resize(ddsi_serdata_size(sd));
+      ddsi_serdata_to_ser(sd, 0, wire.size(), wire.data());
+    }
+    ddsi_serdata_unref(sd);
+    return !wire.empty();
+  }));
+  ASSERT_EQ(wire.size(), 4U + 320U);
+  EXPECT_EQ(wire.substr(0, 4), std::string("\x00\x01\x00\x00", 4)) << "not CDR little endian (XCDR1)";
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, wire.data() + 4 + at, sizeof v);
+    return v;
+  };
+  const auto f64 = [&](std::size_t at) {
+    double v = 0;
+    std::memcpy(&v, wire.data() + 4 + at, sizeof v);
+    return v;
+  };
+  EXPECT_LT(u32(4), 1'000'000'000U);  // stamp.nanosec
+  EXPECT_EQ(u32(8), 9U);              // frame_id: 8 characters and the NUL
+  EXPECT_EQ(wire.substr(4 + 12, 9), std::string("imu_link\0", 9));
+  const Quat q(f64(48), f64(24), f64(32), f64(40));  // orientation x, y, z, w at 24
+  EXPECT_NEAR(q.norm(), 1.0, 1e-9);
+  EXPECT_GT(f64(56), 0.0);              // orientation_covariance[0]
+  EXPECT_GT(f64(248 + 64), 0.0);        // linear_acceleration_covariance[8]
+  EXPECT_NEAR(f64(224 + 16), kG, 0.5);  // linear_acceleration.z
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
 }
 
