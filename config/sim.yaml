@@ -56,6 +56,7 @@ ros:                            # sensor_msgs/msg/Imu for ROS 2: ROS topic /<dds
   enabled: true
   imu_hz: 100
   frame_id: imu_link            # header.frame_id
+  diagnostics: true             # diagnostic_msgs/msg/DiagnosticArray on /diagnostics from each Health
 dds:
   domain_id: 0                  # data topics (and the ROS 2 Imu: ROS_DOMAIN_ID of the ROS nodes that read it)
   command_domain_id: 1          # Command, CommandReply, GnssFix: never over shared memory, secured

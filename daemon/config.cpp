@@ -247,7 +247,8 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
           walk(file, n, k,
                {{"enabled", [&](auto& v, auto& kk) { c.publish.ros.enabled = boolean(file, v, kk); }},
                 {"imu_hz", [&](auto& v, auto& kk) { c.publish.ros.imu_hz = number(file, v, kk, 0.1, 1000.0); }},
-                {"frame_id", [&](auto& v, auto& kk) { c.publish.ros.frame_id = text(file, v, kk, false); }}});
+                {"frame_id", [&](auto& v, auto& kk) { c.publish.ros.frame_id = text(file, v, kk, false); }},
+                {"diagnostics", [&](auto& v, auto& kk) { c.publish.ros.diagnostics = boolean(file, v, kk); }}});
         }},
        {"dds",
         [&](auto& n, auto& k) {
@@ -388,6 +389,7 @@ std::vector<std::string> describe(const DaemonConfig& c) {
   out.push_back(fmt::format("ros.enabled = {}", c.publish.ros.enabled));
   out.push_back(fmt::format("ros.imu_hz = {:.4g} Hz", c.publish.ros.imu_hz));
   out.push_back(fmt::format("ros.frame_id = {}", c.publish.ros.frame_id));
+  out.push_back(fmt::format("ros.diagnostics = {}", c.publish.ros.diagnostics));
   out.push_back(fmt::format("dds.domain_id = {}", c.dds.domain_id));
   out.push_back(fmt::format("dds.command_domain_id = {}", c.dds.command_domain_id));
   out.push_back(fmt::format("dds.topic_prefix = {}", c.dds.topic_prefix));

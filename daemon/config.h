@@ -63,6 +63,7 @@ struct PublishConfig {
     bool enabled = true;
     double imu_hz = 100.0;
     std::string frame_id = "imu_link";
+    bool diagnostics = true;  // diagnostic_msgs/msg/DiagnosticArray on rt/diagnostics from each Health
   } ros;
 };
 

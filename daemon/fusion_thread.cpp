@@ -38,6 +38,13 @@ DdsOutputs::DdsOutputs(const bus::DataDomain& d, const PublishConfig& publish, s
       log_(std::move(log)) {
   // ROS 2's default QoS: reliable, volatile, KEEP_LAST 10.
   if (publish.ros.enabled) ros_imu_.emplace(d.participant(), d.ros_imu, bus::QosSpec{true, 10});
+  if (publish.ros.enabled && publish.ros.diagnostics)
+    ros_diagnostics_.emplace(d.participant(), d.ros_diagnostics, bus::QosSpec{true, 10});
+}
+
+void DdsOutputs::health(const twinspin_bus_Health& h) {
+  health_.write(h);
+  if (ros_diagnostics_) ros_diagnostics_->write(diagnostics_.from(h, h.stamp_ns + realtime_offset_ns()));
 }
 
 void DdsOutputs::imu(const bus::ImuOutput& m) {
@@ -52,6 +59,9 @@ std::string DdsOutputs::transports() const {
                   estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
                   transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
   if (ros_imu_) out += fmt::format(", {}: {}", ros_imu_->topic_name(), transport(ros_imu_->shared_memory()));
+  if (ros_diagnostics_) {
+    out += fmt::format(", {}: {}", ros_diagnostics_->topic_name(), transport(ros_diagnostics_->shared_memory()));
+  }
   return out;
 }
 

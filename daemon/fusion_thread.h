@@ -31,7 +31,8 @@ class DdsOutputs final : public Outputs {
   /// The ROS 2 Imu: header.stamp on CLOCK_REALTIME (the sample's monotonic stamp moved by
   /// the clocks' offset now), as ROS time is.
   void imu(const bus::ImuOutput& m) override;
-  void health(const twinspin_bus_Health& h) { health_.write(h); }
+  /// Health, and from it the ROS 2 /diagnostics (publish.ros.diagnostics).
+  void health(const twinspin_bus_Health& h);
   void note(bool warning, const std::string& text) override {
     warning ? log_->warn("{}", text) : log_->info("{}", text);
   }
@@ -45,7 +46,9 @@ class DdsOutputs final : public Outputs {
   bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
   bus::Writer<twinspin_bus_Health> health_;
   bus::Writer<twinspin_bus_SyncedSample> samples_;
-  std::optional<bus::Writer<sensor_msgs_msg_dds__Imu_>> ros_imu_;  // publish.ros.enabled
+  std::optional<bus::Writer<sensor_msgs_msg_dds__Imu_>> ros_imu_;                          // publish.ros.enabled
+  std::optional<bus::Writer<diagnostic_msgs_msg_dds__DiagnosticArray_>> ros_diagnostics_;  // and .diagnostics
+  bus::RosDiagnostics diagnostics_;
   std::string frame_id_;
   std::shared_ptr<spdlog::logger> log_;
 };

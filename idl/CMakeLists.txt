@@ -11,7 +11,9 @@ target_include_directories(twinspin_idl SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR
 # The ROS 2 message types the daemon publishes for ROS (ros/, written from the ROS 2 .msg
 # definitions): generated under their package paths (sensor_msgs/msg/Imu.h, ...).
 set(TWINSPIN_ROS_IDL ros/builtin_interfaces/msg/Time.idl ros/std_msgs/msg/Header.idl
-                     ros/geometry_msgs/msg/Quaternion.idl ros/geometry_msgs/msg/Vector3.idl ros/sensor_msgs/msg/Imu.idl)
+                     ros/geometry_msgs/msg/Quaternion.idl ros/geometry_msgs/msg/Vector3.idl ros/sensor_msgs/msg/Imu.idl
+                     ros/diagnostic_msgs/msg/KeyValue.idl ros/diagnostic_msgs/msg/DiagnosticStatus.idl
+                     ros/diagnostic_msgs/msg/DiagnosticArray.idl)
 idlc_generate(TARGET twinspin_ros_idl_generated FILES ${TWINSPIN_ROS_IDL} BASE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/ros
               INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/ros WARNINGS no-implicit-extensibility)
 add_library(twinspin_ros_idl STATIC)

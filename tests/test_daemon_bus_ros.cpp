@@ -20,7 +20,8 @@
 #include "daemon/backends.h"
 #include "daemon/bus/domains.h"
 #include "daemon/config.h"
-#include "sensor_msgs/msg/Imu.h"  // idl/ros/, not idl/twinspin.idl
+#include "diagnostic_msgs/msg/DiagnosticArray.h"  // idl/ros/, not idl/twinspin.idl
+#include "sensor_msgs/msg/Imu.h"
 #include "tests/support/daemon_runner.h"
 
 using namespace twinspin;
@@ -211,6 +212,67 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
   EXPECT_GT(f64(56), 0.0);              // orientation_covariance[0]
   EXPECT_GT(f64(248 + 64), 0.0);        // linear_acceleration_covariance[8]
   EXPECT_NEAR(f64(224 + 16), kG, 0.5);  // linear_acceleration.z
+  EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
+}
+
+TEST_F(DaemonRos, DiagnosticsFromHealthOnRosDiagnostics) {
+  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
+  // GIVEN the shipped ros: section (diagnostics on) and Health at 2 Hz
+  const std::string config =
+      write_config({{R"(health_hz: \S+)", "health_hz: 2"}, {R"(samples: true)", "samples: false"}});
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+  ASSERT_TRUE(c.publish.ros.diagnostics);
+  // AND a plain reader of diagnostic_msgs/msg/DiagnosticArray on ROS's /diagnostics
+  bus::DataDomain data(c.dds, false);
+  const dds_entity_t topic = dds_create_topic(data.participant().get(), &diagnostic_msgs_msg_dds__DiagnosticArray__desc,
+                                              "rt/diagnostics", nullptr, nullptr);
+  ASSERT_GT(topic, 0) << dds_strretcode(topic);
+  EXPECT_STREQ(diagnostic_msgs_msg_dds__DiagnosticArray__desc.m_typename,
+               "diagnostic_msgs::msg::dds_::DiagnosticArray_");
+  const dds_entity_t reader = dds_create_reader(data.participant().get(), topic, nullptr, nullptr);
+  ASSERT_GT(reader, 0) << dds_strretcode(reader);
+  start_daemon(config);
+  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
+
+  // WHEN arrays arrive: THEN each has the six parts, valid levels, their numbers as values
+  std::map<std::string, std::pair<int, std::map<std::string, std::string>>> parts;  // name -> level, values
+  std::size_t arrays = 0;
+  bool levels_ok = true;
+  ASSERT_TRUE(eventually(60.0,
+                         [&] {
+                           void* samples[4] = {};
+                           dds_sample_info_t infos[4];
+                           const dds_return_t n = dds_take(reader, samples, infos, 4, 4);
+                           for (dds_return_t i = 0; i < n; ++i) {
+                             if (!infos[i].valid_data) continue;
+                             const auto& a = *static_cast<const diagnostic_msgs_msg_dds__DiagnosticArray_*>(samples[i]);
+                             ++arrays;
+                             for (std::uint32_t k = 0; k < a.status._length; ++k) {
+                               const auto& st = a.status._buffer[k];
+                               levels_ok = levels_ok &&
+                                           st.level <= diagnostic_msgs_msg_dds__DiagnosticStatus_Constants_STALE &&
+                                           std::string(st.hardware_id) == "twinspin";
+                               auto& [level, values] = parts[st.name];
+                               level = st.level;
+                               for (std::uint32_t v = 0; v < st.values._length; ++v)
+                                 values[st.values._buffer[v].key] = st.values._buffer[v].value;
+                             }
+                           }
+                           if (n > 0) dds_return_loan(reader, samples, n);
+                           return arrays >= 3 && parts.count("twinspin: filter") > 0 &&
+                                  parts["twinspin: filter"].second.count("filter_steps") > 0 &&
+                                  parts["twinspin: filter"].second["filter_steps"] != "0";
+                         }))
+      << arrays << " arrays\n"
+      << daemon_log();
+  EXPECT_TRUE(levels_ok);
+  for (const char* name : {"twinspin: imu_a", "twinspin: imu_b", "twinspin: encoders", "twinspin: motor",
+                           "twinspin: filter", "twinspin: gnss"})
+    EXPECT_EQ(parts.count(name), 1U) << name;
+  // The simulated IMUs are fine: OK, with their sample counts
+  EXPECT_EQ(parts["twinspin: imu_a"].first, diagnostic_msgs_msg_dds__DiagnosticStatus_Constants_OK);
+  EXPECT_NE(parts["twinspin: imu_a"].second["samples"], "0");
+  EXPECT_EQ(parts["twinspin: filter"].second.count("mean_nis"), 1U);
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
 }
 

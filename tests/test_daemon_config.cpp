@@ -271,6 +271,7 @@ TEST(DaemonConfig, RosKeysAreReadAndChecked) {
     EXPECT_TRUE(c.publish.ros.enabled);
     EXPECT_DOUBLE_EQ(c.publish.ros.imu_hz, 100.0);
     EXPECT_EQ(c.publish.ros.frame_id, "imu_link");
+    EXPECT_TRUE(c.publish.ros.diagnostics);
   }
   const DaemonConfig c = parse_daemon_config("ros:\n  enabled: false\n  imu_hz: 50\n  frame_id: base_imu\n", "x");
   EXPECT_FALSE(c.publish.ros.enabled);
@@ -278,6 +279,7 @@ TEST(DaemonConfig, RosKeysAreReadAndChecked) {
   EXPECT_EQ(c.publish.ros.frame_id, "base_imu");
   EXPECT_EQ(error_of("ros:\n  imu_hz: 0\n"), "x.yaml:2: key 'ros.imu_hz': 0 is out of range [0.1, 1000]");
   EXPECT_EQ(error_of("ros:\n  enable: true\n"), "x.yaml:2: key 'ros.enable': unknown key");
+  EXPECT_FALSE(parse_daemon_config("ros:\n  diagnostics: false\n", "x").publish.ros.diagnostics);
   EXPECT_NE(error_of("ros:\n  frame_id: \"\"\n").find("x.yaml:2: key 'ros.frame_id'"), std::string::npos)
       << error_of("ros:\n  frame_id: \"\"\n");
 }

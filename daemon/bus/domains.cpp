@@ -27,7 +27,8 @@ DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
       estimates(participant_, twinspin_bus_ErrorEstimates_desc, names.estimates),
       health(participant_, twinspin_bus_Health_desc, names.health),
       samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
-      ros_imu(participant_, sensor_msgs_msg_dds__Imu__desc, names.ros_imu) {}
+      ros_imu(participant_, sensor_msgs_msg_dds__Imu__desc, names.ros_imu),
+      ros_diagnostics(participant_, diagnostic_msgs_msg_dds__DiagnosticArray__desc, names.ros_diagnostics) {}
 
 CommandDomain::CommandDomain(const BusOptions& o, const Identity& who)
     : domain_(o.command_domain_id,

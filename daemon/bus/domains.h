@@ -14,6 +14,7 @@
 
 #include "daemon/bus/dds.h"
 #include "daemon/bus/messages.h"
+#include "daemon/bus/ros_diagnostics.h"
 #include "daemon/bus/ros_imu.h"
 #include "daemon/bus/security.h"
 #include "daemon/bus/transport.h"
@@ -54,6 +55,8 @@ class DataDomain {
   const Topic attitude, estimates, health, samples;
   /// sensor_msgs/msg/Imu for ROS 2 (ros_imu.h): a string in the type, so never shared memory.
   const Topic ros_imu;
+  /// diagnostic_msgs/msg/DiagnosticArray for ROS 2's /diagnostics (ros_diagnostics.h).
+  const Topic ros_diagnostics;
 };
 
 class CommandDomain {

@@ -22,9 +22,11 @@ struct TopicNames {
         gnss(prefix + "gnss_fix"),
         command(prefix + "command"),
         reply(prefix + "command_reply"),
-        ros_imu("rt/" + prefix + "imu") {}
+        ros_imu("rt/" + prefix + "imu"),
+        ros_diagnostics("rt/diagnostics") {}
   std::string attitude, estimates, health, samples, gnss, command, reply;
-  std::string ros_imu;  // ROS 2's DDS name of the ROS topic /<prefix>imu
+  std::string ros_imu;          // ROS 2's DDS name of the ROS topic /<prefix>imu
+  std::string ros_diagnostics;  // ROS 2's /diagnostics (not under the prefix: ROS tools read it there)
 };
 
 /// Streams: reliable, KEEP_LAST 16, volatile (shared memory allowed; the reader's depth

@@ -32,13 +32,19 @@ Quat q_flu_enu(const Quat& q_b_n) {
   return (q_b_n * Quat(C_flu_b())).normalized();
 }
 
+std_msgs_msg_dds__Header_ ros_header(std::int64_t unix_ns, const std::string& frame_id) {
+  std_msgs_msg_dds__Header_ h{};
+  const std::int64_t sec = unix_ns >= 0 ? unix_ns / 1'000'000'000 : (unix_ns - 999'999'999) / 1'000'000'000;
+  h.stamp.sec = static_cast<std::int32_t>(sec);
+  h.stamp.nanosec = static_cast<std::uint32_t>(unix_ns - sec * 1'000'000'000);
+  // The C type has a char*; dds_write only reads it.
+  h.frame_id = const_cast<char*>(frame_id.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  return h;
+}
+
 sensor_msgs_msg_dds__Imu_ to_ros_imu(const ImuOutput& m, std::int64_t unix_ns, const std::string& frame_id) {
   sensor_msgs_msg_dds__Imu_ r{};
-  const std::int64_t sec = unix_ns >= 0 ? unix_ns / 1'000'000'000 : (unix_ns - 999'999'999) / 1'000'000'000;
-  r.header.stamp.sec = static_cast<std::int32_t>(sec);
-  r.header.stamp.nanosec = static_cast<std::uint32_t>(unix_ns - sec * 1'000'000'000);
-  // The C type has a char*; dds_write only reads it.
-  r.header.frame_id = const_cast<char*>(frame_id.c_str());  // NOLINT(cppcoreguidelines-pro-type-const-cast)
+  r.header = ros_header(unix_ns, frame_id);
   const Quat q = q_flu_enu(m.q_b_n);
   r.orientation.x = q.x();
   r.orientation.y = q.y();

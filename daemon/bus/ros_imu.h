@@ -30,6 +30,10 @@ Mat3 C_flu_b();
 /// The ROS orientation: q_flu_enu = q_b_n * q_flu_b (rotates FLU coordinates into ENU).
 Quat q_flu_enu(const Quat& q_b_n);
 
+/// A ROS header: stamp `unix_ns` (ns since the epoch, split into sec and nanosec), frame_id
+/// pointing at `frame_id` (which must outlive the header).
+std_msgs_msg_dds__Header_ ros_header(std::int64_t unix_ns, const std::string& frame_id);
+
 /// The message; header.stamp is `unix_ns` (ns since the epoch), header.frame_id points at
 /// frame_id (which must outlive the message). Orientation covariance: diag(roll, pitch,
 /// heading variance) about FLU x, y, z; the rate and specific-force covariances diagonal.
