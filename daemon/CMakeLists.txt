@@ -14,7 +14,7 @@ file(GLOB TWINSPIN_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 list(REMOVE_ITEM TWINSPIN_DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/twinspind.cpp)
 add_library(twinspin_daemon STATIC ${TWINSPIN_DAEMON_SOURCES})
 target_include_directories(twinspin_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twinspin_common twinspin_config twinspin_sensors
+target_link_libraries(twinspin_daemon PUBLIC twinspin_idl twinspin_ros_idl CycloneDDS::ddsc twinspin_common twinspin_config twinspin_sensors
                                              twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD
                                              Threads::Threads)
 
@@ -25,7 +25,8 @@ install(TARGETS twinspind RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The units expect /usr/bin and /etc/twinspin: a package maps <prefix>/etc to /etc.
 install(FILES ${PROJECT_SOURCE_DIR}/config/twinspin.yaml ${PROJECT_SOURCE_DIR}/config/sim.yaml
               ${PROJECT_SOURCE_DIR}/config/roudi.toml ${PROJECT_SOURCE_DIR}/config/cyclonedds-shm.xml
-              ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml
+              ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml ${PROJECT_SOURCE_DIR}/config/cyclonedds-vehicle.xml
+              ${PROJECT_SOURCE_DIR}/config/vehicle-network.yaml
         DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/twinspin)
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/twinspind.service ${PROJECT_SOURCE_DIR}/systemd/twinspin-roudi.service
         DESTINATION lib/systemd/system)

@@ -13,7 +13,7 @@ set(TWINSPIN_TEST_PROGRAMS twinspin-sim twinspin-replay twinspin-eval twinspin-c
 # only valid for targets compiled exactly like the one that made it).
 function(twinspin_test_usage target)
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${target} PRIVATE twinspin_daemon twinspin_toolkit twinspin_common twinspin_config twinspin_hw
+  target_link_libraries(${target} PRIVATE twinspin_daemon twinspin_ctl twinspin_toolkit twinspin_common twinspin_config twinspin_hw
                                           twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
   target_compile_definitions(${target} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                                                TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
