@@ -72,6 +72,15 @@ gnss_input:                     # bounds on the GnssFix messages of the command 
   max_future_s: 0.05            # a fix stamped this far after the daemon's clock is refused (counted)
   max_age_s: 1                  # a fix older than this on arrival is refused (counted)
   max_speed_mps: 100            # |velocity| above this is refused (counted)
+gnss:
+  source: gpsd                  # gpsd | bus | sim | none: only this source's fixes are used; here the receiver through gpsd
+  gpsd:                         # gnss.source: gpsd (a libgps client in its own thread; reconnects when gpsd restarts)
+    host: 127.0.0.1
+    port: 2947
+    latency_s: 0.1              # from the fix's epoch to its reception; the fix is stamped receive time - latency_s
+    max_clock_offset_s: 1       # ... unless its own time is within this of the wall clock - latency_s (then: its time)
+    # velocity sigma: the report's speed error (eps, 95 %) / 2, else estimator.gnss.default_sigma_v_mps
+    reconnect_s: 1              # between connection attempts while gpsd is not there
 logging:
   level: info                   # trace | debug | info | warn | error
   file: ""                      # "" = stderr; the journal under systemd

@@ -1,6 +1,7 @@
 # twinspind: threads, DDS (bus/), config, mode logic, backends.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+pkg_check_modules(LIBGPS REQUIRED IMPORTED_TARGET libgps)  # gnss.source: gpsd (Debian libgps-dev)
 find_package(Threads REQUIRED)
 
 # config/sim.yaml is the embedded default configuration.
@@ -15,7 +16,7 @@ list(REMOVE_ITEM TWINSPIN_DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/twinspind.c
 add_library(twinspin_daemon STATIC ${TWINSPIN_DAEMON_SOURCES})
 target_include_directories(twinspin_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(twinspin_daemon PUBLIC twinspin_idl CycloneDDS::ddsc twinspin_common twinspin_config twinspin_sensors
-                                             twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD
+                                             twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD PkgConfig::LIBGPS
                                              Threads::Threads)
 
 add_executable(twinspind twinspind.cpp)

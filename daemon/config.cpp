@@ -179,6 +179,16 @@ std::map<std::string, Handler> calibration_keys(const std::string& file, Calibra
   };
 }
 
+std::map<std::string, Handler> gpsd_keys(const std::string& file, GpsdOptions& g) {
+  return {
+      {"host", [&](auto& n, auto& k) { g.host = text(file, n, k); }},
+      {"port", [&](auto& n, auto& k) { g.port = std::to_string(integer(file, n, k, 1, 65535)); }},
+      {"latency_s", [&](auto& n, auto& k) { g.latency_s = number(file, n, k, 0.0, 5.0); }},
+      {"max_clock_offset_s", [&](auto& n, auto& k) { g.max_clock_offset_s = number(file, n, k, 0.0, 60.0); }},
+      {"reconnect_s", [&](auto& n, auto& k) { g.reconnect_s = number(file, n, k, 0.05, 60.0); }},
+  };
+}
+
 /// root[key] when present, else root (for the line number of a whole-file error).
 YAML::Node section(const YAML::Node& root, const char* key) {
   const YAML::Node n = root[key];
@@ -192,6 +202,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   c.source = file;
   c.dds.security.enabled = true;
   SecurityText security;
+  bool gnss_source_set = false;
   const YAML::Node root = parse(yaml_text, file);
   if (root.IsNull()) {
     resolve_security(security, base_dir, c.dds.security);
@@ -268,6 +279,20 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
                {"max_speed_mps",
                 [&](auto& v, auto& kk) { c.gnss_input.max_speed_mps = number(file, v, kk, 0.1, 10000.0); }}});
         }},
+       {"gnss",
+        [&](auto& n, auto& k) {
+          walk(file, n, k,
+               {{"source",
+                 [&](auto& v, auto& kk) {
+                   const std::string src = choice(file, v, kk, {"gpsd", "bus", "sim", "none"});
+                   gnss_source_set = true;
+                   c.gnss.source = src == "gpsd"  ? GnssSourceKind::kGpsd
+                                   : src == "bus" ? GnssSourceKind::kBus
+                                   : src == "sim" ? GnssSourceKind::kSim
+                                                  : GnssSourceKind::kNone;
+                 }},
+                {"gpsd", [&](auto& v, auto& kk) { walk(file, v, kk, gpsd_keys(file, c.gnss.gpsd)); }}});
+        }},
        {"logging",
         [&](auto& n, auto& k) {
           walk(file, n, k,
@@ -305,6 +330,12 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
     fail(file, section(root, "dds"), "dds.command_domain_id",
          "must differ from dds.domain_id (commands never use shared memory)");
   }
+  // A report without a speed error gets the estimator's sigma for fixes that report none.
+  c.gnss.gpsd.sigma_velocity_mps = c.estimator.gnss.default_sigma_v;
+  if (!gnss_source_set)
+    c.gnss.source = c.sensors == SensorBackendKind::kSim ? GnssSourceKind::kSim : GnssSourceKind::kBus;
+  if (c.gnss.source == GnssSourceKind::kSim && c.sensors != SensorBackendKind::kSim)
+    fail(file, section(root, "gnss"), "gnss.source", "sim needs sensors.backend: sim (the simulator's receiver)");
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
   resolve_security(security, base_dir, c.dds.security);
@@ -320,6 +351,16 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
     fail(file, section(root, "sim"), "sim", e.what());
   }
   return c;
+}
+
+std::string_view gnss_source_name(GnssSourceKind k) {
+  switch (k) {
+    case GnssSourceKind::kNone: return "none";
+    case GnssSourceKind::kSim: return "sim";
+    case GnssSourceKind::kBus: return "bus";
+    case GnssSourceKind::kGpsd: return "gpsd";
+  }
+  return "?";
 }
 
 DaemonConfig load_daemon_config(const std::string& path) {
@@ -406,6 +447,15 @@ std::vector<std::string> describe(const DaemonConfig& c) {
   out.push_back(fmt::format("gnss_input.max_future_s = {:.4g} s", c.gnss_input.max_future_s));
   out.push_back(fmt::format("gnss_input.max_age_s = {:.4g} s", c.gnss_input.max_age_s));
   out.push_back(fmt::format("gnss_input.max_speed_mps = {:.4g} m/s", c.gnss_input.max_speed_mps));
+  out.push_back(fmt::format("gnss.source = {}", gnss_source_name(c.gnss.source)));
+  if (c.gnss.source == GnssSourceKind::kGpsd) {
+    const GpsdOptions& g = c.gnss.gpsd;
+    out.push_back(fmt::format("gnss.gpsd.host = {}", g.host));
+    out.push_back(fmt::format("gnss.gpsd.port = {}", g.port));
+    out.push_back(fmt::format("gnss.gpsd.latency_s = {:.4g} s", g.latency_s));
+    out.push_back(fmt::format("gnss.gpsd.max_clock_offset_s = {:.4g} s", g.max_clock_offset_s));
+    out.push_back(fmt::format("gnss.gpsd.reconnect_s = {:.4g} s", g.reconnect_s));
+  }
   out.push_back(fmt::format("logging.level = {}", c.logging.level));
   out.push_back(fmt::format("logging.file = {}", c.logging.file.empty() ? "(stderr)" : c.logging.file));
   out.push_back(fmt::format("threads.sample_queue = {} samples", c.sample_queue));

@@ -14,6 +14,7 @@
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/gnss_intake.h"
+#include "daemon/gpsd_fix.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
@@ -24,6 +25,14 @@ using config::ConfigError;
 
 enum class SensorBackendKind { kSim, kReplay, kHardware };
 enum class MotorBackendKind { kSim, kNone, kHardware };
+/// gnss.source: where the GNSS fixes come from (only that source's fixes are used).
+enum class GnssSourceKind { kNone, kSim, kBus, kGpsd };
+
+/// gnss: the source of the fixes; without the key, sim with the simulator, else bus.
+struct GnssConfig {
+  GnssSourceKind source = GnssSourceKind::kSim;
+  GpsdOptions gpsd;  // gnss.gpsd (daemon/gpsd_fix.h)
+};
 
 /// A window in which the simulator reports one IMU as missing (degraded-mode tests).
 struct ImuDropout {
@@ -108,7 +117,10 @@ struct DaemonConfig {
   CalibrationConfig calibration;
   CommandLimits commands;  // commands: rate limit and remembered replies (command_guard.h)
   GnssLimits gnss_input;   // gnss_input: bounds on fixes (gnss_intake.h)
+  GnssConfig gnss;
 };
+
+std::string_view gnss_source_name(GnssSourceKind k);
 
 /// The configuration from a YAML text; `file` names it in messages; relative paths of
 /// dds.security resolve against `base_dir` ("" = the current directory).

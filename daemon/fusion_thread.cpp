@@ -104,7 +104,8 @@ std::size_t FusionThread::drain(std::size_t max_items) {
   std::size_t n = 0;
   while (n < max_items && deps_.queue.pop(item)) {
     core_.on_sample(item.sample, item.stamp_ns);
-    if (item.has_gnss) core_.gnss(item.gnss);  // the simulator's receiver, on the sample time
+    // The simulator's receiver, on the sample time.
+    if (item.has_gnss && deps_.config.gnss.source == GnssSourceKind::kSim) core_.gnss(item.gnss);
     ++n;
   }
   if (n > 0) {
@@ -124,9 +125,7 @@ void FusionThread::run() {
       drain(256);
       maybe_save();
       handle_commands();
-      gnss_reader_.take_some(
-          [&](const twinspin_bus_GnssFix& f, const dds_sample_info_t&) { core_.gnss_fix(f, monotonic_ns()); },
-          kMaxFixesPerLoop);
+      take_fixes();
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
     } catch (const bus::DdsError& e) {
       deps_.log->error("{}", e.what());  // one message lost; the bus stays up
@@ -136,6 +135,51 @@ void FusionThread::run() {
       return;
     }
   }
+}
+
+void FusionThread::take_fixes() {
+  switch (deps_.config.gnss.source) {
+    case GnssSourceKind::kBus:
+      gnss_reader_.take_some(
+          [&](const twinspin_bus_GnssFix& f, const dds_sample_info_t&) { core_.gnss_fix(f, monotonic_ns()); },
+          kMaxFixesPerLoop);
+      break;
+    case GnssSourceKind::kGpsd:
+      // The same checks as a bus fix (gnss_intake.h): its stamp is on CLOCK_MONOTONIC too.
+      if (deps_.gpsd != nullptr)
+        deps_.gpsd->take([&](const twinspin_bus_GnssFix& f) { core_.gnss_fix(f, monotonic_ns()); });
+      break;
+    case GnssSourceKind::kSim:
+    case GnssSourceKind::kNone: break;
+  }
+}
+
+void FusionThread::fill_gnss_source(twinspin_bus_GnssHealth& g) const {
+  switch (deps_.config.gnss.source) {
+    case GnssSourceKind::kNone: g.source = twinspin_bus_GNSS_SOURCE_NONE; break;
+    case GnssSourceKind::kSim: g.source = twinspin_bus_GNSS_SOURCE_SIM; break;
+    case GnssSourceKind::kBus: g.source = twinspin_bus_GNSS_SOURCE_BUS; break;
+    case GnssSourceKind::kGpsd: g.source = twinspin_bus_GNSS_SOURCE_GPSD; break;
+  }
+  if (deps_.gpsd != nullptr) {
+    const GpsdStatus s = deps_.gpsd->status();
+    g.fix_mode = s.fix_mode;
+    g.satellites_used = s.satellites_used;
+    g.satellites_visible = s.satellites_visible;
+    g.connected = s.connected;
+    g.connects = s.connects;
+    g.connect_failures = s.connect_failures;
+    g.reports = s.reports;
+    g.unusable = s.unusable;
+    g.read_errors = s.read_errors;
+    g.receive_time = s.receive_time;
+    return;
+  }
+  // The simulator and the bus carry no receiver status: a 3D fix while valid fixes come.
+  const GnssCounters& c = core_.gnss_counters();
+  g.fix_mode = !c.any                                                     ? twinspin_bus_GNSS_FIX_NOT_SEEN
+               : core_.last_t() - c.last_t <= deps_.config.gnss_timeout_s ? twinspin_bus_GNSS_FIX_3D
+                                                                          : twinspin_bus_GNSS_FIX_NONE;
 }
 
 void FusionThread::handle_commands() {
@@ -230,6 +274,7 @@ void FusionThread::publish_health() {
   h.commands_repeated = guard_.repeats();
   h.commands_rate_limited = guard_.rate_limited();
   core_.fill_health(h);
+  fill_gnss_source(h.gnss);
   h.state.prior = deps_.prior.code;
   h.state.prior_age_s = deps_.prior.age_s;
   if (deps_.saver != nullptr) {

@@ -12,6 +12,7 @@
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/fusion_core.h"
+#include "daemon/gpsd_client.h"
 #include "daemon/heartbeat.h"
 #include "daemon/sensor_thread.h"
 
@@ -54,6 +55,7 @@ struct FusionThreadDeps {
   Wakeup& wakeup;
   SensorBackend& sensors;
   MotorThread& motor;
+  GpsdClient* gpsd;  // gnss.source: gpsd; else nullptr
   std::shared_ptr<spdlog::logger> log;
 };
 
@@ -83,6 +85,9 @@ class FusionThread {
   void run();
   std::size_t drain(std::size_t max_items);
   void handle_commands();
+  /// The fixes of gnss.source (bus or gpsd; the simulator's come with the samples).
+  void take_fixes();
+  void fill_gnss_source(twinspin_bus_GnssHealth& g) const;
   void reply(std::uint64_t request_id, const std::string& client, bool accepted, const std::string& reason);
   void publish_health();
   /// Offers a snapshot to the saver when save_interval_s of sample time have passed.

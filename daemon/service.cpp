@@ -14,6 +14,7 @@
 
 #include "daemon/bus/domains.h"
 #include "daemon/fusion_thread.h"
+#include "daemon/gpsd_client.h"
 #include "daemon/learned_state.h"
 #include "daemon/logging.h"
 #include "daemon/motor_thread.h"
@@ -149,8 +150,12 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     SampleQueue queue(config.sample_queue);
     Wakeup wakeup;
     MotorThread motor(*backends.motor, config.tables.a, config.tables.b, config.motor_rate_hz, logging.get("motor"));
+    std::unique_ptr<GpsdClient> gpsd;
+    if (config.gnss.source == GnssSourceKind::kGpsd)
+      gpsd = std::make_unique<GpsdClient>(config.gnss.gpsd, logging.get("gnss"));
+    log->info("gnss: source {}", gnss_source_name(config.gnss.source));
     FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
-                         logging.get("fusion")});
+                         gpsd.get(), logging.get("fusion")});
     SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
     bus_log->info("data domain {} ({}): {}", config.dds.domain_id, transport.shared_memory ? "shared memory" : "UDP",
                   fusion.outputs().transports());
@@ -165,6 +170,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
 
     motor.start();
     fusion.start();
+    if (gpsd) gpsd->start();
     if (const int n = config.publish.start_after_readers; n > 0) {
       log->info("waiting for {} reader(s) of the data topics before the sensors start (publish.start_after_readers)",
                 n);
@@ -208,7 +214,8 @@ int run_service(const DaemonConfig& config, Signals& signals) {
         last_mode = m;
       }
       const bool progressing = motor.heartbeat().age_s() < stall_s && fusion.heartbeat().age_s() < stall_s &&
-                               (sensors.finished() || sensors.heartbeat().age_s() < stall_s);
+                               (sensors.finished() || sensors.heartbeat().age_s() < stall_s) &&
+                               (!gpsd || gpsd->heartbeat().age_s() < stall_s);
       const auto now = std::chrono::steady_clock::now();
       if (ready && progressing && wd_interval > 0 &&
           std::chrono::duration<double>(now - last_watchdog).count() >= wd_interval / 4) {
@@ -256,6 +263,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
       logging.get("motor")->error("tables stop NOT confirmed within 1 s");
     }
     sensors.stop();
+    if (gpsd) gpsd->stop();
     fusion.stop();
     motor.stop();
     log->info("closing DDS");

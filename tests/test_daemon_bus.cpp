@@ -140,6 +140,7 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
                     {R"(duration_s: \d+)", "duration_s: 5000"},
                     {R"(scenario: \S+)", "scenario: still"},
                     {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
+                    {R"(source: sim)", "source: bus"},
                     {R"(gnss_timeout_s: \S+)", "gnss_timeout_s: 30"},
                     {R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);

@@ -22,9 +22,11 @@
 #include "fusion/error_filter_options.h"  // kDeg
 #include "tests/support/daemon_runner.h"
 #include "tests/support/dds_certs.h"
+#include "tests/support/health_watch.h"
 
 using namespace twinspin;
 using twinspin::testing::eventually;
+using twinspin::testing::HealthWatch;
 using twinspin::testing::slurp;
 
 namespace {
@@ -77,27 +79,6 @@ struct Client {
   std::vector<Reply> replies;
 };
 
-/// The daemon's Health as a subscriber on the data domain sees it.
-struct HealthWatch {
-  explicit HealthWatch(const bus::BusOptions& o)
-      : data(o, false), reader(data.participant(), data.health, bus::kStreamQos) {}
-  /// Waits for a Health that satisfies pred; the last one seen in `last`.
-  template <class Pred>
-  bool until(double timeout_s, Pred&& pred) {
-    return eventually(timeout_s, [&] {
-      bool ok = false;
-      reader.take([&](const twinspin_bus_Health& h) {
-        last = h;
-        ok = ok || pred(h);
-      });
-      return ok;
-    });
-  }
-  bus::DataDomain data;
-  bus::Reader<twinspin_bus_Health> reader;
-  twinspin_bus_Health last{};
-};
-
 }  // namespace
 
 class DaemonBusSecurity : public twinspin::testing::DaemonTest {
@@ -106,6 +87,7 @@ class DaemonBusSecurity : public twinspin::testing::DaemonTest {
   std::string secured_config(const std::vector<std::pair<std::string, std::string>>& edits = {}) {
     auto all = edits;
     all.emplace_back(R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0");
+    all.emplace_back(R"(source: sim)", "source: bus");
     return write_config(all);
   }
   /// Starts twinspind on secured_config() and waits until it runs; its configuration.
@@ -143,8 +125,10 @@ TEST_F(DaemonBusSecurity, OnlyTheCertifiedClientCommandsThePlainAndTheForeignNev
   }
   // AND twinspinctl with a certificate of another CA asks for a re-alignment
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("other-ca")));
-  const std::string foreign = write_config(
-      {{R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}, {R"(dir: dds-certs)", "dir: other-ca"}}, "foreign.yaml");
+  const std::string foreign = write_config({{R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
+                                            {R"(source: sim)", "source: bus"},
+                                            {R"(dir: dds-certs)", "dir: other-ca"}},
+                                           "foreign.yaml");
   std::string out, err;
   EXPECT_EQ(ctl(foreign, "--timeout 5 mode alignment --heading-deg 45", out, err), 2) << out << err;
   EXPECT_NE(err.find("no twinspind on command domain"), std::string::npos) << err;

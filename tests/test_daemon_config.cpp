@@ -264,3 +264,31 @@ TEST_F(DaemonConfigTool, CheckConfigRefusesHostileFilesWithExit2AndThePlace) {
   EXPECT_EQ(check(dir, out), 2) << out;
   EXPECT_NE(out.find("a_directory: is a directory, not a configuration file"), std::string::npos) << out;
 }
+
+TEST(DaemonConfig, GnssSourceAndGpsdKeysAreReadAndChecked) {
+  // Shipped: the simulator's receiver in sim.yaml, gpsd on the rig
+  EXPECT_EQ(parse_daemon_config(kEmbeddedConfig, "embedded").gnss.source, GnssSourceKind::kSim);
+  // Without the key: sim with the simulator, bus with a replay
+  EXPECT_EQ(parse_daemon_config("sim:\n  seed: 2\n", "x").gnss.source, GnssSourceKind::kSim);
+  EXPECT_EQ(parse_daemon_config("sensors:\n  backend: replay\nreplay:\n  file: a.samples.csv\n", "x").gnss.source,
+            GnssSourceKind::kBus);
+  const DaemonConfig c = parse_daemon_config(
+      "gnss:\n  source: gpsd\n  gpsd:\n    host: ::1\n    port: 3000\n    latency_s: 0.2\n"
+      "    max_clock_offset_s: 0.5\n    reconnect_s: 2\nestimator:\n  gnss:\n    default_sigma_v_mps: 0.4\n",
+      "x");
+  EXPECT_EQ(c.gnss.source, GnssSourceKind::kGpsd);
+  EXPECT_EQ(c.gnss.gpsd.host, "::1");
+  EXPECT_EQ(c.gnss.gpsd.port, "3000");
+  EXPECT_DOUBLE_EQ(c.gnss.gpsd.latency_s, 0.2);
+  EXPECT_DOUBLE_EQ(c.gnss.gpsd.max_clock_offset_s, 0.5);
+  EXPECT_DOUBLE_EQ(c.gnss.gpsd.reconnect_s, 2.0);
+  EXPECT_DOUBLE_EQ(c.gnss.gpsd.sigma_velocity_mps, 0.4);  // the estimator's sigma for fixes without one
+  EXPECT_EQ(error_of("gnss:\n  source: glonass\n"),
+            "x.yaml:2: key 'gnss.source': 'glonass' is not one of: gpsd, bus, sim, none");
+  EXPECT_EQ(error_of("gnss:\n  gpsd:\n    port: 70000\n"),
+            "x.yaml:3: key 'gnss.gpsd.port': 70000 is out of range [1, 65535]");
+  EXPECT_NE(error_of("sensors:\n  backend: replay\nreplay:\n  file: a.csv\ngnss:\n  source: sim\n")
+                .find("key 'gnss.source': sim needs sensors.backend: sim"),
+            std::string::npos)
+      << error_of("sensors:\n  backend: replay\nreplay:\n  file: a.csv\ngnss:\n  source: sim\n");
+}

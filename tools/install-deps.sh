@@ -11,6 +11,7 @@ packages=(
   libgpiod-dev libsystemd-dev systemd iproute2
   clang libclang-rt-14-dev ninja-build  # tools/sanitize.sh and tools/fuzz.sh: the sanitizer and libFuzzer trees
   openssl
+  libgps-dev gpsd gpsd-clients  # gnss.source: gpsd; the tests run a real gpsd under gpsfake (gpsd-clients)
 )
 
 missing=()

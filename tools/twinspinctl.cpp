@@ -127,8 +127,16 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
 }
 
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
-  std::string out = fmt::format(
-      "{}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
+  std::string out = fmt::format("source {}", bus::gnss_source_text(g.source));
+  if (g.source == twinspin_bus_GNSS_SOURCE_GPSD) {
+    out += fmt::format(" ({}, {} connects, {} refused, {} read errors; {} reports, {} unusable{})",
+                       g.connected ? "connected" : "NOT connected", g.connects, g.connect_failures, g.read_errors,
+                       g.reports, g.unusable, g.receive_time ? "; placed at receive time" : "");
+  }
+  out += fmt::format(", fix {}", bus::gnss_fix_text(g.fix_mode));
+  if (g.satellites_visible > 0) out += fmt::format(", {}/{} satellites", g.satellites_used, g.satellites_visible);
+  out += fmt::format(
+      "; {}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
       "rejected {} gate / {} accuracy, dropped {}",
       g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "", g.received, g.invalid, g.unused,
       g.refused_future, g.refused_stale, g.refused_speed, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);

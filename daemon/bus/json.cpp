@@ -66,10 +66,14 @@ std::string gnss(const twinspin_bus_GnssHealth& g) {
       R"({{"received": {}, "invalid": {}, "unused": {}, "refused_future": {}, "refused_stale": {}, )"
       R"("refused_speed": {}, "given": {}, "used": {}, "rejected_gate": {}, )"
       R"("rejected_accuracy": {}, "dropped": {}, "requested": {}, "aided": {}, "last_fix_age_s": {}, "last_nis": {}, )"
-      R"("innovation_en": {}, "sigma_velocity_mps": {}}})",
+      R"("innovation_en": {}, "sigma_velocity_mps": {}, "source": "{}", "fix_mode": "{}", "satellites_used": {}, )"
+      R"("satellites_visible": {}, "connected": {}, "connects": {}, "connect_failures": {}, "reports": {}, )"
+      R"("unusable": {}, "read_errors": {}, "receive_time": {}}})",
       g.received, g.invalid, g.unused, g.refused_future, g.refused_stale, g.refused_speed, g.given, g.used,
       g.rejected_gate, g.rejected_accuracy, g.dropped, g.requested, g.aided, num(g.last_fix_age_s), num(g.last_nis),
-      array(g.innovation_en, 2), array(g.sigma_velocity_mps, 2));
+      array(g.innovation_en, 2), array(g.sigma_velocity_mps, 2), gnss_source_text(g.source), gnss_fix_text(g.fix_mode),
+      g.satellites_used, g.satellites_visible, g.connected, g.connects, g.connect_failures, g.reports, g.unusable,
+      g.read_errors, g.receive_time);
 }
 
 }  // namespace

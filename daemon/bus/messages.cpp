@@ -109,6 +109,26 @@ std::string_view prior_text(std::uint8_t p) {
   }
 }
 
+std::string_view gnss_source_text(std::uint8_t s) {
+  switch (s) {
+    case twinspin_bus_GNSS_SOURCE_NONE: return "none";
+    case twinspin_bus_GNSS_SOURCE_SIM: return "sim";
+    case twinspin_bus_GNSS_SOURCE_BUS: return "bus";
+    case twinspin_bus_GNSS_SOURCE_GPSD: return "gpsd";
+    default: return "unknown";
+  }
+}
+
+std::string_view gnss_fix_text(std::uint8_t m) {
+  switch (m) {
+    case twinspin_bus_GNSS_FIX_NOT_SEEN: return "not seen";
+    case twinspin_bus_GNSS_FIX_NONE: return "no fix";
+    case twinspin_bus_GNSS_FIX_2D: return "2D";
+    case twinspin_bus_GNSS_FIX_3D: return "3D";
+    default: return "unknown";
+  }
+}
+
 twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,
                                   std::uint64_t seq) {
   twinspin_bus_Attitude a{};

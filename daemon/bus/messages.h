@@ -46,7 +46,9 @@ std::string_view bank_text(std::uint8_t s);
 std::string_view alignment_wait_text(std::uint8_t w);  // ALIGN_*
 std::string_view calibration_text(std::uint8_t s);     // CALIBRATION_IDLE .. _FAILED
 std::string_view calibration_failure_text(std::uint8_t f);
-std::string_view prior_text(std::uint8_t p);  // PRIOR_*
+std::string_view prior_text(std::uint8_t p);        // PRIOR_*
+std::string_view gnss_source_text(std::uint8_t s);  // GNSS_SOURCE_*
+std::string_view gnss_fix_text(std::uint8_t m);     // GNSS_FIX_*
 
 /// omega_nb_b: body rate against n (rad/s), computed by the caller.
 twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,
