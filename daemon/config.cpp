@@ -363,6 +363,16 @@ std::string_view gnss_source_name(GnssSourceKind k) {
   return "?";
 }
 
+std::uint8_t gnss_source_code(GnssSourceKind k) {
+  switch (k) {
+    case GnssSourceKind::kNone: return twinspin_bus_GNSS_SOURCE_NONE;
+    case GnssSourceKind::kSim: return twinspin_bus_GNSS_SOURCE_SIM;
+    case GnssSourceKind::kBus: return twinspin_bus_GNSS_SOURCE_BUS;
+    case GnssSourceKind::kGpsd: return twinspin_bus_GNSS_SOURCE_GPSD;
+  }
+  return twinspin_bus_GNSS_SOURCE_NONE;
+}
+
 DaemonConfig load_daemon_config(const std::string& path) {
   DaemonConfig c = parse_daemon_config(read_file(path), path, std::filesystem::path(path).parent_path().string());
   c.source_is_file = true;

@@ -121,6 +121,8 @@ struct DaemonConfig {
 };
 
 std::string_view gnss_source_name(GnssSourceKind k);
+/// GNSS_SOURCE_* of the bus types.
+std::uint8_t gnss_source_code(GnssSourceKind k);
 
 /// The configuration from a YAML text; `file` names it in messages; relative paths of
 /// dds.security resolve against `base_dir` ("" = the current directory).

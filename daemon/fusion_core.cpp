@@ -236,6 +236,11 @@ bool FusionCore::gnss(const GnssFix& fix) {
     return refuse(GnssVerdict::kInvalid);
   gnss_.any = true;
   gnss_.last_t = fix.t;
+  if (publish_.samples) {
+    // Its stamp from its sample time (the newest sample's stamp + the time since it).
+    const std::int64_t stamp = last_stamp_ns_ + std::llround((fix.t - last_t_) * 1e9);
+    emit("gnss", [&] { out_.gnss(bus::to_gnss_sample(fix, stamp, seq_fixes_++, gnss_source_)); });
+  }
   modes_.gnss_fix(std::llround(fix.t * 1e9));
   if (!modes_.gnss_requested()) {
     ++gnss_.unused;

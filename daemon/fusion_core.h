@@ -39,6 +39,8 @@ class Outputs {
   virtual void attitude(const twinspin_bus_Attitude& a) = 0;
   virtual void estimates(const twinspin_bus_ErrorEstimates& e) = 0;
   virtual void sample(const twinspin_bus_SyncedSample& s) = 0;
+  /// A fix the core took (with the samples, publish.samples); default: none kept.
+  virtual void gnss(const twinspin_bus_GnssSample& g) { (void)g; }
   /// Something worth a log line happened (a calibration run ended); rare.
   virtual void note(bool warning, const std::string& text) {
     (void)warning;
@@ -83,6 +85,8 @@ class FusionCore {
   void set_time_scale(double scale) { time_scale_ = scale; }
   /// The bounds on fixes (gnss_input:); default GnssLimits{}.
   void set_gnss_limits(const GnssLimits& limits) { gnss_limits_ = limits; }
+  /// GNSS_SOURCE_* written into the published fixes (GnssSample.source); default none.
+  void set_gnss_source(std::uint8_t source) { gnss_source_ = source; }
   /// A fix from the bus received at now_ns (CLOCK_MONOTONIC): refused and counted when its
   /// stamp is in the future or too old (check_stamp); else its stamp goes onto the samples'
   /// time base through the newest sample's (t, stamp_ns), then as gnss(). False when refused.
@@ -145,7 +149,8 @@ class FusionCore {
   Mode mode_ = Mode::kAlignment;
   Vec3 omega_nb_b_ = Vec3::Zero();
   std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1;
-  std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0;
+  std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0, seq_fixes_ = 0;
+  std::uint8_t gnss_source_ = 0;
   std::uint64_t samples_ = 0;
   std::uint64_t output_errors_ = 0;
   double last_t_ = 0.0;

@@ -34,16 +34,19 @@ DdsOutputs::DdsOutputs(const bus::DataDomain& d, std::shared_ptr<spdlog::logger>
       estimates_(d.participant(), d.estimates, bus::kStreamQos),
       health_(d.participant(), d.health, bus::kStreamQos),
       samples_(d.participant(), d.samples, bus::kStreamQos),
+      fixes_(d.participant(), d.fixes, bus::kStreamQos),
       log_(std::move(log)) {}
 
 std::string DdsOutputs::transports() const {
-  return fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
-                     estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
-                     transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
+  return fmt::format("{}: {}, {}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(),
+                     transport(attitude_.shared_memory()), estimates_.topic_name(),
+                     transport(estimates_.shared_memory()), health_.topic_name(), transport(health_.shared_memory()),
+                     samples_.topic_name(), transport(samples_.shared_memory()), fixes_.topic_name(),
+                     transport(fixes_.shared_memory()));
 }
 
 std::uint32_t DdsOutputs::readers() const {
-  return attitude_.matched() + estimates_.matched() + health_.matched() + samples_.matched();
+  return attitude_.matched() + estimates_.matched() + health_.matched() + samples_.matched() + fixes_.matched();
 }
 
 FusionThread::FusionThread(const FusionThreadDeps& deps)
@@ -58,6 +61,7 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
       gnss_reader_(deps.commands.participant(), deps.commands.gnss(), bus::kStreamQos),
       guard_(deps.config.commands) {
   core_.set_gnss_limits(deps.config.gnss_input);
+  core_.set_gnss_source(static_cast<std::uint8_t>(gnss_source_code(deps.config.gnss.source)));
   core_.set_time_scale(deps.config.sensors == SensorBackendKind::kSim      ? deps.config.sim.time_scale
                        : deps.config.sensors == SensorBackendKind::kReplay ? deps.config.replay.time_scale
                                                                            : 1.0);
@@ -155,12 +159,7 @@ void FusionThread::take_fixes() {
 }
 
 void FusionThread::fill_gnss_source(twinspin_bus_GnssHealth& g) const {
-  switch (deps_.config.gnss.source) {
-    case GnssSourceKind::kNone: g.source = twinspin_bus_GNSS_SOURCE_NONE; break;
-    case GnssSourceKind::kSim: g.source = twinspin_bus_GNSS_SOURCE_SIM; break;
-    case GnssSourceKind::kBus: g.source = twinspin_bus_GNSS_SOURCE_BUS; break;
-    case GnssSourceKind::kGpsd: g.source = twinspin_bus_GNSS_SOURCE_GPSD; break;
-  }
+  g.source = gnss_source_code(deps_.config.gnss.source);
   if (deps_.gpsd != nullptr) {
     const GpsdStatus s = deps_.gpsd->status();
     g.fix_mode = s.fix_mode;

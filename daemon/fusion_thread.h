@@ -27,6 +27,7 @@ class DdsOutputs final : public Outputs {
   void attitude(const twinspin_bus_Attitude& a) override { attitude_.write(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { estimates_.write(e); }
   void sample(const twinspin_bus_SyncedSample& s) override { samples_.write(s); }
+  void gnss(const twinspin_bus_GnssSample& g) override { fixes_.write(g); }
   void health(const twinspin_bus_Health& h) { health_.write(h); }
   void note(bool warning, const std::string& text) override {
     warning ? log_->warn("{}", text) : log_->info("{}", text);
@@ -41,6 +42,7 @@ class DdsOutputs final : public Outputs {
   bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
   bus::Writer<twinspin_bus_Health> health_;
   bus::Writer<twinspin_bus_SyncedSample> samples_;
+  bus::Writer<twinspin_bus_GnssSample> fixes_;
   std::shared_ptr<spdlog::logger> log_;
 };
 

@@ -136,6 +136,7 @@ bool GpsdClient::session() {
   std::string driver;
   while (!stop_.load()) {
     beat_.beat();
+    errno = 0;  // gps_waiting: false on a timeout (errno 0) and on an error (errno set)
     if (!gps_waiting(&data, kWaitUs)) {
       if (errno != 0 && errno != EINTR && errno != EAGAIN) {
         why = std::strerror(errno);

@@ -11,7 +11,7 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE twinspin_daemon twinspin_toolkit twinspin_common twinspin_config twinspin_hw twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE twinspin_ctl twinspin_daemon twinspin_toolkit twinspin_common twinspin_config twinspin_hw twinspin_sensors twinspin_fusion twinspin_motor GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TWINSPIN_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools"
                                              TWINSPIN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              TWINSPIN_DAEMON_PATH="$<TARGET_FILE:twinspind>")

@@ -20,6 +20,7 @@
 #include "daemon/bus/printable.h"
 #include "daemon/config.h"
 #include "fusion/error_filter_options.h"  // kDeg
+#include "tools/ctl/record.h"
 
 using namespace twinspin;
 
@@ -400,10 +401,11 @@ int run(int argc, char** argv) {
       "  status                                                       mode, health, main estimates\n"
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view\n"
+      "  record -o PREFIX [--duration S]                              write PREFIX.samples.csv and PREFIX.gnss.csv\n"
       "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
       "Commands go over DDS Security with twinspinctl's identity (dds.security.ctl_* of the config).\n"
-      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments\n"
-      "or config (an unreadable security file).",
+      "Exit codes: 0 done, 1 refused (reason printed; record: samples lost, or none published), 2 no daemon\n"
+      "within --timeout, 3 bad arguments or config (an unreadable security file; record: files not writable).",
       "twinspinctl"};
   std::string config_path;
   double timeout_s = 5.0;
@@ -453,6 +455,17 @@ int run(int argc, char** argv) {
   auto* monitor_cmd = app.add_subcommand("monitor", "live view of attitude, mode, health and estimates");
   double duration_s = 0.0;
   monitor_cmd->add_option("--duration", duration_s, "seconds to run (default: until Ctrl-C)");
+  auto* record_cmd = app.add_subcommand(
+      "record",
+      "write the daemon's samples and GNSS fixes to PREFIX.samples.csv and PREFIX.gnss.csv (DATA-FORMATS.md), "
+      "for twinspin-replay; needs publish.samples: true (the shipped configs); lost samples are counted from the "
+      "sequence numbers (exit 1 when any)");
+  ctl::RecordOptions rec;
+  record_cmd->add_option("-o,--output", rec.prefix, "file prefix (PREFIX.samples.csv, PREFIX.gnss.csv)")->required();
+  record_cmd
+      ->add_option("--duration", rec.duration_s,
+                   "seconds of sample time to record (default: until Ctrl-C or the daemon's data ends)")
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -482,6 +495,11 @@ int run(int argc, char** argv) {
     if (*cancel) return send_command(o, {"calibrate.cancel", std::nullopt}, timeout_s);
     if (*status_cmd) return status(o, timeout_s);
     if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
+    if (*record_cmd) {
+      rec.timeout_s = timeout_s;
+      rec.progress = isatty(STDERR_FILENO) != 0;
+      return ctl::record(o, bus::decide_transport(o.transport).shared_memory, rec, g_stop);
+    }
     if (topic == "attitude")
       return echo_topic<twinspin_bus_Attitude>(o, &bus::DataDomain::attitude, json, count, timeout_s, attitude_text);
     if (topic == "estimates") {

@@ -26,7 +26,8 @@ DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
       attitude(participant_, twinspin_bus_Attitude_desc, names.attitude),
       estimates(participant_, twinspin_bus_ErrorEstimates_desc, names.estimates),
       health(participant_, twinspin_bus_Health_desc, names.health),
-      samples(participant_, twinspin_bus_SyncedSample_desc, names.samples) {}
+      samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
+      fixes(participant_, twinspin_bus_GnssSample_desc, names.fixes) {}
 
 CommandDomain::CommandDomain(const BusOptions& o, const Identity& who)
     : domain_(o.command_domain_id,

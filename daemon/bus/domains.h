@@ -50,7 +50,7 @@ class DataDomain {
 
  public:
   const TopicNames names;
-  const Topic attitude, estimates, health, samples;
+  const Topic attitude, estimates, health, samples, fixes;  // fixes: GnssSample
 };
 
 class CommandDomain {

@@ -192,4 +192,48 @@ twinspin_bus_SyncedSample to_sample(const SyncedSample& s, std::int64_t stamp_ns
   return m;
 }
 
+SyncedSample from_sample(const twinspin_bus_SyncedSample& m) {
+  SyncedSample s;
+  s.t = m.t;
+  s.gyro_a = Vec3(m.gyro_a[0], m.gyro_a[1], m.gyro_a[2]);
+  s.acc_a = Vec3(m.acc_a[0], m.acc_a[1], m.acc_a[2]);
+  s.gyro_b = Vec3(m.gyro_b[0], m.gyro_b[1], m.gyro_b[2]);
+  s.acc_b = Vec3(m.acc_b[0], m.acc_b[1], m.acc_b[2]);
+  s.enc_a = m.enc_a;
+  s.enc_b = m.enc_b;
+  s.temp_a = m.temp_a;
+  s.temp_b = m.temp_b;
+  s.valid_a = m.valid_a;
+  s.valid_b = m.valid_b;
+  return s;
+}
+
+twinspin_bus_GnssSample to_gnss_sample(const GnssFix& fix, std::int64_t stamp_ns, std::uint64_t seq,
+                                       std::uint8_t source) {
+  twinspin_bus_GnssSample m{};
+  m.t = fix.t;
+  m.stamp_ns = stamp_ns;
+  m.seq = seq;
+  m.latitude_rad = fix.lat;
+  m.longitude_rad = fix.lon;
+  m.height_m = fix.h;
+  put3(m.velocity_enu, fix.v_n);
+  m.sigma_position_m = fix.sigma_p;
+  m.sigma_velocity_mps = fix.sigma_v;
+  m.source = source;
+  return m;
+}
+
+GnssFix from_gnss_sample(const twinspin_bus_GnssSample& m) {
+  GnssFix f;
+  f.t = m.t;
+  f.lat = m.latitude_rad;
+  f.lon = m.longitude_rad;
+  f.h = m.height_m;
+  f.v_n = Vec3(m.velocity_enu[0], m.velocity_enu[1], m.velocity_enu[2]);
+  f.sigma_p = m.sigma_position_m;
+  f.sigma_v = m.sigma_velocity_mps;
+  return f;
+}
+
 }  // namespace twinspin::bus
