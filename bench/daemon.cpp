@@ -1,7 +1,9 @@
 // bench_daemon: twinspind as a separate process on the simulator in real time.
 //  1. latency from the sample's CLOCK_MONOTONIC time stamp to this (subscriber) process,
 //     p50/p99/max of Attitude at 100 Hz, over shared memory (RouDi started here if none
-//     runs) and over UDP loopback;
+//     runs) and over UDP loopback; beside it, in the same run, DDS alone: another process
+//     writes the same payload (Attitude, stamped at the write) at 100 Hz on a topic of its
+//     own, so the daemon's share of the latency is the difference;
 //  2. the daemon's CPU (share of one core) and RSS at 500 Hz sensors, 100 Hz attitude.
 // Usage: bench_daemon [--seconds S] (default 20 per run).
 #include <algorithm>
@@ -34,9 +36,11 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 
-/// config/sim.yaml with the given edits (regex -> replacement), written to `out`.
+/// config/sim.yaml with the given edits (regex -> replacement), written to `out`. The
+/// command domain without DDS Security (no certificates needed: only the data domain is measured).
 void write_config(const std::string& out, const std::vector<std::pair<std::string, std::string>>& edits) {
   std::string text = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+  text = std::regex_replace(text, std::regex(R"(enabled: true( +# false: any local process))"), "enabled: false$1");
   for (const auto& [re, rep] : edits)
     text = std::regex_replace(text, std::regex(re), rep, std::regex_constants::format_first_only);
   std::ofstream(out) << text;
@@ -63,22 +67,9 @@ struct Latency {
   bool shm = false;
 };
 
-Latency measure(const std::string& config, double seconds) {
-  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  const bus::DataDomain data(c.dds, bus::decide_transport(c.dds.transport).shared_memory);
-  bus::Reader<twinspin_bus_Attitude> reader(data.participant(), data.attitude, bus::kStreamQos);
-  bus::WaitSet ws(data.participant());
-  ws.attach(reader);
-  std::vector<double> us;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (std::chrono::steady_clock::now() < until) {
-    ws.wait(DDS_MSECS(100));
-    reader.take([&](const twinspin_bus_Attitude& a) {
-      us.push_back(static_cast<double>(daemon::monotonic_ns() - a.stamp_ns) * 1e-3);
-    });
-  }
+Latency percentiles(std::vector<double> us, bool shm) {
   Latency l;
-  l.shm = reader.shared_memory();
+  l.shm = shm;
   l.n = us.size();
   if (us.empty()) return l;
   std::sort(us.begin(), us.end());
@@ -88,23 +79,79 @@ Latency measure(const std::string& config, double seconds) {
   return l;
 }
 
-/// measure() in a child process: this process never becomes a RouDi client, so RouDi
-/// can stop cleanly at the end (it SIGTERMs its clients and waits for them).
-Latency measure_in_child(const std::string& config, double seconds) {
+/// The topic of the DDS-only baseline (next to the daemon's under the same prefix).
+std::string baseline_topic(const daemon::DaemonConfig& c) { return c.dds.topic_prefix + "bench_attitude"; }
+
+/// The daemon's attitude and the baseline's, read in one process over the same transport.
+struct LatencyPair {
+  Latency daemon, dds_only;
+};
+
+LatencyPair measure(const std::string& config, double seconds) {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+  const bus::DataDomain data(c.dds, bus::decide_transport(c.dds.transport).shared_memory);
+  bus::Reader<twinspin_bus_Attitude> reader(data.participant(), data.attitude, bus::kStreamQos);
+  const bus::Topic base_topic(data.participant(), twinspin_bus_Attitude_desc, baseline_topic(c));
+  bus::Reader<twinspin_bus_Attitude> base(data.participant(), base_topic, bus::kStreamQos);
+  bus::WaitSet ws(data.participant());
+  ws.attach(reader);
+  ws.attach(base);
+  std::vector<double> us, base_us;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < until) {
+    ws.wait(DDS_MSECS(100));
+    reader.take([&](const twinspin_bus_Attitude& a) {
+      us.push_back(static_cast<double>(daemon::monotonic_ns() - a.stamp_ns) * 1e-3);
+    });
+    base.take([&](const twinspin_bus_Attitude& a) {
+      base_us.push_back(static_cast<double>(daemon::monotonic_ns() - a.stamp_ns) * 1e-3);
+    });
+  }
+  return {percentiles(std::move(us), reader.shared_memory()), percentiles(std::move(base_us), base.shared_memory())};
+}
+
+/// The baseline's writer: an Attitude stamped at the write, at 100 Hz, for `seconds`.
+void write_baseline(const std::string& config, double seconds) {
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
+  const bus::DataDomain data(c.dds, bus::decide_transport(c.dds.transport).shared_memory);
+  const bus::Topic topic(data.participant(), twinspin_bus_Attitude_desc, baseline_topic(c));
+  bus::Writer<twinspin_bus_Attitude> writer(data.participant(), topic, bus::kStreamQos);
+  twinspin_bus_Attitude a{};
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto next = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < until) {
+    next += std::chrono::milliseconds(10);
+    std::this_thread::sleep_until(next);
+    a.stamp_ns = daemon::monotonic_ns();
+    ++a.seq;
+    writer.write(a);
+  }
+}
+
+/// measure() in a child process, the baseline's writer in another: this process never
+/// becomes a RouDi client, so RouDi can stop cleanly at the end (it SIGTERMs its clients
+/// and waits for them).
+LatencyPair measure_in_child(const std::string& config, double seconds) {
+  const pid_t writer = fork();
+  if (writer == 0) {
+    write_baseline(config, seconds + 2.0);
+    std::exit(0);  // exit, not _exit: the DDS and iceoryx runtimes unregister
+  }
   int fd[2];
   if (pipe(fd) != 0) return {};
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    const Latency l = measure(config, seconds);
+    const LatencyPair l = measure(config, seconds);
     if (write(fd[1], &l, sizeof l) != static_cast<ssize_t>(sizeof l)) std::exit(1);
-    std::exit(0);  // exit, not _exit: the DDS and iceoryx runtimes unregister
+    std::exit(0);
   }
   close(fd[1]);
-  Latency l;
+  LatencyPair l;
   if (read(fd[0], &l, sizeof l) != static_cast<ssize_t>(sizeof l)) l = {};
   close(fd[0]);
   waitpid(pid, nullptr, 0);
+  waitpid(writer, nullptr, 0);
   return l;
 }
 
@@ -133,6 +180,7 @@ int run(int argc, char** argv) {
   const std::string domain = fmt::format("domain_id: {}", 100 + getpid() % 50 * 2);
   const std::string command_domain = fmt::format("command_domain_id: {}", 101 + getpid() % 50 * 2);
   std::printf("| measurement | samples | p50 | p99 | max |\n|---|---|---|---|---|\n");
+  std::fflush(stdout);  // before the fork()s: the children would print it again on exit
   for (const char* shm : {"auto", "off"}) {
     const std::string config = fmt::format("{}/latency_{}.yaml", dir, shm);
     write_config(config, {{R"(  domain_id: \d+)", "  " + domain},
@@ -143,9 +191,15 @@ int run(int argc, char** argv) {
       std::fprintf(stderr, "bench_daemon: twinspind did not start:\n%s\n", slurp(dir + "/d.err").c_str());
       return 1;
     }
-    const Latency l = measure_in_child(config, seconds);
-    std::printf("| attitude 100 Hz, %s | %zu | %.0f us | %.0f us | %.0f us |\n",
-                l.shm ? "shared memory" : "UDP loopback", l.n, l.p50_us, l.p99_us, l.max_us);
+    const LatencyPair l = measure_in_child(config, seconds);
+    const auto row = [](const char* what, const Latency& x) {
+      std::printf("| %s, %s | %zu | %.0f us | %.0f us | %.0f us |\n", what, x.shm ? "shared memory" : "UDP loopback",
+                  x.n, x.p50_us, x.p99_us, x.max_us);
+    };
+    row("attitude 100 Hz from twinspind (sample stamp -> subscriber)", l.daemon);
+    row("same payload 100 Hz, DDS only (write -> subscriber), same run", l.dds_only);
+    if (l.dds_only.p99_us > 0)
+      std::printf("| daemon p99 / DDS-only p99 | | | %.2f | |\n", l.daemon.p99_us / l.dds_only.p99_us);
     std::fflush(stdout);
     d.stop(10.0);
   }
