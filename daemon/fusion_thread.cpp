@@ -34,6 +34,7 @@ DdsOutputs::DdsOutputs(const bus::DataDomain& d, const PublishConfig& publish, s
       estimates_(d.participant(), d.estimates, bus::kStreamQos),
       health_(d.participant(), d.health, bus::kStreamQos),
       samples_(d.participant(), d.samples, bus::kStreamQos),
+      fixes_(d.participant(), d.fixes, bus::kStreamQos),
       frame_id_(publish.ros.frame_id),
       log_(std::move(log)) {
   // ROS 2's default QoS: reliable, volatile, KEEP_LAST 10.
@@ -54,10 +55,11 @@ void DdsOutputs::imu(const bus::ImuOutput& m) {
 }
 
 std::string DdsOutputs::transports() const {
-  std::string out =
-      fmt::format("{}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(), transport(attitude_.shared_memory()),
-                  estimates_.topic_name(), transport(estimates_.shared_memory()), health_.topic_name(),
-                  transport(health_.shared_memory()), samples_.topic_name(), transport(samples_.shared_memory()));
+  std::string out = fmt::format("{}: {}, {}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(),
+                                transport(attitude_.shared_memory()), estimates_.topic_name(),
+                                transport(estimates_.shared_memory()), health_.topic_name(),
+                                transport(health_.shared_memory()), samples_.topic_name(),
+                                transport(samples_.shared_memory()), fixes_.topic_name(), transport(fixes_.shared_memory()));
   if (ros_imu_) out += fmt::format(", {}: {}", ros_imu_->topic_name(), transport(ros_imu_->shared_memory()));
   if (ros_diagnostics_) {
     out += fmt::format(", {}: {}", ros_diagnostics_->topic_name(), transport(ros_diagnostics_->shared_memory()));
@@ -66,7 +68,7 @@ std::string DdsOutputs::transports() const {
 }
 
 std::uint32_t DdsOutputs::readers() const {
-  return attitude_.matched() + estimates_.matched() + health_.matched() + samples_.matched();
+  return attitude_.matched() + estimates_.matched() + health_.matched() + samples_.matched() + fixes_.matched();
 }
 
 FusionThread::FusionThread(const FusionThreadDeps& deps)
@@ -81,6 +83,7 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
       gnss_reader_(deps.commands.participant(), deps.commands.gnss(), bus::kStreamQos),
       guard_(deps.config.commands) {
   core_.set_gnss_limits(deps.config.gnss_input);
+  core_.set_gnss_source(static_cast<std::uint8_t>(gnss_source_code(deps.config.gnss.source)));
   core_.set_time_scale(deps.config.sensors == SensorBackendKind::kSim      ? deps.config.sim.time_scale
                        : deps.config.sensors == SensorBackendKind::kReplay ? deps.config.replay.time_scale
                                                                            : 1.0);
@@ -127,7 +130,8 @@ std::size_t FusionThread::drain(std::size_t max_items) {
   std::size_t n = 0;
   while (n < max_items && deps_.queue.pop(item)) {
     core_.on_sample(item.sample, item.stamp_ns);
-    if (item.has_gnss) core_.gnss(item.gnss);  // the simulator's receiver, on the sample time
+    // The simulator's receiver, on the sample time.
+    if (item.has_gnss && deps_.config.gnss.source == GnssSourceKind::kSim) core_.gnss(item.gnss);
     ++n;
   }
   if (n > 0) {
@@ -147,9 +151,7 @@ void FusionThread::run() {
       drain(256);
       maybe_save();
       handle_commands();
-      gnss_reader_.take_some(
-          [&](const twinspin_bus_GnssFix& f, const dds_sample_info_t&) { core_.gnss_fix(f, monotonic_ns()); },
-          kMaxFixesPerLoop);
+      take_fixes();
       if (monotonic_ns() - last_health_ns_ >= health_period_ns) publish_health();
     } catch (const bus::DdsError& e) {
       deps_.log->error("{}", e.what());  // one message lost; the bus stays up
@@ -159,6 +161,46 @@ void FusionThread::run() {
       return;
     }
   }
+}
+
+void FusionThread::take_fixes() {
+  switch (deps_.config.gnss.source) {
+    case GnssSourceKind::kBus:
+      gnss_reader_.take_some(
+          [&](const twinspin_bus_GnssFix& f, const dds_sample_info_t&) { core_.gnss_fix(f, monotonic_ns()); },
+          kMaxFixesPerLoop);
+      break;
+    case GnssSourceKind::kGpsd:
+      // The same checks as a bus fix (gnss_intake.h): its stamp is on CLOCK_MONOTONIC too.
+      if (deps_.gpsd != nullptr)
+        deps_.gpsd->take([&](const twinspin_bus_GnssFix& f) { core_.gnss_fix(f, monotonic_ns()); });
+      break;
+    case GnssSourceKind::kSim:
+    case GnssSourceKind::kNone: break;
+  }
+}
+
+void FusionThread::fill_gnss_source(twinspin_bus_GnssHealth& g) const {
+  g.source = gnss_source_code(deps_.config.gnss.source);
+  if (deps_.gpsd != nullptr) {
+    const GpsdStatus s = deps_.gpsd->status();
+    g.fix_mode = s.fix_mode;
+    g.satellites_used = s.satellites_used;
+    g.satellites_visible = s.satellites_visible;
+    g.connected = s.connected;
+    g.connects = s.connects;
+    g.connect_failures = s.connect_failures;
+    g.reports = s.reports;
+    g.unusable = s.unusable;
+    g.read_errors = s.read_errors;
+    g.receive_time = s.receive_time;
+    return;
+  }
+  // The simulator and the bus carry no receiver status: a 3D fix while valid fixes come.
+  const GnssCounters& c = core_.gnss_counters();
+  g.fix_mode = !c.any                                                     ? twinspin_bus_GNSS_FIX_NOT_SEEN
+               : core_.last_t() - c.last_t <= deps_.config.gnss_timeout_s ? twinspin_bus_GNSS_FIX_3D
+                                                                          : twinspin_bus_GNSS_FIX_NONE;
 }
 
 void FusionThread::handle_commands() {
@@ -241,6 +283,7 @@ void FusionThread::publish_health() {
   h.commands_repeated = guard_.repeats();
   h.commands_rate_limited = guard_.rate_limited();
   core_.fill_health(h);
+  fill_gnss_source(h.gnss);
   h.state.prior = deps_.prior.code;
   h.state.prior_age_s = deps_.prior.age_s;
   if (deps_.saver != nullptr) {

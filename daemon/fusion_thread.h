@@ -14,6 +14,7 @@
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/fusion_core.h"
+#include "daemon/gpsd_client.h"
 #include "daemon/heartbeat.h"
 #include "daemon/sensor_thread.h"
 
@@ -28,6 +29,7 @@ class DdsOutputs final : public Outputs {
   void attitude(const twinspin_bus_Attitude& a) override { attitude_.write(a); }
   void estimates(const twinspin_bus_ErrorEstimates& e) override { estimates_.write(e); }
   void sample(const twinspin_bus_SyncedSample& s) override { samples_.write(s); }
+  void gnss(const twinspin_bus_GnssSample& g) override { fixes_.write(g); }
   /// The ROS 2 Imu: header.stamp on CLOCK_REALTIME (the sample's monotonic stamp moved by
   /// the clocks' offset now), as ROS time is.
   void imu(const bus::ImuOutput& m) override;
@@ -46,6 +48,7 @@ class DdsOutputs final : public Outputs {
   bus::Writer<twinspin_bus_ErrorEstimates> estimates_;
   bus::Writer<twinspin_bus_Health> health_;
   bus::Writer<twinspin_bus_SyncedSample> samples_;
+  bus::Writer<twinspin_bus_GnssSample> fixes_;
   std::optional<bus::Writer<sensor_msgs_msg_dds__Imu_>> ros_imu_;                          // publish.ros.enabled
   std::optional<bus::Writer<diagnostic_msgs_msg_dds__DiagnosticArray_>> ros_diagnostics_;  // and .diagnostics
   bus::RosDiagnostics diagnostics_;
@@ -64,6 +67,7 @@ struct FusionThreadDeps {
   Wakeup& wakeup;
   SensorBackend& sensors;
   MotorThread& motor;
+  GpsdClient* gpsd;  // gnss.source: gpsd; else nullptr
   std::shared_ptr<spdlog::logger> log;
 };
 
@@ -93,6 +97,9 @@ class FusionThread {
   void run();
   std::size_t drain(std::size_t max_items);
   void handle_commands();
+  /// The fixes of gnss.source (bus or gpsd; the simulator's come with the samples).
+  void take_fixes();
+  void fill_gnss_source(twinspin_bus_GnssHealth& g) const;
   void reply(std::uint64_t request_id, const std::string& client, bool accepted, const std::string& reason);
   void publish_health();
   /// Offers a snapshot to the saver when save_interval_s of sample time have passed.

@@ -12,6 +12,7 @@ packages=(
   clang libclang-rt-14-dev ninja-build  # tools/sanitize.sh and tools/fuzz.sh: the sanitizer and libFuzzer trees
   openssl
   python3-numpy python3-matplotlib  # tools/twinspin-plot
+  libgps-dev gpsd gpsd-clients  # gnss.source: gpsd; the tests run a real gpsd under gpsfake (gpsd-clients)
 )
 
 missing=()

@@ -21,6 +21,7 @@
 #include "daemon/config.h"
 #include "fusion/error_filter_options.h"  // kDeg
 #include "tools/ctl/monitor_view.h"
+#include "tools/ctl/record.h"
 
 using namespace twinspin;
 
@@ -128,8 +129,16 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
 }
 
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
-  std::string out = fmt::format(
-      "{}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
+  std::string out = fmt::format("source {}", bus::gnss_source_text(g.source));
+  if (g.source == twinspin_bus_GNSS_SOURCE_GPSD) {
+    out += fmt::format(" ({}, {} connects, {} refused, {} read errors; {} reports, {} unusable{})",
+                       g.connected ? "connected" : "NOT connected", g.connects, g.connect_failures, g.read_errors,
+                       g.reports, g.unusable, g.receive_time ? "; placed at receive time" : "");
+  }
+  out += fmt::format(", fix {}", bus::gnss_fix_text(g.fix_mode));
+  if (g.satellites_visible > 0) out += fmt::format(", {}/{} satellites", g.satellites_used, g.satellites_visible);
+  out += fmt::format(
+      "; {}{}; fixes {} ({} invalid, {} unused, refused {} future / {} stale / {} speed), estimator used {}, "
       "rejected {} gate / {} accuracy, dropped {}",
       g.aided ? "aided" : "not aided", g.requested && !g.aided ? " (requested)" : "", g.received, g.invalid, g.unused,
       g.refused_future, g.refused_stale, g.refused_speed, g.used, g.rejected_gate, g.rejected_accuracy, g.dropped);
@@ -391,10 +400,11 @@ int run(int argc, char** argv) {
       "  echo attitude|estimates|health|samples [--json] [--count N]  print a topic\n"
       "  monitor [--duration S]                                       live view (redrawn on a terminal,\n"
       "                                                               one line a second elsewhere)\n"
+      "  record -o PREFIX [--duration S]                              write PREFIX.samples.csv and PREFIX.gnss.csv\n"
       "Angles are printed in degrees, biases in deg/h; --json prints SI units (rad, rad/s, s).\n"
       "Commands go over DDS Security with twinspinctl's identity (dds.security.ctl_* of the config).\n"
-      "Exit codes: 0 done, 1 refused (reason printed), 2 no daemon within --timeout, 3 bad arguments\n"
-      "or config (an unreadable security file).",
+      "Exit codes: 0 done, 1 refused (reason printed; record: samples lost, or none published), 2 no daemon\n"
+      "within --timeout, 3 bad arguments or config (an unreadable security file; record: files not writable).",
       "twinspinctl"};
   std::string config_path;
   double timeout_s = 5.0;
@@ -444,6 +454,17 @@ int run(int argc, char** argv) {
   auto* monitor_cmd = app.add_subcommand("monitor", "live view of attitude, mode, health and estimates");
   double duration_s = 0.0;
   monitor_cmd->add_option("--duration", duration_s, "seconds to run (default: until Ctrl-C)");
+  auto* record_cmd = app.add_subcommand(
+      "record",
+      "write the daemon's samples and GNSS fixes to PREFIX.samples.csv and PREFIX.gnss.csv (DATA-FORMATS.md), "
+      "for twinspin-replay; needs publish.samples: true (the shipped configs); lost samples are counted from the "
+      "sequence numbers (exit 1 when any)");
+  ctl::RecordOptions rec;
+  record_cmd->add_option("-o,--output", rec.prefix, "file prefix (PREFIX.samples.csv, PREFIX.gnss.csv)")->required();
+  record_cmd
+      ->add_option("--duration", rec.duration_s,
+                   "seconds of sample time to record (default: until Ctrl-C or the daemon's data ends)")
+      ->check(CLI::NonNegativeNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -473,6 +494,11 @@ int run(int argc, char** argv) {
     if (*cancel) return send_command(o, {"calibrate.cancel", std::nullopt}, timeout_s);
     if (*status_cmd) return status(o, timeout_s);
     if (*monitor_cmd) return monitor(o, duration_s, timeout_s);
+    if (*record_cmd) {
+      rec.timeout_s = timeout_s;
+      rec.progress = isatty(STDERR_FILENO) != 0;
+      return ctl::record(o, bus::decide_transport(o.transport).shared_memory, rec, g_stop);
+    }
     if (topic == "attitude")
       return echo_topic<twinspin_bus_Attitude>(o, &bus::DataDomain::attitude, json, count, timeout_s, attitude_text);
     if (topic == "estimates") {

@@ -28,7 +28,9 @@ DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
       health(participant_, twinspin_bus_Health_desc, names.health),
       samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
       ros_imu(participant_, sensor_msgs_msg_dds__Imu__desc, names.ros_imu),
-      ros_diagnostics(participant_, diagnostic_msgs_msg_dds__DiagnosticArray__desc, names.ros_diagnostics) {}
+      ros_diagnostics(participant_, diagnostic_msgs_msg_dds__DiagnosticArray__desc, names.ros_diagnostics),
+
+      fixes(participant_, twinspin_bus_GnssSample_desc, names.fixes) {}
 
 CommandDomain::CommandDomain(const BusOptions& o, const Identity& who)
     : domain_(o.command_domain_id,

@@ -52,7 +52,7 @@ class DataDomain {
 
  public:
   const TopicNames names;
-  const Topic attitude, estimates, health, samples;
+  const Topic attitude, estimates, health, samples, fixes;  // fixes: GnssSample
   /// sensor_msgs/msg/Imu for ROS 2 (ros_imu.h): a string in the type, so never shared memory.
   const Topic ros_imu;
   /// diagnostic_msgs/msg/DiagnosticArray for ROS 2's /diagnostics (ros_diagnostics.h).
