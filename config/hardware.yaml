@@ -1,4 +1,4 @@
-# twinspin hardware: wiring and driver settings of the rig (issue 6; docs/hardware.md).
+# twinspin hardware: wiring and driver settings of the rig (docs/hardware.md).
 # Every key is checked: an unknown key, a wrong type or a value out of range is an error
 # naming this file, the line and the key. Units are in the key names (_deg, _dps, _us).
 # GPIO line numbers are offsets on gpio_chip; a line may be used once only.

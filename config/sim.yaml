@@ -2,9 +2,9 @@
 # Units are in the key names: _s seconds, _hz hertz, _deg degrees, _dps °/s.
 # Every key is checked; `twinspind --check-config FILE` prints the resolved values.
 sensors:
-  backend: sim                  # sim | replay | hardware (issue 6)
+  backend: sim                  # sim | replay | hardware | emulated
 motor:
-  backend: sim                  # sim | none | hardware (issue 6)
+  backend: sim                  # sim | none | hardware | emulated
   rate_hz: 50                   # motor thread loop rate
 tables:                         # the modulation laws (MODEL.md §1): the motor drives them, the simulator turns by them
   a:

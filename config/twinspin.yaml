@@ -1,11 +1,11 @@
-# twinspind on the rig (hardware): /etc/twinspin/twinspin.yaml. Until the drivers of issue 6
-# land, twinspind refuses this file with "not built yet (issue 6)"; sim.yaml runs the simulator.
+# twinspind on the rig (hardware): /etc/twinspin/twinspin.yaml (docs/hardware.md brings a rig
+# up). config/emulated-rig.yaml runs the same drivers on the emulated rig, sim.yaml the simulator.
 # Units are in the key names: _s seconds, _hz hertz, _deg degrees, _dps °/s.
 # Every key is checked; `twinspind --check-config FILE` prints the resolved values.
 sensors:
-  backend: hardware             # the MPU6050 and encoder drivers (issue 6); sim | replay meanwhile
+  backend: hardware             # the MPU6050 and encoder drivers | emulated | sim | replay
 motor:
-  backend: hardware             # the stepper drivers (issue 6); sim | none meanwhile
+  backend: hardware             # the stepper drivers and table controllers | none (tables driven elsewhere)
   rate_hz: 50                   # motor thread loop rate
 tables:                         # the modulation laws (MODEL.md §1): the motor drives them, the simulator turns by them
   a:
@@ -20,7 +20,11 @@ tables:                         # the modulation laws (MODEL.md §1): the motor 
     period_s: 20
     phase_deg: 0
     rate_dps: 0
-sim:
+rig:                            # the drivers' settings (docs/hardware.md)
+  hardware: hardware.yaml       # wiring, IMU settings, encoders, steppers, the tables' limits; relative to this file
+  stall_retry_s: 10             # a stalled table is started again after this (0: it stays stopped)
+  realtime_priority: 50         # SCHED_FIFO priority of the sensor thread (LimitRTPRIO); 0: none
+sim:                            # used by sensors.backend sim and emulated only
   time_scale: 1                 # 1 real time; 0 virtual clock, as fast as possible (same results); k: k x real time
   duration_s: 86400             # the daemon stops cleanly at the end of the simulated data
   rate_hz: 100                  # sensor sample rate, 100..1000 Hz

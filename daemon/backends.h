@@ -1,5 +1,5 @@
-// The interfaces the daemon's threads drive. The simulator and replay backends are
-// here; the hardware drivers of issue 6 implement the same two interfaces.
+// The interfaces the daemon's threads drive: the simulator (sim_backend.h), a replay
+// (replay_backend.h), and the rig's drivers, real or emulated (rig_backend.h).
 #pragma once
 
 #include <cstdint>
@@ -16,6 +16,14 @@ struct SensorCounters {
   std::uint64_t fifo_overflows_a = 0, fifo_overflows_b = 0;
   std::uint64_t bus_errors_a = 0, bus_errors_b = 0;
   std::uint64_t lost_counts_a = 0, lost_counts_b = 0;  // encoder counts lost
+  std::uint64_t lost_events_a = 0, lost_events_b = 0;  // an IMU given up (and re-initialised while it runs)
+};
+
+/// Counters a motor backend keeps for Health.
+struct MotorCounters {
+  bool stalled = false;  // a table is stopped by a stall now
+  std::uint64_t stalls = 0;
+  std::uint64_t missed_steps = 0;  // microsteps not followed, at the stalls
 };
 
 /// Delivers synchronised samples on one time base.
@@ -37,6 +45,10 @@ class SensorBackend {
   }
   [[nodiscard]] virtual SensorCounters counters() const = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  /// Health.backend: twinspin.idl BACKEND_*.
+  [[nodiscard]] virtual std::uint8_t kind() const = 0;
+  /// Health.realtime: twinspin.idl REALTIME_* (the rig's sensor thread asks for it).
+  [[nodiscard]] virtual std::uint8_t realtime() const { return 0; }
 };
 
 /// Drives the two tables.
@@ -57,6 +69,7 @@ class MotorBackend {
   /// GPIO chip vanished: motor/step_generator.h fault()); "" while they can. The motor
   /// thread treats it as it treats an exception from drive() or set_running().
   [[nodiscard]] virtual std::string fault() const { return {}; }
+  [[nodiscard]] virtual MotorCounters counters() const { return {}; }
   [[nodiscard]] virtual std::string describe() const = 0;
 };
 

@@ -1,5 +1,6 @@
 #include "daemon/config.h"
 
+#include <array>
 #include <filesystem>
 #include <numbers>
 
@@ -185,6 +186,27 @@ YAML::Node section(const YAML::Node& root, const char* key) {
   return n.IsDefined() ? n : root;
 }
 
+/// The motor backends that drive tables need the sensor backend that reads their encoders;
+/// a rig backend loads the hardware file.
+void check_rig_backends(DaemonConfig& c, const std::string& file, const YAML::Node& root, const std::string& base_dir) {
+  const bool rig_sensors = c.sensors == SensorBackendKind::kHardware || c.sensors == SensorBackendKind::kEmulated;
+  const auto needs = [&](MotorBackendKind m, SensorBackendKind s, const char* name) {
+    if (c.motor == m && c.sensors != s)
+      fail(file, section(root, "motor"), "motor.backend",
+           fmt::format("{0} needs sensors.backend: {0} (the table controllers follow its encoders)", name));
+  };
+  needs(MotorBackendKind::kHardware, SensorBackendKind::kHardware, "hardware");
+  needs(MotorBackendKind::kEmulated, SensorBackendKind::kEmulated, "emulated");
+  if (rig_sensors && c.motor == MotorBackendKind::kSim)
+    fail(file, section(root, "motor"), "motor.backend", "sim drives the simulator's tables: use hardware, emulated or none");
+  if (!rig_sensors) return;
+  try {
+    load_rig_hardware(c.rig, base_dir);
+  } catch (const ConfigError& e) {
+    fail(file, section(root, "rig"), "rig.hardware", e.what());
+  }
+}
+
 }  // namespace
 
 DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file, const std::string& base_dir) {
@@ -202,12 +224,12 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
       {{"sensors",
         [&](auto& n, auto& k) {
           walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
-                               const std::string b = choice(file, v, kk, {"sim", "replay", "hardware"});
-                               if (b == "hardware") {
-                                 fail(file, v, kk,
-                                      "the hardware backend is not built yet (issue 6); use sim or replay");
-                               }
-                               c.sensors = b == "replay" ? SensorBackendKind::kReplay : SensorBackendKind::kSim;
+                               const std::string b =
+                                   choice(file, v, kk, {"sim", "replay", "hardware", "emulated"});
+                               c.sensors = b == "replay"     ? SensorBackendKind::kReplay
+                                           : b == "hardware" ? SensorBackendKind::kHardware
+                                           : b == "emulated" ? SensorBackendKind::kEmulated
+                                                             : SensorBackendKind::kSim;
                              }}});
         }},
        {"motor",
@@ -215,15 +237,18 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
           walk(file, n, k,
                {{"backend",
                  [&](auto& v, auto& kk) {
-                   const std::string b = choice(file, v, kk, {"sim", "none", "hardware"});
-                   if (b == "hardware")
-                     fail(file, v, kk, "the hardware backend is not built yet (issue 6); use sim or none");
-                   c.motor = b == "none" ? MotorBackendKind::kNone : MotorBackendKind::kSim;
+                   const std::string b = choice(file, v, kk, {"sim", "none", "hardware", "emulated"});
+                   c.motor = b == "none"       ? MotorBackendKind::kNone
+                             : b == "hardware" ? MotorBackendKind::kHardware
+                             : b == "emulated" ? MotorBackendKind::kEmulated
+                                               : MotorBackendKind::kSim;
                  }},
                 {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
         }},
        {"tables", [&](auto& n, auto& k) { c.tables = config::parse_tables_node(n, file, k, c.tables); }},
        {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
+       {"rig", [&](auto& n, auto& k) { walk(file, n, k, rig_keys(file, c.rig)); }},
+       {"emulated", [&](auto& n, auto& k) { walk(file, n, k, emulated_keys(file, c.emulated)); }},
        {"replay",
         [&](auto& n, auto& k) {
           walk(file, n, k,
@@ -307,6 +332,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   }
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
+  check_rig_backends(c, file, root, base_dir);
   resolve_security(security, base_dir, c.dds.security);
   // The simulated rig stands at the estimator's site; its tables turn by the laws the motor drives.
   c.sim.options.table_a = c.tables.a;
@@ -333,8 +359,10 @@ DaemonConfig embedded_daemon_config() {
 }
 
 std::vector<std::string> describe(const DaemonConfig& c) {
-  const char* sensors = c.sensors == SensorBackendKind::kReplay ? "replay" : "sim";
-  const char* motor = c.motor == MotorBackendKind::kNone ? "none" : "sim";
+  static constexpr std::array<const char*, 4> kSensors = {"sim", "replay", "hardware", "emulated"};
+  static constexpr std::array<const char*, 4> kMotor = {"sim", "none", "hardware", "emulated"};
+  const char* sensors = kSensors.at(static_cast<std::size_t>(c.sensors));
+  const char* motor = kMotor.at(static_cast<std::size_t>(c.motor));
   const auto& s = c.sim.options;
   const auto& t = c.dds.transport;
   std::string peers;
@@ -347,7 +375,13 @@ std::vector<std::string> describe(const DaemonConfig& c) {
       fmt::format("tables.a = {}", config::describe(c.tables.a)),
       fmt::format("tables.b = {}", config::describe(c.tables.b)),
   };
-  if (c.sensors == SensorBackendKind::kSim) {
+  if (c.sensors == SensorBackendKind::kHardware || c.sensors == SensorBackendKind::kEmulated) {
+    for (const auto& line : describe(c.rig)) out.push_back(line);
+  }
+  if (c.sensors == SensorBackendKind::kEmulated) {
+    for (const auto& line : describe(c.emulated)) out.push_back(line);
+  }
+  if (c.sensors == SensorBackendKind::kSim || c.sensors == SensorBackendKind::kEmulated) {
     out.push_back(fmt::format("sim.time_scale = {:.4g} ({})", c.sim.time_scale,
                               c.sim.time_scale == 0.0 ? "virtual clock, as fast as possible" : "x real time"));
     out.push_back(fmt::format("sim.duration_s = {:.6g} s", s.duration));
@@ -368,7 +402,7 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("sim.gnss_outlier_probability = {:.4g}", g.outlier_probability));
     for (const auto& [from, to] : g.outages)
       out.push_back(fmt::format("sim.gnss_outages_s: no fix from {:.6g} s to {:.6g} s", from, to));
-  } else {
+  } else if (c.sensors == SensorBackendKind::kReplay) {
     out.push_back(fmt::format("replay.file = {}", c.replay.file));
     out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));
   }

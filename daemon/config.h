@@ -14,6 +14,7 @@
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/gnss_intake.h"
+#include "daemon/rig_config.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
@@ -22,8 +23,10 @@ namespace twinspin::daemon {
 
 using config::ConfigError;
 
-enum class SensorBackendKind { kSim, kReplay, kHardware };
-enum class MotorBackendKind { kSim, kNone, kHardware };
+/// kHardware: the rig's drivers; kEmulated: the same drivers over the emulated rig
+/// (daemon/rig_backend.h), driven by the simulator's motion (sim:).
+enum class SensorBackendKind { kSim, kReplay, kHardware, kEmulated };
+enum class MotorBackendKind { kSim, kNone, kHardware, kEmulated };
 
 /// A window in which the simulator reports one IMU as missing (degraded-mode tests).
 struct ImuDropout {
@@ -95,6 +98,8 @@ struct DaemonConfig {
   config::TableLaws tables;  // tables.a, tables.b: the laws the motor drives and the simulator turns by
   SimConfig sim;
   ReplayConfig replay;
+  RigConfig rig;            // rig: (hardware and emulated backends)
+  EmulatedConfig emulated;  // emulated:
   EstimatorOptions estimator;
   PublishConfig publish;
   DdsConfig dds;

@@ -199,22 +199,26 @@ void FusionThread::publish_health() {
   h.stamp_ns = now;
   h.seq = seq_health_++;
   const SensorCounters sc = deps_.sensors.counters();
-  auto imu = [&](twinspin_bus_ImuHealth& out, char which, std::uint64_t overflows, std::uint64_t bus_errors) {
+  auto imu = [&](twinspin_bus_ImuHealth& out, char which, std::uint64_t overflows, std::uint64_t bus_errors,
+                 std::uint64_t lost_events) {
     const ImuView v = core_.imu(which);
     out.state = v.state;
     out.samples = v.samples;
     out.invalid = v.invalid;
     out.fifo_overflows = overflows;
     out.bus_errors = bus_errors;
+    out.lost_events = lost_events;
   };
-  imu(h.imu_a, 'a', sc.fifo_overflows_a, sc.bus_errors_a);
-  imu(h.imu_b, 'b', sc.fifo_overflows_b, sc.bus_errors_b);
+  imu(h.imu_a, 'a', sc.fifo_overflows_a, sc.bus_errors_a, sc.lost_events_a);
+  imu(h.imu_b, 'b', sc.fifo_overflows_b, sc.bus_errors_b, sc.lost_events_b);
   const bool have = core_.samples() > 0;
   h.encoder_a = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
                  sc.lost_counts_a};
   h.encoder_b = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
                  sc.lost_counts_b};
   h.motor = deps_.motor.health();
+  h.backend = deps_.sensors.kind();
+  h.realtime = deps_.sensors.realtime();
   h.sample_queue.fill = static_cast<std::uint32_t>(deps_.queue.size());
   h.sample_queue.capacity = static_cast<std::uint32_t>(deps_.queue.capacity());
   h.sample_queue.drops = deps_.queue.drops();

@@ -57,6 +57,13 @@ twinspin_bus_MotorHealth MotorThread::health() const {
                                  : std::uint8_t{twinspin_bus_DEVICE_STOPPED};
   h.faults = backend_.faults();
   h.failure = failed ? twinspin_bus_MOTOR_DRIVER_FAILED : twinspin_bus_MOTOR_NO_FAILURE;
+  const MotorCounters c = backend_.counters();
+  h.stalls = c.stalls;
+  h.missed_steps = c.missed_steps;
+  if (!failed && c.stalled) {  // a table stopped by a stall (the backend starts it again)
+    h.state = twinspin_bus_DEVICE_DEGRADED;
+    h.failure = twinspin_bus_MOTOR_STALLED;
+  }
   return h;
 }
 

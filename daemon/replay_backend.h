@@ -4,6 +4,7 @@
 #include "daemon/backends.h"
 #include "daemon/config.h"
 #include "daemon/pacer.h"
+#include "twinspin.h"  // BACKEND_*
 #include "sensors/csv/samples_csv.h"
 
 namespace twinspin::daemon {
@@ -15,6 +16,7 @@ class ReplaySensors final : public SensorBackend {
   [[nodiscard]] bool virtual_clock() const override { return pacer_.virtual_clock(); }
   [[nodiscard]] SensorCounters counters() const override { return {}; }
   [[nodiscard]] std::string describe() const override;
+  [[nodiscard]] std::uint8_t kind() const override { return twinspin_bus_BACKEND_REPLAY; }
 
  private:
   ReplayConfig config_;

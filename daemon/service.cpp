@@ -18,6 +18,7 @@
 #include "daemon/logging.h"
 #include "daemon/motor_thread.h"
 #include "daemon/notify.h"
+#include "daemon/open_rig.h"
 #include "daemon/replay_backend.h"
 #include "daemon/sensor_thread.h"
 #include "daemon/sim_backend.h"
@@ -56,8 +57,18 @@ struct Backends {
   std::unique_ptr<MotorBackend> motor;
 };
 
-Backends make_backends(const DaemonConfig& c) {
+Backends make_backends(const DaemonConfig& c, Logging& logging) {
   Backends b;
+  if (c.sensors == SensorBackendKind::kHardware || c.sensors == SensorBackendKind::kEmulated) {
+    const std::shared_ptr<RigHardware> hw = open_rig(c, logging.get("rig"));
+    b.sensors = std::make_unique<RigSensors>(hw);
+    if (c.motor == MotorBackendKind::kNone) {
+      b.motor = std::make_unique<NoMotor>();
+    } else {
+      b.motor = std::make_unique<RigMotor>(hw);
+    }
+    return b;
+  }
   std::shared_ptr<SimRig> rig;
   if (c.sensors == SensorBackendKind::kSim) {
     rig = std::make_shared<SimRig>(c.sim);
@@ -144,7 +155,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     std::unique_ptr<StateSaver> saver;
     if (!state_file.empty()) saver = std::make_unique<StateSaver>(state_file, rig_id(config), state_log);
 
-    Backends backends = make_backends(config);
+    Backends backends = make_backends(config, logging);
     log->info("sensors: {}; motors: {}", backends.sensors->describe(), backends.motor->describe());
     SampleQueue queue(config.sample_queue);
     Wakeup wakeup;

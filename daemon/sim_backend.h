@@ -12,6 +12,7 @@
 #include "daemon/backends.h"
 #include "daemon/config.h"
 #include "daemon/pacer.h"
+#include "twinspin.h"  // BACKEND_*
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/rig_simulator.h"
 
@@ -46,6 +47,7 @@ class SimSensors final : public SensorBackend {
   [[nodiscard]] bool virtual_clock() const override { return pacer_.virtual_clock(); }
   [[nodiscard]] SensorCounters counters() const override { return {}; }
   [[nodiscard]] std::string describe() const override;
+  [[nodiscard]] std::uint8_t kind() const override { return twinspin_bus_BACKEND_SIMULATOR; }
 
  private:
   std::shared_ptr<SimRig> rig_;

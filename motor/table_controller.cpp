@@ -80,6 +80,13 @@ void TableController::begin_law(const EncoderReading& r) {
   stall_since_ = -1.0;
 }
 
+void TableController::set_law(const ModulationLaw& law, const EncoderReading& r) {
+  opt_.law = law;
+  const Reference ref = status_.reference;
+  profile_ = TableProfile(law, opt_.limits);
+  if (status_.state == TableState::kRunning) profile_.reset(r.t, ref.angle, ref.rate);
+}
+
 void TableController::stop() {
   gen_.set_rate(0.0);
   gen_.enable(false);

@@ -77,6 +77,10 @@ class TableController {
   void stop();
   /// One control step at r.t.
   void update(const EncoderReading& r);
+  /// A new law from r.t on (a calibration run's constant rate, the modulation again): the
+  /// reference continues from where it is within the profile's limits. While homing or
+  /// stopped it is the law the next start runs.
+  void set_law(const ModulationLaw& law, const EncoderReading& r);
 
   [[nodiscard]] const TableStatus& status() const { return status_; }
   [[nodiscard]] const TableControllerOptions& options() const { return opt_; }

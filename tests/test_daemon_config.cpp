@@ -35,16 +35,17 @@ TEST(DaemonConfig, ShippedFilesLoad) {
   EXPECT_DOUBLE_EQ(embedded.publish.attitude_hz, 100.0);
   const DaemonConfig sim = load_daemon_config(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
   EXPECT_EQ(describe(sim).size(), describe(embedded).size());
-  // The hardware file is refused for one reason only: the drivers are not there yet.
-  try {
-    load_daemon_config(fmt::format("{}/config/twinspin.yaml", TWINSPIN_SOURCE_DIR));
-    ADD_FAILURE() << "config/twinspin.yaml loaded, but the hardware backend does not exist yet";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("twinspin.yaml:6: key 'sensors.backend': the hardware backend is not built yet"),
-        std::string::npos)
-        << e.what();
-  }
+  // The rig's file loads on any machine (its hardware file is read and checked; the
+  // devices are opened at start-up), and so does the emulated rig's
+  const DaemonConfig rig = load_daemon_config(fmt::format("{}/config/twinspin.yaml", TWINSPIN_SOURCE_DIR));
+  EXPECT_EQ(rig.sensors, SensorBackendKind::kHardware);
+  EXPECT_EQ(rig.motor, MotorBackendKind::kHardware);
+  EXPECT_EQ(rig.rig.hardware_file, fmt::format("{}/config/hardware.yaml", TWINSPIN_SOURCE_DIR));
+  EXPECT_EQ(rig.rig.hardware.imu_b.driver.address, 0x69);
+  const DaemonConfig emulated = load_daemon_config(fmt::format("{}/config/emulated-rig.yaml", TWINSPIN_SOURCE_DIR));
+  EXPECT_EQ(emulated.sensors, SensorBackendKind::kEmulated);
+  EXPECT_EQ(emulated.motor, MotorBackendKind::kEmulated);
+  EXPECT_TRUE(emulated.emulated.faults.empty());
 }
 
 TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
@@ -55,7 +56,18 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
             "x.yaml:3: key 'estimator.filter.theta_dps2_rthz': -1 is out of range [0, 1]");
   EXPECT_EQ(error_of("dds:\n  shared_memory: maybe\n"),
             "x.yaml:2: key 'dds.shared_memory': 'maybe' is not one of: auto, on, off");
-  EXPECT_NE(error_of("sensors:\n  backend: hardware\n").find("not built yet (issue 6)"), std::string::npos);
+  EXPECT_NE(error_of("motor:\n  backend: hardware\n").find("motor.backend': hardware needs sensors.backend: hardware"),
+            std::string::npos);
+  EXPECT_NE(error_of("sensors:\n  backend: emulated\nmotor:\n  backend: sim\n").find("use hardware, emulated or none"),
+            std::string::npos);
+  // (x.yaml is in the current directory, which has no hardware.yaml)
+  EXPECT_NE(error_of("sensors:\n  backend: hardware\nmotor:\n  backend: none\nrig:\n  hardware: nowhere.yaml\n")
+                .find("key 'rig.hardware'"),
+            std::string::npos);
+  EXPECT_NE(error_of("sensors:\n  backend: emulated\nmotor:\n  backend: emulated\nemulated:\n  faults: [{name: "
+                     "imu_c_nack, from_s: 1, to_s: 2}]\n")
+                .find("emulated.faults[0].name"),
+            std::string::npos);
   EXPECT_NE(error_of("dds:\n  domain_id: 3\n  command_domain_id: 3\n").find("dds.command_domain_id"),
             std::string::npos);
   EXPECT_NE(error_of("estimator:\n  site:\n    latitude_deg: 89.5\n").find("x.yaml:1: key 'sim': lat"),
@@ -186,6 +198,11 @@ TEST_F(DaemonConfigTool, BadConfigRefusesToStartWithTheMessage) {
   std::filesystem::copy_file(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR), good);
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));
   EXPECT_EQ(WEXITSTATUS(check(good)), 0) << twinspin::testing::slurp(path("check.err"));
+  // so is the rig's config/twinspin.yaml next to its hardware.yaml, on a machine without
+  // the rig's devices (the check reads the files; opening the devices is the start's job)
+  for (const char* f : {"twinspin.yaml", "hardware.yaml"})
+    std::filesystem::copy_file(fmt::format("{}/config/{}", TWINSPIN_SOURCE_DIR, f), path(f));
+  EXPECT_EQ(WEXITSTATUS(check(path("twinspin.yaml"))), 0) << twinspin::testing::slurp(path("check.err"));
   // a missing key file: --check-config and the start refuse it, naming the key and the file
   std::filesystem::remove(path("dds-certs/twinspind_key.pem"));
   EXPECT_EQ(WEXITSTATUS(check(good)), 2);

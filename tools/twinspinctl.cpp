@@ -91,6 +91,19 @@ std::string health_text(const twinspin_bus_Health& h) {
       h.commands_refused, h.commands_rate_limited, h.commands_repeated, h.uptime_s);
 }
 
+std::string backend_text(const twinspin_bus_Health& h) {
+  const auto imu = [](const twinspin_bus_ImuHealth& i) {
+    return fmt::format("{} FIFO overflows, {} bus errors, lost {} times", i.fifo_overflows, i.bus_errors,
+                       i.lost_events);
+  };
+  return fmt::format(
+      "{} (real-time scheduling {})  imu_a {}  imu_b {}  encoder counts lost A {} B {}  tables {} ({}, {} stalls, "
+      "{} missed steps)",
+      bus::backend_text(h.backend), bus::realtime_text(h.realtime), imu(h.imu_a), imu(h.imu_b),
+      h.encoder_a.lost_counts, h.encoder_b.lost_counts, bus::device_text(h.motor.state),
+      bus::motor_failure_text(h.motor.failure), h.motor.stalls, h.motor.missed_steps);
+}
+
 std::string alignment_text(const twinspin_bus_AlignmentHealth& a) {
   const char* still = !a.still_known ? "stillness unknown" : a.still ? "still" : "moving";
   if (!a.aligning) return fmt::format("not aligning; vehicle {} (body rate {:.3f} deg/s RMS)", still, deg(a.rate_rms));
@@ -279,6 +292,7 @@ void print_view(const Latest& l) {
   if (l.attitude) std::printf("attitude   %s\n", attitude_text(*l.attitude).c_str());
   if (l.estimates) std::printf("estimates  %s\n", estimates_text(*l.estimates).c_str());
   if (l.health) {
+    std::printf("backend    %s\n", backend_text(*l.health).c_str());
     std::printf("health     %s\n", health_text(*l.health).c_str());
     std::printf("alignment  %s\n", alignment_text(l.health->alignment).c_str());
     std::printf("calibrate  %s\n", calibration_text(l.health->calibration).c_str());

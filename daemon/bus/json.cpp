@@ -28,8 +28,9 @@ std::string header(const char* type, double t, long long stamp_ns, unsigned long
 }
 
 std::string imu(const twinspin_bus_ImuHealth& h) {
-  return fmt::format(R"({{"state": "{}", "samples": {}, "invalid": {}, "fifo_overflows": {}, "bus_errors": {}}})",
-                     device_text(h.state), h.samples, h.invalid, h.fifo_overflows, h.bus_errors);
+  return fmt::format(
+      R"({{"state": "{}", "samples": {}, "invalid": {}, "fifo_overflows": {}, "bus_errors": {}, "lost_events": {}}})",
+      device_text(h.state), h.samples, h.invalid, h.fifo_overflows, h.bus_errors, h.lost_events);
 }
 
 std::string encoder(const twinspin_bus_EncoderHealth& h) {
@@ -102,17 +103,18 @@ std::string to_json(const twinspin_bus_Health& m) {
   return header("health", m.t, m.stamp_ns, m.seq) +
          fmt::format(
              R"(, "mode": "{}", "imu_a": {}, "imu_b": {}, "encoder_a": {}, "encoder_b": {}, )"
-             R"("motor": {{"state": "{}", "faults": {}, "failure": "{}"}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
+             R"("motor": {{"state": "{}", "faults": {}, "failure": "{}", "stalls": {}, "missed_steps": {}}}, "sample_queue": {{"fill": {}, "capacity": {}, )"
              R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
              R"("write_errors": {}, "gnss_fixes": {}, "commands": {}, "commands_refused": {}, "commands_repeated": {}, )"
              R"("commands_rate_limited": {}, "alignment": {}, "calibration": {}, )"
-             R"("state": {}, "gnss": {}}})",
+             R"("state": {}, "gnss": {}, "backend": "{}", "realtime": "{}"}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
-             device_text(m.motor.state), m.motor.faults, motor_failure_text(m.motor.failure), m.sample_queue.fill,
+             device_text(m.motor.state), m.motor.faults, motor_failure_text(m.motor.failure), m.motor.stalls,
+             m.motor.missed_steps, m.sample_queue.fill,
              m.sample_queue.capacity, m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis),
              num(m.uptime_s), num(m.cpu_load), m.write_errors, m.gnss_fixes, m.commands, m.commands_refused,
              m.commands_repeated, m.commands_rate_limited, alignment(m.alignment), calibration(m.calibration),
-             state(m.state), gnss(m.gnss));
+             state(m.state), gnss(m.gnss), backend_text(m.backend), realtime_text(m.realtime));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

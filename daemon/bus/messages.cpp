@@ -44,6 +44,28 @@ std::string_view motor_failure_text(std::uint8_t f) {
   switch (f) {
     case twinspin_bus_MOTOR_NO_FAILURE: return "none";
     case twinspin_bus_MOTOR_DRIVER_FAILED: return "driver failed";
+    case twinspin_bus_MOTOR_STALLED: return "stalled";
+    default: return "unknown";
+  }
+}
+
+std::string_view backend_text(std::uint8_t b) {
+  switch (b) {
+    case twinspin_bus_BACKEND_SIMULATOR: return "simulator";
+    case twinspin_bus_BACKEND_REPLAY: return "replay";
+    case twinspin_bus_BACKEND_RIG: return "rig";
+    case twinspin_bus_BACKEND_EMULATED_RIG: return "emulated rig";
+    default: return "unknown";
+  }
+}
+
+std::string_view realtime_text(std::uint8_t r) {
+  switch (r) {
+    case twinspin_bus_REALTIME_NOT_REQUESTED: return "not requested";
+    case twinspin_bus_REALTIME_ON: return "on";
+    case twinspin_bus_REALTIME_SCHED_REFUSED: return "SCHED_FIFO refused";
+    case twinspin_bus_REALTIME_MLOCK_REFUSED: return "mlockall refused";
+    case twinspin_bus_REALTIME_REFUSED: return "refused";
     default: return "unknown";
   }
 }

@@ -42,6 +42,10 @@ std::string_view mode_text(std::uint8_t m);
 std::string_view device_text(std::uint8_t s);
 /// MotorHealth.failure as text.
 std::string_view motor_failure_text(std::uint8_t f);
+/// Health.backend: "simulator", "replay", "rig", "emulated rig".
+std::string_view backend_text(std::uint8_t b);
+/// Health.realtime: "not requested", "on", "SCHED_FIFO refused", "mlockall refused", "refused".
+std::string_view realtime_text(std::uint8_t r);
 std::string_view bank_text(std::uint8_t s);
 std::string_view alignment_wait_text(std::uint8_t w);  // ALIGN_*
 std::string_view calibration_text(std::uint8_t s);     // CALIBRATION_IDLE .. _FAILED

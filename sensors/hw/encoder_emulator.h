@@ -50,6 +50,8 @@ class EncoderEmulator final : public EdgeEventSource {
   std::size_t read(std::span<EdgeEvent> out, std::chrono::nanoseconds timeout) override;
   /// The true levels at the last fed time.
   LineLevels levels() override;
+  /// From now on, each edge is lost with this probability (missed IRQs).
+  void set_drop_probability(double p) { opt_.drop_probability = p; }
 
   [[nodiscard]] const EncoderEmulatorStats& stats() const { return stats_; }
   /// The true count at the last fed time (cell of the angle).

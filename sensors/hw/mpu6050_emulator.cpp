@@ -120,9 +120,9 @@ I2cResult Mpu6050Emulator::read(std::uint8_t reg, std::span<std::uint8_t> out) {
       continue;
     }
     if (r == kFifoCountH) {
-      b = static_cast<std::uint8_t>(fifo_count_ >> 8);
+      b = fifo_count_stuck_ ? 0 : static_cast<std::uint8_t>(fifo_count_ >> 8);
     } else if (r == kFifoCountL) {
-      b = static_cast<std::uint8_t>(fifo_count_ & 0xFF);
+      b = fifo_count_stuck_ ? 0 : static_cast<std::uint8_t>(fifo_count_ & 0xFF);
     } else {
       b = regs_[r & 0x7F];
       if (r == kIntStatus) regs_[kIntStatus] = 0;  // cleared on read

@@ -43,6 +43,19 @@ void SampleAligner::push_a(const ImuSample& s) {
   enqueue_a(s);
 }
 
+void SampleAligner::fill_missing_a(double t_now, double period) {
+  if (last_a_t_ < -1e299 || !(period > 0.0)) return;
+  ImuSample fill;
+  fill.dt = period;
+  fill.gyro.setConstant(kNaN);
+  fill.acc.setConstant(kNaN);
+  fill.temp_c = kNaN;
+  while (last_a_t_ + period + opt_.late_after_s < t_now && a_size_ < kQueue) {
+    fill.t = last_a_t_ + period;
+    enqueue_a(fill);
+  }
+}
+
 void SampleAligner::push_b(const ImuSample& s) {
   if (!(s.t > last_b_t_) || !(s.dt > 0.0)) {
     ++stats_.dropped_b;

@@ -51,6 +51,10 @@ class SampleAligner {
 
   void push_a(const ImuSample& s);
   void push_b(const ImuSample& s);
+  /// A silent (lost, not answering): while its newest instant is more than late_after_s
+  /// before t_now, rows go on at `period`, marked missing as in a gap, so the output keeps
+  /// its rate; A's next sample continues after them.
+  void fill_missing_a(double t_now, double period);
   /// Writes the rows that are ready at host time t_now (oldest first); returns how many.
   std::size_t pop(double t_now, std::span<SyncedSample> out);
 

@@ -68,14 +68,15 @@ class DaemonTest : public ToolTest {
     }
   }
 
-  /// config/sim.yaml with this test's domain ids and prefix, then `edits` applied: each
-  /// pair replaces the first match of a regex (the key and the rest of its line).
+  /// config/sim.yaml (or another file of config/: `source`) with this test's domain ids and
+  /// prefix, then `edits` applied: each pair replaces the first match of a regex (the key
+  /// and the rest of its line).
   std::string write_config(const std::vector<std::pair<std::string, std::string>>& edits,
-                           const std::string& name = "daemon.yaml") {
-    std::string text = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+                           const std::string& name = "daemon.yaml", const std::string& source = "sim.yaml") {
+    std::string text = slurp(fmt::format("{}/config/{}", TWINSPIN_SOURCE_DIR, source));
     auto set = [&](const std::string& pattern, const std::string& replacement) {
       const std::regex re(pattern);
-      EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in config/sim.yaml";
+      EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in config/" << source;
       text = std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
     };
     set(R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_));
