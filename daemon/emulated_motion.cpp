@@ -32,9 +32,13 @@ hw::ImuTruth SimulatedMotion::imu(int imu, double t0, double t1, const hw::Table
   out.acc.setZero();
   out.temp_c = 30.0;
   const double a = std::max(t0, 0.0), b = std::max(t1, a + 1e-9);
+  // The table's part of the reading is linear in its rate: its mean over the interval is
+  // exactly the angle's change over it (a stepper's table vibrates at tens of Hz, which
+  // point rates would alias).
+  const double phi_dot = (table.angle(b) - table.angle(a)) / (b - a);
   sim::gauss3_integrate(a, b, 1, [&](double t, double w) {
     const sim::BodyKinematics kin = sim::body_kinematics(profile_->at(t), p);
-    const double phi = table.angle(t), phi_dot = table.rate(t);
+    const double phi = table.angle(t);
     if (imu == 0) {
       out.gyro += w * gyro_a_reading(kin.omega_ib_b, phi, phi_dot, m_a_, eps_a_);
       out.acc += w * accel_a_reading(kin.f_ib_b, phi, acc_bias_a_);

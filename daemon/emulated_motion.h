@@ -1,6 +1,6 @@
 // What the emulated rig's IMUs feel: the rig simulator's body motion (sensors/sim, the
 // sim: section's scenario) and its IMU errors (Table 1, sim.errors), with the emulated
-// tables' true angles and rates in place of the law's — eq. (1) of MODEL.md through
+// tables' true angles (and their mean rates over each sample) in place of the law's — eq. (1) of MODEL.md through
 // fusion/truth_model.h. The MPU6050 emulator adds its quantisation; the random parts of
 // the simulator's errors (white noise, the bias walk) are left out. The base stays at its
 // start position (the transport rate of a moving vehicle, < 1 deg/h at 30 km/h, is left out).

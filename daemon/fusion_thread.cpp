@@ -50,7 +50,7 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
     : deps_(deps),
       outputs_(deps.data, deps.log),
       core_(deps.estimator, deps.config.publish, mode_options(deps.config), calibration_options(deps.config), outputs_,
-            deps.config.motor == MotorBackendKind::kNone || deps.config.sensors != SensorBackendKind::kSim
+            deps.config.motor == MotorBackendKind::kNone || deps.config.sensors == SensorBackendKind::kReplay
                 ? nullptr
                 : static_cast<TableLaws*>(&deps.motor)),
       command_reader_(deps.commands.participant(), deps.commands.command(), bus::kCommandQos),

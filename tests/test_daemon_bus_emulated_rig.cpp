@@ -133,9 +133,12 @@ TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinish
 
 TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEachRecovers) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
-  // GIVEN 130 s of the paper scenario with a fault schedule on the run's time
+  // GIVEN 130 s of the paper scenario with a fault schedule on the run's time, at 4x real
+  // time (Health comes at 10 Hz of the wall clock: 2.5 per second of the run, or more
+  // when a busy machine holds the daemon back)
   const std::string config = emulated_config(
-      {{R"(duration_s: \d+)", "duration_s: 130"},
+      {{R"(time_scale: 0)", "time_scale: 4"},
+       {R"(duration_s: \d+)", "duration_s: 130"},
        {R"(still_s: \d+)", "still_s: 30"},
        {R"(health_hz: \d+)", "health_hz: 10"},
        {R"(attitude_hz: \d+)", "attitude_hz: 20"},

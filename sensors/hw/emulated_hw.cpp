@@ -26,31 +26,23 @@ class LevelBench final : public EmulatedMotion {
 
 }  // namespace
 
-void TableTrack::record(double t, double angle, double rate) {
-  points_[head_] = {t, angle, rate};
+void TableTrack::record(double t, double angle) {
+  points_[head_] = {t, angle};
   head_ = (head_ + 1) % kSize;
   if (size_ < kSize) ++size_;
 }
 
-template <class F>
-double TableTrack::interpolate(double t, F value) const {
+double TableTrack::angle(double t) const {
   if (size_ == 0) return 0.0;
-  if (t <= at(0).t) return value(at(0));
-  if (t >= at(size_ - 1).t) return value(at(size_ - 1));
+  if (t <= at(0).t) return at(0).angle;
+  if (t >= at(size_ - 1).t) return at(size_ - 1).angle;
   std::size_t lo = 0, hi = size_ - 1;
   while (hi - lo > 1) {
     const std::size_t mid = (lo + hi) / 2;
     (at(mid).t <= t ? lo : hi) = mid;
   }
   const double w = (t - at(lo).t) / (at(hi).t - at(lo).t);
-  return (1.0 - w) * value(at(lo)) + w * value(at(hi));
-}
-
-double TableTrack::angle(double t) const {
-  return interpolate(t, [](const Point& p) { return p.angle; });
-}
-double TableTrack::rate(double t) const {
-  return interpolate(t, [](const Point& p) { return p.rate; });
+  return (1.0 - w) * at(lo).angle + w * at(hi).angle;
 }
 
 const std::set<std::string>& scheduled_faults() {
@@ -78,7 +70,7 @@ EmulatedHw::EmulatedHw(const HardwareConfig& c, EmulatedHwOptions options) : opt
     tables_[i] = std::make_unique<motor::SimulatedTable>(so, clock_.now());
     if (has("table_" + side + "_jammed")) tables_[i]->set_jammed(true);
     if (has("table_" + side + "_overload")) tables_[i]->set_load_torque(0.6);
-    tracks_[i].record(run_time(), table_angle(i), 0.0);
+    tracks_[i].record(run_time(), table_angle(i));
 
     hw::Mpu6050EmulatorOptions eo;
     eo.clock_scale = i == 0 ? 1.012 : 0.987;  // chips a percent or so off nominal
@@ -121,8 +113,7 @@ void EmulatedHw::wait(double dt) {
     // Tables first: the IMUs' truth over the interval just passed reads their track.
     for (int i = 0; i < 2; ++i) {
       tables_[i]->advance_to(clock_.now());
-      const double sign = reverse_[i] ? -1.0 : 1.0;
-      tracks_[i].record(run_time(), table_angle(i), sign * tables_[i]->angular_rate());
+      tracks_[i].record(run_time(), table_angle(i));
       encoders_[i]->feed(clock_.now(), table_angle(i));
     }
     for (auto& imu : imus_) imu->catch_up();
@@ -135,7 +126,7 @@ void EmulatedHw::set_fault(const std::string& name, bool on) {
   if (name.starts_with("imu_") && name.ends_with("_nack")) {
     imus_[i]->set_absent(on);
   } else if (name.starts_with("imu_")) {
-    imus_[i]->set_fifo_count_stuck(on);
+    if (on) imus_[i]->overflow_fifo();
   } else if (name.starts_with("table_")) {
     tables_[i]->set_jammed(on);
   } else {

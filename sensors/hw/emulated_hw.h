@@ -19,22 +19,19 @@
 
 namespace twinspin::hw {
 
-/// A table's recent true angle and rate, for the IMU's truth over a sample interval.
+/// A table's recent true angle, for the IMU's truth over a sample interval.
 class TableTrack {
  public:
   static constexpr std::size_t kSize = 1024;  // 0.2 s at the emulation's 0.2 ms step
-  void record(double t, double angle, double rate);
+  void record(double t, double angle);
   /// Linear between the recorded instants; the oldest or newest value outside them.
   [[nodiscard]] double angle(double t) const;
-  [[nodiscard]] double rate(double t) const;
 
  private:
   struct Point {
-    double t, angle, rate;
+    double t, angle;
   };
   [[nodiscard]] const Point& at(std::size_t i) const { return points_[(head_ + kSize - size_ + i) % kSize]; }
-  template <class F>
-  [[nodiscard]] double interpolate(double t, F value) const;
   std::array<Point, kSize> points_{};
   std::size_t head_ = 0, size_ = 0;
 };
@@ -55,7 +52,7 @@ struct EmulatedHwOptions {
 };
 
 /// Faults that can be switched while the emulation runs: imu_{a,b}_nack (the chip stops
-/// acknowledging), imu_{a,b}_fifo_overflow (its FIFO count reads 0: the FIFO overflows),
+/// acknowledging), imu_{a,b}_fifo_overflow (its FIFO overflows as the fault starts),
 /// table_{a,b}_jammed, encoder_{a,b}_drops (1 % of the edges lost).
 const std::set<std::string>& scheduled_faults();
 

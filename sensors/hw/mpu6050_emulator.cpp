@@ -69,6 +69,12 @@ void Mpu6050Emulator::fifo_push(std::uint8_t b) {
   ++fifo_count_;
 }
 
+void Mpu6050Emulator::overflow_fifo() {
+  catch_up();
+  const std::uint8_t last = fifo_count_ > 0 ? fifo_[(fifo_head_ + fifo_count_ - 1) % kFifoSize] : 0;
+  for (std::size_t i = 0; i <= kFifoSize; ++i) fifo_push(last);
+}
+
 void Mpu6050Emulator::generate_sample(double t) {
   const double period = sample_period();
   const int dlpf = regs_[kConfig] & 0x07;
@@ -120,9 +126,9 @@ I2cResult Mpu6050Emulator::read(std::uint8_t reg, std::span<std::uint8_t> out) {
       continue;
     }
     if (r == kFifoCountH) {
-      b = fifo_count_stuck_ ? 0 : static_cast<std::uint8_t>(fifo_count_ >> 8);
+      b = static_cast<std::uint8_t>(fifo_count_ >> 8);
     } else if (r == kFifoCountL) {
-      b = fifo_count_stuck_ ? 0 : static_cast<std::uint8_t>(fifo_count_ & 0xFF);
+      b = static_cast<std::uint8_t>(fifo_count_ & 0xFF);
     } else {
       b = regs_[r & 0x7F];
       if (r == kIntStatus) regs_[kIntStatus] = 0;  // cleared on read

@@ -62,9 +62,9 @@ class Mpu6050Emulator {
   void corrupt_register(std::uint8_t reg, std::uint8_t value) { regs_[reg] = value; }
   /// A silent power-on reset (brown-out): registers to their defaults, FIFO cleared.
   void power_cycle();
-  /// FIFO_COUNT reads 0 while set (the host sees no data, as with missed interrupts or a
-  /// starved reader) while samples keep filling the FIFO: it overflows.
-  void set_fifo_count_stuck(bool stuck) { fifo_count_stuck_ = stuck; }
+  /// The FIFO as a reader that came too late finds it: filled past its size with copies of
+  /// the newest bytes (the oldest lost, INT_STATUS overflow set).
+  void overflow_fifo();
 
   // ---- inspection ----------------------------------------------------------------------
   [[nodiscard]] std::uint8_t reg(std::uint8_t r) const { return regs_[r]; }
@@ -104,7 +104,6 @@ class Mpu6050Emulator {
   std::uint64_t fifo_bytes_lost_ = 0;
   std::array<double, 4096> sample_times_{};
   bool absent_ = false;
-  bool fifo_count_stuck_ = false;
   int fail_next_ = 0;
   I2cStatus fail_status_ = I2cStatus::kNack;
 };
