@@ -198,7 +198,8 @@ void check_rig_backends(DaemonConfig& c, const std::string& file, const YAML::No
   needs(MotorBackendKind::kHardware, SensorBackendKind::kHardware, "hardware");
   needs(MotorBackendKind::kEmulated, SensorBackendKind::kEmulated, "emulated");
   if (rig_sensors && c.motor == MotorBackendKind::kSim)
-    fail(file, section(root, "motor"), "motor.backend", "sim drives the simulator's tables: use hardware, emulated or none");
+    fail(file, section(root, "motor"), "motor.backend",
+         "sim drives the simulator's tables: use hardware, emulated or none");
   if (!rig_sensors) return;
   try {
     load_rig_hardware(c.rig, base_dir);
@@ -224,8 +225,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
       {{"sensors",
         [&](auto& n, auto& k) {
           walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
-                               const std::string b =
-                                   choice(file, v, kk, {"sim", "replay", "hardware", "emulated"});
+                               const std::string b = choice(file, v, kk, {"sim", "replay", "hardware", "emulated"});
                                c.sensors = b == "replay"     ? SensorBackendKind::kReplay
                                            : b == "hardware" ? SensorBackendKind::kHardware
                                            : b == "emulated" ? SensorBackendKind::kEmulated

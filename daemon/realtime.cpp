@@ -1,13 +1,12 @@
 #include "daemon/realtime.h"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-
 #include <cerrno>
 #include <cstring>
 
 #include <fmt/format.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include "twinspin.h"
 
@@ -21,14 +20,16 @@ RealtimeResult make_realtime(int priority) {
   const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
   r.sched_fifo = e == 0;
   const std::string sched = r.sched_fifo ? fmt::format("SCHED_FIFO priority {}", priority)
-                                         : fmt::format("SCHED_FIFO priority {} refused ({}): needs LimitRTPRIO or "
-                                                       "CAP_SYS_NICE, and RestrictRealtime off",
-                                                       priority, std::strerror(e));
+                                         : fmt::format(
+                                               "SCHED_FIFO priority {} refused ({}): needs LimitRTPRIO or "
+                                               "CAP_SYS_NICE, and RestrictRealtime off",
+                                               priority, std::strerror(e));
   r.memory_locked = mlockall(MCL_CURRENT | MCL_FUTURE) == 0;
   const std::string lock = r.memory_locked ? std::string("memory locked")
-                                           : fmt::format("mlockall refused ({}): needs LimitMEMLOCK=infinity or "
-                                                         "CAP_IPC_LOCK",
-                                                         std::strerror(errno));
+                                           : fmt::format(
+                                                 "mlockall refused ({}): needs LimitMEMLOCK=infinity or "
+                                                 "CAP_IPC_LOCK",
+                                                 std::strerror(errno));
   r.text = sched + "; " + lock;
   return r;
 }

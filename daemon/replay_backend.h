@@ -4,8 +4,8 @@
 #include "daemon/backends.h"
 #include "daemon/config.h"
 #include "daemon/pacer.h"
-#include "twinspin.h"  // BACKEND_*
 #include "sensors/csv/samples_csv.h"
+#include "twinspin.h"  // BACKEND_*
 
 namespace twinspin::daemon {
 

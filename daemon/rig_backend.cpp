@@ -50,10 +50,10 @@ RigHardware::RigHardware(std::unique_ptr<hw::HwBackend> hw, RigSetup setup, std:
     }
     decoders_[i].start(hw_->encoder(i).levels());
   }
-  tables_[0] = std::make_unique<motor::TableController>(
-      hw_->stepper(0), controller_options(c.table_a, setup_.laws.a, "table_a"), log_);
-  tables_[1] = std::make_unique<motor::TableController>(
-      hw_->stepper(1), controller_options(c.table_b, setup_.laws.b, "table_b"), log_);
+  tables_[0] = std::make_unique<motor::TableController>(hw_->stepper(0),
+                                                        controller_options(c.table_a, setup_.laws.a, "table_a"), log_);
+  tables_[1] = std::make_unique<motor::TableController>(hw_->stepper(1),
+                                                        controller_options(c.table_b, setup_.laws.b, "table_b"), log_);
 }
 
 void RigHardware::request_laws(const motor::ModulationLaw& a, const motor::ModulationLaw& b) {
@@ -182,9 +182,7 @@ void RigHardware::control_table(int i, const motor::EncoderReading& r, bool want
     return;
   }
   switch (c.status().state) {
-    case motor::TableState::kRunning:
-      homed_[i] = true;
-      [[fallthrough]];
+    case motor::TableState::kRunning: homed_[i] = true; [[fallthrough]];
     case motor::TableState::kHoming: c.update(r); break;
     case motor::TableState::kStalled:
       if (!stall_seen_[i]) {
@@ -234,9 +232,7 @@ SensorCounters RigHardware::counters() const {
   return c;
 }
 
-MotorCounters RigHardware::motor_counters() const {
-  return {stalled_.load(), stalls_.load(), missed_steps_.load()};
-}
+MotorCounters RigHardware::motor_counters() const { return {stalled_.load(), stalls_.load(), missed_steps_.load()}; }
 
 std::string RigHardware::fault() const {
   const std::lock_guard lock(fault_mutex_);
@@ -246,9 +242,8 @@ std::string RigHardware::fault() const {
 std::string RigSensors::describe() const {
   const RigSetup& s = rig_->setup();
   const hw::HardwareConfig& c = s.rig.hardware;
-  const std::string where =
-      fmt::format("MPU6050 A 0x{:02x}, B 0x{:02x} on {}, encoders on {}", c.imu_a.driver.address,
-                  c.imu_b.driver.address, rig_->hardware().i2c().name(), c.gpio_chip);
+  const std::string where = fmt::format("MPU6050 A 0x{:02x}, B 0x{:02x} on {}, encoders on {}", c.imu_a.driver.address,
+                                        c.imu_b.driver.address, rig_->hardware().i2c().name(), c.gpio_chip);
   if (!s.emulated) return "rig: " + where;
   return fmt::format("emulated rig: {}, {}", where,
                      s.time_scale == 0.0 ? "virtual clock" : fmt::format("{:.4g}x real time", s.time_scale));

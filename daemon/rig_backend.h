@@ -25,9 +25,9 @@
 
 #include <spdlog/logger.h>
 
+#include "config/table_law.h"
 #include "daemon/backends.h"
 #include "daemon/pacer.h"
-#include "config/table_law.h"
 #include "daemon/realtime.h"
 #include "daemon/rig_config.h"
 #include "motor/table_controller.h"
@@ -41,9 +41,9 @@ namespace twinspin::daemon {
 struct RigSetup {
   RigConfig rig;
   config::TableLaws laws;
-  bool emulated = false;      // Health says "emulated rig"; no real-time scheduling
-  double time_scale = 1.0;    // emulated: paced against CLOCK_MONOTONIC (0: virtual clock)
-  double duration_s = 0.0;    // emulated: the end of the data (0: none)
+  bool emulated = false;                          // Health says "emulated rig"; no real-time scheduling
+  double time_scale = 1.0;                        // emulated: paced against CLOCK_MONOTONIC (0: virtual clock)
+  double duration_s = 0.0;                        // emulated: the end of the data (0: none)
   std::function<void(double run_t)> before_step;  // emulated: the fault schedule
 };
 

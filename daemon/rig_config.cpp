@@ -47,7 +47,8 @@ std::map<std::string, Handler> emulated_keys(const std::string& file, EmulatedCo
                  {"from_s", [&](auto& v, auto& kk) { f.from_s = number(file, v, kk, 0.0, 1e8); }},
                  {"to_s", [&](auto& v, auto& kk) { f.to_s = number(file, v, kk, 0.0, 1e8); }}});
            if (f.name.empty()) fail(file, n[i], key, "a fault needs a name");
-           if (!(f.to_s > f.from_s)) fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", f.to_s, f.from_s));
+           if (!(f.to_s > f.from_s))
+             fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", f.to_s, f.from_s));
            e.faults.push_back(f);
          }
        }},
@@ -56,9 +57,8 @@ std::map<std::string, Handler> emulated_keys(const std::string& file, EmulatedCo
 
 void load_rig_hardware(RigConfig& r, const std::string& base_dir) {
   const std::filesystem::path p(r.hardware_file);
-  r.hardware_file = (p.is_absolute() ? p : std::filesystem::path(base_dir.empty() ? "." : base_dir) / p)
-                        .lexically_normal()
-                        .string();
+  r.hardware_file =
+      (p.is_absolute() ? p : std::filesystem::path(base_dir.empty() ? "." : base_dir) / p).lexically_normal().string();
   r.hardware = config::load_hardware_config(r.hardware_file);
 }
 
@@ -73,8 +73,8 @@ std::vector<std::string> describe(const RigConfig& r) {
 }
 
 std::vector<std::string> describe(const EmulatedConfig& e) {
-  std::vector<std::string> out = {fmt::format("emulated.table_start_deg = [{:.4g}, {:.4g}] deg",
-                                              e.table_start[0] / kDeg, e.table_start[1] / kDeg)};
+  std::vector<std::string> out = {
+      fmt::format("emulated.table_start_deg = [{:.4g}, {:.4g}] deg", e.table_start[0] / kDeg, e.table_start[1] / kDeg)};
   for (const auto& f : e.faults)
     out.push_back(fmt::format("emulated.faults: {} from {:.6g} s to {:.6g} s", f.name, f.from_s, f.to_s));
   return out;

@@ -12,9 +12,9 @@
 #include "daemon/backends.h"
 #include "daemon/config.h"
 #include "daemon/pacer.h"
-#include "twinspin.h"  // BACKEND_*
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/rig_simulator.h"
+#include "twinspin.h"  // BACKEND_*
 
 namespace twinspin::daemon {
 

@@ -100,8 +100,8 @@ TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSi
   for (const auto& line : lines) {
     if (json_text(line, "mode") != "autonomous") continue;
     const Euler e = truth.attitude(json_value(line, "t"));
-    worst_tilt = std::max({worst_tilt, std::abs(json_value(line, "pitch") - e.pitch),
-                           std::abs(json_value(line, "roll") - e.roll)});
+    worst_tilt = std::max(
+        {worst_tilt, std::abs(json_value(line, "pitch") - e.pitch), std::abs(json_value(line, "roll") - e.roll)});
     worst_heading = std::max(worst_heading, std::abs(wrap_pi(json_value(line, "heading") - e.heading)));
     ++checked;
   }
@@ -136,19 +136,19 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
   // GIVEN 130 s of the paper scenario with a fault schedule on the run's time, at 4x real
   // time (Health comes at 10 Hz of the wall clock: 2.5 per second of the run, or more
   // when a busy machine holds the daemon back)
-  const std::string config = emulated_config(
-      {{R"(time_scale: 0)", "time_scale: 4"},
-       {R"(duration_s: \d+)", "duration_s: 130"},
-       {R"(still_s: \d+)", "still_s: 30"},
-       {R"(health_hz: \d+)", "health_hz: 10"},
-       {R"(attitude_hz: \d+)", "attitude_hz: 20"},
-       {R"(samples: true)", "samples: false"},
-       {R"(stall_retry_s: \d+)", "stall_retry_s: 5"},
-       {R"(faults: \[\])", "faults: [{name: imu_a_nack, from_s: 40, to_s: 50}, "
-                           "{name: imu_b_fifo_overflow, from_s: 60, to_s: 62}, "
-                           "{name: table_a_jammed, from_s: 70, to_s: 72}, "
-                           "{name: encoder_b_drops, from_s: 85, to_s: 100}]"},
-       {R"(start_after_readers: \d+)", "start_after_readers: 2"}});
+  const std::string config = emulated_config({{R"(time_scale: 0)", "time_scale: 4"},
+                                              {R"(duration_s: \d+)", "duration_s: 130"},
+                                              {R"(still_s: \d+)", "still_s: 30"},
+                                              {R"(health_hz: \d+)", "health_hz: 10"},
+                                              {R"(attitude_hz: \d+)", "attitude_hz: 20"},
+                                              {R"(samples: true)", "samples: false"},
+                                              {R"(stall_retry_s: \d+)", "stall_retry_s: 5"},
+                                              {R"(faults: \[\])",
+                                               "faults: [{name: imu_a_nack, from_s: 40, to_s: 50}, "
+                                               "{name: imu_b_fifo_overflow, from_s: 60, to_s: 62}, "
+                                               "{name: table_a_jammed, from_s: 70, to_s: 72}, "
+                                               "{name: encoder_b_drops, from_s: 85, to_s: 100}]"},
+                                              {R"(start_after_readers: \d+)", "start_after_readers: 2"}});
   twinspin::testing::Child health = echo(config, "health", "health");
   twinspin::testing::Child attitude = echo(config, "attitude", "attitude");
   // WHEN the daemon runs to the end of its data
@@ -197,8 +197,8 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
       b_ok_after = b_ok_after || json_text(imu_b, "state") == "ok";
     }
     if (t > 70 && t < 77) {
-      motor_stalled = motor_stalled || (json_text(motor, "state") == "degraded" &&
-                                        json_text(motor, "failure") == "stalled");
+      motor_stalled =
+          motor_stalled || (json_text(motor, "state") == "degraded" && json_text(motor, "failure") == "stalled");
     }
     if (t > 80 && t < 85) motor_ok_after = motor_ok_after || json_text(motor, "state") == "ok";
     stalls = std::max(stalls, json_value(motor, "stalls"));

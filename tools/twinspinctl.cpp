@@ -99,9 +99,9 @@ std::string backend_text(const twinspin_bus_Health& h) {
   return fmt::format(
       "{} (real-time scheduling {})  imu_a {}  imu_b {}  encoder counts lost A {} B {}  tables {} ({}, {} stalls, "
       "{} missed steps)",
-      bus::backend_text(h.backend), bus::realtime_text(h.realtime), imu(h.imu_a), imu(h.imu_b),
-      h.encoder_a.lost_counts, h.encoder_b.lost_counts, bus::device_text(h.motor.state),
-      bus::motor_failure_text(h.motor.failure), h.motor.stalls, h.motor.missed_steps);
+      bus::backend_text(h.backend), bus::realtime_text(h.realtime), imu(h.imu_a), imu(h.imu_b), h.encoder_a.lost_counts,
+      h.encoder_b.lost_counts, bus::device_text(h.motor.state), bus::motor_failure_text(h.motor.failure),
+      h.motor.stalls, h.motor.missed_steps);
 }
 
 std::string alignment_text(const twinspin_bus_AlignmentHealth& a) {

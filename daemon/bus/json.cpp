@@ -110,11 +110,11 @@ std::string to_json(const twinspin_bus_Health& m) {
              R"("state": {}, "gnss": {}, "backend": "{}", "realtime": "{}"}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
              device_text(m.motor.state), m.motor.faults, motor_failure_text(m.motor.failure), m.motor.stalls,
-             m.motor.missed_steps, m.sample_queue.fill,
-             m.sample_queue.capacity, m.sample_queue.drops, m.filter_steps, m.pseudo_updates, num(m.filter_nis),
-             num(m.uptime_s), num(m.cpu_load), m.write_errors, m.gnss_fixes, m.commands, m.commands_refused,
-             m.commands_repeated, m.commands_rate_limited, alignment(m.alignment), calibration(m.calibration),
-             state(m.state), gnss(m.gnss), backend_text(m.backend), realtime_text(m.realtime));
+             m.motor.missed_steps, m.sample_queue.fill, m.sample_queue.capacity, m.sample_queue.drops, m.filter_steps,
+             m.pseudo_updates, num(m.filter_nis), num(m.uptime_s), num(m.cpu_load), m.write_errors, m.gnss_fixes,
+             m.commands, m.commands_refused, m.commands_repeated, m.commands_rate_limited, alignment(m.alignment),
+             calibration(m.calibration), state(m.state), gnss(m.gnss), backend_text(m.backend),
+             realtime_text(m.realtime));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

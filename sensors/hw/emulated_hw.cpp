@@ -46,9 +46,9 @@ double TableTrack::angle(double t) const {
 }
 
 const std::set<std::string>& scheduled_faults() {
-  static const std::set<std::string> f = {"imu_a_nack",      "imu_b_nack",      "imu_a_fifo_overflow",
+  static const std::set<std::string> f = {"imu_a_nack",          "imu_b_nack",     "imu_a_fifo_overflow",
                                           "imu_b_fifo_overflow", "table_a_jammed", "table_b_jammed",
-                                          "encoder_a_drops", "encoder_b_drops"};
+                                          "encoder_a_drops",     "encoder_b_drops"};
   return f;
 }
 
@@ -121,7 +121,8 @@ void EmulatedHw::wait(double dt) {
 }
 
 void EmulatedHw::set_fault(const std::string& name, bool on) {
-  if (!scheduled_faults().contains(name)) throw std::invalid_argument("not a schedulable emulated fault: '" + name + "'");
+  if (!scheduled_faults().contains(name))
+    throw std::invalid_argument("not a schedulable emulated fault: '" + name + "'");
   const int i = name.find("_a_") != std::string::npos ? 0 : 1;
   if (name.starts_with("imu_") && name.ends_with("_nack")) {
     imus_[i]->set_absent(on);

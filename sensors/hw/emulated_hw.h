@@ -45,10 +45,10 @@ class EmulatedMotion {
 };
 
 struct EmulatedHwOptions {
-  std::set<std::string> faults;                    // from the start: names from emulated_faults()
+  std::set<std::string> faults;                     // from the start: names from emulated_faults()
   std::array<double, 2> table_start_rad{0.0, 0.0};  // true table angles at the start (the index is at 0)
   std::shared_ptr<const EmulatedMotion> motion;     // null: still on a level bench
-  double step_s = 2e-4;                            // the emulation's time step
+  double step_s = 2e-4;                             // the emulation's time step
 };
 
 /// Faults that can be switched while the emulation runs: imu_{a,b}_nack (the chip stops
