@@ -23,7 +23,8 @@ target_link_libraries(twinspind PRIVATE twinspin_daemon CLI11::CLI11)
 include(GNUInstallDirs)
 install(TARGETS twinspind RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The units expect /usr/bin and /etc/twinspin: a package maps <prefix>/etc to /etc.
-install(FILES ${PROJECT_SOURCE_DIR}/config/twinspin.yaml ${PROJECT_SOURCE_DIR}/config/sim.yaml
+install(FILES ${PROJECT_SOURCE_DIR}/config/twinspin.yaml ${PROJECT_SOURCE_DIR}/config/hardware.yaml
+              ${PROJECT_SOURCE_DIR}/config/emulated-rig.yaml ${PROJECT_SOURCE_DIR}/config/sim.yaml
               ${PROJECT_SOURCE_DIR}/config/roudi.toml ${PROJECT_SOURCE_DIR}/config/cyclonedds-shm.xml
               ${PROJECT_SOURCE_DIR}/config/cyclonedds-udp.xml
         DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/twinspin)
