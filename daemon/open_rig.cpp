@@ -39,6 +39,7 @@ std::shared_ptr<RigHardware> open_rig(const DaemonConfig& c, std::shared_ptr<spd
   RigSetup setup;
   setup.rig = c.rig;
   setup.laws = c.tables;
+  setup.drive_tables = c.motor != MotorBackendKind::kNone;
   if (c.sensors == SensorBackendKind::kHardware) {
     std::unique_ptr<hw::HwBackend> hw;
     try {

@@ -89,17 +89,26 @@ void RigHardware::step() {
   const double now = hw_->clock().now();
   read_imus(now);
   read_encoders(now);
-  control(now);
+  if (setup_.drive_tables) control(now);
   publish_counters();
   aligner_.fill_missing_a(now, imus_[0]->nominal_period());
   row_count_ = aligner_.pop(now, rows_);
   row_pos_ = 0;
   // Angles count from the index once it is seen (decoder zero_at_index): before, they
   // count from wherever the table stood, so the samples start once both tables have
-  // found their index (homing).
-  const bool unknown = (setup_.rig.hardware.encoder_a.decoder.zero_at_index && !decoders_[0].health().index_seen) ||
-                       (setup_.rig.hardware.encoder_b.decoder.zero_at_index && !decoders_[1].health().index_seen);
-  if (unknown) row_count_ = 0;
+  // passed their index (homing, when the tables are driven here).
+  if (!rows_started_) {
+    const auto known = [&](int i) {
+      const hw::EncoderConfig& e = i == 0 ? setup_.rig.hardware.encoder_a : setup_.rig.hardware.encoder_b;
+      return !e.decoder.zero_at_index || decoders_[i].health().index_seen;
+    };
+    rows_started_ = known(0) && known(1);
+    if (!rows_started_) {
+      row_count_ = 0;
+      return;
+    }
+    log_->info("both encoders at their index: the samples start");
+  }
   for (std::size_t k = 0; k < row_count_; ++k) rows_[k].t -= t0_;
 }
 

@@ -42,6 +42,7 @@ struct RigSetup {
   RigConfig rig;
   config::TableLaws laws;
   bool emulated = false;                          // Health says "emulated rig"; no real-time scheduling
+  bool drive_tables = true;                       // false (motor.backend: none): the tables are driven elsewhere
   double time_scale = 1.0;                        // emulated: paced against CLOCK_MONOTONIC (0: virtual clock)
   double duration_s = 0.0;                        // emulated: the end of the data (0: none)
   std::function<void(double run_t)> before_step;  // emulated: the fault schedule
@@ -94,6 +95,7 @@ class RigHardware {
   std::array<SyncedSample, 64> rows_{};
   std::size_t row_count_ = 0, row_pos_ = 0;
   bool realtime_tried_ = false;
+  bool rows_started_ = false;  // both encoders have seen their index
   std::atomic<std::uint8_t> realtime_{0};
 
   std::mutex laws_mutex_;

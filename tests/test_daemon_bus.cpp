@@ -20,19 +20,12 @@
 
 using namespace twinspin;
 using twinspin::testing::eventually;
+using twinspin::testing::json_text;
 using twinspin::testing::lines_of;
 using twinspin::testing::slurp;
 using twinspin::testing::tool_path;
 
 namespace {
-
-std::string json_text(const std::string& json, const std::string& key) {
-  const std::string k = "\"" + key + "\": \"";
-  const std::size_t p = json.find(k);
-  if (p == std::string::npos) return "";
-  const std::size_t e = json.find('"', p + k.size());
-  return json.substr(p + k.size(), e - p - k.size());
-}
 
 /// Sends one raw Command (what a buggy client could send) and returns the reply's reason
 /// ("" when no reply came); accepted in `accepted`.

@@ -8,9 +8,13 @@
 //   * an encoder calibration run with the emulated tables turning at the constant rate;
 //   * named faults (IMU A NACKs, a FIFO overflow on B, a jammed table, dropped encoder
 //     edges), each shown by Health while the attitude keeps publishing, and each recovered
-//     from once it ends.
+//     from once it ends;
+//   * the rig's config/twinspin.yaml on this machine (no I2C bus, no GPIO chip): the start
+//     fails naming the device and what is missing.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -22,19 +26,12 @@
 
 using namespace twinspin;
 using twinspin::testing::eventually;
+using twinspin::testing::json_text;
 using twinspin::testing::json_value;
 using twinspin::testing::lines_of;
 using twinspin::testing::slurp;
 
 namespace {
-
-std::string json_text(const std::string& json, const std::string& key) {
-  const std::string k = "\"" + key + "\": \"";
-  const std::size_t p = json.find(k);
-  if (p == std::string::npos) return "";
-  const std::size_t e = json.find('"', p + k.size());
-  return json.substr(p + k.size(), e - p - k.size());
-}
 
 /// The part of a Health line from "key": on (its first fields are that section's).
 std::string section(const std::string& line, const std::string& key) {
@@ -222,4 +219,18 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
   EXPECT_EQ(lost_counts_before, 0.0);
   EXPECT_GT(lost_counts_in, 0.0);
   EXPECT_EQ(lost_counts_later, lost_counts_end);
+}
+
+TEST_F(DaemonEmulatedRig, OnAMachineWithoutTheRigTheRigConfigFailsToStartNamingTheDevice) {
+  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
+  if (std::filesystem::exists("/dev/i2c-1")) GTEST_SKIP() << "this machine has /dev/i2c-1";
+  // GIVEN the rig's backends (sensors and motor: hardware) with the test's ids
+  const std::string config =
+      emulated_config({{"backend: emulated", "backend: hardware"}, {"backend: emulated", "backend: hardware"}});
+  // WHEN twinspind starts on it
+  start_daemon(config);
+  // THEN it exits 1 (not a configuration error) naming the bus and what to do
+  EXPECT_EQ(daemon_.wait(60.0), 1) << daemon_log();
+  EXPECT_NE(daemon_log().find("cannot open I2C bus /dev/i2c-1"), std::string::npos) << daemon_log();
+  EXPECT_NE(daemon_log().find("load i2c-dev and enable the bus"), std::string::npos) << daemon_log();
 }

@@ -188,6 +188,45 @@ TEST(SampleAligner, GapsAndLateDataAreMarkedInvalidNotFilledIn) {
   EXPECT_EQ(al.stats().rows_without_b, without_b);
 }
 
+TEST(SampleAligner, ASilentImuAKeepsTheRowsAtItsPeriodMarkedMissing) {
+  FakeEncoder enc_a, enc_b;
+  SampleAligner al(enc_a, enc_b);
+  constexpr double kP = 0.01;
+  // GIVEN A and B for 1 s, then A silent (lost) while B goes on to 3 s
+  for (int k = 1; k <= 300; ++k) {
+    const double t = k * kP;
+    if (k <= 100) al.push_a(sample(t, kP));
+    al.push_b(sample(t + 0.003, kP));
+  }
+  std::vector<SyncedSample> rows(SampleAligner::kQueue);
+  // WHEN the silent A is filled up to now = 3 s
+  al.fill_missing_a(3.0, kP);
+  const std::size_t n = al.pop(3.0, rows);
+  // THEN rows come on A's period up to late_after_s before now, A missing, B there
+  ASSERT_GT(n, 270u);
+  std::size_t filled = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) {
+      EXPECT_NEAR(rows[i].t - rows[i - 1].t, kP, 1e-9);
+    }
+    if (rows[i].t <= 1.0 + 1e-9) continue;
+    ++filled;
+    EXPECT_FALSE(rows[i].valid_a);
+    EXPECT_TRUE(rows[i].valid_b) << rows[i].t;
+    EXPECT_TRUE(rows[i].gyro_b.allFinite());
+  }
+  EXPECT_NEAR(rows[n - 1].t, 3.0 - AlignerOptions{}.late_after_s, kP);
+  EXPECT_GT(filled, 170u);
+  // AND when A answers again its samples continue after the filled rows
+  al.push_a(sample(3.0, kP));
+  al.push_b(sample(3.013, kP));
+  al.push_b(sample(3.023, kP));
+  const std::size_t m = al.pop(3.05, rows);
+  ASSERT_GE(m, 1u);
+  EXPECT_TRUE(rows[m - 1].valid_a);
+  EXPECT_NEAR(rows[m - 1].t, 3.0, 1e-12);
+}
+
 TEST(SampleAligner, TwoEmulatedImusWithDifferentClocksEndToEnd) {
   VirtualClock clock(50.0);
   EmulatedI2cBus bus(clock);

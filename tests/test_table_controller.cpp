@@ -189,5 +189,38 @@ TEST(TableController, HomingWithoutAnIndexFails) {
   EXPECT_FALSE(r2.table.enabled());
 }
 
+TEST(TableController, ALawChangeGoesThroughTheProfileLimitsFromWhereTheTableIs) {
+  // GIVEN a homed table on the paper law
+  SimulatedTableOptions so;
+  so.start_angle_rad = -0.2;
+  TableControllerOptions o;
+  o.limits.max_rate_rad_s = 0.8;
+  o.limits.max_accel_rad_s2 = 0.5;
+  Rig rig(o, so);
+  rig.controller.start(rig.read(), /*home=*/true);
+  rig.run(5.0);
+  ASSERT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
+  // WHEN the law becomes a constant rate above the limit (a calibration run asks for 1.2 rad/s)
+  ModulationLaw constant;
+  constant.kind = ModulationLaw::Kind::kConstantRate;
+  constant.rate = 1.2;
+  const double before = rig.controller.status().reference.rate;
+  rig.controller.set_law(constant, rig.read());
+  // THEN the reference's rate changes within the acceleration limit and ends at the rate limit
+  double worst_accel = 0.0, last_rate = before, last_t = rig.table.time();
+  for (int k = 1; k <= 5000; ++k) {  // 10 s
+    rig.run(last_t + 0.002);
+    const double rate = rig.controller.status().reference.rate;
+    worst_accel = std::max(worst_accel, std::abs(rate - last_rate) / (rig.table.time() - last_t));
+    last_rate = rate;
+    last_t = rig.table.time();
+  }
+  EXPECT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
+  EXPECT_LE(worst_accel, o.limits.max_accel_rad_s2 * 1.001);
+  EXPECT_NEAR(rig.controller.status().reference.rate, o.limits.max_rate_rad_s, 1e-9);
+  EXPECT_NEAR(rig.table.angular_rate(), o.limits.max_rate_rad_s, 0.05);
+  EXPECT_EQ(rig.table.missed_steps(), 0);
+}
+
 }  // namespace
 }  // namespace twinspin::motor

@@ -51,6 +51,15 @@ inline double json_value(const std::string& json, const std::string& key) {
   return std::strtod(json.c_str() + pos + k.size(), nullptr);
 }
 
+/// The string after "key": in a JSON text ("" when the key is missing).
+inline std::string json_text(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\": \"";
+  const std::size_t p = json.find(k);
+  if (p == std::string::npos) return "";
+  const std::size_t e = json.find('"', p + k.size());
+  return json.substr(p + k.size(), e - p - k.size());
+}
+
 /// Where the build puts the tool called name.
 inline std::filesystem::path tool_path(const std::string& name) {
   return std::filesystem::path(TWINSPIN_TOOLS_DIR) / name;
