@@ -84,7 +84,11 @@ void TableController::set_law(const ModulationLaw& law, const EncoderReading& r)
   opt_.law = law;
   const Reference ref = status_.reference;
   profile_ = TableProfile(law, opt_.limits);
-  if (status_.state == TableState::kRunning) profile_.reset(r.t, ref.angle, ref.rate);
+  if (status_.state != TableState::kRunning) return;
+  // The new law continues from the reference's angle (its own zero would pull the table
+  // back over the turns a constant rate has made).
+  profile_.reset(r.t, ref.angle, ref.rate);
+  profile_.set_offset(ref.angle - law.angle(0.0));
 }
 
 void TableController::stop() {

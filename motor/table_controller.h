@@ -78,8 +78,8 @@ class TableController {
   /// One control step at r.t.
   void update(const EncoderReading& r);
   /// A new law from r.t on (a calibration run's constant rate, the modulation again): the
-  /// reference continues from where it is within the profile's limits. While homing or
-  /// stopped it is the law the next start runs.
+  /// law is offset to continue from the reference's angle, which moves onto it within the
+  /// profile's limits. While homing or stopped it is the law the next start runs.
   void set_law(const ModulationLaw& law, const EncoderReading& r);
 
   [[nodiscard]] const TableStatus& status() const { return status_; }

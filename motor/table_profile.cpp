@@ -20,7 +20,7 @@ Reference TableProfile::update(double t) {
   // Rate wanted: the law's rate plus a pull onto the law's angle — linear near the law,
   // and never faster than what the acceleration limit can brake within the remaining
   // distance (sqrt(2 a e)), so the approach does not overshoot — within the rate limit.
-  const double e = law_.angle(tau) - ref_.angle;
+  const double e = offset_ + law_.angle(tau) - ref_.angle;
   const double pull =
       std::min(lim_.gain_per_s * std::abs(e), std::sqrt(2.0 * 0.5 * lim_.max_accel_rad_s2 * std::abs(e)));
   const double wanted =

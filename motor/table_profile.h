@@ -29,18 +29,22 @@ class TableProfile {
   /// Starts the reference at time t from the table's angle and rate; the law's own time
   /// starts at t too (its phase is then law.phase).
   void reset(double t, double angle, double rate);
+  /// Adds `offset` (rad) to the law's angle: a law that continues from where another left
+  /// the table (offset = that angle - law.angle(0)) instead of from the law's own zero.
+  void set_offset(double offset) { offset_ = offset; }
   /// Advances to t (> the last call) and returns the reference.
   Reference update(double t);
 
   [[nodiscard]] const ModulationLaw& law() const { return law_; }
   [[nodiscard]] const ProfileLimits& limits() const { return lim_; }
   /// The law's angle at t, rad (the target the reference converges to).
-  [[nodiscard]] double law_angle(double t) const { return law_.angle(t - t0_); }
+  [[nodiscard]] double law_angle(double t) const { return offset_ + law_.angle(t - t0_); }
 
  private:
   ModulationLaw law_;
   ProfileLimits lim_;
   double t0_ = 0.0;
+  double offset_ = 0.0;  // rad
   double t_ = 0.0;
   Reference ref_;
 };

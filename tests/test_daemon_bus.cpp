@@ -60,20 +60,12 @@ class DaemonBus : public twinspin::testing::DaemonTest {};
 TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) {
   ASSERT_NO_FATAL_FAILURE(start_roudi());
   // GIVEN the paper scenario on a virtual clock, attitude at 10 Hz of simulated time
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 0"},
-                                           {R"(duration_s: \d+)", "duration_s: 100000"},
-                                           {R"(still_s: \d+)", "still_s: 30"},
-                                           {R"(attitude_hz: \d+)", "attitude_hz: 10"},
-                                           {R"(samples: true)", "samples: false"},
-                                           {R"(start_after_readers: \d+)", "start_after_readers: 1"}});
+  const std::string config = write_config(paper_run_edits());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
 
   // WHEN a subscriber process listens and the daemon runs (its sensors start once the
   // subscriber's reader is matched)
-  twinspin::testing::Child echo = this->echo(config, "attitude", "echo", {"--count", "400"});
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
-  ASSERT_EQ(echo.wait(120.0), 0) << slurp(path("echo.err"));
+  ASSERT_NO_FATAL_FAILURE(run_for_attitudes(config, 400));
 
   // THEN the daemon's writers are on shared memory, its command entities are not
   const std::string log = daemon_log();
@@ -99,27 +91,22 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
   sim::RigSimulator rig(c.sim.options);
   SyncedSample s;
   TruthRow truth;
-  double last_seq = -1, worst_tilt = 0, worst_heading = 0;
-  std::size_t checked = 0;
+  double last_seq = -1;
   for (const auto& line : lines) {
-    const double t = twinspin::testing::json_value(line, "t");
     const double seq = twinspin::testing::json_value(line, "seq");
     EXPECT_GT(seq, last_seq);
     last_seq = seq;
-    if (json_text(line, "mode") != "autonomous") continue;
-    const auto k = static_cast<std::size_t>(std::lround(t * c.sim.options.rate_hz));
-    while (rig.samples_done() < k) ASSERT_TRUE(rig.next(s, truth));
-    ASSERT_NEAR(truth.t, t, 1e-9);
-    const double pitch_error = std::abs(twinspin::testing::json_value(line, "pitch") - truth.euler.pitch);
-    const double roll_error = std::abs(twinspin::testing::json_value(line, "roll") - truth.euler.roll);
-    worst_tilt = std::max({worst_tilt, pitch_error, roll_error});
-    worst_heading = std::max(worst_heading,
-                             std::abs(wrap_pi(twinspin::testing::json_value(line, "heading") - truth.euler.heading)));
-    ++checked;
   }
-  EXPECT_GT(checked, 100u);
-  EXPECT_LT(worst_tilt, 0.5 * kDeg);
-  EXPECT_LT(worst_heading, 1.0 * kDeg);
+  const auto e = twinspin::testing::autonomous_errors(lines, [&](double t) {
+    const auto k = static_cast<std::size_t>(std::lround(t * c.sim.options.rate_hz));
+    while (rig.samples_done() < k && rig.next(s, truth)) {
+    }
+    EXPECT_NEAR(truth.t, t, 1e-9);
+    return truth.euler;
+  });
+  EXPECT_GT(e.checked, 100u);
+  EXPECT_LT(e.tilt, 0.5 * kDeg);
+  EXPECT_LT(e.heading, 1.0 * kDeg);
 }
 
 TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStopsTheTables) {
@@ -208,18 +195,9 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   ASSERT_EQ(::kill(daemon_.pid(), SIGHUP), 0);
   EXPECT_TRUE(daemon_logged("SIGHUP: log reopened, level info", 30.0)) << daemon_log();
 
-  // WHEN SIGTERM arrives while a subscriber watches the health
-  twinspin::testing::Child health = echo(config, "health", "health");
-  ASSERT_TRUE(eventually(60.0, [&] { return !slurp(path("health.out")).empty(); }));
-  // THEN the tables stop, the daemon exits 0 and its last Health, written on the way out,
-  // says so
-  EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
-  EXPECT_NE(daemon_log().find("motor: tables stopped"), std::string::npos) << daemon_log();
-  EXPECT_TRUE(eventually(30.0, [&] {
-    const auto lines = lines_of(slurp(path("health.out")));
-    return !lines.empty() && lines.back().find(R"("motor": {"state": "stopped")") != std::string::npos;
-  })) << slurp(path("health.out"));
-  health.stop(10.0);
+  // WHEN SIGTERM arrives while a subscriber watches the health: the tables stop, the
+  // daemon exits 0 and its last Health says so
+  ASSERT_NO_FATAL_FAILURE(expect_sigterm_stops_the_tables(config));
 
   // AND without a daemon twinspinctl gives up with exit code 2
   EXPECT_EQ(ctl(config, "--timeout 1 mode autonomous", out, err), 2);

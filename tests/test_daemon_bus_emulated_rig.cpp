@@ -57,17 +57,10 @@ class DaemonEmulatedRig : public twinspin::testing::DaemonTest {
 TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSigtermStopsTheTables) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the paper scenario on the emulated rig, attitude at 10 Hz of the run's time
-  const std::string config = emulated_config({{R"(duration_s: \d+)", "duration_s: 100000"},
-                                              {R"(still_s: \d+)", "still_s: 30"},
-                                              {R"(attitude_hz: \d+)", "attitude_hz: 10"},
-                                              {R"(samples: true)", "samples: false"},
-                                              {R"(start_after_readers: \d+)", "start_after_readers: 1"}});
+  const std::string config = emulated_config(paper_run_edits());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   // WHEN a subscriber listens and the daemon runs (from the subscriber's match on)
-  twinspin::testing::Child echo = this->echo(config, "attitude", "echo", {"--count", "400"});
-  start_daemon(config);
-  ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
-  ASSERT_EQ(echo.wait(180.0), 0) << slurp(path("echo.err"));
+  ASSERT_NO_FATAL_FAILURE(run_for_attitudes(config, 400));
   // THEN both tables homed on their encoder index and run the law
   EXPECT_TRUE(daemon_logged("table_a: index found, running the law", 30.0)) << daemon_log();
   EXPECT_TRUE(daemon_logged("table_b: index found, running the law", 30.0)) << daemon_log();
@@ -75,38 +68,21 @@ TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSi
   std::string out, err;
   ASSERT_EQ(ctl(config, "status", out, err), 0) << err;
   EXPECT_NE(out.find("backend    emulated rig (real-time scheduling not requested)"), std::string::npos) << out;
-  // WHEN SIGTERM arrives while a subscriber watches the health
-  twinspin::testing::Child health = this->echo(config, "health", "health");
-  ASSERT_TRUE(eventually(60.0, [&] { return !slurp(path("health.out")).empty(); }));
-  EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
-  // THEN the tables stopped (confirmed by the controllers) and the last Health says so
-  EXPECT_NE(daemon_log().find("motor: tables stopped"), std::string::npos) << daemon_log();
-  EXPECT_TRUE(eventually(30.0, [&] {
-    const auto lines = lines_of(slurp(path("health.out")));
-    return !lines.empty() && lines.back().find(R"("motor": {"state": "stopped")") != std::string::npos;
-  })) << slurp(path("health.out"));
-  health.stop(10.0);
+  // WHEN SIGTERM arrives while a subscriber watches the health: the tables stopped
+  // (confirmed by the controllers) and the last Health says so
+  ASSERT_NO_FATAL_FAILURE(expect_sigterm_stops_the_tables(config));
 
   // AND the attitude went through alignment to autonomous and matches the scenario's truth
   const daemon::SimulatedMotion truth(c.sim.options);
   const auto lines = lines_of(slurp(path("echo.out")));
   ASSERT_EQ(lines.size(), 400u);
   EXPECT_EQ(json_text(lines.front(), "mode"), "alignment") << lines.front();
-  double worst_tilt = 0, worst_heading = 0;
-  std::size_t checked = 0;
-  for (const auto& line : lines) {
-    if (json_text(line, "mode") != "autonomous") continue;
-    const Euler e = truth.attitude(json_value(line, "t"));
-    worst_tilt = std::max(
-        {worst_tilt, std::abs(json_value(line, "pitch") - e.pitch), std::abs(json_value(line, "roll") - e.roll)});
-    worst_heading = std::max(worst_heading, std::abs(wrap_pi(json_value(line, "heading") - e.heading)));
-    ++checked;
-  }
-  EXPECT_GT(checked, 100u);
-  EXPECT_LT(worst_tilt, 0.5 * kDeg);
-  EXPECT_LT(worst_heading, 1.0 * kDeg);
-  std::printf("emulated rig: %zu autonomous attitudes, worst tilt error %.4f deg, heading %.4f deg\n", checked,
-              worst_tilt / kDeg, worst_heading / kDeg);
+  const auto e = twinspin::testing::autonomous_errors(lines, [&](double t) { return truth.attitude(t); });
+  EXPECT_GT(e.checked, 100u);
+  EXPECT_LT(e.tilt, 0.5 * kDeg);
+  EXPECT_LT(e.heading, 1.0 * kDeg);
+  std::printf("emulated rig: %zu autonomous attitudes, worst tilt error %.4f deg, heading %.4f deg\n", e.checked,
+              e.tilt / kDeg, e.heading / kDeg);
 }
 
 TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinishes) {
@@ -116,8 +92,13 @@ TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinish
       emulated_config({{R"(duration_s: \d+)", "duration_s: 100000"}, {R"(scenario: \S+)", "scenario: still"}});
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
-  // WHEN a calibration run of 60 s at 36 deg/s (6 revolutions) is asked for and waited on
+  // (a calibration run is refused while aligning: it waits for the autonomous mode)
   std::string out, err;
+  ASSERT_TRUE(eventually(60.0, [&] {
+    ctl(config, "echo attitude --json --count 1", out, err);
+    return json_text(out, "mode") == "autonomous";
+  })) << out << err;
+  // WHEN a calibration run of 60 s at 36 deg/s (6 revolutions) is asked for and waited on
   const int rc = ctl(config, "--timeout 120 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err);
   // THEN it finishes; the table controllers took the constant rate and the modulation again
   EXPECT_EQ(rc, 0) << out << err << daemon_log();

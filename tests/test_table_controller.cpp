@@ -220,6 +220,19 @@ TEST(TableController, ALawChangeGoesThroughTheProfileLimitsFromWhereTheTableIs) 
   EXPECT_NEAR(rig.controller.status().reference.rate, o.limits.max_rate_rad_s, 1e-9);
   EXPECT_NEAR(rig.table.angular_rate(), o.limits.max_rate_rad_s, 0.05);
   EXPECT_EQ(rig.table.missed_steps(), 0);
+  // AND back on the modulation it swings about where it was (not back over the turns made)
+  const double at_switch = rig.controller.status().reference.angle;
+  ASSERT_GT(at_switch, 6.0);  // the constant rate made more than a turn
+  rig.controller.set_law(paper_law(), rig.read());
+  double farthest = 0.0;
+  const double t_switch = rig.table.time();
+  for (int k = 1; k <= 20000; ++k) {  // 40 s: two periods of the law
+    rig.run(t_switch + k * 0.002);
+    farthest = std::max(farthest, std::abs(rig.table.angle() - at_switch));
+  }
+  EXPECT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
+  EXPECT_LT(farthest, paper_law().amplitude + 1.5);  // the swing, plus the stop from 0.8 rad/s
+  EXPECT_GT(farthest, paper_law().amplitude * 0.9);  // and it does swing
 }
 
 }  // namespace

@@ -8,7 +8,9 @@
 // holds the ctest RESOURCE_LOCK "roudi" (tests/CMakeLists.txt, test_daemon_*).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -21,6 +23,7 @@
 #include <sys/statvfs.h>
 
 #include "daemon/bus/transport.h"
+#include "fusion/frames.h"
 #include "tests/support/dds_certs.h"
 #include "tests/support/eventually.h"
 #include "tests/support/tool_runner.h"
@@ -33,6 +36,27 @@
 namespace twinspin::testing {
 
 using tools::Child;
+
+/// The worst attitude errors of published attitudes (`echo attitude --json` lines) in mode
+/// autonomous against truth(t) (an Euler at sample time t), rad.
+struct AutonomousErrors {
+  std::size_t checked = 0;
+  double tilt = 0.0;     // the larger of the pitch and roll errors
+  double heading = 0.0;  // wrapped
+};
+template <class Truth>
+AutonomousErrors autonomous_errors(const std::vector<std::string>& lines, Truth&& truth) {
+  AutonomousErrors e;
+  for (const auto& line : lines) {
+    if (json_text(line, "mode") != "autonomous") continue;
+    const Euler t = truth(json_value(line, "t"));
+    e.tilt =
+        std::max({e.tilt, std::abs(json_value(line, "pitch") - t.pitch), std::abs(json_value(line, "roll") - t.roll)});
+    e.heading = std::max(e.heading, std::abs(wrap_pi(json_value(line, "heading") - t.heading)));
+    ++e.checked;
+  }
+  return e;
+}
 
 /// Fixture: a temp dir (ToolTest), the test's own domain ids and prefix, RouDi and
 /// twinspind on demand.
@@ -113,6 +137,36 @@ class DaemonTest : public ToolTest {
     argv.insert(argv.end(), more.begin(), more.end());
     return Child(argv, path(name + ".out"), path(name + ".err"));
   }
+  /// The simulator end-to-end test's run: the paper scenario on a virtual clock, 30 s
+  /// still, attitude at 10 Hz of sample time, the sensors started by the first reader.
+  static std::vector<std::pair<std::string, std::string>> paper_run_edits() {
+    return {{R"(time_scale: \S+)", "time_scale: 0"}, {R"(duration_s: \d+)", "duration_s: 100000"},
+            {R"(still_s: \d+)", "still_s: 30"},      {R"(attitude_hz: \d+)", "attitude_hz: 10"},
+            {R"(samples: true)", "samples: false"},  {R"(start_after_readers: \d+)", "start_after_readers: 1"}};
+  }
+  /// Starts the daemon on `config` with a subscriber of `count` attitudes (the sensors
+  /// start once it is matched) and waits for them; the lines are in echo.out.
+  void run_for_attitudes(const std::string& config, int count) {
+    Child attitudes = echo(config, "attitude", "echo", {"--count", std::to_string(count)});
+    start_daemon(config);
+    ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
+    ASSERT_EQ(attitudes.wait(180.0), 0) << slurp(path("echo.err"));
+  }
+
+  /// SIGTERM while a subscriber watches the health: the daemon exits 0, its log says the
+  /// tables stopped, and its last Health, written on the way out, says so.
+  void expect_sigterm_stops_the_tables(const std::string& config) {
+    Child health = echo(config, "health", "health");
+    ASSERT_TRUE(eventually(60.0, [&] { return !slurp(path("health.out")).empty(); }));
+    EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
+    EXPECT_NE(daemon_log().find("motor: tables stopped"), std::string::npos) << daemon_log();
+    EXPECT_TRUE(eventually(30.0, [&] {
+      const auto lines = lines_of(slurp(path("health.out")));
+      return !lines.empty() && lines.back().find(R"("motor": {"state": "stopped")") != std::string::npos;
+    })) << slurp(path("health.out"));
+    health.stop(10.0);
+  }
+
   /// Waits until the daemon's log contains `text`.
   bool daemon_logged(const std::string& text, double timeout_s) {
     return eventually(timeout_s, [&] { return daemon_log().find(text) != std::string::npos; });
