@@ -15,6 +15,7 @@
 #include "daemon/command_guard.h"
 #include "daemon/gnss_intake.h"
 #include "daemon/gpsd_fix.h"
+#include "daemon/rig_config.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
@@ -23,8 +24,10 @@ namespace twinspin::daemon {
 
 using config::ConfigError;
 
-enum class SensorBackendKind { kSim, kReplay, kHardware };
-enum class MotorBackendKind { kSim, kNone, kHardware };
+/// kHardware: the rig's drivers; kEmulated: the same drivers over the emulated rig
+/// (daemon/rig_backend.h), driven by the simulator's motion (sim:).
+enum class SensorBackendKind { kSim, kReplay, kHardware, kEmulated };
+enum class MotorBackendKind { kSim, kNone, kHardware, kEmulated };
 /// gnss.source: where the GNSS fixes come from (only that source's fixes are used).
 enum class GnssSourceKind { kNone, kSim, kBus, kGpsd };
 
@@ -112,6 +115,8 @@ struct DaemonConfig {
   config::TableLaws tables;  // tables.a, tables.b: the laws the motor drives and the simulator turns by
   SimConfig sim;
   ReplayConfig replay;
+  RigConfig rig;            // rig: (hardware and emulated backends)
+  EmulatedConfig emulated;  // emulated:
   EstimatorOptions estimator;
   PublishConfig publish;
   DdsConfig dds;

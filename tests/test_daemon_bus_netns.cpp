@@ -130,7 +130,7 @@ TEST_F(DaemonNetns, AttitudeArrivesCommandsAreAnsweredAndPeersWithoutCredentials
   const std::string sim_dds = section(base, "dds");
   ASSERT_FALSE(sim_dds.empty());
   base.replace(base.find(sim_dds), sim_dds.size(), daemon_dds);
-  const std::string config = write_config(
+  const std::string config = write_config_text(
       {{R"(samples: true)", "samples: false"}, {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}}, "daemon.yaml", base);
   const twinspin::daemon::DaemonConfig c = twinspin::daemon::load_daemon_config(config);
   ASSERT_EQ(c.dds.transport.interface, if_a_);

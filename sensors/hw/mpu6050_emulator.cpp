@@ -69,6 +69,12 @@ void Mpu6050Emulator::fifo_push(std::uint8_t b) {
   ++fifo_count_;
 }
 
+void Mpu6050Emulator::overflow_fifo() {
+  catch_up();
+  const std::uint8_t last = fifo_count_ > 0 ? fifo_[(fifo_head_ + fifo_count_ - 1) % kFifoSize] : 0;
+  for (std::size_t i = 0; i <= kFifoSize; ++i) fifo_push(last);
+}
+
 void Mpu6050Emulator::generate_sample(double t) {
   const double period = sample_period();
   const int dlpf = regs_[kConfig] & 0x07;

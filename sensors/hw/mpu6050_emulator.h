@@ -62,6 +62,9 @@ class Mpu6050Emulator {
   void corrupt_register(std::uint8_t reg, std::uint8_t value) { regs_[reg] = value; }
   /// A silent power-on reset (brown-out): registers to their defaults, FIFO cleared.
   void power_cycle();
+  /// The FIFO as a reader that came too late finds it: filled past its size with copies of
+  /// the newest bytes (the oldest lost, INT_STATUS overflow set).
+  void overflow_fifo();
 
   // ---- inspection ----------------------------------------------------------------------
   [[nodiscard]] std::uint8_t reg(std::uint8_t r) const { return regs_[r]; }
