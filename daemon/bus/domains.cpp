@@ -27,10 +27,9 @@ DataDomain::DataDomain(const BusOptions& o, bool shared_memory)
       estimates(participant_, twinspin_bus_ErrorEstimates_desc, names.estimates),
       health(participant_, twinspin_bus_Health_desc, names.health),
       samples(participant_, twinspin_bus_SyncedSample_desc, names.samples),
+      fixes(participant_, twinspin_bus_GnssSample_desc, names.fixes),
       ros_imu(participant_, sensor_msgs_msg_dds__Imu__desc, names.ros_imu),
-      ros_diagnostics(participant_, diagnostic_msgs_msg_dds__DiagnosticArray__desc, names.ros_diagnostics),
-
-      fixes(participant_, twinspin_bus_GnssSample_desc, names.fixes) {}
+      ros_diagnostics(participant_, diagnostic_msgs_msg_dds__DiagnosticArray__desc, names.ros_diagnostics) {}
 
 CommandDomain::CommandDomain(const BusOptions& o, const Identity& who)
     : domain_(o.command_domain_id,
