@@ -150,13 +150,15 @@ wait_log() {  # $1 log, $2 text, $3 timeout s
   done
 }
 proc_sample() {  # rss_kB fds threads of $pid, or nothing when it is gone
+  # A daemon that has just ended is a zombie until waited for: its status has no VmRSS line
+  # and its fd/ and task/ cannot be listed. Neither is a failure: under set -e and pipefail a
+  # false test or a failed find would end the script silently.
   local rss fds thr
   rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/$pid/status" 2>/dev/null) || return 0
-  fds=$(find "/proc/$pid/fd" -mindepth 1 -maxdepth 1 2>/dev/null | wc -l)
-  thr=$(find "/proc/$pid/task" -mindepth 1 -maxdepth 1 2>/dev/null | wc -l)
-  # A daemon that has just ended is a zombie until waited for: no VmRSS line. Not a failure
-  # (under set -e a false test as the last command would end the script silently).
   [[ -n $rss ]] || return 0
+  fds=$({ find "/proc/$pid/fd" -mindepth 1 -maxdepth 1 2>/dev/null || true; } | wc -l)
+  thr=$({ find "/proc/$pid/task" -mindepth 1 -maxdepth 1 2>/dev/null || true; } | wc -l)
+  ((fds > 0 && thr > 0)) || return 0  # ended between the reads
   echo "$SECONDS $rss $fds $thr"
 }
 saved_unix() { awk '/^saved_unix_s:/ { print $2 }' "$work/learned.yaml" 2>/dev/null || true; }
