@@ -76,12 +76,22 @@ void expect_failed_and_beating(MotorThread& thread, FailingMotor& backend, const
   EXPECT_EQ(h.state, twinspin_bus_DEVICE_LOST);
   EXPECT_EQ(h.failure, twinspin_bus_MOTOR_DRIVER_FAILED);
   // The thread lives on (the watchdog keeps seeing it) and leaves the driver alone.
+  // Two beats after a point in time: the loop has run at least one whole pass since then.
+  const auto passes = [&] {
+    for (int i = 0; i < 2; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto since_t0 = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      };
+      if (!eventually(20.0, [&] { return thread.heartbeat().age_s() < since_t0(); })) return false;
+    }
+    return true;
+  };
   const long drives = backend.drives.load();
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_LT(thread.heartbeat().age_s(), 1.0);
+  ASSERT_TRUE(passes()) << "the motor thread stopped beating";
   EXPECT_EQ(backend.drives.load(), drives);
   thread.set_tables(true);  // a start request after the failure: no effect
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  ASSERT_TRUE(passes()) << "the motor thread stopped beating";
   EXPECT_FALSE(backend.running());
 }
 
