@@ -16,6 +16,7 @@
 #include "common/guarded_main.h"
 #include "fusion/single_imu_baseline.h"
 #include "fusion/twin_estimator.h"
+#include "fusion/units.h"
 #include "sensors/truth_state.h"
 #include "tests/support/consistency.h"
 
@@ -23,8 +24,6 @@ namespace twinspin {
 namespace {
 
 using namespace state;
-
-constexpr double kDph = kDeg / 3600.0;  // rad/s per °/h
 
 struct Variant {
   std::string name;

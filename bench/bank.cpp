@@ -20,6 +20,7 @@
 #include "bench/support/table.h"
 #include "common/guarded_main.h"
 #include "fusion/twin_estimator.h"
+#include "fusion/units.h"
 #include "sensors/truth_state.h"
 #include "tests/support/consistency.h"
 
@@ -28,8 +29,7 @@ namespace {
 
 using namespace state;
 
-constexpr double kDph = kDeg / 3600.0;  // rad/s per °/h
-constexpr double kThetaUnit = kDeg;     // rad/s^2/sqrt(Hz) per °/s^2/sqrt(Hz)
+constexpr double kThetaUnit = kDeg;  // rad/s^2/sqrt(Hz) per °/s^2/sqrt(Hz)
 
 struct Variant {
   std::string name;

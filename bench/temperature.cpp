@@ -32,13 +32,13 @@
 #include "common/guarded_main.h"
 #include "fusion/temperature_calibration.h"
 #include "fusion/twin_estimator.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 namespace {
 
 using namespace state;
 
-constexpr double kDph = kDeg / 3600.0;  // rad/s per deg/h
 constexpr std::uint64_t kCalibrationSeedOffset = 1000;
 
 enum class TempModel { kNone, kFitted, kTrue };

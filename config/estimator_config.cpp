@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "config/yaml_fields.h"
+#include "fusion/units.h"
 
 namespace twinspin::config {
 
@@ -91,11 +92,10 @@ EstimatorOptions parse_estimator_node(const YAML::Node& root, const std::string&
   auto table = [&](const YAML::Node& n, const std::string& k) {
     return EncoderCorrection(yaml::harmonic_table(file, n, k));
   };
-  constexpr double kDphPerC = kDeg / 3600.0;  // deg/h per degC -> rad/s per degC
   const std::map<std::string, Handler> temperature = {
       {"ref_c", [&](auto& n, auto& k) { base.temp_ref = number(file, n, k, -60.0, 120.0); }},
-      {"gyro_a_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_a = vec3(file, n, k, -1e4, 1e4) * kDphPerC; }},
-      {"gyro_b_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_b = vec3(file, n, k, -1e4, 1e4) * kDphPerC; }},
+      {"gyro_a_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_a = vec3(file, n, k, -1e4, 1e4) * kDph; }},
+      {"gyro_b_dph_per_c", [&](auto& n, auto& k) { base.gyro_temp_coeff_b = vec3(file, n, k, -1e4, 1e4) * kDph; }},
   };
   const std::map<std::string, Handler> encoders = {
       {"a", [&](auto& n, auto& k) { base.encoder_a = table(n, k); }},
@@ -239,12 +239,10 @@ std::vector<std::string> describe(const EstimatorOptions& o) {
       fmt::format("encoders.a = {} [k, deg, deg]", describe_table(o.encoder_a)),
       fmt::format("encoders.b = {} [k, deg, deg]", describe_table(o.encoder_b)),
       fmt::format("temperature.ref_c = {:.4g} degC", o.temp_ref),
-      fmt::format("temperature.gyro_a_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC",
-                  o.gyro_temp_coeff_a.x() * 3600.0 / kDeg, o.gyro_temp_coeff_a.y() * 3600.0 / kDeg,
-                  o.gyro_temp_coeff_a.z() * 3600.0 / kDeg),
-      fmt::format("temperature.gyro_b_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC",
-                  o.gyro_temp_coeff_b.x() * 3600.0 / kDeg, o.gyro_temp_coeff_b.y() * 3600.0 / kDeg,
-                  o.gyro_temp_coeff_b.z() * 3600.0 / kDeg),
+      fmt::format("temperature.gyro_a_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC", o.gyro_temp_coeff_a.x() / kDph,
+                  o.gyro_temp_coeff_a.y() / kDph, o.gyro_temp_coeff_a.z() / kDph),
+      fmt::format("temperature.gyro_b_dph_per_c = [{:.4g}, {:.4g}, {:.4g}] deg/h/degC", o.gyro_temp_coeff_b.x() / kDph,
+                  o.gyro_temp_coeff_b.y() / kDph, o.gyro_temp_coeff_b.z() / kDph),
       fmt::format("gnss.max_sigma_v_mps = {:.4g} m/s", o.gnss.max_sigma_v),
       fmt::format("gnss.default_sigma_v_mps = {:.4g} m/s", o.gnss.default_sigma_v),
       fmt::format("gnss.nis_gate = {:.4g}", o.gnss.nis_gate),

@@ -5,11 +5,11 @@
 
 #include <fmt/format.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::config {
 
 namespace {
-
-constexpr double kDegree = std::numbers::pi / 180.0;
 
 using yaml::boolean;
 using yaml::choice;
@@ -116,19 +116,18 @@ std::map<std::string, Handler> table_keys(const std::string& file, hw::TableConf
       {"enable_settle_ms",
        [&](auto& n, auto& k) { c.timing.enable_settle_s = number(file, n, k, 0.0, 1000.0) * 1e-3; }},
       {"max_step_rate_hz", [&](auto& n, auto& k) { c.timing.max_rate_steps_s = number(file, n, k, 1.0, 200000.0); }},
-      {"max_rate_dps", [&](auto& n, auto& k) { o.limits.max_rate_rad_s = number(file, n, k, 0.01, 3600.0) * kDegree; }},
+      {"max_rate_dps", [&](auto& n, auto& k) { o.limits.max_rate_rad_s = number(file, n, k, 0.01, 3600.0) * kDeg; }},
       {"max_accel_dps2",
-       [&](auto& n, auto& k) { o.limits.max_accel_rad_s2 = number(file, n, k, 0.01, 36000.0) * kDegree; }},
+       [&](auto& n, auto& k) { o.limits.max_accel_rad_s2 = number(file, n, k, 0.01, 36000.0) * kDeg; }},
       {"profile_gain_per_s", [&](auto& n, auto& k) { o.limits.gain_per_s = number(file, n, k, 0.0, 100.0); }},
       {"correction_gain_per_s", [&](auto& n, auto& k) { o.correction_gain_per_s = number(file, n, k, 0.0, 100.0); }},
       {"correction_deadband_deg",
-       [&](auto& n, auto& k) { o.correction_deadband_rad = number(file, n, k, 0.0, 10.0) * kDegree; }},
-      {"max_correction_dps",
-       [&](auto& n, auto& k) { o.max_correction_rad_s = number(file, n, k, 0.0, 360.0) * kDegree; }},
+       [&](auto& n, auto& k) { o.correction_deadband_rad = number(file, n, k, 0.0, 10.0) * kDeg; }},
+      {"max_correction_dps", [&](auto& n, auto& k) { o.max_correction_rad_s = number(file, n, k, 0.0, 360.0) * kDeg; }},
       {"stall_threshold_deg",
-       [&](auto& n, auto& k) { o.stall_threshold_rad = number(file, n, k, 0.01, 360.0) * kDegree; }},
+       [&](auto& n, auto& k) { o.stall_threshold_rad = number(file, n, k, 0.01, 360.0) * kDeg; }},
       {"stall_time_s", [&](auto& n, auto& k) { o.stall_time_s = number(file, n, k, 0.0, 60.0); }},
-      {"homing_rate_dps", [&](auto& n, auto& k) { o.homing_rate_rad_s = number(file, n, k, -360.0, 360.0) * kDegree; }},
+      {"homing_rate_dps", [&](auto& n, auto& k) { o.homing_rate_rad_s = number(file, n, k, -360.0, 360.0) * kDeg; }},
       {"homing_timeout_s", [&](auto& n, auto& k) { o.homing_timeout_s = number(file, n, k, 0.1, 3600.0); }},
   };
 }
@@ -199,8 +198,8 @@ std::vector<std::string> describe(const hw::HardwareConfig& c) {
         t->lines.step, t->lines.dir, t->lines.enable, t->lines.enable_active_low ? " (active low)" : "",
         o.steps_per_rev, t->timing.min_pulse_s * 1e6, t->timing.dir_setup_s * 1e6));
     out.push_back(fmt::format("{}: limits {:.1f} deg/s, {:.1f} deg/s^2; stall {:.2f} deg for {:.2f} s", o.name,
-                              o.limits.max_rate_rad_s / kDegree, o.limits.max_accel_rad_s2 / kDegree,
-                              o.stall_threshold_rad / kDegree, o.stall_time_s));
+                              o.limits.max_rate_rad_s / kDeg, o.limits.max_accel_rad_s2 / kDeg,
+                              o.stall_threshold_rad / kDeg, o.stall_time_s));
   }
   return out;
 }

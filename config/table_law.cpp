@@ -4,13 +4,11 @@
 
 #include <fmt/format.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::config {
 
-namespace {
-
-constexpr double kDegree = std::numbers::pi / 180.0;
-
-}  // namespace
+namespace {}  // namespace
 
 std::map<std::string, yaml::Handler> law_keys(const std::string& file, motor::ModulationLaw& law) {
   using yaml::number;
@@ -22,10 +20,10 @@ std::map<std::string, yaml::Handler> law_keys(const std::string& file, motor::Mo
                     : v == "constant_rate" ? motor::ModulationLaw::Kind::kConstantRate
                                            : motor::ModulationLaw::Kind::kStopped;
        }},
-      {"amplitude_deg", [&](auto& n, auto& k) { law.amplitude = number(file, n, k, 0.0, 3600.0) * kDegree; }},
+      {"amplitude_deg", [&](auto& n, auto& k) { law.amplitude = number(file, n, k, 0.0, 3600.0) * kDeg; }},
       {"period_s", [&](auto& n, auto& k) { law.period = number(file, n, k, 0.1, 3600.0); }},
-      {"phase_deg", [&](auto& n, auto& k) { law.phase = number(file, n, k, -360.0, 360.0) * kDegree; }},
-      {"rate_dps", [&](auto& n, auto& k) { law.rate = number(file, n, k, -3600.0, 3600.0) * kDegree; }},
+      {"phase_deg", [&](auto& n, auto& k) { law.phase = number(file, n, k, -360.0, 360.0) * kDeg; }},
+      {"rate_dps", [&](auto& n, auto& k) { law.rate = number(file, n, k, -3600.0, 3600.0) * kDeg; }},
   };
 }
 
@@ -41,10 +39,9 @@ TableLaws parse_tables_node(const YAML::Node& node, const std::string& file, con
 std::string describe(const motor::ModulationLaw& law) {
   switch (law.kind) {
     case motor::ModulationLaw::Kind::kSine:
-      return fmt::format("sine, amplitude {:.4g} deg, period {:.4g} s, phase {:.4g} deg", law.amplitude / kDegree,
-                         law.period, law.phase / kDegree);
-    case motor::ModulationLaw::Kind::kConstantRate:
-      return fmt::format("constant rate {:.6g} deg/s", law.rate / kDegree);
+      return fmt::format("sine, amplitude {:.4g} deg, period {:.4g} s, phase {:.4g} deg", law.amplitude / kDeg,
+                         law.period, law.phase / kDeg);
+    case motor::ModulationLaw::Kind::kConstantRate: return fmt::format("constant rate {:.6g} deg/s", law.rate / kDeg);
     case motor::ModulationLaw::Kind::kStopped: break;
   }
   return "stopped";

@@ -10,14 +10,13 @@
 #include "config/yaml_fields.h"
 #include "daemon/embedded_config.h"
 #include "fusion/encoder_calibration.h"
+#include "fusion/units.h"
 
 namespace twinspin::daemon {
 
 using namespace config::yaml;
 
 namespace {
-
-constexpr double kDeg = sim::kDeg;
 
 std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
   sim::SimOptions& o = s.options;

@@ -17,6 +17,7 @@
 #include "daemon/gpsd_fix.h"
 #include "daemon/rig_config.h"
 #include "fusion/twin_estimator.h"
+#include "fusion/units.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/sim_options.h"
 
@@ -101,7 +102,7 @@ struct StateConfig {
 /// calibration.encoders: the encoder calibration run (daemon/encoder_calibration_run.h).
 struct CalibrationConfig {
   double duration_s = 600.0;
-  double rate = 36.0 * sim::kDeg;  // rad/s, both tables
+  double rate = 36.0 * kDeg;  // rad/s, both tables
   int harmonics = 4;
   int trend_degree = 6;
   double rate_tolerance = 0.1;  // fraction of the rate

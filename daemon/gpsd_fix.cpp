@@ -5,11 +5,12 @@
 #include <limits>
 #include <numbers>
 
+#include "fusion/units.h"
+
 namespace twinspin::daemon {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 /// gpsd's error estimates are 95 % bounds: about 2 sigma.
 constexpr double kSigmaPer95 = 0.5;
 

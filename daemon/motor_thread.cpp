@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::daemon {
 
 MotorThread::MotorThread(MotorBackend& backend, motor::ModulationLaw law_a, motor::ModulationLaw law_b, double rate_hz,
@@ -142,7 +144,7 @@ void MotorThread::cycle(double& law_t, bool& running) {
     request_pending_.store(false);
     backend_.laws_changed(law_a_, law_b_);
     log_->info("table law: {}", law_a_.kind == motor::ModulationLaw::Kind::kConstantRate
-                                    ? fmt::format("constant rate {:.4g} deg/s", law_a_.rate * 180.0 / std::numbers::pi)
+                                    ? fmt::format("constant rate {:.4g} deg/s", law_a_.rate / kDeg)
                                     : std::string("modulation"));
   }
   if (running) {

@@ -6,15 +6,14 @@
 #include <fmt/format.h>
 
 #include "config/hardware_config.h"
+#include "fusion/units.h"
 #include "sensors/hw/emulated_hw.h"
 
 namespace twinspin::daemon {
 
 using namespace config::yaml;
 
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}
+namespace {}
 
 std::map<std::string, Handler> rig_keys(const std::string& file, RigConfig& r) {
   return {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "config/yaml_fields.h"
+#include "fusion/units.h"
 #include "sensors/hw/hardware_config.h"
 
 namespace twinspin::daemon {
@@ -32,8 +33,7 @@ struct RigConfig {
 };
 
 struct EmulatedConfig {
-  std::array<double, 2> table_start = {-20.0 * std::numbers::pi / 180.0,
-                                       -35.0 * std::numbers::pi / 180.0};  // rad, true angles before the index
+  std::array<double, 2> table_start = {-20.0 * kDeg, -35.0 * kDeg};  // rad, true angles before the index
   std::vector<ScheduledFault> faults;
 };
 

@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 
 #include "fusion/frames.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 
@@ -57,7 +58,7 @@ class AccelBiasAlignment {
   /// accel_sigma: white noise of one accelerometer sample per axis, m/s^2. delta_sigma:
   /// 1-sigma of the delta prior, rad (Table 1 and ErrorFilterOptions::sigma_delta0: 1 deg;
   /// 0 = delta known exactly).
-  explicit AccelBiasAlignment(double accel_sigma, double delta_sigma = std::numbers::pi / 180.0);
+  explicit AccelBiasAlignment(double accel_sigma, double delta_sigma = kDeg);
 
   /// One still sample: table angles (rad, from the encoders) and the two accelerometer
   /// readings (interval means; the angles at the interval's middle). delta (rad): the

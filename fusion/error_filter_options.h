@@ -6,10 +6,9 @@
 
 #include "fusion/frames.h"
 #include "fusion/rate_model.h"
+#include "fusion/units.h"
 
 namespace twinspin {
-
-inline constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct ErrorFilterOptions {
   /// Gyro white-noise density per axis, rad/s/sqrt(Hz): Table 1's 0.033 °/s per sample

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::motor {
 
 const char* to_string(TableState s) {
@@ -130,7 +132,7 @@ void TableController::update(const EncoderReading& r) {
   } else if (homing && r.t - homing_started_ > opt_.homing_timeout_s) {
     halt(TableState::kHomingFailed,
          fmt::format("no index pulse within {:.1f} s of homing at {:.2f} deg/s: encoder index not wired or broken",
-                     opt_.homing_timeout_s, opt_.homing_rate_rad_s * 180.0 / std::numbers::pi));
+                     opt_.homing_timeout_s, opt_.homing_rate_rad_s / kDeg));
     return;
   }
 
@@ -144,8 +146,8 @@ void TableController::update(const EncoderReading& r) {
       ++status_.stalls;
       halt(TableState::kStalled,
            fmt::format("stalled: commanded {:.2f} deg, encoder {:.2f} deg, apart by more than {:.2f} deg for {:.2f} s",
-                       status_.commanded_angle * 180.0 / std::numbers::pi, r.angle * 180.0 / std::numbers::pi,
-                       opt_.stall_threshold_rad * 180.0 / std::numbers::pi, r.t - stall_since_));
+                       status_.commanded_angle / kDeg, r.angle / kDeg, opt_.stall_threshold_rad / kDeg,
+                       r.t - stall_since_));
       return;
     }
   } else {

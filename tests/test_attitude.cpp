@@ -11,12 +11,12 @@
 #include "fusion/earth.h"
 #include "fusion/frames.h"
 #include "fusion/single_imu_baseline.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kLat = 59.94 * kDeg;  // default site, MODEL.md §2
 constexpr double kH = 30.0;
 

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 #include "sensors/csv/csv_table.h"
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/samples_csv.h"
@@ -26,8 +27,6 @@ namespace twinspin {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kDph = kDeg / 3600.0;  // rad/s per deg/h
 
 /// A fresh directory per test, removed afterwards.
 class CsvTest : public ::testing::Test {

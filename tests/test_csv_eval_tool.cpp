@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 #include "sensors/csv/estimates_csv.h"
 #include "sensors/csv/truth_csv.h"
 #include "sensors/csv/truth_yaml.h"
@@ -19,7 +20,6 @@ namespace {
 
 using twinspin::testing::json_value;
 using twinspin::testing::slurp;
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 class EvalTool : public twinspin::testing::ToolTest {
  protected:
@@ -42,7 +42,7 @@ class EvalTool : public twinspin::testing::ToolTest {
         Estimate e;
         e.t = r.t;
         e.euler.heading = 0.5 + 1.0 * kDeg;
-        e.x[state::kEpsB + 2] = 36.0 * kDeg / 3600.0;
+        e.x[state::kEpsB + 2] = 36.0 * kDph;
         est.write(e);
         if (k == 50) {
           e.t = 5.05;

@@ -16,6 +16,7 @@
 
 #include "daemon/bus/json.h"
 #include "daemon/config.h"
+#include "fusion/units.h"
 #include "sensors/sim/gnss_simulator.h"
 #include "sensors/sim/kinematics.h"
 #include "tests/support/daemon_runner.h"
@@ -31,8 +32,6 @@ using twinspin::testing::nmea_epoch;
 using twinspin::testing::nmea_sentence;
 
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 /// The simulator's receiver on a still rig at the estimator's site: `n` epochs at 5 Hz.
 std::vector<GnssFix> still_track(const daemon::DaemonConfig& c, int n) {

@@ -21,6 +21,7 @@
 #include "daemon/bus/domains.h"
 #include "daemon/config.h"
 #include "diagnostic_msgs/msg/DiagnosticArray.h"  // idl/ros/, not idl/twinspin.idl
+#include "fusion/units.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "tests/support/daemon_runner.h"
 
@@ -39,7 +40,6 @@ Mat3 flu_axes_in_b() {
   return C;
 }
 
-constexpr double kG = 9.81;
 constexpr std::int64_t kStampTolerance_ns = 50'000;  // the two processes' clock offsets agree to this
 
 }  // namespace
@@ -156,7 +156,7 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
       fastest = std::max(fastest, w_flu.norm());
       if (std::abs(w_flu.z()) > 0.1) ++turning;  // turning about up: z of FLU
       // Specific force of the level vehicle (the turns keep it level): up, g
-      if (std::abs(m.linear_acceleration.z - kG) < 0.3) ++level;
+      if (std::abs(m.linear_acceleration.z - kStandardGravity) < 0.3) ++level;
     }
     if (n > 0) dds_return_loan(reader, samples, n);
     return matched >= 600 && turning >= 100;
@@ -209,9 +209,9 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
   EXPECT_EQ(wire.substr(4 + 12, 9), std::string("imu_link\0", 9));
   const Quat q(f64(48), f64(24), f64(32), f64(40));  // orientation x, y, z, w at 24
   EXPECT_NEAR(q.norm(), 1.0, 1e-9);
-  EXPECT_GT(f64(56), 0.0);              // orientation_covariance[0]
-  EXPECT_GT(f64(248 + 64), 0.0);        // linear_acceleration_covariance[8]
-  EXPECT_NEAR(f64(224 + 16), kG, 0.5);  // linear_acceleration.z
+  EXPECT_GT(f64(56), 0.0);                            // orientation_covariance[0]
+  EXPECT_GT(f64(248 + 64), 0.0);                      // linear_acceleration_covariance[8]
+  EXPECT_NEAR(f64(224 + 16), kStandardGravity, 0.5);  // linear_acceleration.z
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
 }
 

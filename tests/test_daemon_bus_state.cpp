@@ -19,6 +19,7 @@
 #include "daemon/embedded_config.h"
 #include "daemon/learned_state.h"
 #include "daemon/state_file.h"
+#include "fusion/units.h"
 #include "tests/support/daemon_runner.h"
 #include "twinspin.h"
 
@@ -30,8 +31,6 @@ using twinspin::testing::slurp;
 using twinspin::testing::tool_path;
 
 namespace {
-
-constexpr double kDph = kDeg / 3600.0;
 
 DaemonConfig embedded() { return parse_daemon_config(kEmbeddedConfig, "embedded"); }
 

@@ -9,6 +9,7 @@
 
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
+#include "fusion/units.h"
 #include "tests/support/daemon_runner.h"
 #include "tests/support/dds_certs.h"
 
@@ -78,23 +79,22 @@ TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
 }
 
 TEST(DaemonConfig, TheTablesSectionSetsTheLawsOfTheMotorAndOfTheSimulator) {
-  constexpr double kDegree = std::numbers::pi / 180.0;
   using Kind = motor::ModulationLaw::Kind;
   const DaemonConfig c =
       parse_daemon_config("tables:\n  a:\n    law: constant_rate\n    rate_dps: 10\n  b:\n    phase_deg: 45\n", "x");
   EXPECT_EQ(c.tables.a.kind, Kind::kConstantRate);
-  EXPECT_NEAR(c.tables.a.rate, 10.0 * kDegree, 1e-12);
+  EXPECT_NEAR(c.tables.a.rate, 10.0 * kDeg, 1e-12);
   EXPECT_EQ(c.tables.b.kind, Kind::kSine);
-  EXPECT_NEAR(c.tables.b.phase, 45.0 * kDegree, 1e-12);
+  EXPECT_NEAR(c.tables.b.phase, 45.0 * kDeg, 1e-12);
   // The simulated tables turn by the same laws.
   EXPECT_EQ(c.sim.options.table_a.kind, Kind::kConstantRate);
-  EXPECT_NEAR(c.sim.options.table_a.rate, 10.0 * kDegree, 1e-12);
-  EXPECT_NEAR(c.sim.options.table_b.phase, 45.0 * kDegree, 1e-12);
+  EXPECT_NEAR(c.sim.options.table_a.rate, 10.0 * kDeg, 1e-12);
+  EXPECT_NEAR(c.sim.options.table_b.phase, 45.0 * kDeg, 1e-12);
   // The shipped file gives both tables the law of MODEL.md §1.
   const DaemonConfig e = parse_daemon_config(kEmbeddedConfig, "embedded");
   for (const motor::ModulationLaw* l : {&e.tables.a, &e.tables.b}) {
     EXPECT_EQ(l->kind, Kind::kSine);
-    EXPECT_NEAR(l->amplitude, 90.0 * kDegree, 1e-12);
+    EXPECT_NEAR(l->amplitude, 90.0 * kDeg, 1e-12);
     EXPECT_NEAR(l->period, 20.0, 1e-12);
   }
   EXPECT_EQ(error_of("tables:\n  a:\n    law: wobble\n"),

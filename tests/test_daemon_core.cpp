@@ -17,6 +17,7 @@
 #include "daemon/fusion_core.h"
 #include "daemon/replay_backend.h"
 #include "daemon/sim_backend.h"
+#include "fusion/units.h"
 #include "sensors/csv/samples_csv.h"
 
 using namespace twinspin;
@@ -80,8 +81,6 @@ SimTables run_sim(const DaemonConfig& c, Recorder& rec, F&& each) {
   }
   return tables;
 }
-
-constexpr double kDph = kDeg / 3600.0;
 
 }  // namespace
 

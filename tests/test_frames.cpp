@@ -8,12 +8,12 @@
 
 #include "fusion/earth.h"
 #include "fusion/frames.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 
 double max_abs_diff(const Mat3& a, const Mat3& b) { return (a - b).cwiseAbs().maxCoeff(); }
 

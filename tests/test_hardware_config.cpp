@@ -9,11 +9,10 @@
 #include <gtest/gtest.h>
 
 #include "config/hardware_config.h"
+#include "fusion/units.h"
 
 namespace twinspin::config {
 namespace {
-
-constexpr double kDegree = std::numbers::pi / 180.0;
 
 std::string error_of(const std::string& yaml) {
   try {
@@ -38,9 +37,9 @@ TEST(HardwareConfig, TheShippedFileLoadsWithItsValuesInSi) {
   EXPECT_EQ(c.table_a.lines.step, 20u);
   EXPECT_EQ(c.table_a.lines.chip, "gpiochip0");
   EXPECT_NEAR(c.table_a.timing.min_pulse_s, 7.5e-6, 1e-15);
-  EXPECT_NEAR(c.table_a.controller.law.amplitude, 90.0 * kDegree, 1e-12);
-  EXPECT_NEAR(c.table_a.controller.limits.max_rate_rad_s, 60.0 * kDegree, 1e-12);
-  EXPECT_NEAR(c.table_b.controller.stall_threshold_rad, 2.0 * kDegree, 1e-12);
+  EXPECT_NEAR(c.table_a.controller.law.amplitude, 90.0 * kDeg, 1e-12);
+  EXPECT_NEAR(c.table_a.controller.limits.max_rate_rad_s, 60.0 * kDeg, 1e-12);
+  EXPECT_NEAR(c.table_b.controller.stall_threshold_rad, 2.0 * kDeg, 1e-12);
   EXPECT_FALSE(describe(c).empty());
 }
 

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "fusion/units.h"
 #include "motor/simulated_table.h"
 #include "motor/table_controller.h"
 #include "sensors/hw/encoder_emulator.h"
@@ -31,7 +32,7 @@ TEST(HwNoAllocation, DriversDecoderAlignerAndControllerDoNotAllocatePerSample) {
   auto truth = [](double t0, double t1) {
     ImuTruth t;
     t.gyro = Vec3(0.1 * std::sin(0.5 * (t0 + t1)), 0.02, -0.01);
-    t.acc = Vec3(0.0, 0.0, 9.80665);
+    t.acc = Vec3(0.0, 0.0, kStandardGravity);
     return t;
   };
   Mpu6050EmulatorOptions ob;

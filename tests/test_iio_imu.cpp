@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "fusion/units.h"
 #include "sensors/hw/iio_imu.h"
 
 namespace twinspin::hw {
@@ -110,10 +111,10 @@ TEST_F(IioImuTest, ReadsScaledRecordsWithTheirTimeStampsAndKeepsPartialOnes) {
   ASSERT_EQ(imu.poll(out), 1u);
   const ImuSample& s = out[0];
   EXPECT_DOUBLE_EQ(s.t, 5.0);
-  EXPECT_NEAR(s.acc.z(), 9.80665, 1e-4);
+  EXPECT_NEAR(s.acc.z(), kStandardGravity, 1e-4);
   EXPECT_NEAR(s.acc.y(), -9.80665 / 2.0, 1e-4);
-  EXPECT_NEAR(s.gyro.x(), 100.0 * M_PI / 180.0, 1e-5);
-  EXPECT_NEAR(s.gyro.z(), -10.0 * M_PI / 180.0, 1e-5);
+  EXPECT_NEAR(s.gyro.x(), 100.0 * kDeg, 1e-5);
+  EXPECT_NEAR(s.gyro.z(), -10.0 * kDeg, 1e-5);
   EXPECT_NEAR(s.temp_c, 25.0, 0.01);
   EXPECT_NEAR(s.dt, 0.005, 1e-12);
   append(std::vector<std::uint8_t>(r1.begin() + 10, r1.end()));

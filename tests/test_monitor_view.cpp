@@ -7,14 +7,12 @@
 
 #include <gtest/gtest.h>
 
-#include "fusion/error_filter_options.h"  // kDeg
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 #include "tools/ctl/monitor_view.h"
 
 namespace twinspin {
 namespace {
-
-constexpr double kDph = kDeg / 3600.0;
 
 ctl::Latest example() {
   ctl::Latest l;

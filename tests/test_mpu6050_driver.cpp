@@ -8,20 +8,18 @@
 
 #include <gtest/gtest.h>
 
+#include "fusion/units.h"
 #include "sensors/hw/mpu6050_driver.h"
 #include "sensors/hw/mpu6050_emulator.h"
 
 namespace twinspin::hw {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
-constexpr double kG = 9.80665;
-
 // A constant reading in the sensor axes.
 ImuTruth still_truth() {
   ImuTruth t;
-  t.gyro = Vec3(10.0, -20.0, 30.0) * kDegToRad;
-  t.acc = Vec3(0.1, -0.2, 1.0) * kG;
+  t.gyro = Vec3(10.0, -20.0, 30.0) * kDeg;
+  t.acc = Vec3(0.1, -0.2, 1.0) * kStandardGravity;
   t.temp_c = 30.0;
   return t;
 }
@@ -34,7 +32,7 @@ ImuTruth ramp_truth(double t0, double t1) {
   ImuTruth t;
   const double mid = 0.5 * (t0 + t1);
   t.gyro = Vec3(0.1 * (mid - kT0), 0.0, 0.0);
-  t.acc = Vec3(0.0, 0.0, kG);
+  t.acc = Vec3(0.0, 0.0, kStandardGravity);
   return t;
 }
 
@@ -115,8 +113,8 @@ TEST(Mpu6050Driver, ScalesToSiInTheSensorAxes) {
     const ImuSample& s = rig.samples.back();
     const ImuTruth truth = still_truth();
     for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(s.gyro[k], truth.gyro[k], 0.5 / lsb_per_dps * kDegToRad + 1e-12) << "range " << range;
-      EXPECT_NEAR(s.acc[k], truth.acc[k], 0.5 / 16384.0 * kG + 1e-12);
+      EXPECT_NEAR(s.gyro[k], truth.gyro[k], 0.5 / lsb_per_dps * kDeg + 1e-12) << "range " << range;
+      EXPECT_NEAR(s.acc[k], truth.acc[k], 0.5 / 16384.0 * kStandardGravity + 1e-12);
     }
     EXPECT_NEAR(s.temp_c, 30.0, 0.5 / 340.0 + 1e-9);
   }
@@ -284,7 +282,7 @@ TEST(Mpu6050Driver, AChangedConfigurationRegisterTriggersAFullReinitialisation) 
   EXPECT_EQ(rig.driver.health().reinits, 1u);
   EXPECT_EQ(rig.emu.reg(0x1B), 0x08);
   EXPECT_EQ(rig.driver.health().state, Mpu6050State::kRunning);
-  EXPECT_NEAR(rig.samples.back().gyro.z(), 30.0 * kDegToRad, 1e-3);
+  EXPECT_NEAR(rig.samples.back().gyro.z(), 30.0 * kDeg, 1e-3);
 }
 
 TEST(Mpu6050Driver, ASilentPowerOnResetIsNoticedFromTheMissingData) {

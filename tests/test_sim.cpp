@@ -12,6 +12,7 @@
 #include "fusion/earth.h"
 #include "fusion/frames.h"
 #include "fusion/truth_model.h"
+#include "fusion/units.h"
 #include "sensors/sim/encoder_model.h"
 #include "sensors/sim/kinematics.h"
 #include "sensors/sim/motion_profile.h"
@@ -693,7 +694,7 @@ TEST(SimTemperature, RampAddsTheCoefficientTimesTheRiseToTheBias) {
   o.profile.kind = ProfileKind::kStill;
   o.theta = 0.0;
   o.temperature_rate = 20.0 / 3600.0;
-  o.gyro_temp_coeff_a = Vec3(0.0, 0.0, 30.0 * kDeg / 3600.0);
+  o.gyro_temp_coeff_a = Vec3(0.0, 0.0, 30.0 * kDph);
   RigSimulator rig(o);
   SyncedSample s;
   TruthRow t, first;
@@ -705,7 +706,7 @@ TEST(SimTemperature, RampAddsTheCoefficientTimesTheRiseToTheBias) {
   // THEN the temperature rose by 2 degC and IMU A's z bias by 60 deg/h; the others did not move
   EXPECT_NEAR(s.temp_a, 25.0 + 2.0, 1e-9);
   const Vec3 d_a = t.bias_a - first.bias_a;
-  EXPECT_NEAR(d_a.z() / (kDeg / 3600.0), 60.0 * (360.0 - 0.01) / 360.0, 1e-6);
+  EXPECT_NEAR(d_a.z() / (kDph), 60.0 * (360.0 - 0.01) / 360.0, 1e-6);
   EXPECT_NEAR(d_a.x(), 0.0, 1e-15);
   EXPECT_NEAR((t.bias_b - first.bias_b).norm(), 0.0, 1e-15);
 }

@@ -23,6 +23,7 @@
 #include "fusion/error_filter_options.h"
 #include "fusion/temperature_calibration.h"
 #include "fusion/twin_estimator.h"
+#include "fusion/units.h"
 #include "sensors/csv/samples_csv.h"
 #include "tools/lib/progress.h"
 
@@ -140,8 +141,7 @@ int run_temperature(const std::string& samples_path, const std::string& output_p
   }
   const TemperatureFit fa = reg_a.solve(), fb = reg_b.solve();
   // The run's estimates were made with the configured model: the fit is what is left.
-  constexpr double kDphPerC = kDeg / 3600.0;
-  const Vec3 ka = (options.gyro_temp_coeff_a + fa.k) / kDphPerC, kb = (options.gyro_temp_coeff_b + fb.k) / kDphPerC;
+  const Vec3 ka = (options.gyro_temp_coeff_a + fa.k) / kDph, kb = (options.gyro_temp_coeff_b + fb.k) / kDph;
   const std::string yaml = fmt::format(
       "# twinspin-calibrate temperature {}: span A {:.1f} degC, B {:.1f} degC\ntemperature:\n  ref_c: {:.6g}\n"
       "  gyro_a_dph_per_c: [{:.6g}, {:.6g}, {:.6g}]\n  gyro_b_dph_per_c: [{:.6g}, {:.6g}, {:.6g}]\n",

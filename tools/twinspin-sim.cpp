@@ -22,6 +22,7 @@
 
 #include "common/guarded_main.h"
 #include "config/table_law.h"
+#include "fusion/units.h"
 #include "sensors/csv/csv_table.h"
 #include "sensors/csv/gnss_csv.h"
 #include "sensors/csv/samples_csv.h"
@@ -33,7 +34,8 @@
 
 namespace {
 
-using twinspin::sim::kDeg;
+using twinspin::kDeg;
+using twinspin::kDph;
 using Law = twinspin::motor::ModulationLaw;
 
 constexpr int kExitOk = 0;
@@ -84,10 +86,9 @@ void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& p
     std::printf("  encoder noise %.4g deg, resolution %.4g deg, harmonics A %zu, B %zu\n", o.encoder_noise / kDeg,
                 o.encoder_resolution / kDeg, o.encoder_harmonics_a.size(), o.encoder_harmonics_b.size());
     std::printf("  drawn: delta %.4f deg; eps_A0 [%.2f %.2f %.2f] deg/h, eps_B0 [%.2f %.2f %.2f] deg/h\n",
-                c.delta / kDeg, sim.imu_a_errors().gyro_bias0.x() / kDeg * 3600.0,
-                sim.imu_a_errors().gyro_bias0.y() / kDeg * 3600.0, sim.imu_a_errors().gyro_bias0.z() / kDeg * 3600.0,
-                sim.imu_b_errors().gyro_bias0.x() / kDeg * 3600.0, sim.imu_b_errors().gyro_bias0.y() / kDeg * 3600.0,
-                sim.imu_b_errors().gyro_bias0.z() / kDeg * 3600.0);
+                c.delta / kDeg, sim.imu_a_errors().gyro_bias0.x() / kDph, sim.imu_a_errors().gyro_bias0.y() / kDph,
+                sim.imu_a_errors().gyro_bias0.z() / kDph, sim.imu_b_errors().gyro_bias0.x() / kDph,
+                sim.imu_b_errors().gyro_bias0.y() / kDph, sim.imu_b_errors().gyro_bias0.z() / kDph);
   }
   std::printf("  output: %s.samples.csv, %s.truth.csv, %s.truth.yaml\n", prefix.c_str(), prefix.c_str(),
               prefix.c_str());
@@ -197,7 +198,7 @@ static int run(int argc, char** argv) {
     o.encoder_harmonics_b = o.encoder_harmonics_a;
     o.temperature_rate = temp_rate_c_per_h / 3600.0;
     // Fixed per-axis signs (one rig: the same coefficients whatever the seed).
-    const double k = gyro_temp_coeff_dph_per_c * kDeg / 3600.0;
+    const double k = gyro_temp_coeff_dph_per_c * kDph;
     o.gyro_temp_coeff_a = k * twinspin::Vec3(1.0, -1.0, 1.0);
     o.gyro_temp_coeff_b = k * twinspin::Vec3(-1.0, 1.0, 1.0);
     twinspin::sim::validate(o);

@@ -19,7 +19,7 @@
 #include "daemon/bus/json.h"
 #include "daemon/bus/printable.h"
 #include "daemon/config.h"
-#include "fusion/error_filter_options.h"  // kDeg
+#include "fusion/units.h"
 #include "tools/ctl/monitor_view.h"
 #include "tools/ctl/record.h"
 
@@ -74,7 +74,6 @@ std::string attitude_text(const twinspin_bus_Attitude& a) {
 }
 
 std::string estimates_text(const twinspin_bus_ErrorEstimates& e) {
-  constexpr double kDph = kDeg / 3600.0;
   return fmt::format(
       "t {:10.3f} s  eps_a [{:7.2f} {:7.2f} {:7.2f}]  eps_b [{:7.2f} {:7.2f} {:7.2f}] deg/h  delta {:.4f} deg  "
       "theta {:.3g} deg/s^2/rtHz  bank {} ({})",

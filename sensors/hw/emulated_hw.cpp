@@ -4,11 +4,12 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "fusion/units.h"
+
 namespace twinspin::hw {
 
 namespace {
 
-constexpr double kDegree = std::numbers::pi / 180.0;
 constexpr double kDropProbability = 0.01;  // encoder_x_drops: per edge
 
 /// A still rig on a level bench: gravity up the chip's z axis, a zero-rate offset of a few
@@ -17,8 +18,8 @@ class LevelBench final : public EmulatedMotion {
  public:
   [[nodiscard]] ImuTruth imu(int imu, double /*t0*/, double /*t1*/, const TableTrack& /*table*/) const override {
     ImuTruth t;
-    t.gyro = (imu == 0 ? Vec3(0.3, -0.2, 0.1) : Vec3(-0.4, 0.25, 0.05)) * kDegree;
-    t.acc = Vec3(0.0, 0.0, 9.80665);
+    t.gyro = (imu == 0 ? Vec3(0.3, -0.2, 0.1) : Vec3(-0.4, 0.25, 0.05)) * kDeg;
+    t.acc = Vec3(0.0, 0.0, kStandardGravity);
     t.temp_c = 30.0;
     return t;
   }

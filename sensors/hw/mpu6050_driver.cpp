@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::hw {
 
 using namespace mpu6050;
@@ -69,7 +71,7 @@ double nominal_period_s(const Mpu6050Options& o) { return (1.0 + o.sample_rate_d
 double Mpu6050Driver::nominal_period() const { return nominal_period_s(opt_); }
 
 double Mpu6050Driver::gyro_lsb_per_rad_s() const {
-  return kGyroLsbPerDps[index_of(kGyroRangesDps, opt_.gyro_range_dps)] * 180.0 / std::numbers::pi;
+  return kGyroLsbPerDps[index_of(kGyroRangesDps, opt_.gyro_range_dps)] / kDeg;
 }
 
 double Mpu6050Driver::accel_lsb_per_m_s2() const {

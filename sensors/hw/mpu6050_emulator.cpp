@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <cmath>
 
+#include "fusion/units.h"
+
 namespace twinspin::hw {
 
 using namespace mpu6050;
@@ -80,8 +82,8 @@ void Mpu6050Emulator::generate_sample(double t) {
   const int dlpf = regs_[kConfig] & 0x07;
   const double delay = opt_.model_dlpf_delay ? kDlpfGyroDelay[dlpf] : 0.0;
   const ImuTruth truth = truth_(t - period - delay, t - delay);
-  const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] * 180.0 / std::numbers::pi;  // LSB per rad/s
-  const double acc_lsb = kAccelLsbPerG[(regs_[kAccelConfig] >> 3) & 3] / kStandardGravity;           // LSB per m/s^2
+  const double gyro_lsb = kGyroLsbPerDps[(regs_[kGyroConfig] >> 3) & 3] / kDeg;             // LSB per rad/s
+  const double acc_lsb = kAccelLsbPerG[(regs_[kAccelConfig] >> 3) & 3] / kStandardGravity;  // LSB per m/s^2
   for (int i = 0; i < 3; ++i) {
     write_be16(static_cast<std::uint8_t>(kAccelXoutH + 2 * i), truth.acc[i], acc_lsb);
     write_be16(static_cast<std::uint8_t>(kGyroXoutH + 2 * i), truth.gyro[i], gyro_lsb);

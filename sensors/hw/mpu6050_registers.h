@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "fusion/units.h"
+
 namespace twinspin::hw::mpu6050 {
 
 // Registers (register map §3).
@@ -45,8 +47,6 @@ inline constexpr std::uint8_t kPwrClkPllGyroX = 0x01;
 inline constexpr std::uint8_t kIntPinLatchOff = 0x00;  // 50 µs pulse, active high, push-pull
 
 inline constexpr std::uint8_t kWhoAmIGenuine = 0x68;
-/// The datasheet's g (product specification §6.2 quotes LSB/g), m/s^2.
-inline constexpr double kStandardGravity = 9.80665;
 inline constexpr std::size_t kFifoSize = 1024;  // bytes
 /// One FIFO frame with accel, temp and gyro enabled, in register order (register map
 /// §4.7: the FIFO is filled in ascending register order): accel xyz, temp, gyro xyz.

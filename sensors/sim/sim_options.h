@@ -9,14 +9,13 @@
 #include <optional>
 #include <vector>
 
+#include "fusion/units.h"
 #include "motor/modulation_law.h"
 #include "sensors/sim/encoder_model.h"
 #include "sensors/sim/motion_profile.h"
 #include "sensors/sim/sensor_errors.h"
 
 namespace twinspin::sim {
-
-inline constexpr double kDeg = std::numbers::pi / 180.0;  // rad per degree
 
 struct SimOptions {
   // ---- run -------------------------------------------------------------------------

@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "fusion/gnss_fix.h"
+#include "fusion/units.h"
 
 namespace twinspin::testing {
 
@@ -26,7 +27,7 @@ inline std::string nmea_sentence(const std::string& body) {
 
 /// ddmm.mmmm,N / dddmm.mmmm,E of an angle in rad.
 inline std::string nmea_angle(double rad, bool latitude) {
-  const double deg = std::abs(rad) * 180.0 / std::numbers::pi;
+  const double deg = std::abs(rad) / kDeg;
   const int whole = static_cast<int>(deg);
   const double minutes = (deg - whole) * 60.0;
   const char hemi = latitude ? (rad >= 0 ? 'N' : 'S') : (rad >= 0 ? 'E' : 'W');
@@ -42,7 +43,7 @@ inline std::vector<std::string> nmea_epoch(const GnssFix& fix) {
   const std::string hms =
       fmt::format("{:02d}{:02d}{:05.2f}", (day_s / 3600) % 24, (day_s / 60) % 60, (day_s % 60) + frac);
   const double speed_kn = std::hypot(fix.v_n.x(), fix.v_n.y()) / 0.514444;
-  double track_deg = std::atan2(fix.v_n.x(), fix.v_n.y()) * 180.0 / std::numbers::pi;
+  double track_deg = std::atan2(fix.v_n.x(), fix.v_n.y()) / kDeg;
   if (track_deg < 0) track_deg += 360.0;
   const std::string lat = nmea_angle(fix.lat, true), lon = nmea_angle(fix.lon, false);
   return {

@@ -5,13 +5,11 @@
 #include <fmt/format.h>
 
 #include "daemon/bus/messages.h"
-#include "fusion/error_filter_options.h"  // kDeg
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 
 namespace twinspin::ctl {
 namespace {
-
-constexpr double kDph = kDeg / 3600.0;  // rad/s per deg/h
 
 enum class Tone { kPlain, kGood, kWarn, kBad };
 

@@ -10,14 +10,12 @@
 
 #include "fusion/frames.h"
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 
 namespace twinspin::tools {
 
 namespace {
 
-constexpr double kRad2Deg = 180.0 / std::numbers::pi;
-constexpr double kRadps2Dph = kRad2Deg * 3600.0;
-constexpr double kRad2Arcmin = kRad2Deg * 60.0;
 constexpr double kPpm = 1e6;
 
 constexpr std::array<const char*, 3> kAttitudeNames = {"heading", "pitch", "roll"};
@@ -49,21 +47,21 @@ void ErrorAccumulator::add_match(const Estimate& e, const TruthRow& truth) {
   if (window_ == 1) t_first_ = e.t;
   t_final_ = e.t;
 
-  attitude_[0].add(kRad2Deg * wrap_pi(e.euler.heading - truth.euler.heading), kRad2Deg * e.sigma_euler.heading);
-  attitude_[1].add(kRad2Deg * wrap_pi(e.euler.pitch - truth.euler.pitch), kRad2Deg * e.sigma_euler.pitch);
-  attitude_[2].add(kRad2Deg * wrap_pi(e.euler.roll - truth.euler.roll), kRad2Deg * e.sigma_euler.roll);
+  attitude_[0].add(wrap_pi(e.euler.heading - truth.euler.heading) / kDeg, e.sigma_euler.heading / kDeg);
+  attitude_[1].add(wrap_pi(e.euler.pitch - truth.euler.pitch) / kDeg, e.sigma_euler.pitch / kDeg);
+  attitude_[2].add(wrap_pi(e.euler.roll - truth.euler.roll) / kDeg, e.sigma_euler.roll / kDeg);
   for (std::size_t i = 0; i < 6; ++i) {
     const int s = bias_state(i);
     const auto axis = static_cast<Eigen::Index>(i % 3);
     const double truth_bias = i < 3 ? truth.bias_a[axis] : truth.bias_b[axis];
-    bias_[i].add(kRadps2Dph * (e.x[s] - truth_bias), kRadps2Dph * e.sigma[s]);
+    bias_[i].add((e.x[s] - truth_bias) / kDph, e.sigma[s] / kDph);
   }
   if (constants_) {
     for (std::size_t i = 0; i < 18; ++i) {
       const int s = c_state(i);
       c_[i].add(kPpm * (e.x[s] - c_truth(*constants_, i)), kPpm * e.sigma[s]);
     }
-    delta_.add(kRad2Arcmin * (e.x[state::kDelta] - constants_->delta), kRad2Arcmin * e.sigma[state::kDelta]);
+    delta_.add((e.x[state::kDelta] - constants_->delta) / kArcmin, e.sigma[state::kDelta] / kArcmin);
   }
 }
 

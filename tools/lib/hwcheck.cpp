@@ -7,15 +7,13 @@
 
 #include <fmt/format.h>
 
+#include "fusion/units.h"
 #include "sensors/hw/mpu6050_driver.h"
 #include "sensors/hw/quadrature_decoder.h"
 
 namespace twinspin::tools {
 
 namespace {
-
-constexpr double kDegree = std::numbers::pi / 180.0;
-constexpr double kG = 9.80665;
 
 struct ImuRun {
   std::size_t samples = 0;
@@ -80,9 +78,9 @@ void check_imus(hw::HwBackend& hw, const hw::HardwareConfig& config, const HwChe
     const double rate = (n - 1.0) / (r.t_last - r.t_first);
     const double nominal = 1.0 / drv[i]->nominal_period();
     const double acc = (r.acc_sum / n).norm();
-    const double gyro_dps = (r.gyro_sum / n).norm() / kDegree;
+    const double gyro_dps = (r.gyro_sum / n).norm() / kDeg;
     const bool rate_ok = std::abs(rate / nominal - 1.0) <= o.rate_tolerance;
-    const bool acc_ok = std::abs(acc / kG - 1.0) <= o.gravity_tolerance;
+    const bool acc_ok = std::abs(acc / kStandardGravity - 1.0) <= o.gravity_tolerance;
     const bool gyro_ok = gyro_dps <= o.max_gyro_offset_dps;
     const bool health_ok = h.fifo_overflows == 0 && h.state == hw::Mpu6050State::kRunning;
     items.push_back(
