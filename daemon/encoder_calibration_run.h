@@ -1,4 +1,4 @@
-// An encoder calibration run in the daemon (MODEL.md §9, issue 5): with the vehicle still,
+// An encoder calibration run in the daemon (MODEL.md §9): with the vehicle still,
 // both tables turn at a constant rate for a given time while the raw encoder readings and
 // the gyro on each table's axis (IMU A y, IMU B x, as twinspin-calibrate) feed an
 // EncoderCalibrator per table; at the end the two fits are the new correction tables.

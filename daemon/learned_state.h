@@ -1,4 +1,4 @@
-// The daemon's persisted learned state (issue 5): what the filter has learnt about this rig
+// The daemon's persisted learned state: what the filter has learnt about this rig
 // (the 27 states and their covariance, theta^, the accelerometer biases: fusion/error_prior.h),
 // the encoder tables of the last calibration run and the gyro temperature coefficients in
 // use, saved with daemon/state_file.h (YAML, format version, checksum, atomic rename)

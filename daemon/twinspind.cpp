@@ -1,4 +1,4 @@
-// twinspind: the twinspin attitude daemon (issue 4; daemon/README.md).
+// twinspind: the twinspin attitude daemon (daemon/README.md).
 #include <cstdio>
 
 #include <CLI/CLI.hpp>

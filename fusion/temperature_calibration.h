@@ -1,4 +1,4 @@
-// The gyro bias temperature model (issue 5: the thesis names temperature-driven bias
+// The gyro bias temperature model (the thesis names temperature-driven bias
 // change as its main remaining error), as a calibration table: over a run with the
 // temperature changing, the estimated biases are regressed on the IMU temperature,
 // eps^(t) = c + k (T(t) - T_ref), per axis; k is then applied to the readings of later

@@ -1,5 +1,5 @@
 # Sensor side: the rig simulator (sim/) and the interchange formats (csv/).
-# Hardware drivers (issue 6) join here behind the same interfaces.
+# The hardware drivers (hw/) are a library of their own behind the same interfaces.
 file(GLOB TWINSPIN_SENSORS_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/csv/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp

@@ -1,4 +1,4 @@
-# Hardware drivers (issue 6): the I2C bus and the MPU6050, the encoders, the time
+# Hardware drivers: the I2C bus and the MPU6050, the encoders, the time
 # alignment, each behind an interface with a Linux implementation (i2c-dev, libgpiod 1.6)
 # and an emulator that the tests drive.
 find_package(PkgConfig REQUIRED)

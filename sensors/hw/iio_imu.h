@@ -1,4 +1,4 @@
-// The optional second IMU source (issue 6): the kernel's inv_mpu6050 IIO driver, which
+// The optional second IMU source: the kernel's inv_mpu6050 IIO driver, which
 // does the FIFO, the interrupt, overflow handling and per-sample time stamps itself.
 // Configured through sysfs (/sys/bus/iio/devices/iio:deviceN: scan elements, buffer
 // length, sampling_frequency, current_timestamp_clock = monotonic — the default is

@@ -1,4 +1,4 @@
-// The sensor thread's time alignment (issue 6, DATA-FORMATS.md "Synchronised samples"):
+// The sensor thread's time alignment (DATA-FORMATS.md "Synchronised samples"):
 // rows at IMU A's instants; IMU B resampled onto them; both encoders sampled there.
 //
 // Sampling convention: a gyro/accelerometer row at t_k is the mean over (t_{k-1}, t_k];

@@ -1,4 +1,4 @@
-// Simulated GNSS fixes (issue 5: input of the GNSS-aided mode, MODEL.md §8) from the rig
+// Simulated GNSS fixes (the input of the GNSS-aided mode, MODEL.md §8) from the rig
 // simulator's true position and velocity: white velocity noise, a first-order
 // Gauss–Markov horizontal position error (receivers' errors wander over minutes), outages
 // (no fixes) and outliers (a rare large error in one fix).

@@ -1,4 +1,4 @@
-# twinspin hardware: wiring and driver settings of the rig (issue 6; docs/hardware.md).
+# twinspin hardware: wiring and driver settings of the rig (docs/hardware.md).
 # Every key is checked: an unknown key, a wrong type or a value out of range is an error
 # naming this file, the line and the key. Units are in the key names (_deg, _dps, _us).
 # GPIO line numbers are offsets on gpio_chip; a line may be used once only.
@@ -53,6 +53,8 @@ encoder_b:
   resync_on_index: true
   invert: false
 
+# The tables: wiring, stepping and the controller's limits. The law they follow is the
+# daemon configuration's `tables:` section (config/twinspin.yaml), the one place it is set.
 table_a:
   step_line: 20
   dir_line: 21
@@ -65,11 +67,6 @@ table_a:
   dir_setup_us: 5            # DIR stable before the STEP edge
   enable_settle_ms: 5
   max_step_rate_hz: 20000
-  law: sine                  # MODEL.md §1: sine, constant_rate or stopped
-  amplitude_deg: 90
-  period_s: 20
-  phase_deg: 0
-  rate_dps: 0                # constant_rate only
   max_rate_dps: 60           # the profile's limits (the paper's law peaks at 28.3 deg/s, 8.9 deg/s^2)
   max_accel_dps2: 60
   profile_gain_per_s: 2      # how fast the reference converges onto the law
@@ -93,11 +90,6 @@ table_b:
   dir_setup_us: 5
   enable_settle_ms: 5
   max_step_rate_hz: 20000
-  law: sine
-  amplitude_deg: 90
-  period_s: 20
-  phase_deg: 0
-  rate_dps: 0
   max_rate_dps: 60
   max_accel_dps2: 60
   profile_gain_per_s: 2

@@ -2,10 +2,23 @@
 # Units are in the key names: _s seconds, _hz hertz, _deg degrees, _dps °/s.
 # Every key is checked; `twinspind --check-config FILE` prints the resolved values.
 sensors:
-  backend: sim                  # sim | replay | hardware (issue 6)
+  backend: sim                  # sim | replay | hardware | emulated
 motor:
-  backend: sim                  # sim | none | hardware (issue 6)
+  backend: sim                  # sim | none | hardware | emulated
   rate_hz: 50                   # motor thread loop rate
+tables:                         # the modulation laws (MODEL.md §1): the motor drives them, the simulator turns by them
+  a:
+    law: sine                   # sine | constant_rate | stopped
+    amplitude_deg: 90           # phi = amplitude sin(2 pi t / period + phase)
+    period_s: 20
+    phase_deg: 0
+    rate_dps: 0                 # constant_rate only
+  b:
+    law: sine
+    amplitude_deg: 90
+    period_s: 20
+    phase_deg: 0
+    rate_dps: 0
 sim:
   time_scale: 1                 # 1 real time; 0 virtual clock, as fast as possible (same results); k: k x real time
   duration_s: 86400             # the daemon stops cleanly at the end of the simulated data
@@ -38,14 +51,45 @@ publish:
   estimates_hz: 10
   health_hz: 1
   samples: true                 # every synchronised sample on <prefix>samples
+  start_after_readers: 0        # the sensors start once the data topics have this many readers in all (0: at once)
+ros:                            # sensor_msgs/msg/Imu for ROS 2: ROS topic /<dds.topic_prefix>imu on the data domain (docs/ros.md)
+  enabled: true
+  imu_hz: 100
+  frame_id: imu_link            # header.frame_id
+  diagnostics: true             # diagnostic_msgs/msg/DiagnosticArray on /diagnostics from each Health
 dds:
-  domain_id: 0                  # data topics
-  command_domain_id: 1          # Command / CommandReply, never over shared memory
+  domain_id: 0                  # data topics (and the ROS 2 Imu: ROS_DOMAIN_ID of the ROS nodes that read it)
+  command_domain_id: 1          # Command, CommandReply, GnssFix: never over shared memory, secured
   topic_prefix: twinspin/
   shared_memory: auto           # auto: when RouDi runs (else UDP, with a warning) | on | off
   interface: lo                 # loopback only; "" lets Cyclone choose
   multicast: false
   peers: [127.0.0.1]
+  security:                     # DDS Security on the command domain: only the certified twinspinctl commands
+    enabled: true               # false: any local process may command the daemon and feed it GNSS fixes
+    dir: dds-certs              # made by tools/make-dds-certs.sh DIR; relative to this file's directory
+    # The files in dir (or absolute paths): identity_ca: ca.pem, permissions_ca: ca.pem,
+    # governance: governance.p7s; twinspind's certificate: twinspind.pem, private_key:
+    # twinspind_key.pem, permissions: twinspind_permissions.p7s; twinspinctl's
+    # ctl_certificate: twinspinctl.pem, ctl_private_key: twinspinctl_key.pem,
+    # ctl_permissions: twinspinctl_permissions.p7s
+commands:
+  rate_hz: 5                    # commands/s per client, sustained; beyond: refused "rate limit", not run
+  burst: 20                     # commands a client may send at once
+  remembered: 256               # replies kept: a repeated request id is answered again, not run again
+gnss_input:                     # bounds on the GnssFix messages of the command domain
+  max_future_s: 0.05            # a fix stamped this far after the daemon's clock is refused (counted)
+  max_age_s: 1                  # a fix older than this on arrival is refused (counted)
+  max_speed_mps: 100            # |velocity| above this is refused (counted)
+gnss:
+  source: sim                   # gpsd | bus | sim | none: only this source's fixes are used; here the simulator's receiver (sim.gnss_*)
+  gpsd:                         # gnss.source: gpsd (a libgps client in its own thread; reconnects when gpsd restarts)
+    host: 127.0.0.1
+    port: 2947
+    latency_s: 0.1              # from the fix's epoch to its reception; the fix is stamped receive time - latency_s
+    max_clock_offset_s: 1       # ... unless its own time is within this of the wall clock - latency_s (then: its time)
+    # velocity sigma: the report's speed error (eps, 95 %) / 2, else estimator.gnss.default_sigma_v_mps
+    reconnect_s: 1              # between connection attempts while gpsd is not there
 logging:
   level: info                   # trace | debug | info | warn | error
   file: ""                      # "" = stderr (the journal under systemd)
