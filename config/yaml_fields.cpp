@@ -7,27 +7,27 @@
 
 #include <fmt/format.h>
 
+#include "fusion/units.h"
+
 namespace twinspin::config::yaml {
 
 std::vector<EncoderHarmonic> harmonic_table(const std::string& file, const YAML::Node& n, const std::string& key) {
-  constexpr double kDegree = 0.017453292519943295;
   if (!n.IsSequence()) fail(file, n, key, "expected a list of [k, a_deg, b_deg]");
   std::vector<EncoderHarmonic> hs;
   for (const auto& h : n) {
     if (!h.IsSequence() || h.size() != 3) fail(file, h, key, "expected [k, a_deg, b_deg]");
     hs.push_back(EncoderHarmonic{static_cast<int>(integer(file, h[0], key, 1, 64)),
-                                 number(file, h[1], key, -10.0, 10.0) * kDegree,
-                                 number(file, h[2], key, -10.0, 10.0) * kDegree});
+                                 number(file, h[1], key, -10.0, 10.0) * kDeg,
+                                 number(file, h[2], key, -10.0, 10.0) * kDeg});
   }
   if (hs.size() > kMaxEncoderHarmonics) fail(file, n, key, fmt::format("at most {} harmonics", kMaxEncoderHarmonics));
   return hs;
 }
 
 std::string harmonics_text(const std::vector<EncoderHarmonic>& hs) {
-  constexpr double kDegree = 0.017453292519943295;
   std::string out = "[";
   for (const EncoderHarmonic& h : hs)
-    out += fmt::format("{}[{}, {:.5g}, {:.5g}]", out.size() > 1 ? ", " : "", h.k, h.a / kDegree, h.b / kDegree);
+    out += fmt::format("{}[{}, {:.5g}, {:.5g}]", out.size() > 1 ? ", " : "", h.k, h.a / kDeg, h.b / kDeg);
   return out + "]";
 }
 

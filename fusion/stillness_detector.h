@@ -10,6 +10,7 @@
 
 #include "fusion/frames.h"
 #include "fusion/ring_buffer.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 
@@ -17,8 +18,8 @@ struct StillnessOptions {
   double window = 2.0;  // s
   /// Noise densities of the body rate and specific force (Table 1: 0.033 deg/s and
   /// 0.056 m/s^2 per sample at 100 Hz); the per-sample sigma is density / sqrt(dt).
-  double rate_density = 0.0033 * 0.017453292519943295;  // rad/s/sqrt(Hz)
-  double force_density = 0.0056;                        // m/s^2/sqrt(Hz)
+  double rate_density = 0.0033 * kDeg;  // rad/s/sqrt(Hz)
+  double force_density = 0.0056;        // m/s^2/sqrt(Hz)
   /// Still while the window's RMS body rate and the specific force's per-axis standard
   /// deviation stay below margin times their noise sigma (motion adds power on top).
   double margin = 2.0;
