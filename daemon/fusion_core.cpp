@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <numbers>
 
@@ -22,14 +21,8 @@ bool due(double t, double hz, std::int64_t& last_slot) {
 }
 
 std::uint8_t waiting_code(const AlignmentProgress& a) {
-  const char* w = a.waiting_for;
   if (!a.aligning) return twinspin_bus_ALIGN_NOT_ALIGNING;
-  if (std::strcmp(w, "stillness not yet known") == 0) return twinspin_bus_ALIGN_STILLNESS_UNKNOWN;
-  if (std::strcmp(w, "vehicle moving") == 0) return twinspin_bus_ALIGN_VEHICLE_MOVING;
-  if (std::strcmp(w, "levelling") == 0) return twinspin_bus_ALIGN_LEVELLING;
-  if (std::strcmp(w, "tilt sigma above limit") == 0) return twinspin_bus_ALIGN_TILT_SIGMA;
-  if (std::strcmp(w, "accelerometer-bias sigma above limit") == 0) return twinspin_bus_ALIGN_ACCEL_BIAS_SIGMA;
-  return twinspin_bus_ALIGN_READY;
+  return bus::to_bus(a.waiting_for);
 }
 
 std::uint8_t calibration_code(CalibrationState s) {

@@ -31,7 +31,8 @@ std::string not_still(const EstimatorView& est, double still_rate, bool require_
 namespace {
 
 std::string alignment_state(const AlignmentProgress& a) {
-  return fmt::format("waiting for: {}, {:.3g} s of still data", *a.waiting_for != '\0' ? a.waiting_for : "command",
+  return fmt::format("waiting for: {}, {:.3g} s of still data",
+                     a.waiting_for != AlignmentWait::kReady ? alignment_wait_text(a.waiting_for) : "command",
                      a.elapsed);
 }
 

@@ -270,7 +270,7 @@ void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi
   }
   // (The fit behind alignment()'s sigmas is solved only once the levelling time is in.)
   const bool levelling_done = level_n_ > 0 && s.t - level_start_t_ >= options_.level_duration;
-  if (options_.alignment.finish_automatically && levelling_done && *alignment().waiting_for == '\0') {
+  if (options_.alignment.finish_automatically && levelling_done && alignment().waiting_for == AlignmentWait::kReady) {
     start_attitude();
   }
 }
@@ -300,11 +300,11 @@ void TwinEstimator::restart_levelling() {
   accel_align_.reset();
 }
 
-const char* TwinEstimator::alignment_blocked() const {
-  if (levelled_) return "not aligning";
-  if (!stillness_.window_full) return "stillness not yet known";
-  if (!stillness_.still) return "vehicle moving";
-  return nullptr;
+AlignmentWait TwinEstimator::alignment_blocked() const {
+  if (levelled_) return AlignmentWait::kNotAligning;
+  if (!stillness_.window_full) return AlignmentWait::kStillnessUnknown;
+  if (!stillness_.still) return AlignmentWait::kVehicleMoving;
+  return AlignmentWait::kReady;
 }
 
 AlignmentProgress TwinEstimator::alignment() const {
@@ -314,7 +314,7 @@ AlignmentProgress TwinEstimator::alignment() const {
   p.still_known = stillness_.window_full;
   p.rate_rms = stillness_.rate_rms;
   if (!p.aligning) {
-    p.waiting_for = "not aligning";
+    p.waiting_for = AlignmentWait::kNotAligning;
     return p;
   }
   p.elapsed = level_n_ > 0 && window_.size() > 0 ? window_.newest().t - level_start_t_ : 0.0;
@@ -326,23 +326,23 @@ AlignmentProgress TwinEstimator::alignment() const {
       p.accel_bias_sigma = accel_bias_sigma(fit);
     }
   }
-  // What is still missing (empty: the alignment may end now).
-  if (const char* blocked = alignment_blocked()) {
+  // What is still missing (kReady: the alignment may end now).
+  if (const AlignmentWait blocked = alignment_blocked(); blocked != AlignmentWait::kReady) {
     p.waiting_for = blocked;
   } else if (level_n_ == 0 || p.elapsed < options_.level_duration) {
-    p.waiting_for = "levelling";
+    p.waiting_for = AlignmentWait::kLevelling;
   } else if (p.tilt_sigma > options_.alignment.max_tilt_sigma) {
-    p.waiting_for = "tilt sigma above limit";
+    p.waiting_for = AlignmentWait::kTiltSigma;
   } else {
-    p.waiting_for = "";
+    p.waiting_for = AlignmentWait::kReady;
   }
   return p;
 }
 
 AlignmentVerdict TwinEstimator::finish_alignment() {
   AlignmentVerdict v;
-  if (const char* blocked = alignment_blocked()) {
-    v.reason = blocked;
+  if (const AlignmentWait blocked = alignment_blocked(); blocked != AlignmentWait::kReady) {
+    v.reason = alignment_wait_text(blocked);
   } else if (level_n_ == 0) {
     v.reason = "no still samples yet";
   } else {

@@ -199,9 +199,9 @@ class TwinEstimator {
   void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev);
   void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Vec3& f_ib_b,
                         const Eigen::Vector2d& phi_rate, double dt);
-  /// Why the alignment cannot end whatever its sigmas ("not aligning", "stillness not yet
-  /// known", "vehicle moving"); nullptr when it is not blocked.
-  [[nodiscard]] const char* alignment_blocked() const;
+  /// Why the alignment cannot end whatever its sigmas (not aligning, stillness unknown,
+  /// vehicle moving); kReady when it is not blocked.
+  [[nodiscard]] AlignmentWait alignment_blocked() const;
   void restart_levelling();
   [[nodiscard]] AccelAlignment accel_fit() const;
   [[nodiscard]] bool fit_usable(const AccelAlignment& fit) const;

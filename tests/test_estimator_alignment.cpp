@@ -46,7 +46,7 @@ TEST(Alignment, EndsAfterTheLevellingTimeWhenStill) {
     if (ended_at < 0.0 && e.mode == Mode::kAutonomous) ended_at = s.t;
     if (s.t > 3.0 && s.t < 9.0) {
       EXPECT_TRUE(x.alignment().still) << s.t;
-      EXPECT_STREQ(x.alignment().waiting_for, "levelling") << s.t;
+      EXPECT_EQ(x.alignment().waiting_for, AlignmentWait::kLevelling) << s.t;
     }
   });
   // THEN it ends right after the levelling time (10 s), never earlier

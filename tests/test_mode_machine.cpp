@@ -76,7 +76,7 @@ TEST(ModeMachine, DuringAlignmentAutonomousAsksTheEstimatorToFinishAndGnssIsRefu
   EstimatorView levelling;
   levelling.mode = Mode::kAlignment;
   levelling.alignment.aligning = true;
-  levelling.alignment.waiting_for = "levelling";
+  levelling.alignment.waiting_for = AlignmentWait::kLevelling;
   levelling.alignment.elapsed = 4.0;
   CommandResult r = m.handle(cmd("mode.gnss_aided"), levelling, 1 * kS);
   EXPECT_FALSE(r.accepted);

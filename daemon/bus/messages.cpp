@@ -1,6 +1,7 @@
 #include "daemon/bus/messages.h"
 
 #include <algorithm>
+#include <optional>
 
 namespace twinspin::bus {
 
@@ -80,17 +81,33 @@ std::string_view bank_text(std::uint8_t s) {
   }
 }
 
-std::string_view alignment_wait_text(std::uint8_t w) {
+std::uint8_t to_bus(AlignmentWait w) {
   switch (w) {
-    case twinspin_bus_ALIGN_READY: return "ready";
-    case twinspin_bus_ALIGN_NOT_ALIGNING: return "not aligning";
-    case twinspin_bus_ALIGN_STILLNESS_UNKNOWN: return "stillness not yet known";
-    case twinspin_bus_ALIGN_VEHICLE_MOVING: return "vehicle moving";
-    case twinspin_bus_ALIGN_LEVELLING: return "levelling";
-    case twinspin_bus_ALIGN_TILT_SIGMA: return "tilt sigma above limit";
-    case twinspin_bus_ALIGN_ACCEL_BIAS_SIGMA: return "accelerometer-bias sigma above limit";
-    default: return "unknown";
+    case AlignmentWait::kReady: return twinspin_bus_ALIGN_READY;
+    case AlignmentWait::kNotAligning: return twinspin_bus_ALIGN_NOT_ALIGNING;
+    case AlignmentWait::kStillnessUnknown: return twinspin_bus_ALIGN_STILLNESS_UNKNOWN;
+    case AlignmentWait::kVehicleMoving: return twinspin_bus_ALIGN_VEHICLE_MOVING;
+    case AlignmentWait::kLevelling: return twinspin_bus_ALIGN_LEVELLING;
+    case AlignmentWait::kTiltSigma: return twinspin_bus_ALIGN_TILT_SIGMA;
   }
+  return twinspin_bus_ALIGN_READY;
+}
+
+std::optional<AlignmentWait> alignment_wait_from_bus(std::uint8_t w) {
+  switch (w) {
+    case twinspin_bus_ALIGN_READY: return AlignmentWait::kReady;
+    case twinspin_bus_ALIGN_NOT_ALIGNING: return AlignmentWait::kNotAligning;
+    case twinspin_bus_ALIGN_STILLNESS_UNKNOWN: return AlignmentWait::kStillnessUnknown;
+    case twinspin_bus_ALIGN_VEHICLE_MOVING: return AlignmentWait::kVehicleMoving;
+    case twinspin_bus_ALIGN_LEVELLING: return AlignmentWait::kLevelling;
+    case twinspin_bus_ALIGN_TILT_SIGMA: return AlignmentWait::kTiltSigma;
+    default: return std::nullopt;
+  }
+}
+
+std::string_view alignment_wait_text(std::uint8_t w) {
+  const std::optional<AlignmentWait> a = alignment_wait_from_bus(w);
+  return a ? alignment_wait_text(*a) : "unknown";
 }
 
 std::string_view calibration_text(std::uint8_t s) {

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "daemon/bus/dds.h"
+#include "fusion/alignment_options.h"
 #include "fusion/estimate.h"
 #include "fusion/gnss_fix.h"
 #include "fusion/synced_sample.h"
@@ -53,7 +55,11 @@ std::string_view backend_text(std::uint8_t b);
 /// Health.realtime: "not requested", "on", "SCHED_FIFO refused", "mlockall refused", "refused".
 std::string_view realtime_text(std::uint8_t r);
 std::string_view bank_text(std::uint8_t s);
-std::string_view alignment_wait_text(std::uint8_t w);  // ALIGN_*
+/// Health.alignment.waiting_for (ALIGN_*) from the estimator's AlignmentWait, and back
+/// (nullopt: a code this build does not know).
+std::uint8_t to_bus(AlignmentWait w);
+std::optional<AlignmentWait> alignment_wait_from_bus(std::uint8_t w);
+std::string_view alignment_wait_text(std::uint8_t w);  // ALIGN_*: alignment_wait_text(AlignmentWait) or "unknown"
 std::string_view calibration_text(std::uint8_t s);     // CALIBRATION_IDLE .. _FAILED
 std::string_view calibration_failure_text(std::uint8_t f);
 std::string_view prior_text(std::uint8_t p);        // PRIOR_*
