@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
+#include "bench/support/scored_run.h"
 #include "bench/support/simulated_runs.h"
 #include "common/guarded_main.h"
 #include "fusion/single_imu_baseline.h"
@@ -35,13 +36,10 @@ struct Variant {
 };
 
 // Per run (one seed, one variant).
-struct RunResult {
-  double bias_sq[6] = {};         // sum of squared bias errors over t >= 100 s, (rad/s)^2, output time
-  double bias_sq_lagged[6] = {};  // the same at the filter's own time (lag() samples earlier)
-  std::size_t bias_n = 0;
+struct RunResult : bench::Score {                 // Score: the bias errors at the output time, the attitude at the end
+  double bias_sq_lagged[6] = {};                  // bias_sq at the filter's own time (lag() samples earlier)
   double scale_err[2] = {}, scale_sigma[2] = {};  // ca_22, cb_11 at the end
   double delta_err = 0, delta_sigma = 0;
-  double att_err[3] = {};  // heading, pitch, roll at the end, rad
   double nees_still = 0, nees_moving = 0;
   std::size_t nees_still_n = 0, nees_moving_n = 0;
   std::size_t steps = 0;
@@ -61,14 +59,8 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   TwinEstimator est(o);
   RunResult r;
   Estimate e;
-  for (std::size_t k = 0; k < d.samples.size(); ++k) {
-    est.process(d.samples[k], e);
-    const TruthRow& tr = d.truth[k];
-    if (tr.t >= 100.0) {
-      bench::add_bias_errors(e, tr, r.bias_sq);
-      bench::add_bias_errors(e, d.truth[k - est.lag()], r.bias_sq_lagged);
-      ++r.bias_n;
-    }
+  static_cast<bench::Score&>(r) = bench::run_and_score(est, d, e, [&](std::size_t k, const Estimate& ek) {
+    if (d.truth[k].t >= bench::kScoreFrom_s) bench::add_bias_errors(ek, d.truth[k - est.lag()], r.bias_sq_lagged);
     // NEES of the filter's own state at its own (lagged) time.
     if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
       const TruthRow& tc = d.truth[k - est.lag()];
@@ -81,11 +73,7 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
         ++r.nees_moving_n;
       }
     }
-  }
-  const TruthRow& tr = d.truth.back();
-  r.att_err[0] = angle_err(e.euler.heading, tr.euler.heading);
-  r.att_err[1] = angle_err(e.euler.pitch, tr.euler.pitch);
-  r.att_err[2] = angle_err(e.euler.roll, tr.euler.roll);
+  });
   const FilterMat& P = est.bank().covariance();
   const FilterVec& x = est.bank().x();
   r.scale_err[0] = x(c_index(kCA, 1, 1)) - d.constants.C_a(1, 1);
@@ -192,13 +180,7 @@ int run(int argc, char** argv) {
   auto bias_rms = [nan](double(RunResult::*sums)[6], int i) {
     return [=](const Variant& v, const std::vector<RunResult>& rs) {
       if (v.baseline) return nan;
-      double s = 0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        s += (r.*sums)[i];
-        n += r.bias_n;
-      }
-      return std::sqrt(s / static_cast<double>(n)) / kDph;
+      return bench::bias_rms(rs, i, 1, sums) / kDph;
     };
   };
   for (int i = 0; i < 6; ++i)

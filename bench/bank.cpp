@@ -16,6 +16,7 @@
 #include <Eigen/Cholesky>
 #include <fmt/format.h>
 
+#include "bench/support/scored_run.h"
 #include "bench/support/simulated_runs.h"
 #include "bench/support/table.h"
 #include "common/guarded_main.h"
@@ -36,10 +37,7 @@ struct Variant {
   EstimatorOptions options;
 };
 
-struct RunResult {
-  double bias_sq[6] = {};  // sums over t >= 100 s, (rad/s)^2
-  std::size_t bias_n = 0;
-  double att_err[3] = {};   // heading, pitch, roll at the end, rad
+struct RunResult : bench::Score {
   double theta_at[2] = {};  // theta^ at 1000 s and at the end
   double sigma_at[2] = {};  // sigma_theta there
   double nees = 0.0;        // sum of the combined estimate's NEES (every 100th step, t >= 100 s)
@@ -59,38 +57,29 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o, const Ste
   TwinEstimator est(o);
   RunResult r;
   Estimate e;
-  for (std::size_t k = 0; k < d.samples.size(); ++k) {
-    est.process(d.samples[k], e);
+  static_cast<bench::Score&>(r) = bench::run_and_score(est, d, e, [&](std::size_t k, const Estimate& ek) {
     const TruthRow& tr = d.truth[k];
-    if (tr.t >= 100.0) {
-      bench::add_bias_errors(e, tr, r.bias_sq);
-      ++r.bias_n;
-      if (k % 100 == 0 && k >= est.lag()) {
-        r.nees += testing::nees_27(est, d.truth[k - est.lag()], d.constants);
-        ++r.nees_n;
-      }
+    if (tr.t >= bench::kScoreFrom_s && k % 100 == 0 && k >= est.lag()) {
+      r.nees += testing::nees_27(est, d.truth[k - est.lag()], d.constants);
+      ++r.nees_n;
     }
     if (r.theta_at[0] == 0.0 && tr.t >= 1000.0) {
-      r.theta_at[0] = e.theta;
-      r.sigma_at[0] = e.sigma_theta;
+      r.theta_at[0] = ek.theta;
+      r.sigma_at[0] = ek.sigma_theta;
     }
     if (std::isfinite(step.time) && tr.t >= step.time) {
-      const double covered = (e.theta - step.theta_before) / (step.theta_after - step.theta_before);
+      const double covered = (ek.theta - step.theta_before) / (step.theta_after - step.theta_before);
       if (std::isnan(r.follow_time) && covered >= 0.9) r.follow_time = tr.t - step.time;
       if (tr.t >= step.time + 300.0) {
         double sq[6] = {};
-        bench::add_bias_errors(e, tr, sq);
+        bench::add_bias_errors(ek, tr, sq);
         for (double v : sq) r.bias_sq_after += v;
         r.bias_after_n += 6;
       }
     }
-  }
+  });
   r.theta_at[1] = e.theta;
   r.sigma_at[1] = e.sigma_theta;
-  const TruthRow& tr = d.truth.back();
-  r.att_err[0] = wrap_pi(e.euler.heading - tr.euler.heading);
-  r.att_err[1] = wrap_pi(e.euler.pitch - tr.euler.pitch);
-  r.att_err[2] = wrap_pi(e.euler.roll - tr.euler.roll);
   return r;
 }
 
@@ -180,25 +169,11 @@ int run_main(int argc, char** argv) {
     for (const auto& v : variants) t.columns.push_back(v.name);
     const char* bias_names[6] = {"eps_a_x", "eps_a_y", "eps_a_z", "eps_b_x", "eps_b_y", "eps_b_z"};
     for (int i = 0; i < 6; ++i) {
-      t.add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), res, [i](const std::vector<RunResult>& rs) {
-        double s = 0;
-        std::size_t n = 0;
-        for (const auto& r : rs) {
-          s += r.bias_sq[i];
-          n += r.bias_n;
-        }
-        return std::sqrt(s / static_cast<double>(n)) / kDph;
-      });
+      t.add(fmt::format("{} RMS t>=100s [deg/h]", bias_names[i]), res,
+            [i](const std::vector<RunResult>& rs) { return bench::bias_rms(rs, i, 1) / kDph; });
     }
-    t.add("all six biases RMS [deg/h]", res, [](const std::vector<RunResult>& rs) {
-      double s = 0;
-      std::size_t n = 0;
-      for (const auto& r : rs) {
-        for (double b : r.bias_sq) s += b;
-        n += 6 * r.bias_n;
-      }
-      return std::sqrt(s / static_cast<double>(n)) / kDph;
-    });
+    t.add("all six biases RMS [deg/h]", res,
+          [](const std::vector<RunResult>& rs) { return bench::bias_rms(rs, 0, 6) / kDph; });
     const char* att_names[3] = {"heading", "pitch", "roll"};
     for (int i = 0; i < 3; ++i) {
       t.add(fmt::format("{} err at end RMS [deg]", att_names[i]), res, [i](const std::vector<RunResult>& rs) {

@@ -27,6 +27,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "bench/support/scored_run.h"
 #include "bench/support/simulated_runs.h"
 #include "bench/support/table.h"
 #include "common/guarded_main.h"
@@ -49,10 +50,7 @@ struct Variant {
   std::size_t bank_size = 1;
 };
 
-struct RunResult {
-  double bias_sq[6] = {};  // sums over t >= 100 s, (rad/s)^2
-  std::size_t bias_n = 0;
-  double att_err[3] = {};     // heading, pitch, roll at the end, rad
+struct RunResult : bench::Score {
   double coeff_err_sq = 0.0;  // fitted - true coefficients, sum over the six axes, (rad/s/degC)^2
 };
 
@@ -116,28 +114,12 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o) {
   TwinEstimator est(o);
   RunResult r;
   Estimate e;
-  for (std::size_t k = 0; k < d.samples.size(); ++k) {
-    est.process(d.samples[k], e);
-    if (d.truth[k].t >= 100.0) {
-      bench::add_bias_errors(e, d.truth[k], r.bias_sq);
-      ++r.bias_n;
-    }
-  }
-  const TruthRow& tr = d.truth.back();
-  r.att_err[0] = wrap_pi(e.euler.heading - tr.euler.heading);
-  r.att_err[1] = wrap_pi(e.euler.pitch - tr.euler.pitch);
-  r.att_err[2] = wrap_pi(e.euler.roll - tr.euler.roll);
+  static_cast<bench::Score&>(r) = bench::run_and_score(est, d, e, [](std::size_t, const Estimate&) {});
   return r;
 }
 
 double bias_rms(const std::vector<RunResult>& rs, int first, int count) {
-  double s = 0;
-  std::size_t n = 0;
-  for (const auto& r : rs) {
-    for (int i = first; i < first + count; ++i) s += r.bias_sq[i];
-    n += static_cast<std::size_t>(count) * r.bias_n;
-  }
-  return std::sqrt(s / static_cast<double>(n)) / kDph;
+  return bench::bias_rms(rs, first, count) / kDph;
 }
 
 }  // namespace

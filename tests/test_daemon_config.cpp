@@ -10,6 +10,7 @@
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
 #include "fusion/units.h"
+#include "tests/support/config_error.h"
 #include "tests/support/daemon_runner.h"
 #include "tests/support/dds_certs.h"
 
@@ -19,12 +20,7 @@ using namespace twinspin::daemon;
 namespace {
 
 std::string error_of(const std::string& yaml) {
-  try {
-    parse_daemon_config(yaml, "x.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return twinspin::testing::config_error_of([&] { return parse_daemon_config(yaml, "x.yaml"); });
 }
 
 }  // namespace

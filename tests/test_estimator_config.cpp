@@ -4,17 +4,13 @@
 #include <gtest/gtest.h>
 
 #include "config/estimator_config.h"
+#include "tests/support/config_error.h"
 
 namespace twinspin::config {
 namespace {
 
 std::string error_of(const std::string& yaml) {
-  try {
-    parse_estimator_config(yaml, "test.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::config_error_of([&] { return parse_estimator_config(yaml, "test.yaml"); });
 }
 
 TEST(EstimatorConfig, ShippedFileIsTheDefaults) {

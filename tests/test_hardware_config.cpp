@@ -10,17 +10,13 @@
 
 #include "config/hardware_config.h"
 #include "fusion/units.h"
+#include "tests/support/config_error.h"
 
 namespace twinspin::config {
 namespace {
 
 std::string error_of(const std::string& yaml) {
-  try {
-    parse_hardware_config(yaml, "hw.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::config_error_of([&] { return parse_hardware_config(yaml, "hw.yaml"); });
 }
 
 TEST(HardwareConfig, TheShippedFileLoadsWithItsValuesInSi) {
