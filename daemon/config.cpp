@@ -7,101 +7,19 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "config/field_table.h"
+#include "config/hardware_config.h"
 #include "config/yaml_fields.h"
 #include "daemon/embedded_config.h"
 #include "fusion/encoder_calibration.h"
 #include "fusion/units.h"
+#include "sensors/hw/emulated_hw.h"
 
 namespace twinspin::daemon {
 
 using namespace config::yaml;
 
 namespace {
-
-std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
-  sim::SimOptions& o = s.options;
-  return {
-      {"time_scale", [&](auto& n, auto& k) { s.time_scale = number(file, n, k, 0.0, 1000.0); }},
-      {"duration_s", [&](auto& n, auto& k) { o.duration = number(file, n, k, 1.0, 1e8); }},
-      {"rate_hz", [&](auto& n, auto& k) { o.rate_hz = number(file, n, k, 100.0, 1000.0); }},
-      {"seed", [&](auto& n, auto& k) { o.seed = static_cast<std::uint64_t>(integer(file, n, k, 0, 1LL << 62)); }},
-      {"scenario",
-       [&](auto& n, auto& k) {
-         o.profile.kind = *sim::profile_kind_from_string(choice(file, n, k, {"paper", "still", "turns", "random"}));
-       }},
-      {"still_s", [&](auto& n, auto& k) { o.profile.still_duration = number(file, n, k, 0.0, 1e8); }},
-      {"heading_deg", [&](auto& n, auto& k) { o.profile.initial.heading = number(file, n, k, -360.0, 360.0) * kDeg; }},
-      {"errors", [&](auto& n, auto& k) { o.errors_enabled = boolean(file, n, k); }},
-      {"encoder_harmonics_a_deg", [&](auto& n, auto& k) { o.encoder_harmonics_a = harmonic_table(file, n, k); }},
-      {"encoder_harmonics_b_deg", [&](auto& n, auto& k) { o.encoder_harmonics_b = harmonic_table(file, n, k); }},
-      {"dropouts",
-       [&](auto& n, auto& k) {
-         if (!n.IsSequence()) fail(file, n, k, "expected a list of {imu, from_s, duration_s}");
-         for (std::size_t i = 0; i < n.size(); ++i) {
-           ImuDropout d;
-           const std::string key = fmt::format("{}[{}]", k, i);
-           walk(file, n[i], key,
-                {{"imu",
-                  [&](auto& v, auto& kk) {
-                    d.imu = choice(file, v, kk, {"a", "b"})[0];
-                  }},
-                 {"from_s", [&](auto& v, auto& kk) { d.from = number(file, v, kk, 0.0, 1e8); }},
-                 {"duration_s", [&](auto& v, auto& kk) { d.duration = number(file, v, kk, 0.0, 1e8); }}});
-           s.dropouts.push_back(d);
-         }
-       }},
-      // The simulated GNSS receiver (sensors/sim/gnss_simulator.h).
-      {"gnss_rate_hz", [&](auto& n, auto& k) { s.gnss.rate_hz = number(file, n, k, 0.0, 20.0); }},
-      {"gnss_velocity_sigma_mps", [&](auto& n, auto& k) { s.gnss.sigma_v = number(file, n, k, 0.001, 10.0); }},
-      {"gnss_position_sigma_m", [&](auto& n, auto& k) { s.gnss.sigma_p = number(file, n, k, 0.0, 1000.0); }},
-      {"gnss_outlier_probability",
-       [&](auto& n, auto& k) { s.gnss.outlier_probability = number(file, n, k, 0.0, 1.0); }},
-      {"gnss_outages_s",
-       [&](auto& n, auto& k) {
-         if (!n.IsSequence()) fail(file, n, k, "expected a list of [from_s, to_s]");
-         for (std::size_t i = 0; i < n.size(); ++i) {
-           const std::string key = fmt::format("{}[{}]", k, i);
-           if (!n[i].IsSequence() || n[i].size() != 2) fail(file, n[i], key, "expected [from_s, to_s]");
-           const double from = number(file, n[i][0], key, 0.0, 1e8);
-           const double to = number(file, n[i][1], key, 0.0, 1e8);
-           if (!(to > from)) fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", to, from));
-           s.gnss.outages.emplace_back(from, to);
-         }
-       }},
-  };
-}
-
-std::map<std::string, Handler> dds_keys(const std::string& file, DdsConfig& d) {
-  bus::TransportOptions& t = d.transport;
-  return {
-      {"domain_id", [&](auto& n, auto& k) { d.domain_id = static_cast<int>(integer(file, n, k, 0, 230)); }},
-      {"command_domain_id",
-       [&](auto& n, auto& k) { d.command_domain_id = static_cast<int>(integer(file, n, k, 0, 230)); }},
-      {"topic_prefix",
-       [&](auto& n, auto& k) {
-         d.topic_prefix = text(file, n, k, true);
-         for (char c : d.topic_prefix) {
-           if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '_'))
-             fail(file, n, k, fmt::format("'{}': only letters, digits, '_' and '/' are allowed", d.topic_prefix));
-         }
-       }},
-      {"shared_memory",
-       [&](auto& n, auto& k) {
-         const std::string v = choice(file, n, k, {"auto", "on", "off"});
-         t.shared_memory = v == "on"    ? bus::SharedMemory::kOn
-                           : v == "off" ? bus::SharedMemory::kOff
-                                        : bus::SharedMemory::kAuto;
-       }},
-      {"interface", [&](auto& n, auto& k) { t.interface = text(file, n, k, true); }},
-      {"multicast", [&](auto& n, auto& k) { t.multicast = boolean(file, n, k); }},
-      {"peers",
-       [&](auto& n, auto& k) {
-         if (!n.IsSequence()) fail(file, n, k, "expected a list of addresses");
-         t.peers.clear();
-         for (const auto& p : n) t.peers.push_back(text(file, p, k, true));
-       }},
-  };
-}
 
 /// dds.security, with the file names as written (resolved by resolve_security).
 struct SecurityText {
@@ -110,28 +28,6 @@ struct SecurityText {
   bus::Identity daemon{"twinspind.pem", "twinspind_key.pem", "twinspind_permissions.p7s"};
   bus::Identity ctl{"twinspinctl.pem", "twinspinctl_key.pem", "twinspinctl_permissions.p7s"};
 };
-
-std::map<std::string, Handler> security_keys(const std::string& file, bool& enabled, SecurityText& t) {
-  const auto path = [&](std::string& out) {
-    return [&file, &out](auto& n, auto& k) {
-      out = text(file, n, k);
-      if (out.find('\0') != std::string::npos) fail(file, n, k, "a path may not contain NUL");
-    };
-  };
-  return {
-      {"enabled", [&](auto& n, auto& k) { enabled = boolean(file, n, k); }},
-      {"dir", path(t.dir)},
-      {"identity_ca", path(t.identity_ca)},
-      {"permissions_ca", path(t.permissions_ca)},
-      {"governance", path(t.governance)},
-      {"certificate", path(t.daemon.certificate)},
-      {"private_key", path(t.daemon.private_key)},
-      {"permissions", path(t.daemon.permissions)},
-      {"ctl_certificate", path(t.ctl.certificate)},
-      {"ctl_private_key", path(t.ctl.private_key)},
-      {"ctl_permissions", path(t.ctl.permissions)},
-  };
-}
 
 std::string resolve(const std::filesystem::path& base, const std::string& p) {
   const std::filesystem::path path(p);
@@ -148,45 +44,6 @@ void resolve_security(const SecurityText& t, const std::string& base_dir, bus::S
   };
   identity(t.daemon, o.daemon);
   identity(t.ctl, o.ctl);
-}
-
-std::map<std::string, Handler> state_keys(const std::string& file, StateConfig& s) {
-  return {
-      {"enabled", [&](auto& n, auto& k) { s.enabled = boolean(file, n, k); }},
-      {"file", [&](auto& n, auto& k) { s.file = text(file, n, k, true); }},
-      {"save_interval_s", [&](auto& n, auto& k) { s.save_interval_s = number(file, n, k, 1.0, 86400.0); }},
-      {"max_age_h", [&](auto& n, auto& k) { s.max_age_s = number(file, n, k, 0.0, 24.0 * 3650) * 3600.0; }},
-      {"rig_id",
-       [&](auto& n, auto& k) {
-         s.rig_id = text(file, n, k, true);
-         for (char c : s.rig_id) {
-           if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.'))
-             fail(file, n, k, fmt::format("'{}': only letters, digits, '-', '_' and '.' are allowed", s.rig_id));
-         }
-       }},
-  };
-}
-
-std::map<std::string, Handler> calibration_keys(const std::string& file, CalibrationConfig& c) {
-  return {
-      {"duration_s", [&](auto& n, auto& k) { c.duration_s = number(file, n, k, 10.0, 7200.0); }},
-      {"rate_dps", [&](auto& n, auto& k) { c.rate = number(file, n, k, 1.0, 360.0) * kDeg; }},
-      {"harmonics",
-       [&](auto& n, auto& k) { c.harmonics = static_cast<int>(integer(file, n, k, 1, kMaxCalibrationHarmonics)); }},
-      {"trend_degree",
-       [&](auto& n, auto& k) { c.trend_degree = static_cast<int>(integer(file, n, k, 0, kMaxTrendDegree)); }},
-      {"rate_tolerance", [&](auto& n, auto& k) { c.rate_tolerance = number(file, n, k, 0.01, 0.5); }},
-  };
-}
-
-std::map<std::string, Handler> gpsd_keys(const std::string& file, GpsdOptions& g) {
-  return {
-      {"host", [&](auto& n, auto& k) { g.host = text(file, n, k); }},
-      {"port", [&](auto& n, auto& k) { g.port = std::to_string(integer(file, n, k, 1, 65535)); }},
-      {"latency_s", [&](auto& n, auto& k) { g.latency_s = number(file, n, k, 0.0, 5.0); }},
-      {"max_clock_offset_s", [&](auto& n, auto& k) { g.max_clock_offset_s = number(file, n, k, 0.0, 60.0); }},
-      {"reconnect_s", [&](auto& n, auto& k) { g.reconnect_s = number(file, n, k, 0.05, 60.0); }},
-  };
 }
 
 /// root[key] when present, else root (for the line number of a whole-file error).
@@ -217,143 +74,422 @@ void check_rig_backends(DaemonConfig& c, const std::string& file, const YAML::No
   }
 }
 
+/// What a parse keeps besides the configuration: the security file names as written
+/// (resolved once the whole file is read) and whether gnss.source was given.
+struct ParseState {
+  SecurityText security;
+  bool gnss_source_set = false;
+};
+
+using O = DaemonConfig;
+using config::Field;
+namespace F = config::fields;
+#define TS_GET(member) \
+  [](auto& o) -> auto& { return o.member; }
+
+template <class V>
+using Names = std::vector<std::pair<std::string, V>>;
+
+bool simulated(const O& c) { return c.sensors == SensorBackendKind::kSim || c.sensors == SensorBackendKind::kEmulated; }
+bool emulated(const O& c) { return c.sensors == SensorBackendKind::kEmulated; }
+bool rig_sensors(const O& c) {
+  return c.sensors == SensorBackendKind::kHardware || c.sensors == SensorBackendKind::kEmulated;
+}
+
+/// A string of letters, digits and the characters of `also` only (may be empty).
+template <class Get>
+Field<O> word(std::string key, Get get, std::string also, std::string empty_text = "") {
+  return {std::move(key),
+          [=](const std::string& file, const YAML::Node& n, const std::string& k, O& o) {
+            std::string& v = get(o);
+            v = text(file, n, k, true);
+            for (char ch : v) {
+              if (!(std::isalnum(static_cast<unsigned char>(ch)) || also.find(ch) != std::string::npos)) {
+                std::string allowed;
+                for (char a : also) allowed += fmt::format("{}'{}'", allowed.empty() ? "" : ", ", a);
+                const auto last = allowed.rfind(", ");
+                if (last != std::string::npos) allowed.replace(last, 2, " and ");
+                fail(file, n, k, fmt::format("'{}': only letters, digits, {} are allowed", v, allowed));
+              }
+            }
+          },
+          [=](const O& o) {
+            const std::string& v = get(o);
+            return v.empty() && !empty_text.empty() ? empty_text : v;
+          }};
+}
+
+/// A key whose value is a section parsed and printed by its own module.
+Field<O> section_field(std::string key,
+                       std::function<void(const std::string&, const YAML::Node&, const std::string&, O&)> read,
+                       std::function<std::vector<std::string>(const O&)> lines) {
+  Field<O> f{std::move(key), std::move(read), {}};
+  f.lines = std::move(lines);
+  return f;
+}
+
+/// A number printed with a fixed text after it.
+template <class Get>
+Field<O> number_then(std::string key, Get get, double lo, double hi, const char* format, std::string after) {
+  Field<O> f = F::number<O>(std::move(key), get, lo, hi);
+  f.show = [=](const O& o) { return fmt::format(fmt::runtime(format), get(o)) + after; };
+  return f;
+}
+
+/// dds.security.*: a path (no NUL) into the names as written; printed resolved.
+Field<O> security_path(std::string key, ParseState* st, std::string SecurityText::*name_text,
+                       std::string bus::SecurityOptions::*resolved) {
+  Field<O> f{std::move(key),
+             [=](const std::string& file, const YAML::Node& n, const std::string& k, O&) {
+               std::string& out = st->security.*name_text;
+               out = text(file, n, k);
+               if (out.find('\0') != std::string::npos) fail(file, n, k, "a path may not contain NUL");
+             },
+             [=](const O& o) { return o.dds.security.*resolved; }};
+  f.shown = [](const O& o) { return o.dds.security.enabled; };
+  return f;
+}
+Field<O> identity_path(std::string key, ParseState* st, bus::Identity SecurityText::*id_text,
+                       bus::Identity bus::SecurityOptions::*id, std::string bus::Identity::*part) {
+  Field<O> f{std::move(key),
+             [=](const std::string& file, const YAML::Node& n, const std::string& k, O&) {
+               std::string& out = (st->security.*id_text).*part;
+               out = text(file, n, k);
+               if (out.find('\0') != std::string::npos) fail(file, n, k, "a path may not contain NUL");
+             },
+             [=](const O& o) { return (o.dds.security.*id).*part; }};
+  f.shown = [](const O& o) { return o.dds.security.enabled; };
+  return f;
+}
+
+/// Every key of the daemon's file once: how it is read and how its resolved value is
+/// printed. `st` (only read by the readers) may be null for printing.
+std::vector<Field<O>> daemon_fields(ParseState* st) {
+  const auto in_sim = [](auto f) { return F::when<O>(simulated, std::move(f)); };
+  const auto in_replay = [](auto f) {
+    return F::when<O>([](const O& c) { return c.sensors == SensorBackendKind::kReplay; }, std::move(f));
+  };
+  const auto with_gpsd = [](auto f) {
+    return F::when<O>([](const O& c) { return c.gnss.source == GnssSourceKind::kGpsd; }, std::move(f));
+  };
+  std::vector<Field<O>> t = {
+      F::choice<O>("sensors.backend", TS_GET(sensors),
+                   Names<SensorBackendKind>{{"sim", SensorBackendKind::kSim},
+                                            {"replay", SensorBackendKind::kReplay},
+                                            {"hardware", SensorBackendKind::kHardware},
+                                            {"emulated", SensorBackendKind::kEmulated}}),
+      F::choice<O>("motor.backend", TS_GET(motor),
+                   Names<MotorBackendKind>{{"sim", MotorBackendKind::kSim},
+                                           {"none", MotorBackendKind::kNone},
+                                           {"hardware", MotorBackendKind::kHardware},
+                                           {"emulated", MotorBackendKind::kEmulated}}),
+      F::number<O>("motor.rate_hz", TS_GET(motor_rate_hz), 1.0, 1000.0, 1.0, "Hz"),
+      section_field(
+          "tables",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            c.tables = config::parse_tables_node(n, file, k, c.tables);
+          },
+          [](const O& c) {
+            return std::vector<std::string>{fmt::format("tables.a = {}", config::describe(c.tables.a)),
+                                            fmt::format("tables.b = {}", config::describe(c.tables.b))};
+          }),
+      // ---- rig: the rig backends (daemon/rig_config.h) ----
+      F::when<O>(rig_sensors, Field<O>{"rig.hardware",
+                                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                                         c.rig.hardware_file = text(file, n, k);
+                                       },
+                                       {},
+                                       [](const O& c) {
+                                         std::vector<std::string> out = {
+                                             fmt::format("rig.hardware = {}", c.rig.hardware_file)};
+                                         for (const auto& line : config::describe(c.rig.hardware))
+                                           out.push_back("rig.hardware." + line);
+                                         return out;
+                                       }}),
+      F::when<O>(rig_sensors, Field<O>{"rig.stall_retry_s",
+                                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                                         c.rig.stall_retry_s = number(file, n, k, 0.0, 3600.0);
+                                       },
+                                       [](const O& c) {
+                                         return fmt::format(
+                                             "{:.4g} s{}", c.rig.stall_retry_s,
+                                             c.rig.stall_retry_s == 0.0 ? " (a stalled table stays stopped)" : "");
+                                       }}),
+      F::when<O>(rig_sensors, Field<O>{"rig.realtime_priority",
+                                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                                         c.rig.realtime_priority = static_cast<int>(integer(file, n, k, 0, 99));
+                                       },
+                                       [](const O& c) {
+                                         return fmt::format(
+                                             "{}{}", c.rig.realtime_priority,
+                                             c.rig.realtime_priority == 0 ? " (no SCHED_FIFO)" : " (SCHED_FIFO)");
+                                       }}),
+      // ---- emulated: the emulated rig (sensors/hw/emulated_hw.h) ----
+      F::when<O>(emulated, Field<O>{"emulated.table_start_deg",
+                                    [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                                      if (!n.IsSequence() || n.size() != 2)
+                                        fail(file, n, k, "expected [table_a_deg, table_b_deg]");
+                                      for (std::size_t i = 0; i < 2; ++i)
+                                        c.emulated.table_start[i] = number(file, n[i], k, -360.0, 360.0) * kDeg;
+                                    },
+                                    [](const O& c) {
+                                      return fmt::format("[{:.4g}, {:.4g}] deg", c.emulated.table_start[0] / kDeg,
+                                                         c.emulated.table_start[1] / kDeg);
+                                    }}),
+      F::when<O>(emulated,
+                 section_field(
+                     "emulated.faults",
+                     [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                       if (!n.IsSequence()) fail(file, n, k, "expected a list of {name, from_s, to_s}");
+                       for (std::size_t i = 0; i < n.size(); ++i) {
+                         ScheduledFault f;
+                         const std::string key = fmt::format("{}[{}]", k, i);
+                         const auto& names = hw::scheduled_faults();
+                         walk(file, n[i], key,
+                              {{"name",
+                                [&](auto& v, auto& kk) {
+                                  f.name = choice(file, v, kk, std::vector<std::string>(names.begin(), names.end()));
+                                }},
+                               {"from_s", [&](auto& v, auto& kk) { f.from_s = number(file, v, kk, 0.0, 1e8); }},
+                               {"to_s", [&](auto& v, auto& kk) { f.to_s = number(file, v, kk, 0.0, 1e8); }}});
+                         if (f.name.empty()) fail(file, n[i], key, "a fault needs a name");
+                         if (!(f.to_s > f.from_s))
+                           fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", f.to_s, f.from_s));
+                         c.emulated.faults.push_back(f);
+                       }
+                     },
+                     [](const O& c) {
+                       std::vector<std::string> out;
+                       for (const auto& f : c.emulated.faults)
+                         out.push_back(
+                             fmt::format("emulated.faults: {} from {:.6g} s to {:.6g} s", f.name, f.from_s, f.to_s));
+                       return out;
+                     })),
+      // ---- sim: the simulator (sensors/sim), shown with the sim and emulated backends ----
+      in_sim(Field<O>{"sim.time_scale",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.time_scale = number(file, n, k, 0.0, 1000.0);
+                      },
+                      [](const O& c) {
+                        return fmt::format(
+                            "{:.4g} ({})", c.sim.time_scale,
+                            c.sim.time_scale == 0.0 ? "virtual clock, as fast as possible" : "x real time");
+                      }}),
+      in_sim(F::number<O>("sim.duration_s", TS_GET(sim.options.duration), 1.0, 1e8, 1.0, "s", "{:.6g}")),
+      in_sim(F::number<O>("sim.rate_hz", TS_GET(sim.options.rate_hz), 100.0, 1000.0, 1.0, "Hz", "{:.6g}")),
+      in_sim(F::integer<O>("sim.seed", TS_GET(sim.options.seed), 0, 1LL << 62)),
+      in_sim(Field<O>{"sim.scenario",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.options.profile.kind =
+                            *sim::profile_kind_from_string(choice(file, n, k, {"paper", "still", "turns", "random"}));
+                      },
+                      [](const O& c) { return std::string(sim::to_string(c.sim.options.profile.kind)); }}),
+      in_sim(F::number<O>("sim.still_s", TS_GET(sim.options.profile.still_duration), 0.0, 1e8, 1.0, "s", "{:.6g}")),
+      in_sim(F::number<O>("sim.heading_deg", TS_GET(sim.options.profile.initial.heading), -360.0, 360.0, kDeg, "deg",
+                          "{:.6g}")),
+      in_sim(F::boolean<O>("sim.errors", TS_GET(sim.options.errors_enabled))),
+      in_sim(Field<O>{"sim.encoder_harmonics_a_deg",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.options.encoder_harmonics_a = harmonic_table(file, n, k);
+                      },
+                      [](const O& c) { return harmonics_text(c.sim.options.encoder_harmonics_a) + " [k, deg, deg]"; }}),
+      in_sim(Field<O>{"sim.encoder_harmonics_b_deg",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.options.encoder_harmonics_b = harmonic_table(file, n, k);
+                      },
+                      [](const O& c) { return harmonics_text(c.sim.options.encoder_harmonics_b) + " [k, deg, deg]"; }}),
+      in_sim(section_field(
+          "sim.dropouts",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            if (!n.IsSequence()) fail(file, n, k, "expected a list of {imu, from_s, duration_s}");
+            for (std::size_t i = 0; i < n.size(); ++i) {
+              ImuDropout d;
+              const std::string key = fmt::format("{}[{}]", k, i);
+              walk(file, n[i], key,
+                   {{"imu",
+                     [&](auto& v, auto& kk) {
+                       d.imu = choice(file, v, kk, {"a", "b"})[0];
+                     }},
+                    {"from_s", [&](auto& v, auto& kk) { d.from = number(file, v, kk, 0.0, 1e8); }},
+                    {"duration_s", [&](auto& v, auto& kk) { d.duration = number(file, v, kk, 0.0, 1e8); }}});
+              c.sim.dropouts.push_back(d);
+            }
+          },
+          [](const O& c) {
+            std::vector<std::string> out;
+            for (const auto& d : c.sim.dropouts)
+              out.push_back(
+                  fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
+            return out;
+          })),
+      // The simulated GNSS receiver (sensors/sim/gnss_simulator.h).
+      in_sim(Field<O>{"sim.gnss_rate_hz",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.gnss.rate_hz = number(file, n, k, 0.0, 20.0);
+                      },
+                      [](const O& c) {
+                        return fmt::format("{:.4g} Hz{}", c.sim.gnss.rate_hz,
+                                           c.sim.gnss.rate_hz == 0.0 ? " (no GNSS)" : "");
+                      }}),
+      in_sim(F::number<O>("sim.gnss_velocity_sigma_mps", TS_GET(sim.gnss.sigma_v), 0.001, 10.0, 1.0, "m/s")),
+      in_sim(F::number<O>("sim.gnss_position_sigma_m", TS_GET(sim.gnss.sigma_p), 0.0, 1000.0, 1.0, "m")),
+      in_sim(F::number<O>("sim.gnss_outlier_probability", TS_GET(sim.gnss.outlier_probability), 0.0, 1.0)),
+      in_sim(section_field(
+          "sim.gnss_outages_s",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            if (!n.IsSequence()) fail(file, n, k, "expected a list of [from_s, to_s]");
+            for (std::size_t i = 0; i < n.size(); ++i) {
+              const std::string key = fmt::format("{}[{}]", k, i);
+              if (!n[i].IsSequence() || n[i].size() != 2) fail(file, n[i], key, "expected [from_s, to_s]");
+              const double from = number(file, n[i][0], key, 0.0, 1e8);
+              const double to = number(file, n[i][1], key, 0.0, 1e8);
+              if (!(to > from)) fail(file, n[i], key, fmt::format("to_s {} must be after from_s {}", to, from));
+              c.sim.gnss.outages.emplace_back(from, to);
+            }
+          },
+          [](const O& c) {
+            std::vector<std::string> out;
+            for (const auto& [from, to] : c.sim.gnss.outages)
+              out.push_back(fmt::format("sim.gnss_outages_s: no fix from {:.6g} s to {:.6g} s", from, to));
+            return out;
+          })),
+      in_replay(F::text<O>("replay.file", TS_GET(replay.file), true)),
+      in_replay(F::number<O>("replay.time_scale", TS_GET(replay.time_scale), 0.0, 1000.0)),
+      section_field(
+          "estimator",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            c.estimator = config::parse_estimator_node(n, file, k, c.estimator);
+          },
+          [](const O& c) {
+            std::vector<std::string> out;
+            for (const auto& line : config::describe(c.estimator)) out.push_back("estimator." + line);
+            return out;
+          }),
+      F::number<O>("publish.attitude_hz", TS_GET(publish.attitude_hz), 0.1, 1000.0, 1.0, "Hz"),
+      F::number<O>("publish.estimates_hz", TS_GET(publish.estimates_hz), 0.1, 100.0, 1.0, "Hz"),
+      F::number<O>("publish.health_hz", TS_GET(publish.health_hz), 0.1, 10.0, 1.0, "Hz"),
+      F::boolean<O>("publish.samples", TS_GET(publish.samples)),
+      F::integer<O>("publish.start_after_readers", TS_GET(publish.start_after_readers), 0, 64),
+      F::boolean<O>("ros.enabled", TS_GET(publish.ros.enabled)),
+      F::number<O>("ros.imu_hz", TS_GET(publish.ros.imu_hz), 0.1, 1000.0, 1.0, "Hz"),
+      F::text<O>("ros.frame_id", TS_GET(publish.ros.frame_id), false),
+      F::boolean<O>("ros.diagnostics", TS_GET(publish.ros.diagnostics)),
+      F::integer<O>("dds.domain_id", TS_GET(dds.domain_id), 0, 230),
+      F::integer<O>("dds.command_domain_id", TS_GET(dds.command_domain_id), 0, 230),
+      word("dds.topic_prefix", TS_GET(dds.topic_prefix), "_/"),
+      F::choice<O>(
+          "dds.shared_memory", TS_GET(dds.transport.shared_memory),
+          Names<bus::SharedMemory>{
+              {"auto", bus::SharedMemory::kAuto}, {"on", bus::SharedMemory::kOn}, {"off", bus::SharedMemory::kOff}}),
+      F::text<O>("dds.interface", TS_GET(dds.transport.interface), true, "(Cyclone's choice)"),
+      F::boolean<O>("dds.multicast", TS_GET(dds.transport.multicast)),
+      Field<O>{"dds.peers",
+               [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                 if (!n.IsSequence()) fail(file, n, k, "expected a list of addresses");
+                 c.dds.transport.peers.clear();
+                 for (const auto& peer : n) c.dds.transport.peers.push_back(text(file, peer, k, true));
+               },
+               [](const O& c) {
+                 std::string peers;
+                 for (const auto& peer : c.dds.transport.peers) peers += (peers.empty() ? "" : ", ") + peer;
+                 return "[" + peers + "]";
+               }},
+      F::boolean<O>("dds.security.enabled", TS_GET(dds.security.enabled)),
+      // The directory the other names are relative to; printed as part of each resolved path.
+      F::when<O>([](const O&) { return false; },
+                 Field<O>{"dds.security.dir",
+                          [st](const std::string& file, const YAML::Node& n, const std::string& k, O&) {
+                            st->security.dir = text(file, n, k);
+                            if (st->security.dir.find('\0') != std::string::npos)
+                              fail(file, n, k, "a path may not contain NUL");
+                          },
+                          [](const O&) { return std::string(); }}),
+      security_path("dds.security.identity_ca", st, &SecurityText::identity_ca, &bus::SecurityOptions::identity_ca),
+      security_path("dds.security.permissions_ca", st, &SecurityText::permissions_ca,
+                    &bus::SecurityOptions::permissions_ca),
+      security_path("dds.security.governance", st, &SecurityText::governance, &bus::SecurityOptions::governance),
+      identity_path("dds.security.certificate", st, &SecurityText::daemon, &bus::SecurityOptions::daemon,
+                    &bus::Identity::certificate),
+      identity_path("dds.security.private_key", st, &SecurityText::daemon, &bus::SecurityOptions::daemon,
+                    &bus::Identity::private_key),
+      identity_path("dds.security.permissions", st, &SecurityText::daemon, &bus::SecurityOptions::daemon,
+                    &bus::Identity::permissions),
+      identity_path("dds.security.ctl_certificate", st, &SecurityText::ctl, &bus::SecurityOptions::ctl,
+                    &bus::Identity::certificate),
+      identity_path("dds.security.ctl_private_key", st, &SecurityText::ctl, &bus::SecurityOptions::ctl,
+                    &bus::Identity::private_key),
+      identity_path("dds.security.ctl_permissions", st, &SecurityText::ctl, &bus::SecurityOptions::ctl,
+                    &bus::Identity::permissions),
+      F::number<O>("commands.rate_hz", TS_GET(commands.rate_hz), 0.01, 1000.0, 1.0, "commands/s per client"),
+      F::number<O>("commands.burst", TS_GET(commands.burst), 1.0, 10000.0, 1.0, "commands"),
+      Field<O>{"commands.remembered",
+               [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                 c.commands.remembered = static_cast<std::size_t>(integer(file, n, k, 1, 65536));
+               },
+               [](const O& c) { return fmt::format("{} replies", c.commands.remembered); }},
+      F::number<O>("gnss_input.max_future_s", TS_GET(gnss_input.max_future_s), 0.0, 10.0, 1.0, "s"),
+      F::number<O>("gnss_input.max_age_s", TS_GET(gnss_input.max_age_s), 0.01, 60.0, 1.0, "s"),
+      F::number<O>("gnss_input.max_speed_mps", TS_GET(gnss_input.max_speed_mps), 0.1, 10000.0, 1.0, "m/s"),
+      Field<O>{"gnss.source",
+               [st](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                 const std::string src = choice(file, n, k, {"gpsd", "bus", "sim", "none"});
+                 st->gnss_source_set = true;
+                 c.gnss.source = src == "gpsd"  ? GnssSourceKind::kGpsd
+                                 : src == "bus" ? GnssSourceKind::kBus
+                                 : src == "sim" ? GnssSourceKind::kSim
+                                                : GnssSourceKind::kNone;
+               },
+               [](const O& c) { return std::string(gnss_source_name(c.gnss.source)); }},
+      with_gpsd(F::text<O>("gnss.gpsd.host", TS_GET(gnss.gpsd.host))),
+      with_gpsd(Field<O>{"gnss.gpsd.port",
+                         [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                           c.gnss.gpsd.port = std::to_string(integer(file, n, k, 1, 65535));
+                         },
+                         [](const O& c) { return c.gnss.gpsd.port; }}),
+      with_gpsd(F::number<O>("gnss.gpsd.latency_s", TS_GET(gnss.gpsd.latency_s), 0.0, 5.0, 1.0, "s")),
+      with_gpsd(
+          F::number<O>("gnss.gpsd.max_clock_offset_s", TS_GET(gnss.gpsd.max_clock_offset_s), 0.0, 60.0, 1.0, "s")),
+      with_gpsd(F::number<O>("gnss.gpsd.reconnect_s", TS_GET(gnss.gpsd.reconnect_s), 0.05, 60.0, 1.0, "s")),
+      F::choice<O>("logging.level", TS_GET(logging.level),
+                   Names<std::string>{
+                       {"trace", "trace"}, {"debug", "debug"}, {"info", "info"}, {"warn", "warn"}, {"error", "error"}}),
+      F::text<O>("logging.file", TS_GET(logging.file), true, "(stderr)"),
+      Field<O>{"threads.sample_queue",
+               [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                 c.sample_queue = static_cast<std::size_t>(integer(file, n, k, 16, 1 << 20));
+               },
+               [](const O& c) { return fmt::format("{} samples", c.sample_queue); }},
+      F::number<O>("threads.watchdog_stall_s", TS_GET(watchdog_stall_s), 0.1, 60.0, 1.0, "s"),
+      F::number<O>("modes.gnss_timeout_s", TS_GET(gnss_timeout_s), 0.1, 60.0, 1.0, "s"),
+      F::number<O>("modes.still_rate_dps", TS_GET(still_rate_dps), 0.0, 100.0, 1.0, "deg/s"),
+      F::boolean<O>("state.enabled", TS_GET(state.enabled)),
+      F::text<O>("state.file", TS_GET(state.file), true, "($STATE_DIRECTORY or /var/lib/twinspin)/learned.yaml"),
+      F::number<O>("state.save_interval_s", TS_GET(state.save_interval_s), 1.0, 86400.0, 1.0, "s"),
+      F::number<O>("state.max_age_h", TS_GET(state.max_age_s), 0.0, 24.0 * 3650, kHour, "h"),
+      word("state.rig_id", TS_GET(state.rig_id), "-_.", "(a hash of the rig's configuration)"),
+      F::number<O>("calibration.encoders.duration_s", TS_GET(calibration.duration_s), 10.0, 7200.0, 1.0, "s"),
+      F::number<O>("calibration.encoders.rate_dps", TS_GET(calibration.rate), 1.0, 360.0, kDeg, "deg/s"),
+      F::integer<O>("calibration.encoders.harmonics", TS_GET(calibration.harmonics), 1, kMaxCalibrationHarmonics),
+      F::integer<O>("calibration.encoders.trend_degree", TS_GET(calibration.trend_degree), 0, kMaxTrendDegree),
+      number_then("calibration.encoders.rate_tolerance", TS_GET(calibration.rate_tolerance), 0.01, 0.5, "{:.3g}",
+                  " (fraction of the rate)"),
+  };
+  return t;
+}
+#undef TS_GET
 }  // namespace
 
 DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string& file, const std::string& base_dir) {
   DaemonConfig c;
   c.source = file;
   c.dds.security.enabled = true;
-  SecurityText security;
-  bool gnss_source_set = false;
+  ParseState st;
   const YAML::Node root = parse(yaml_text, file);
   if (root.IsNull()) {
-    resolve_security(security, base_dir, c.dds.security);
+    resolve_security(st.security, base_dir, c.dds.security);
     return c;
   }
-  walk(
-      file, root, "",
-      {{"sensors",
-        [&](auto& n, auto& k) {
-          walk(file, n, k, {{"backend", [&](auto& v, auto& kk) {
-                               const std::string b = choice(file, v, kk, {"sim", "replay", "hardware", "emulated"});
-                               c.sensors = b == "replay"     ? SensorBackendKind::kReplay
-                                           : b == "hardware" ? SensorBackendKind::kHardware
-                                           : b == "emulated" ? SensorBackendKind::kEmulated
-                                                             : SensorBackendKind::kSim;
-                             }}});
-        }},
-       {"motor",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"backend",
-                 [&](auto& v, auto& kk) {
-                   const std::string b = choice(file, v, kk, {"sim", "none", "hardware", "emulated"});
-                   c.motor = b == "none"       ? MotorBackendKind::kNone
-                             : b == "hardware" ? MotorBackendKind::kHardware
-                             : b == "emulated" ? MotorBackendKind::kEmulated
-                                               : MotorBackendKind::kSim;
-                 }},
-                {"rate_hz", [&](auto& v, auto& kk) { c.motor_rate_hz = number(file, v, kk, 1.0, 1000.0); }}});
-        }},
-       {"tables", [&](auto& n, auto& k) { c.tables = config::parse_tables_node(n, file, k, c.tables); }},
-       {"sim", [&](auto& n, auto& k) { walk(file, n, k, sim_keys(file, c.sim)); }},
-       {"rig", [&](auto& n, auto& k) { walk(file, n, k, rig_keys(file, c.rig)); }},
-       {"emulated", [&](auto& n, auto& k) { walk(file, n, k, emulated_keys(file, c.emulated)); }},
-       {"replay",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"file", [&](auto& v, auto& kk) { c.replay.file = text(file, v, kk, true); }},
-                {"time_scale", [&](auto& v, auto& kk) { c.replay.time_scale = number(file, v, kk, 0.0, 1000.0); }}});
-        }},
-       {"estimator", [&](auto& n, auto& k) { c.estimator = config::parse_estimator_node(n, file, k, c.estimator); }},
-       {"publish",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"attitude_hz", [&](auto& v, auto& kk) { c.publish.attitude_hz = number(file, v, kk, 0.1, 1000.0); }},
-                {"estimates_hz", [&](auto& v, auto& kk) { c.publish.estimates_hz = number(file, v, kk, 0.1, 100.0); }},
-                {"health_hz", [&](auto& v, auto& kk) { c.publish.health_hz = number(file, v, kk, 0.1, 10.0); }},
-                {"samples", [&](auto& v, auto& kk) { c.publish.samples = boolean(file, v, kk); }},
-                {"start_after_readers", [&](auto& v, auto& kk) {
-                   c.publish.start_after_readers = static_cast<int>(integer(file, v, kk, 0, 64));
-                 }}});
-        }},
-       {"ros",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"enabled", [&](auto& v, auto& kk) { c.publish.ros.enabled = boolean(file, v, kk); }},
-                {"imu_hz", [&](auto& v, auto& kk) { c.publish.ros.imu_hz = number(file, v, kk, 0.1, 1000.0); }},
-                {"frame_id", [&](auto& v, auto& kk) { c.publish.ros.frame_id = text(file, v, kk, false); }},
-                {"diagnostics", [&](auto& v, auto& kk) { c.publish.ros.diagnostics = boolean(file, v, kk); }}});
-        }},
-       {"dds",
-        [&](auto& n, auto& k) {
-          auto keys = dds_keys(file, c.dds);
-          keys.emplace("security", [&](auto& v, auto& kk) {
-            walk(file, v, kk, security_keys(file, c.dds.security.enabled, security));
-          });
-          walk(file, n, k, keys);
-        }},
-       {"commands",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"rate_hz", [&](auto& v, auto& kk) { c.commands.rate_hz = number(file, v, kk, 0.01, 1000.0); }},
-                {"burst", [&](auto& v, auto& kk) { c.commands.burst = number(file, v, kk, 1.0, 10000.0); }},
-                {"remembered", [&](auto& v, auto& kk) {
-                   c.commands.remembered = static_cast<std::size_t>(integer(file, v, kk, 1, 65536));
-                 }}});
-        }},
-       {"gnss_input",
-        [&](auto& n, auto& k) {
-          walk(
-              file, n, k,
-              {{"max_future_s", [&](auto& v, auto& kk) { c.gnss_input.max_future_s = number(file, v, kk, 0.0, 10.0); }},
-               {"max_age_s", [&](auto& v, auto& kk) { c.gnss_input.max_age_s = number(file, v, kk, 0.01, 60.0); }},
-               {"max_speed_mps",
-                [&](auto& v, auto& kk) { c.gnss_input.max_speed_mps = number(file, v, kk, 0.1, 10000.0); }}});
-        }},
-       {"gnss",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"source",
-                 [&](auto& v, auto& kk) {
-                   const std::string src = choice(file, v, kk, {"gpsd", "bus", "sim", "none"});
-                   gnss_source_set = true;
-                   c.gnss.source = src == "gpsd"  ? GnssSourceKind::kGpsd
-                                   : src == "bus" ? GnssSourceKind::kBus
-                                   : src == "sim" ? GnssSourceKind::kSim
-                                                  : GnssSourceKind::kNone;
-                 }},
-                {"gpsd", [&](auto& v, auto& kk) { walk(file, v, kk, gpsd_keys(file, c.gnss.gpsd)); }}});
-        }},
-       {"logging",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"level",
-                 [&](auto& v, auto& kk) {
-                   c.logging.level = choice(file, v, kk, {"trace", "debug", "info", "warn", "error"});
-                 }},
-                {"file", [&](auto& v, auto& kk) { c.logging.file = text(file, v, kk, true); }}});
-        }},
-       {"threads",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"sample_queue",
-                 [&](auto& v, auto& kk) {
-                   c.sample_queue = static_cast<std::size_t>(integer(file, v, kk, 16, 1 << 20));
-                 }},
-                {"watchdog_stall_s", [&](auto& v, auto& kk) { c.watchdog_stall_s = number(file, v, kk, 0.1, 60.0); }}});
-        }},
-       {"modes",
-        [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"gnss_timeout_s", [&](auto& v, auto& kk) { c.gnss_timeout_s = number(file, v, kk, 0.1, 60.0); }},
-                {"still_rate_dps", [&](auto& v, auto& kk) { c.still_rate_dps = number(file, v, kk, 0.0, 100.0); }}});
-        }},
-       {"state", [&](auto& n, auto& k) { walk(file, n, k, state_keys(file, c.state)); }},
-       {"calibration", [&](auto& n, auto& k) {
-          walk(file, n, k,
-               {{"encoders", [&](auto& v, auto& kk) { walk(file, v, kk, calibration_keys(file, c.calibration)); }}});
-        }}});
+  config::walk_fields(file, root, "", daemon_fields(&st), c);
   if (const double rev = c.calibration.duration_s * c.calibration.rate / (2.0 * std::numbers::pi); rev < 5.0) {
     fail(file, section(root, "calibration"), "calibration.encoders",
          fmt::format("duration_s x rate_dps gives {:.3g} revolutions; the fit needs at least 5", rev));
@@ -364,14 +500,14 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   }
   // A report without a speed error gets the estimator's sigma for fixes that report none.
   c.gnss.gpsd.sigma_velocity_mps = c.estimator.gnss.default_sigma_v;
-  if (!gnss_source_set)
+  if (!st.gnss_source_set)
     c.gnss.source = c.sensors == SensorBackendKind::kSim ? GnssSourceKind::kSim : GnssSourceKind::kBus;
   if (c.gnss.source == GnssSourceKind::kSim && c.sensors != SensorBackendKind::kSim)
     fail(file, section(root, "gnss"), "gnss.source", "sim needs sensors.backend: sim (the simulator's receiver)");
   if (c.sensors == SensorBackendKind::kReplay && c.replay.file.empty())
     fail(file, section(root, "sensors"), "replay.file", "the replay backend needs a samples file");
   check_rig_backends(c, file, root, base_dir);
-  resolve_security(security, base_dir, c.dds.security);
+  resolve_security(st.security, base_dir, c.dds.security);
   // The simulated rig stands at the estimator's site; its tables turn by the laws the motor drives.
   c.sim.options.table_a = c.tables.a;
   c.sim.options.table_b = c.tables.b;
@@ -417,119 +553,8 @@ DaemonConfig embedded_daemon_config() {
 }
 
 std::vector<std::string> describe(const DaemonConfig& c) {
-  static constexpr std::array<const char*, 4> kSensors = {"sim", "replay", "hardware", "emulated"};
-  static constexpr std::array<const char*, 4> kMotor = {"sim", "none", "hardware", "emulated"};
-  const char* sensors = kSensors.at(static_cast<std::size_t>(c.sensors));
-  const char* motor = kMotor.at(static_cast<std::size_t>(c.motor));
-  const auto& s = c.sim.options;
-  const auto& t = c.dds.transport;
-  std::string peers;
-  for (const auto& p : t.peers) peers += (peers.empty() ? "" : ", ") + p;
-  std::vector<std::string> out = {
-      fmt::format("config = {}", c.source),
-      fmt::format("sensors.backend = {}", sensors),
-      fmt::format("motor.backend = {}", motor),
-      fmt::format("motor.rate_hz = {:.4g} Hz", c.motor_rate_hz),
-      fmt::format("tables.a = {}", config::describe(c.tables.a)),
-      fmt::format("tables.b = {}", config::describe(c.tables.b)),
-  };
-  if (c.sensors == SensorBackendKind::kHardware || c.sensors == SensorBackendKind::kEmulated) {
-    for (const auto& line : describe(c.rig)) out.push_back(line);
-  }
-  if (c.sensors == SensorBackendKind::kEmulated) {
-    for (const auto& line : describe(c.emulated)) out.push_back(line);
-  }
-  if (c.sensors == SensorBackendKind::kSim || c.sensors == SensorBackendKind::kEmulated) {
-    out.push_back(fmt::format("sim.time_scale = {:.4g} ({})", c.sim.time_scale,
-                              c.sim.time_scale == 0.0 ? "virtual clock, as fast as possible" : "x real time"));
-    out.push_back(fmt::format("sim.duration_s = {:.6g} s", s.duration));
-    out.push_back(fmt::format("sim.rate_hz = {:.6g} Hz", s.rate_hz));
-    out.push_back(fmt::format("sim.seed = {}", s.seed));
-    out.push_back(fmt::format("sim.scenario = {}", sim::to_string(s.profile.kind)));
-    out.push_back(fmt::format("sim.still_s = {:.6g} s", s.profile.still_duration));
-    out.push_back(fmt::format("sim.heading_deg = {:.6g} deg", s.profile.initial.heading / kDeg));
-    out.push_back(fmt::format("sim.errors = {}", s.errors_enabled));
-    out.push_back(fmt::format("sim.encoder_harmonics_a_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_a)));
-    out.push_back(fmt::format("sim.encoder_harmonics_b_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_b)));
-    for (const auto& d : c.sim.dropouts)
-      out.push_back(fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
-    const sim::GnssOptions& g = c.sim.gnss;
-    out.push_back(fmt::format("sim.gnss_rate_hz = {:.4g} Hz{}", g.rate_hz, g.rate_hz == 0.0 ? " (no GNSS)" : ""));
-    out.push_back(fmt::format("sim.gnss_velocity_sigma_mps = {:.4g} m/s", g.sigma_v));
-    out.push_back(fmt::format("sim.gnss_position_sigma_m = {:.4g} m", g.sigma_p));
-    out.push_back(fmt::format("sim.gnss_outlier_probability = {:.4g}", g.outlier_probability));
-    for (const auto& [from, to] : g.outages)
-      out.push_back(fmt::format("sim.gnss_outages_s: no fix from {:.6g} s to {:.6g} s", from, to));
-  } else if (c.sensors == SensorBackendKind::kReplay) {
-    out.push_back(fmt::format("replay.file = {}", c.replay.file));
-    out.push_back(fmt::format("replay.time_scale = {:.4g}", c.replay.time_scale));
-  }
-  for (const auto& line : config::describe(c.estimator)) out.push_back("estimator." + line);
-  out.push_back(fmt::format("publish.attitude_hz = {:.4g} Hz", c.publish.attitude_hz));
-  out.push_back(fmt::format("publish.estimates_hz = {:.4g} Hz", c.publish.estimates_hz));
-  out.push_back(fmt::format("publish.health_hz = {:.4g} Hz", c.publish.health_hz));
-  out.push_back(fmt::format("publish.samples = {}", c.publish.samples));
-  out.push_back(fmt::format("publish.start_after_readers = {}", c.publish.start_after_readers));
-  out.push_back(fmt::format("ros.enabled = {}", c.publish.ros.enabled));
-  out.push_back(fmt::format("ros.imu_hz = {:.4g} Hz", c.publish.ros.imu_hz));
-  out.push_back(fmt::format("ros.frame_id = {}", c.publish.ros.frame_id));
-  out.push_back(fmt::format("ros.diagnostics = {}", c.publish.ros.diagnostics));
-  out.push_back(fmt::format("dds.domain_id = {}", c.dds.domain_id));
-  out.push_back(fmt::format("dds.command_domain_id = {}", c.dds.command_domain_id));
-  out.push_back(fmt::format("dds.topic_prefix = {}", c.dds.topic_prefix));
-  out.push_back(fmt::format("dds.shared_memory = {}", t.shared_memory == bus::SharedMemory::kOn    ? "on"
-                                                      : t.shared_memory == bus::SharedMemory::kOff ? "off"
-                                                                                                   : "auto"));
-  out.push_back(fmt::format("dds.interface = {}", t.interface.empty() ? "(Cyclone's choice)" : t.interface));
-  out.push_back(fmt::format("dds.multicast = {}", t.multicast));
-  out.push_back(fmt::format("dds.peers = [{}]", peers));
-  const bus::SecurityOptions& sec = c.dds.security;
-  out.push_back(fmt::format("dds.security.enabled = {}", sec.enabled));
-  if (sec.enabled) {
-    out.push_back(fmt::format("dds.security.identity_ca = {}", sec.identity_ca));
-    out.push_back(fmt::format("dds.security.permissions_ca = {}", sec.permissions_ca));
-    out.push_back(fmt::format("dds.security.governance = {}", sec.governance));
-    out.push_back(fmt::format("dds.security.certificate = {}", sec.daemon.certificate));
-    out.push_back(fmt::format("dds.security.private_key = {}", sec.daemon.private_key));
-    out.push_back(fmt::format("dds.security.permissions = {}", sec.daemon.permissions));
-    out.push_back(fmt::format("dds.security.ctl_certificate = {}", sec.ctl.certificate));
-    out.push_back(fmt::format("dds.security.ctl_private_key = {}", sec.ctl.private_key));
-    out.push_back(fmt::format("dds.security.ctl_permissions = {}", sec.ctl.permissions));
-  }
-  out.push_back(fmt::format("commands.rate_hz = {:.4g} commands/s per client", c.commands.rate_hz));
-  out.push_back(fmt::format("commands.burst = {:.4g} commands", c.commands.burst));
-  out.push_back(fmt::format("commands.remembered = {} replies", c.commands.remembered));
-  out.push_back(fmt::format("gnss_input.max_future_s = {:.4g} s", c.gnss_input.max_future_s));
-  out.push_back(fmt::format("gnss_input.max_age_s = {:.4g} s", c.gnss_input.max_age_s));
-  out.push_back(fmt::format("gnss_input.max_speed_mps = {:.4g} m/s", c.gnss_input.max_speed_mps));
-  out.push_back(fmt::format("gnss.source = {}", gnss_source_name(c.gnss.source)));
-  if (c.gnss.source == GnssSourceKind::kGpsd) {
-    const GpsdOptions& g = c.gnss.gpsd;
-    out.push_back(fmt::format("gnss.gpsd.host = {}", g.host));
-    out.push_back(fmt::format("gnss.gpsd.port = {}", g.port));
-    out.push_back(fmt::format("gnss.gpsd.latency_s = {:.4g} s", g.latency_s));
-    out.push_back(fmt::format("gnss.gpsd.max_clock_offset_s = {:.4g} s", g.max_clock_offset_s));
-    out.push_back(fmt::format("gnss.gpsd.reconnect_s = {:.4g} s", g.reconnect_s));
-  }
-  out.push_back(fmt::format("logging.level = {}", c.logging.level));
-  out.push_back(fmt::format("logging.file = {}", c.logging.file.empty() ? "(stderr)" : c.logging.file));
-  out.push_back(fmt::format("threads.sample_queue = {} samples", c.sample_queue));
-  out.push_back(fmt::format("threads.watchdog_stall_s = {:.4g} s", c.watchdog_stall_s));
-  out.push_back(fmt::format("modes.gnss_timeout_s = {:.4g} s", c.gnss_timeout_s));
-  out.push_back(fmt::format("modes.still_rate_dps = {:.4g} deg/s", c.still_rate_dps));
-  out.push_back(fmt::format("state.enabled = {}", c.state.enabled));
-  out.push_back(fmt::format(
-      "state.file = {}", c.state.file.empty() ? "($STATE_DIRECTORY or /var/lib/twinspin)/learned.yaml" : c.state.file));
-  out.push_back(fmt::format("state.save_interval_s = {:.4g} s", c.state.save_interval_s));
-  out.push_back(fmt::format("state.max_age_h = {:.4g} h", c.state.max_age_s / 3600.0));
-  out.push_back(fmt::format("state.rig_id = {}",
-                            c.state.rig_id.empty() ? "(a hash of the rig's configuration)" : c.state.rig_id));
-  const CalibrationConfig& cal = c.calibration;
-  out.push_back(fmt::format("calibration.encoders.duration_s = {:.4g} s", cal.duration_s));
-  out.push_back(fmt::format("calibration.encoders.rate_dps = {:.4g} deg/s", cal.rate / kDeg));
-  out.push_back(fmt::format("calibration.encoders.harmonics = {}", cal.harmonics));
-  out.push_back(fmt::format("calibration.encoders.trend_degree = {}", cal.trend_degree));
-  out.push_back(fmt::format("calibration.encoders.rate_tolerance = {:.3g} (fraction of the rate)", cal.rate_tolerance));
+  std::vector<std::string> out = {fmt::format("config = {}", c.source)};
+  for (std::string& line : config::describe_fields(daemon_fields(nullptr), c)) out.push_back(std::move(line));
   return out;
 }
 

@@ -37,16 +37,10 @@ struct EmulatedConfig {
   std::vector<ScheduledFault> faults;
 };
 
-/// The keys of `rig:` and of `emulated:`.
-std::map<std::string, config::yaml::Handler> rig_keys(const std::string& file, RigConfig& r);
-std::map<std::string, config::yaml::Handler> emulated_keys(const std::string& file, EmulatedConfig& e);
+/// Their keys are in the daemon's field table (daemon/config.cpp).
 
 /// Loads the hardware file (resolved against base_dir) into r.hardware; ConfigError
 /// naming the file, line and key when it is wrong or cannot be read.
 void load_rig_hardware(RigConfig& r, const std::string& base_dir);
-
-/// "key = value unit" lines.
-std::vector<std::string> describe(const RigConfig& r);
-std::vector<std::string> describe(const EmulatedConfig& e);
 
 }  // namespace twinspin::daemon

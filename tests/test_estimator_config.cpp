@@ -1,7 +1,10 @@
 // The estimator's YAML configuration: the shipped file, and refusals that name the place.
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "config/estimator_config.h"
 #include "tests/support/config_error.h"
@@ -16,6 +19,38 @@ std::string error_of(const std::string& yaml) {
 TEST(EstimatorConfig, ShippedFileIsTheDefaults) {
   const EstimatorOptions loaded = load_estimator_config(std::string(TWINSPIN_SOURCE_DIR) + "/config/estimator.yaml");
   EXPECT_EQ(describe(loaded), describe(EstimatorOptions{}));
+}
+
+// Every key of the shipped file appears in the resolved-values printout, and a printed
+// value read back gives the same printout (one table drives both).
+TEST(EstimatorConfig, EveryShippedKeyIsPrintedAndReadsBack) {
+  const YAML::Node root = YAML::LoadFile(std::string(TWINSPIN_SOURCE_DIR) + "/config/estimator.yaml");
+  const std::vector<std::string> lines = describe(EstimatorOptions{});
+  std::size_t keys = 0;
+  for (const auto& section : root) {
+    for (const auto& kv : section.second) {
+      const std::string key = section.first.as<std::string>() + "." + kv.first.as<std::string>();
+      ++keys;
+      EXPECT_TRUE(
+          std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.rfind(key + " = ", 0) == 0; }))
+          << key << " is not printed";
+    }
+  }
+  EXPECT_GT(keys, 40u);
+  EXPECT_EQ(lines.size(), keys) << "a printed key that the shipped file does not list";
+  // A non-default value in each unit survives the round trip through the printout.
+  const EstimatorOptions o = parse_estimator_config(
+      "filter:\n  theta_dps2_rthz: 1.5e-3\nsite:\n  latitude_deg: 12.5\ntemperature:\n  gyro_a_dph_per_c: [1, 2, 3]\n"
+      "bank:\n  size: 8\n  spacing: geometric\n  theta_min_dps2_rthz: 1.0e-4\n",
+      "test.yaml");
+  const std::vector<std::string> printed = describe(o);
+  EXPECT_NE(std::find(printed.begin(), printed.end(), "filter.theta_dps2_rthz = 0.0015 deg/s^2/sqrt(Hz)"),
+            printed.end());
+  EXPECT_NE(std::find(printed.begin(), printed.end(), "site.latitude_deg = 12.5 deg"), printed.end());
+  EXPECT_NE(std::find(printed.begin(), printed.end(), "temperature.gyro_a_dph_per_c = [1, 2, 3] deg/h/degC"),
+            printed.end());
+  EXPECT_NE(std::find(printed.begin(), printed.end(), "bank.spacing = geometric"), printed.end());
+  EXPECT_NE(std::find(printed.begin(), printed.end(), "bank.size = 8"), printed.end());
 }
 
 TEST(EstimatorConfig, ValuesAreConvertedToSi) {
