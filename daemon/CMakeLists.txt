@@ -19,6 +19,10 @@ target_link_libraries(twinspin_daemon PUBLIC twinspin_idl twinspin_ros_idl Cyclo
                                              twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD PkgConfig::LIBGPS
                                              Threads::Threads)
 
+# The client library: commanding the daemon and its messages as text (twinspinctl's protocol).
+add_library(twinspin_client STATIC client/command_client.cpp client/text.cpp)
+target_link_libraries(twinspin_client PUBLIC twinspin_daemon)
+
 add_executable(twinspind twinspind.cpp)
 target_link_libraries(twinspind PRIVATE twinspin_daemon CLI11::CLI11)
 include(GNUInstallDirs)

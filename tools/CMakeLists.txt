@@ -9,12 +9,12 @@ foreach(src ${TWINSPIN_TOOL_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE twinspin_toolkit)
 endforeach()
-# twinspinctl talks to the daemon over DDS (daemon/bus); its own pieces are in ctl/.
+# twinspinctl is the CLI over daemon/client (the DDS protocol, daemon/bus); its own pieces are in ctl/.
 file(GLOB TWINSPIN_CTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ctl/*.cpp)
 add_library(twinspin_ctl STATIC ${TWINSPIN_CTL_SOURCES})
 target_include_directories(twinspin_ctl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_ctl PUBLIC twinspin_daemon twinspin_sensors)
-target_link_libraries(twinspinctl PRIVATE twinspin_ctl twinspin_daemon)
+target_link_libraries(twinspinctl PRIVATE twinspin_ctl twinspin_client twinspin_daemon)
 install(TARGETS twinspinctl RUNTIME DESTINATION bin)
 # twinspin-plot is Python (Debian's python3-numpy and python3-matplotlib): copied beside the
 # other tools in the build tree, installed with them.
