@@ -115,14 +115,13 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   // refusal below is then a state of the daemon, not a moment of the clock; the refusals
   // of a moving vehicle are checked in process, DaemonModes in test_daemon_core), fixes
   // accepted up to 30 s old (a busy machine may hold up the program that writes them)
-  const std::string config =
-      write_config({{R"(time_scale: \S+)", "time_scale: 5"},
-                    {R"(duration_s: \d+)", "duration_s: 5000"},
-                    {R"(scenario: \S+)", "scenario: still"},
-                    {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
-                    {R"(source: sim)", "source: bus"},
-                    {R"(gnss_timeout_s: \S+)", "gnss_timeout_s: 30"},
-                    {R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
+  const std::string config = write_config({{"sim.time_scale", "5"},
+                                           {"sim.duration_s", "5000"},
+                                           {"sim.scenario", "still"},
+                                           {"sim.gnss_rate_hz", "0"},
+                                           {"gnss.source", "bus"},
+                                           {"modes.gnss_timeout_s", "30"},
+                                           {"estimator.alignment.finish", "command"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   start_daemon(config);
   // THEN it is up on UDP with a warning, well before the 60 s that Cyclone would block
@@ -209,12 +208,12 @@ TEST_F(DaemonBus, ImuADropoutOnTheBusAttitudeContinuesHealthShowsItFilterResumes
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN IMU A missing from 15 s to 25 s of simulated time, 35 s of data at 5x real time,
   // Health at 10 Hz, and the sensors held until both subscribers below are matched
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 5"},
-                                           {R"(duration_s: \d+)", "duration_s: 35"},
-                                           {R"(dropouts: \[\])", "dropouts: [{imu: a, from_s: 15, duration_s: 10}]"},
-                                           {R"(health_hz: \d+)", "health_hz: 10"},
-                                           {R"(attitude_hz: \d+)", "attitude_hz: 20"},
-                                           {R"(start_after_readers: \d+)", "start_after_readers: 2"}});
+  const std::string config = write_config({{"sim.time_scale", "5"},
+                                           {"sim.duration_s", "35"},
+                                           {"sim.dropouts", "[{imu: a, from_s: 15, duration_s: 10}]"},
+                                           {"publish.health_hz", "10"},
+                                           {"publish.attitude_hz", "20"},
+                                           {"publish.start_after_readers", "2"}});
   twinspin::testing::Child health = echo(config, "health", "health");
   twinspin::testing::Child attitude = echo(config, "attitude", "attitude");
   // WHEN the daemon runs to the end of its data

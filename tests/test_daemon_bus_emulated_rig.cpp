@@ -46,10 +46,9 @@ class DaemonEmulatedRig : public twinspin::testing::DaemonTest {
   /// config/emulated-rig.yaml with the test's ids, on the virtual clock over UDP, the
   /// hardware file of the source tree, and `edits`.
   std::string emulated_config(std::vector<std::pair<std::string, std::string>> edits) {
-    edits.insert(edits.begin(), {{R"(time_scale: \S+)", "time_scale: 0"},
-                                 {R"(shared_memory: \S+)", "shared_memory: off"},
-                                 {R"(hardware: hardware.yaml)",
-                                  fmt::format("hardware: {}/config/hardware.yaml", TWINSPIN_SOURCE_DIR)}});
+    edits.insert(edits.begin(), {{"sim.time_scale", "0"},
+                                 {"dds.shared_memory", "off"},
+                                 {"rig.hardware", fmt::format("{}/config/hardware.yaml", TWINSPIN_SOURCE_DIR)}});
     return write_config(edits, "daemon.yaml", "emulated-rig.yaml");
   }
 };
@@ -88,16 +87,17 @@ TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSi
 TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinishes) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN a still vehicle on the emulated rig
-  const std::string config =
-      emulated_config({{R"(duration_s: \d+)", "duration_s: 100000"}, {R"(scenario: \S+)", "scenario: still"}});
+  const std::string config = emulated_config({{"sim.duration_s", "100000"}, {"sim.scenario", "still"}});
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   // (a calibration run is refused while aligning: it waits for the autonomous mode)
   std::string out, err;
-  ASSERT_TRUE(eventually(60.0, [&] {
-    ctl(config, "echo attitude --json --count 1", out, err);
-    return json_text(out, "mode") == "autonomous";
-  })) << out << err;
+  ASSERT_TRUE(eventually(60.0,
+                         [&] {
+                           ctl(config, "echo attitude --json --count 1", out, err);
+                           return json_text(out, "mode") == "autonomous";
+                         }))
+      << out << err;
   // WHEN a calibration run of 60 s at 36 deg/s (6 revolutions) is asked for and waited on
   const int rc = ctl(config, "--timeout 120 calibrate encoders --duration-s 60 --rate-dps 36 --wait", out, err);
   // THEN it finishes; the table controllers took the constant rate and the modulation again
@@ -114,19 +114,18 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
   // GIVEN 130 s of the paper scenario with a fault schedule on the run's time, at 4x real
   // time (Health comes at 10 Hz of the wall clock: 2.5 per second of the run, or more
   // when a busy machine holds the daemon back)
-  const std::string config = emulated_config({{R"(time_scale: 0)", "time_scale: 4"},
-                                              {R"(duration_s: \d+)", "duration_s: 130"},
-                                              {R"(still_s: \d+)", "still_s: 30"},
-                                              {R"(health_hz: \d+)", "health_hz: 10"},
-                                              {R"(attitude_hz: \d+)", "attitude_hz: 20"},
-                                              {R"(samples: true)", "samples: false"},
-                                              {R"(stall_retry_s: \d+)", "stall_retry_s: 5"},
-                                              {R"(faults: \[\])",
-                                               "faults: [{name: imu_a_nack, from_s: 40, to_s: 50}, "
-                                               "{name: imu_b_fifo_overflow, from_s: 60, to_s: 62}, "
-                                               "{name: table_a_jammed, from_s: 70, to_s: 72}, "
-                                               "{name: encoder_b_drops, from_s: 85, to_s: 100}]"},
-                                              {R"(start_after_readers: \d+)", "start_after_readers: 2"}});
+  const std::string config = emulated_config(
+      {{"sim.time_scale", "4"},
+       {"sim.duration_s", "130"},
+       {"sim.still_s", "30"},
+       {"publish.health_hz", "10"},
+       {"publish.attitude_hz", "20"},
+       {"publish.samples", "false"},
+       {"rig.stall_retry_s", "5"},
+       {"emulated.faults",
+        "[{name: imu_a_nack, from_s: 40, to_s: 50}, {name: imu_b_fifo_overflow, from_s: 60, to_s: 62}, {name: "
+        "table_a_jammed, from_s: 70, to_s: 72}, {name: encoder_b_drops, from_s: 85, to_s: 100}]"},
+       {"publish.start_after_readers", "2"}});
   twinspin::testing::Child health = echo(config, "health", "health");
   twinspin::testing::Child attitude = echo(config, "attitude", "attitude");
   // WHEN the daemon runs to the end of its data

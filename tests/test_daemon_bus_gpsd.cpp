@@ -77,14 +77,14 @@ class DaemonBusGpsd : public twinspin::testing::DaemonTest {
   /// config/sim.yaml on UDP, a still rig in real time without the simulated receiver,
   /// the alignment ended on command, the fixes from the gpsd on port_.
   std::string gpsd_config() {
-    return write_config({{R"(time_scale: \S+)", "time_scale: 1"},
-                         {R"(scenario: \S+)", "scenario: still"},
-                         {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
-                         {R"(shared_memory: \S+)", "shared_memory: off"},
-                         {R"(source: sim)", "source: gpsd"},
-                         {R"(port: 2947)", fmt::format("port: {}", port_)},
-                         {R"(reconnect_s: \S+)", "reconnect_s: 0.2"},
-                         {R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
+    return write_config({{"sim.time_scale", "1"},
+                         {"sim.scenario", "still"},
+                         {"sim.gnss_rate_hz", "0"},
+                         {"dds.shared_memory", "off"},
+                         {"gnss.source", "gpsd"},
+                         {"gnss.gpsd.port", fmt::format("{}", port_)},
+                         {"gnss.gpsd.reconnect_s", "0.2"},
+                         {"estimator.alignment.finish", "command"}});
   }
   int port_ = 0;
 };

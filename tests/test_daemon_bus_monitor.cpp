@@ -82,7 +82,7 @@ class DaemonMonitor : public twinspin::testing::DaemonTest {
   void SetUp() override {
     DaemonTest::SetUp();
     ASSERT_FALSE(twinspin::bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
-    config_ = write_config({{R"(duration_s: \d+)", "duration_s: 100000"}, {R"(samples: true)", "samples: false"}});
+    config_ = write_config({{"sim.duration_s", "100000"}, {"publish.samples", "false"}});
     start_daemon(config_);
     ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   }

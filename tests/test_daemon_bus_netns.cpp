@@ -7,12 +7,12 @@
 // namespaces cannot be made.
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include "daemon/config.h"
 #include "tests/support/daemon_runner.h"
@@ -27,27 +27,6 @@ namespace {
 bool sh(const std::string& cmd, const std::string& log) {
   const int rc = std::system(fmt::format("{} >>'{}' 2>&1", cmd, log).c_str());
   return WIFEXITED(rc) && WEXITSTATUS(rc) == 0;
-}
-
-/// text with the first match of each regex replaced (EXPECTs a match).
-std::string edited(std::string text, const std::vector<std::pair<std::string, std::string>>& edits) {
-  for (const auto& [pattern, replacement] : edits) {
-    const std::regex re(pattern);
-    EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern;
-    text = std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
-  }
-  return text;
-}
-
-/// The top-level section `name:` of a YAML text (its line and the indented lines after it).
-std::string section(const std::string& text, const std::string& name) {
-  const std::size_t begin = text.find("\n" + name + ":");
-  if (begin == std::string::npos) return "";
-  std::size_t end = begin + 1;
-  while ((end = text.find('\n', end)) != std::string::npos && end + 1 < text.size() &&
-         (text[end + 1] == ' ' || text[end + 1] == '#'))
-    ++end;
-  return text.substr(begin + 1, end == std::string::npos ? std::string::npos : end - begin);
 }
 
 }  // namespace
@@ -96,13 +75,13 @@ class DaemonNetns : public twinspin::testing::DaemonTest {
   /// config/vehicle-network.yaml for this test: its domains and prefix, the interface of
   /// one namespace, UDP only, the security files in `certs`.
   std::string vehicle_text(const std::string& interface, const std::string& certs) const {
-    return edited(slurp(fmt::format("{}/config/vehicle-network.yaml", TWINSPIN_SOURCE_DIR)),
-                  {{R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_)},
-                   {R"(command_domain_id: \d+)", fmt::format("command_domain_id: {}", domain_ + 1)},
-                   {R"(topic_prefix: \S+)", fmt::format("topic_prefix: {}", prefix_)},
-                   {R"(shared_memory: \S+)", "shared_memory: off"},
-                   {R"(interface: \S+)", fmt::format("interface: {}", interface)},
-                   {R"(dir: \S+)", fmt::format("dir: {}", certs)}});
+    return twinspin::testing::edited_yaml(slurp(fmt::format("{}/config/vehicle-network.yaml", TWINSPIN_SOURCE_DIR)),
+                                          {{"dds.domain_id", fmt::format("{}", domain_)},
+                                           {"dds.command_domain_id", fmt::format("{}", domain_ + 1)},
+                                           {"dds.topic_prefix", fmt::format("{}", prefix_)},
+                                           {"dds.shared_memory", "off"},
+                                           {"dds.interface", fmt::format("{}", interface)},
+                                           {"dds.security.dir", fmt::format("{}", certs)}});
   }
 
   /// twinspinctl in namespace B with a config file; exit code, stdout, stderr.
@@ -124,14 +103,13 @@ TEST_F(DaemonNetns, AttitudeArrivesCommandsAreAnsweredAndPeersWithoutCredentials
   // GIVEN twinspind in namespace A on the simulator, its dds: section the shipped
   // vehicle-network one (multicast discovery) on A's end of the veth pair
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));
-  const std::string daemon_dds = section(vehicle_text(if_a_, path("dds-certs")), "dds");
-  ASSERT_NE(daemon_dds.find("multicast: true"), std::string::npos) << daemon_dds;
-  std::string base = slurp(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
-  const std::string sim_dds = section(base, "dds");
-  ASSERT_FALSE(sim_dds.empty());
-  base.replace(base.find(sim_dds), sim_dds.size(), daemon_dds);
-  const std::string config = write_config_text(
-      {{R"(samples: true)", "samples: false"}, {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"}}, "daemon.yaml", base);
+  const YAML::Node daemon_dds = YAML::Load(vehicle_text(if_a_, path("dds-certs")))["dds"];
+  ASSERT_TRUE(daemon_dds["multicast"].as<bool>());
+  YAML::Node base = YAML::LoadFile(fmt::format("{}/config/sim.yaml", TWINSPIN_SOURCE_DIR));
+  ASSERT_TRUE(base["dds"].IsMap());
+  base["dds"] = daemon_dds;
+  const std::string config =
+      write_config_text({{"publish.samples", "false"}, {"sim.gnss_rate_hz", "0"}}, "daemon.yaml", YAML::Dump(base));
   const twinspin::daemon::DaemonConfig c = twinspin::daemon::load_daemon_config(config);
   ASSERT_EQ(c.dds.transport.interface, if_a_);
   ASSERT_TRUE(c.dds.transport.multicast);
@@ -154,7 +132,8 @@ TEST_F(DaemonNetns, AttitudeArrivesCommandsAreAnsweredAndPeersWithoutCredentials
   // WHEN a peer without credentials (DDS Security off) and one with another CA's command
   // THEN neither is heard: no twinspind on their command domain
   const std::string plain = path("plain.yaml");
-  std::ofstream(plain) << edited(vehicle_text(if_b_, path("dds-certs")), {{R"(enabled: true)", "enabled: false"}});
+  std::ofstream(plain) << twinspin::testing::edited_yaml(vehicle_text(if_b_, path("dds-certs")),
+                                                         {{"dds.security.enabled", "false"}});
   EXPECT_EQ(ctl_b(plain, "--timeout 5 mode alignment --heading-deg 45", out, err), 2) << out << err;
   EXPECT_NE(err.find("no twinspind on command domain"), std::string::npos) << err;
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("other-ca")));

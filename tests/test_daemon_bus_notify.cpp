@@ -62,8 +62,7 @@ class DaemonNotify : public twinspin::testing::DaemonTest {};
 TEST_F(DaemonNotify, ReadyStatusWatchdogAndStopping) {
   NotifySocket sock;
   ASSERT_TRUE(sock.ok());
-  const std::string config =
-      write_config({{R"(time_scale: \S+)", "time_scale: 10"}, {R"(shared_memory: \w+)", "shared_memory: off"}});
+  const std::string config = write_config({{"sim.time_scale", "10"}, {"dds.shared_memory", "off"}});
   setenv("NOTIFY_SOCKET", sock.path().c_str(), 1);
   setenv("WATCHDOG_USEC", "400000", 1);  // WATCHDOG=1 at least every 0.1 s then
   start_daemon(config);

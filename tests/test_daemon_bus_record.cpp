@@ -28,12 +28,12 @@ class DaemonBusRecord : public twinspin::testing::DaemonTest {};
 TEST_F(DaemonBusRecord, ARunAt500HzIsRecordedWithoutALostSampleAndReplaysOffline) {
   // GIVEN the simulator at 500 Hz in real time, still, its receiver at 5 Hz, 20 s of data;
   // the sensors start once the recorder's three readers (samples, fixes, Health) matched
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 1"},
-                                           {R"(duration_s: \d+)", "duration_s: 20"},
-                                           {R"(rate_hz: 100 )", "rate_hz: 500 "},
-                                           {R"(scenario: \S+)", "scenario: still"},
-                                           {R"(shared_memory: \S+)", "shared_memory: off"},
-                                           {R"(start_after_readers: \d+)", "start_after_readers: 3"}});
+  const std::string config = write_config({{"sim.time_scale", "1"},
+                                           {"sim.duration_s", "20"},
+                                           {"sim.rate_hz", "500"},
+                                           {"sim.scenario", "still"},
+                                           {"dds.shared_memory", "off"},
+                                           {"publish.start_after_readers", "3"}});
   start_daemon(config);
   ASSERT_TRUE(daemon_logged("reader(s) of the data topics", 30.0)) << daemon_log();
   // WHEN 12 s of sample time are recorded
@@ -79,8 +79,7 @@ TEST_F(DaemonBusRecord, ARunAt500HzIsRecordedWithoutALostSampleAndReplaysOffline
 
 TEST_F(DaemonBusRecord, ADaemonWithoutSamplesIsNamedAndNoDaemonIsExit2) {
   // GIVEN a daemon whose config turns the samples off
-  const std::string config =
-      write_config({{R"(samples: true)", "samples: false"}, {R"(shared_memory: \S+)", "shared_memory: off"}});
+  const std::string config = write_config({{"publish.samples", "false"}, {"dds.shared_memory", "off"}});
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(30.0)) << daemon_log();
   // THEN record fails with the reason (exit 1), not an empty recording

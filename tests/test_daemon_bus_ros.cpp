@@ -50,15 +50,15 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the turns scenario (heading swings at 10 deg/s after 12 s still) at 2x real
   // time, heading 30 deg, the config's ros: section as shipped (on, 100 Hz, imu_link)
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 2"},
-                                           {R"(duration_s: \d+)", "duration_s: 100000"},
-                                           {R"(scenario: \S+)", "scenario: turns"},
-                                           {R"(still_s: \d+)", "still_s: 12"},
-                                           {R"(  heading_deg: 0 )", "  heading_deg: 30 "},
-                                           {R"(    heading_deg: 0 )", "    heading_deg: 30 "},
-                                           {R"(samples: true)", "samples: false"},
-                                           {R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
-                                           {R"(start_after_readers: \d+)", "start_after_readers: 1"}});
+  const std::string config = write_config({{"sim.time_scale", "2"},
+                                           {"sim.duration_s", "100000"},
+                                           {"sim.scenario", "turns"},
+                                           {"sim.still_s", "12"},
+                                           {"sim.heading_deg", "30"},
+                                           {"estimator.site.heading_deg", "30"},
+                                           {"publish.samples", "false"},
+                                           {"sim.gnss_rate_hz", "0"},
+                                           {"publish.start_after_readers", "1"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   ASSERT_TRUE(c.publish.ros.enabled);
   ASSERT_EQ(c.publish.ros.imu_hz, 100.0);
@@ -218,8 +218,7 @@ TEST_F(DaemonRos, ImuReachesAPlainReaderAndMatchesTheAttitudeInRosFrames) {
 TEST_F(DaemonRos, DiagnosticsFromHealthOnRosDiagnostics) {
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the shipped ros: section (diagnostics on) and Health at 2 Hz
-  const std::string config =
-      write_config({{R"(health_hz: \S+)", "health_hz: 2"}, {R"(samples: true)", "samples: false"}});
+  const std::string config = write_config({{"publish.health_hz", "2"}, {"publish.samples", "false"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   ASSERT_TRUE(c.publish.ros.diagnostics);
   // AND a plain reader of diagnostic_msgs/msg/DiagnosticArray on ROS's /diagnostics
@@ -278,9 +277,8 @@ TEST_F(DaemonRos, DiagnosticsFromHealthOnRosDiagnostics) {
 
 TEST_F(DaemonRos, OffInTheConfigNoWriter) {
   // GIVEN ros.enabled false
-  const std::string config = write_config({{R"(time_scale: \S+)", "time_scale: 1"},
-                                           {R"(ros:.*\n  enabled: true)", "ros:\n  enabled: false"},
-                                           {R"(samples: true)", "samples: false"}});
+  const std::string config =
+      write_config({{"sim.time_scale", "1"}, {"ros.enabled", "false"}, {"publish.samples", "false"}});
   ASSERT_FALSE(daemon::load_daemon_config(config).publish.ros.enabled);
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();

@@ -17,7 +17,7 @@ class DaemonRoudi : public DaemonTest {};
 TEST_F(DaemonRoudi, RoudiStoppingEndsTheDaemonWithTheBusLostStatusAndTheRestartRunsOnUdp) {
   if (bus::roudi_running()) GTEST_SKIP() << "a RouDi runs on this machine";
   start_roudi();
-  const std::string config = write_config({{R"(  shared_memory: \S+)", "  shared_memory: auto"}});
+  const std::string config = write_config({{"dds.shared_memory", "auto"}});
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   ASSERT_NE(daemon_log().find("(shared memory): "), std::string::npos) << daemon_log();

@@ -86,8 +86,8 @@ class DaemonBusSecurity : public twinspin::testing::DaemonTest {
   /// config/sim.yaml next to its own security files (write_config); real time, no simulated GNSS.
   std::string secured_config(const std::vector<std::pair<std::string, std::string>>& edits = {}) {
     auto all = edits;
-    all.emplace_back(R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0");
-    all.emplace_back(R"(source: sim)", "source: bus");
+    all.emplace_back("sim.gnss_rate_hz", "0");
+    all.emplace_back("gnss.source", "bus");
     return write_config(all);
   }
   /// Starts twinspind on secured_config() and waits until it runs; its configuration.
@@ -125,10 +125,8 @@ TEST_F(DaemonBusSecurity, OnlyTheCertifiedClientCommandsThePlainAndTheForeignNev
   }
   // AND twinspinctl with a certificate of another CA asks for a re-alignment
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("other-ca")));
-  const std::string foreign = write_config({{R"(gnss_rate_hz: \d+)", "gnss_rate_hz: 0"},
-                                            {R"(source: sim)", "source: bus"},
-                                            {R"(dir: dds-certs)", "dir: other-ca"}},
-                                           "foreign.yaml");
+  const std::string foreign = write_config(
+      {{"sim.gnss_rate_hz", "0"}, {"gnss.source", "bus"}, {"dds.security.dir", "other-ca"}}, "foreign.yaml");
   std::string out, err;
   EXPECT_EQ(ctl(foreign, "--timeout 5 mode alignment --heading-deg 45", out, err), 2) << out << err;
   EXPECT_NE(err.find("no twinspind on command domain"), std::string::npos) << err;

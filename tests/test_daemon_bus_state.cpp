@@ -138,12 +138,9 @@ class DaemonState : public twinspin::testing::DaemonTest {
   std::string config(double duration_s, const std::string& time_scale,
                      std::vector<std::pair<std::string, std::string>> more = {}) {
     std::vector<std::pair<std::string, std::string>> edits = {
-        {R"(time_scale: \S+)", "time_scale: " + time_scale},
-        {R"(duration_s: \d+)", fmt::format("duration_s: {}", duration_s)},
-        {R"(scenario: \S+)", "scenario: still"},
-        {R"(shared_memory: \S+)", "shared_memory: off"},
-        {R"(samples: true)", "samples: false"},
-        {R"(health_hz: \d+)", "health_hz: 5"}};
+        {"sim.time_scale", time_scale}, {"sim.duration_s", fmt::format("{}", duration_s)},
+        {"sim.scenario", "still"},      {"dds.shared_memory", "off"},
+        {"publish.samples", "false"},   {"publish.health_hz", "5"}};
     edits.insert(edits.end(), more.begin(), more.end());
     return write_config(edits);
   }
@@ -170,7 +167,7 @@ TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
 
   // WHEN the daemon starts again (12 s of data at 2x real time) with a subscriber on the
   // estimates, its sensors held until the subscriber is matched
-  const std::string second = config(12, "2", {{R"(start_after_readers: \d+)", "start_after_readers: 1"}});
+  const std::string second = config(12, "2", {{"publish.start_after_readers", "1"}});
   twinspin::testing::Child echo = this->echo(second, "estimates", "echo");
   start_daemon(second);
   EXPECT_EQ(daemon_.wait(120.0), 0) << daemon_log();
@@ -233,8 +230,7 @@ TEST_F(DaemonState, CorruptForeignOrOldFilesGiveAWarningATableOneStartAndTheDaem
 TEST_F(DaemonState, CalibrateEncodersIsRefusedWhileAligningAndRunsToItsEndWithWait) {
   // GIVEN the still scenario at 10x real time, the alignment ending only on command (so
   // the refusal below does not race the levelling's 10 s = 1 s of wall time)
-  const std::string cfg =
-      config(3000, "10", {{R"(level_duration_s: 10)", "level_duration_s: 10\n  alignment:\n    finish: command"}});
+  const std::string cfg = config(3000, "10", {{"estimator.alignment.finish", "command"}});
   start_daemon(cfg);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
   std::string out, err;

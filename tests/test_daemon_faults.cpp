@@ -9,7 +9,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -28,6 +27,7 @@
 #include "tests/support/dds_certs.h"
 #include "tests/support/eventually.h"
 #include "tests/support/tool_runner.h"
+#include "tests/support/yaml_edit.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
@@ -187,12 +187,10 @@ TEST_F(DaemonFaultsFiles, ALogFileThatCannotBeOpenedOnSighupLeavesTheLogWhereItW
 }
 
 TEST_F(DaemonFaultsFiles, ALogFileThatCannotBeOpenedAtStartIsACleanExit2NamingIt) {
-  std::string text = twinspin::testing::slurp(std::string(TWINSPIN_SOURCE_DIR) + "/config/sim.yaml");
   const std::string dir = path("logs");
   std::filesystem::create_directories(dir);
-  text = std::regex_replace(text, std::regex(R"(  file: "" +# "" = stderr)"), "  file: " + dir + "  #",
-                            std::regex_constants::format_first_only);
-  ASSERT_NE(text.find("  file: " + dir), std::string::npos);
+  const std::string text = twinspin::testing::edited_yaml(
+      twinspin::testing::slurp(std::string(TWINSPIN_SOURCE_DIR) + "/config/sim.yaml"), {{"logging.file", dir}});
   std::ofstream(path("bad-log.yaml")) << text;
   ASSERT_TRUE(twinspin::testing::make_dds_certs(path("dds-certs")));  // the shipped dds.security, next to it
   const std::string cmd = std::string("env -u JOURNAL_STREAM ") + TWINSPIN_DAEMON_PATH + " --config " +

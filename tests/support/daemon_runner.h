@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "tests/support/dds_certs.h"
 #include "tests/support/eventually.h"
 #include "tests/support/tool_runner.h"
+#include "tests/support/yaml_edit.h"
 #include "tools/lib/child_process.h"
 
 #ifndef TWINSPIN_DAEMON_PATH
@@ -93,27 +93,20 @@ class DaemonTest : public ToolTest {
   }
 
   /// config/sim.yaml (or another file of config/: `source`) with this test's domain ids and
-  /// prefix, then `edits` applied: each pair replaces the first match of a regex (the key
-  /// and the rest of its line).
-  std::string write_config(const std::vector<std::pair<std::string, std::string>>& edits,
-                           const std::string& name = "daemon.yaml", const std::string& source = "sim.yaml") {
-    return write_config_text(edits, name, slurp(fmt::format("{}/config/{}", TWINSPIN_SOURCE_DIR, source)),
-                             "config/" + source);
+  /// prefix, then `edits` applied: each sets the value at a key path (yaml_edit.h).
+  std::string write_config(const YamlEdits& edits, const std::string& name = "daemon.yaml",
+                           const std::string& source = "sim.yaml") {
+    return write_config_text(edits, name, slurp(fmt::format("{}/config/{}", TWINSPIN_SOURCE_DIR, source)));
   }
-  /// The same from the YAML text `base` (`what` names it in a failed edit).
-  std::string write_config_text(const std::vector<std::pair<std::string, std::string>>& edits, const std::string& name,
-                                std::string text, const std::string& what = "the base text") {
-    auto set = [&](const std::string& pattern, const std::string& replacement) {
-      const std::regex re(pattern);
-      EXPECT_TRUE(std::regex_search(text, re)) << "no match for " << pattern << " in " << what;
-      text = std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
-    };
-    set(R"(  domain_id: \d+)", fmt::format("  domain_id: {}", domain_));
-    set(R"(command_domain_id: \d+)", fmt::format("command_domain_id: {}", domain_ + 1));
-    set(R"(topic_prefix: \S+)", fmt::format("topic_prefix: {}", prefix_));
-    // The learned state in the test's own directory (never /var/lib/twinspin).
-    set(R"(  file: "" +# "" = \$STATE_DIRECTORY)", fmt::format("  file: {}  #", path("learned.yaml")));
-    for (const auto& [pattern, replacement] : edits) set(pattern, replacement);
+  /// The same from the YAML text `base`.
+  std::string write_config_text(const YamlEdits& edits, const std::string& name, const std::string& base) {
+    YamlEdits all = {{"dds.domain_id", std::to_string(domain_)},
+                     {"dds.command_domain_id", std::to_string(domain_ + 1)},
+                     {"dds.topic_prefix", prefix_},
+                     // The learned state in the test's own directory (never /var/lib/twinspin).
+                     {"state.file", path("learned.yaml")}};
+    all.insert(all.end(), edits.begin(), edits.end());
+    const std::string text = edited_yaml(base, all);
     // The command domain's security files next to it (dds.security.dir: dds-certs).
     EXPECT_TRUE(make_dds_certs(path("dds-certs")));
     const std::string p = path(name);
@@ -144,10 +137,9 @@ class DaemonTest : public ToolTest {
   }
   /// The simulator end-to-end test's run: the paper scenario on a virtual clock, 30 s
   /// still, attitude at 10 Hz of sample time, the sensors started by the first reader.
-  static std::vector<std::pair<std::string, std::string>> paper_run_edits() {
-    return {{R"(time_scale: \S+)", "time_scale: 0"}, {R"(duration_s: \d+)", "duration_s: 100000"},
-            {R"(still_s: \d+)", "still_s: 30"},      {R"(attitude_hz: \d+)", "attitude_hz: 10"},
-            {R"(samples: true)", "samples: false"},  {R"(start_after_readers: \d+)", "start_after_readers: 1"}};
+  static YamlEdits paper_run_edits() {
+    return {{"sim.time_scale", "0"},       {"sim.duration_s", "100000"}, {"sim.still_s", "30"},
+            {"publish.attitude_hz", "10"}, {"publish.samples", "false"}, {"publish.start_after_readers", "1"}};
   }
   /// Starts the daemon on `config` with a subscriber of `count` attitudes (the sensors
   /// start once it is matched) and waits for them; the lines are in echo.out.
