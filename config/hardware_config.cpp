@@ -126,7 +126,8 @@ void table_fields(std::vector<Field<O>>& t, const std::string& p, hw::TableConfi
   t.push_back(F::number<O>(p + ".min_pulse_us", TS_TAB(timing.min_pulse_s), 0.1, 1000.0, 1e-6, "us"));
   t.push_back(F::number<O>(p + ".dir_setup_us", TS_TAB(timing.dir_setup_s), 0.0, 1000.0, 1e-6, "us"));
   t.push_back(F::number<O>(p + ".enable_settle_ms", TS_TAB(timing.enable_settle_s), 0.0, 1000.0, 1e-3, "ms"));
-  t.push_back(F::number<O>(p + ".max_step_rate_hz", TS_TAB(timing.max_rate_steps_s), 1.0, 200000.0, 1.0, "Hz"));
+  t.push_back(
+      F::number<O>(p + ".max_step_rate_hz", TS_TAB(timing.max_rate_steps_s), 1.0, 200000.0, 1.0, "Hz", "{:.6g}"));
   t.push_back(F::number<O>(p + ".max_rate_dps", TS_TAB(controller.limits.max_rate_rad_s), 0.01, 3600.0, kDeg, "deg/s"));
   t.push_back(
       F::number<O>(p + ".max_accel_dps2", TS_TAB(controller.limits.max_accel_rad_s2), 0.01, 36000.0, kDeg, "deg/s^2"));
