@@ -43,4 +43,15 @@ struct Estimate {
   BankStatus bank_status = BankStatus::kSingle;
 };
 
+/// The attitude at one sample before its filter step (TwinEstimator::integrate, "Publish
+/// first" in twin_estimator.h).
+struct AttitudeEstimate {
+  double t = 0.0;  // s
+  Mode mode = Mode::kAlignment;
+  Quat q_b_n = Quat::Identity();
+  Euler euler;                     // rad
+  Euler sigma_euler;               // rad, 1-sigma (the psi covariance before the step)
+  Vec3 omega_nb_b = Vec3::Zero();  // rad/s, body axes (omega_nb_b())
+};
+
 }  // namespace twinspin

@@ -59,6 +59,17 @@ TwinEstimator::TwinEstimator(const EstimatorOptions& options)
 }
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
+  if (!place(sample)) return false;
+  return update(out);
+}
+
+bool TwinEstimator::integrate(const SyncedSample& sample, AttitudeEstimate& early) {
+  if (!place(sample)) return false;
+  early = preview();
+  return true;
+}
+
+bool TwinEstimator::place(const SyncedSample& sample) {
   const SyncedSample s = sanitised(sample, options_);
   const bool have_prev = window_.size() > 0;
   const double dt = have_prev ? s.t - window_.newest().t : 0.0;
@@ -82,10 +93,65 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   // not the gap): no interval to integrate or difference.
   const bool gap = have_prev && dt > kGapIntervals * nominal_dt_;
   if (gap) begin_gap(s, dt);
-  const bool interval = have_prev && !gap;
+  placed_ = Placed{true, have_prev, gap, have_prev && !gap, dt};
   window_.push(s);
+  if (placed_.interval) advance_head(s, dt);
+  return true;
+}
 
-  if (interval) advance_head(s, dt);
+TwinEstimator::SampleRates TwinEstimator::sample_rates(const SyncedSample& s) const {
+  SampleRates r;
+  const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
+  r.phi_mid = head_phi_ - 0.5 * inc;
+  // The sample after a gap has readings of its own nominal interval (begin_gap coasted
+  // over the rest): its body rate with the model's table rates at its encoder angles.
+  r.dt_own = placed_.gap ? nominal_dt_ : placed_.dt;
+  r.rated = placed_.interval || (placed_.gap && s.valid_a && s.valid_b && filter_started_);
+  r.phi_rate = !placed_.gap ? Eigen::Vector2d(inc / r.dt_own)
+               : r.rated    ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s))
+                            : Eigen::Vector2d::Zero();
+  r.omega_ib_b = r.rated ? body_rate(s, r.phi_mid, r.phi_rate) : last_omega_;
+  r.f_ib_b = body_specific_force(s, r.phi_mid);
+  return r;
+}
+
+AttitudeEstimate TwinEstimator::preview() const {
+  // The attitude integrator's step of update(), on a copy, with the corrections as they
+  // stand before this sample's filter step.
+  const SyncedSample& s = window_.newest();
+  const SampleRates r = sample_rates(s);
+  AttitudeEstimate a;
+  a.t = s.t;
+  if (!levelled_) {
+    a.mode = Mode::kAlignment;
+    attitude_output(attitude_.q_b_n(), a);
+  } else {
+    AttitudeIntegrator next = attitude_;
+    if (placed_.have_prev) next.step(r.omega_ib_b, r.f_ib_b, r.dt_own);
+    a.mode = gnss_.aided ? Mode::kGnssAided : Mode::kAutonomous;
+    attitude_output(next.q_b_n(), a);
+  }
+  a.omega_nb_b = omega_nb_b(r.omega_ib_b, a.mode == Mode::kAlignment ? attitude_.q_b_n() : a.q_b_n);
+  return a;
+}
+
+void TwinEstimator::attitude_output(const Quat& q_b_n, AttitudeEstimate& a) const {
+  if (a.mode == Mode::kAlignment) {
+    // Still levelling: the attitude levelled from the mean so far, with the prior sigmas.
+    a.euler = levelled_attitude();
+    a.q_b_n = q_b_n_from_euler(a.euler);
+    a.sigma_euler = Euler{options_.initial_heading_sigma, options_.level_tilt_sigma, options_.level_tilt_sigma};
+  } else {
+    a.q_b_n = q_b_n;
+    a.euler = euler_from_C_b_n(q_b_n.toRotationMatrix());
+    a.sigma_euler = attitude_sigma(a.euler.heading);
+  }
+}
+
+bool TwinEstimator::update(Estimate& out) {
+  if (!placed_.pending) return false;
+  placed_.pending = false;
+  const SyncedSample& s = window_.newest();
   run_filter();
 
   out = Estimate{};
@@ -95,53 +161,37 @@ bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   out.x(kPhiB) = head_phi_(1);
   // The filter sees readings without the temperature model's part of the bias; the
   // estimate reports the whole gyro bias (MODEL.md §5's eps).
-  if (std::isfinite(sample.temp_a))
-    out.x.segment<3>(kEpsA) += (sample.temp_a - options_.temp_ref) * options_.gyro_temp_coeff_a;
-  if (std::isfinite(sample.temp_b))
-    out.x.segment<3>(kEpsB) += (sample.temp_b - options_.temp_ref) * options_.gyro_temp_coeff_b;
+  if (std::isfinite(s.temp_a)) out.x.segment<3>(kEpsA) += (s.temp_a - options_.temp_ref) * options_.gyro_temp_coeff_a;
+  if (std::isfinite(s.temp_b)) out.x.segment<3>(kEpsB) += (s.temp_b - options_.temp_ref) * options_.gyro_temp_coeff_b;
   out.sigma = bank_.variance().head<kN>().cwiseMax(0.0).cwiseSqrt();
   bank_.fill(out);
 
   AttitudeTrace trace;
-  const Eigen::Vector2d inc = increments_.size() > 0 ? increments_.newest() : Eigen::Vector2d::Zero();
-  const Eigen::Vector2d phi_mid = head_phi_ - 0.5 * inc;
-  // The sample after a gap has readings of its own nominal interval (begin_gap coasted
-  // over the rest): its body rate with the model's table rates at its encoder angles.
-  const double dt_own = gap ? nominal_dt_ : dt;
-  const bool rated = interval || (gap && s.valid_a && s.valid_b && filter_started_);
-  const Eigen::Vector2d phi_rate = !gap    ? Eigen::Vector2d(inc / dt_own)
-                                   : rated ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s))
-                                           : Eigen::Vector2d::Zero();
-  const Vec3 omega_ib_b = rated ? body_rate(s, phi_mid, phi_rate) : last_omega_;
-  omega_ib_b_ = omega_ib_b;
-  const Vec3 f_b = body_specific_force(s, phi_mid);
-  f_ib_b_ = f_b;
-  if (rated) update_stillness(s, omega_ib_b, f_b, phi_rate, dt_own);
+  const SampleRates r = sample_rates(s);
+  omega_ib_b_ = r.omega_ib_b;
+  f_ib_b_ = r.f_ib_b;
+  if (r.rated) update_stillness(s, r.omega_ib_b, r.f_ib_b, r.phi_rate, r.dt_own);
   if (!levelled_) {
-    align_step(s, phi_mid, interval);
+    align_step(s, r.phi_mid, placed_.interval);
     out.mode = Mode::kAlignment;
   } else {
-    last_omega_ = omega_ib_b;
-    if (have_prev) attitude_.step(omega_ib_b, f_b, dt_own);
+    last_omega_ = r.omega_ib_b;
+    if (placed_.have_prev) attitude_.step(r.omega_ib_b, r.f_ib_b, r.dt_own);
     trace.active = s.valid_a && s.valid_b;
-    trace.omega = omega_ib_b;
-    trace.f_n = attitude_.q_b_n() * f_b;
+    trace.omega = r.omega_ib_b;
+    trace.f_n = attitude_.q_b_n() * r.f_ib_b;
     trace.v_n = attitude_.v_n();
     out.mode = gnss_.aided ? Mode::kGnssAided : Mode::kAutonomous;
   }
   const Quat q_b_n = attitude_.q_b_n();
   trace.C_b_n = q_b_n.toRotationMatrix();
   trace_.push(trace);
-  if (out.mode == Mode::kAlignment) {
-    // Still levelling: the attitude levelled from the mean so far, with the prior sigmas.
-    out.euler = levelled_attitude();
-    out.q_b_n = q_b_n_from_euler(out.euler);
-    out.sigma_euler = Euler{options_.initial_heading_sigma, options_.level_tilt_sigma, options_.level_tilt_sigma};
-  } else {
-    out.q_b_n = q_b_n;
-    out.euler = euler_from_C_b_n(trace.C_b_n);
-    out.sigma_euler = attitude_sigma(out.euler.heading);
-  }
+  AttitudeEstimate a;
+  a.mode = out.mode;
+  attitude_output(q_b_n, a);
+  out.q_b_n = a.q_b_n;
+  out.euler = a.euler;
+  out.sigma_euler = a.sigma_euler;
   return true;
 }
 
@@ -444,9 +494,11 @@ Euler TwinEstimator::attitude_sigma(double h) const {
   return sig;
 }
 
-Vec3 TwinEstimator::omega_nb_b() const {
+Vec3 TwinEstimator::omega_nb_b() const { return omega_nb_b(omega_ib_b_, attitude_.q_b_n()); }
+
+Vec3 TwinEstimator::omega_nb_b(const Vec3& omega_ib_b, const Quat& q_b_n) const {
   // omega_nb_b = omega_ib_b - C_n_b omega_ie_n (MODEL.md §2; omega_en_n neglected)
-  return omega_ib_b_ - attitude_.q_b_n().conjugate() * earth::omega_ie_n(options_.latitude);
+  return omega_ib_b - q_b_n.conjugate() * earth::omega_ie_n(options_.latitude);
 }
 
 void TwinEstimator::advance_head(const SyncedSample& s, double dt) {

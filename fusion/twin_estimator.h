@@ -12,6 +12,13 @@
 // first level_duration seconds (the vehicle is still), heading given. The filter's
 // attitude-error states then track what the error estimates imply for the attitude
 // integrated so far; after every filter step their estimate is removed from the attitude.
+//
+// Publish first. process() = integrate() + update(): integrate() places the sample and
+// gives the attitude at it integrated with the corrections known so far (before this
+// sample's filter step, lag samples behind), which is all a subscriber of the attitude
+// needs; update() then runs the filter step and integrates the sample again with the
+// corrections that step gives (the estimator's own state and process()'s output are the
+// same whether integrate() ran or not).
 #pragma once
 
 #include <cstdint>
@@ -129,6 +136,14 @@ class TwinEstimator {
   /// levelled from the accelerometers so far. Returns false only for a sample that
   /// cannot be placed (time not increasing; counted as invalid, nothing else changes).
   bool process(const SyncedSample& sample, Estimate& out);
+  /// process() in two halves (the header's "Publish first"). integrate(): places the
+  /// sample as process() does and puts into `early` its attitude integrated with the
+  /// current corrections (while levelling: levelled from the samples before it); false
+  /// when it cannot be placed (as process()). update(): the rest of process() for the
+  /// sample integrate() placed, `out` as process() gives it; false (nothing done) when
+  /// integrate() placed no sample since the last update().
+  bool integrate(const SyncedSample& sample, AttitudeEstimate& early);
+  bool update(Estimate& out);
   /// Gives a GNSS fix (MODEL.md §8, eq. (7)); fixes come in time order, each before the
   /// first sample after it. It is buffered and used when the error filter's time (lag
   /// samples behind the newest) reaches fix.t. Returns false when it is dropped at once
@@ -186,6 +201,24 @@ class TwinEstimator {
   [[nodiscard]] std::size_t lag() const { return lag_; }
 
  private:
+  /// The first half of process(): checks, gaps, the window and the head angles.
+  bool place(const SyncedSample& sample);
+  /// The newest sample's attitude with the corrections as they stand (integrate()).
+  [[nodiscard]] AttitudeEstimate preview() const;
+  /// The interval's table angles and rates, body rate and specific force of the newest
+  /// sample s with the head angles and corrections as they stand.
+  struct SampleRates {
+    Eigen::Vector2d phi_mid = Eigen::Vector2d::Zero();   // rad, at the interval's middle
+    Eigen::Vector2d phi_rate = Eigen::Vector2d::Zero();  // rad/s
+    double dt_own = 0.0;                                 // s, the interval the readings cover
+    bool rated = false;                                  // the body rate is the sample's own
+    Vec3 omega_ib_b = Vec3::Zero();
+    Vec3 f_ib_b = Vec3::Zero();
+  };
+  [[nodiscard]] SampleRates sample_rates(const SyncedSample& s) const;
+  /// Fills a's attitude, Euler angles and sigmas for a.mode from the integrated q_b_n.
+  void attitude_output(const Quat& q_b_n, AttitudeEstimate& a) const;
+  [[nodiscard]] Vec3 omega_nb_b(const Vec3& omega_ib_b, const Quat& q_b_n) const;
   void run_filter();
   /// A gap before sample s of dt s: the attitude coasts over it, the windows restart.
   void begin_gap(const SyncedSample& s, double dt);
@@ -229,7 +262,17 @@ class TwinEstimator {
   };
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
 
+  // The sample place() took, for update().
+  struct Placed {
+    bool pending = false;  // placed, update() not yet run
+    bool have_prev = false;
+    bool gap = false;       // a gap before it (begin_gap)
+    bool interval = false;  // an interval to integrate and difference
+    double dt = 0.0;        // s, since the previous sample
+  };
+
   EstimatorOptions options_;
+  Placed placed_;
   GridBank bank_;
   SampleWindow window_;
   RingBuffer<Eigen::Vector2d, kMaxSmoothingWindow> increments_;  // head table-angle increments
