@@ -143,8 +143,14 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   last_stamp_ns_ = stamp_ns;
   track(imu_a_, s.valid_a, s.t);
   track(imu_b_, s.valid_b, s.t);
+  // Publish first: the attitude as soon as the sample is integrated, with the corrections
+  // known before its filter step (TwinEstimator::integrate); the step follows.
+  AttitudeEstimate early;
+  const bool placed = estimator_.integrate(s, early);
+  if (placed && due(s.t, publish_.attitude_hz, last_attitude_slot_))
+    emit("attitude", [&] { out_.attitude(bus::to_attitude(early, stamp_ns, seq_attitude_++)); });
   if (publish_.samples) emit("sample", [&] { out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++)); });
-  if (!estimator_.process(s, estimate_)) return;
+  if (!placed || !estimator_.update(estimate_)) return;
   // The raw readings (the estimator applies the tables in use to its own copy).
   if (calibration_.running() && calibration_.add(s, estimator_.stillness())) calibration_ended();
 
@@ -159,9 +165,6 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
                                      : "the estimator fell back (no fix passed its gates)"));
   }
 
-  if (due(s.t, publish_.attitude_hz, last_attitude_slot_))
-    emit("attitude",
-         [&] { out_.attitude(bus::to_attitude(estimate_, omega_nb_b_, mode_, stamp_ns, seq_attitude_++)); });
   if (due(s.t, publish_.estimates_hz, last_estimates_slot_))
     emit("estimates", [&] { out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++)); });
   if (publish_.ros.enabled && due(s.t, publish_.ros.imu_hz, last_imu_slot_))

@@ -151,8 +151,7 @@ std::string_view gnss_fix_text(std::uint8_t m) {
   }
 }
 
-twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,
-                                  std::uint64_t seq) {
+twinspin_bus_Attitude to_attitude(const AttitudeEstimate& e, std::int64_t stamp_ns, std::uint64_t seq) {
   twinspin_bus_Attitude a{};
   a.t = e.t;
   a.stamp_ns = stamp_ns;
@@ -167,8 +166,8 @@ twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mod
   a.sigma_euler_rad[0] = e.sigma_euler.heading;
   a.sigma_euler_rad[1] = e.sigma_euler.pitch;
   a.sigma_euler_rad[2] = e.sigma_euler.roll;
-  put3(a.omega_nb_b, omega_nb_b);
-  a.mode = to_bus(mode);
+  put3(a.omega_nb_b, e.omega_nb_b);
+  a.mode = to_bus(e.mode);
   return a;
 }
 

@@ -60,9 +60,7 @@ std::string_view prior_text(std::uint8_t p);        // PRIOR_*
 std::string_view gnss_source_text(std::uint8_t s);  // GNSS_SOURCE_*
 std::string_view gnss_fix_text(std::uint8_t m);     // GNSS_FIX_*
 
-/// omega_nb_b: body rate against n (rad/s), computed by the caller.
-twinspin_bus_Attitude to_attitude(const Estimate& e, const Vec3& omega_nb_b, Mode mode, std::int64_t stamp_ns,
-                                  std::uint64_t seq);
+twinspin_bus_Attitude to_attitude(const AttitudeEstimate& e, std::int64_t stamp_ns, std::uint64_t seq);
 twinspin_bus_ErrorEstimates to_estimates(const Estimate& e, Mode mode, std::int64_t stamp_ns, std::uint64_t seq);
 twinspin_bus_SyncedSample to_sample(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq);
 SyncedSample from_sample(const twinspin_bus_SyncedSample& m);
