@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include <sys/prctl.h>
+
 namespace twinspin::daemon {
 
 SensorThread::SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup,
@@ -20,6 +22,10 @@ void SensorThread::stop() {
 }
 
 void SensorThread::run() {
+  // A paced backend's sleep (pacer.h) ends when the sample is due, not up to the default
+  // 50 us timer slack later (measured: the median from the due time to the sample in the
+  // queue went from ~105 to ~50 us; it is part of the sample-to-subscriber latency).
+  prctl(PR_SET_TIMERSLACK, 1UL);
   const bool virtual_clock = backend_.virtual_clock();
   StampedSample item;
   try {
