@@ -43,14 +43,20 @@ TEST(NoAllocation, EstimatorStepDoesNotAllocate) {
   const std::size_t warm = 7000;
   for (std::size_t k = 0; k < warm; ++k) est->process(samples[k], e);
   // WHEN the remaining samples are processed, one flagged invalid now and then, and 5 s
-  // of them lost (a gap in sample time)
+  // of them lost (a gap in sample time), by process() and by integrate() + update()
   g_mallocs = 0;
   g_counting = true;
   for (std::size_t k = warm; k < samples.size(); ++k) {
     if (k >= 9000 && k < 9500) continue;
     SyncedSample x = samples[k];
     if (k % 997 == 0) x.valid_b = false;
-    est->process(x, e);
+    // (the daemon's way, publish first: the two halves of process(), every other sample)
+    AttitudeEstimate early;
+    if (k % 2 == 0) {
+      est->process(x, e);
+    } else if (est->integrate(x, early)) {
+      est->update(e);
+    }
   }
   g_counting = false;
   // THEN nothing was allocated, and the counter itself works
