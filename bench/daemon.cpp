@@ -3,9 +3,12 @@
 //     p50/p99/max of Attitude at 100 Hz, over shared memory (RouDi started here if none
 //     runs) and over UDP loopback; beside it, in the same run, DDS alone: another process
 //     writes the same payload (Attitude, stamped at the write) at 100 Hz on a topic of its
-//     own, so the daemon's share of the latency is the difference;
+//     own, so the daemon's share of the latency is the difference. The baseline's payload
+//     also carries the time its write was due (t): from it, the latency including the
+//     writer's own wake-up from its sleep, as a sensor sample's stamp includes the sensor
+//     thread's;
 //  2. the daemon's CPU (share of one core) and RSS at 500 Hz sensors, 100 Hz attitude.
-// Usage: bench_daemon [--seconds S] (default 20 per run).
+// Usage: bench_daemon [--seconds S] (default 20 per run) [--daemon PATH] [--latency-only].
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <sys/prctl.h>
 
 #include "common/guarded_main.h"
 #include "daemon/backends.h"
@@ -84,7 +88,7 @@ std::string baseline_topic(const daemon::DaemonConfig& c) { return c.dds.topic_p
 
 /// The daemon's attitude and the baseline's, read in one process over the same transport.
 struct LatencyPair {
-  Latency daemon, dds_only;
+  Latency daemon, dds_only, dds_only_due;
 };
 
 LatencyPair measure(const std::string& config, double seconds) {
@@ -96,7 +100,7 @@ LatencyPair measure(const std::string& config, double seconds) {
   bus::WaitSet ws(data.participant());
   ws.attach(reader);
   ws.attach(base);
-  std::vector<double> us, base_us;
+  std::vector<double> us, base_us, base_due_us;
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   while (std::chrono::steady_clock::now() < until) {
     ws.wait(DDS_MSECS(100));
@@ -104,14 +108,20 @@ LatencyPair measure(const std::string& config, double seconds) {
       us.push_back(static_cast<double>(daemon::monotonic_ns() - a.stamp_ns) * 1e-3);
     });
     base.take([&](const twinspin_bus_Attitude& a) {
-      base_us.push_back(static_cast<double>(daemon::monotonic_ns() - a.stamp_ns) * 1e-3);
+      const auto now = static_cast<double>(daemon::monotonic_ns());
+      base_us.push_back((now - static_cast<double>(a.stamp_ns)) * 1e-3);
+      base_due_us.push_back((now - a.t * 1e9) * 1e-3);
     });
   }
-  return {percentiles(std::move(us), reader.shared_memory()), percentiles(std::move(base_us), base.shared_memory())};
+  return {percentiles(std::move(us), reader.shared_memory()), percentiles(std::move(base_us), base.shared_memory()),
+          percentiles(std::move(base_due_us), base.shared_memory())};
 }
 
-/// The baseline's writer: an Attitude stamped at the write, at 100 Hz, for `seconds`.
+/// The baseline's writer: an Attitude stamped at the write, at 100 Hz, for `seconds`; t is
+/// the CLOCK_MONOTONIC time (s) the write was due. Its sleeps have the daemon's sensor
+/// thread's timer slack.
 void write_baseline(const std::string& config, double seconds) {
+  prctl(PR_SET_TIMERSLACK, 1UL);
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   const bus::DataDomain data(c.dds, bus::decide_transport(c.dds.transport).shared_memory);
   const bus::Topic topic(data.participant(), twinspin_bus_Attitude_desc, baseline_topic(c));
@@ -122,6 +132,8 @@ void write_baseline(const std::string& config, double seconds) {
   while (std::chrono::steady_clock::now() < until) {
     next += std::chrono::milliseconds(10);
     std::this_thread::sleep_until(next);
+    a.t = static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(next.time_since_epoch()).count()) *
+          1e-9;
     a.stamp_ns = daemon::monotonic_ns();
     ++a.seq;
     writer.write(a);
@@ -166,7 +178,11 @@ bool wait_ready(const std::string& log) {
 int run(int argc, char** argv) {
   CLI::App app{"bench_daemon: latency to a subscriber process (shared memory, UDP) and the daemon's CPU and RSS"};
   double seconds = 20.0;
+  std::string daemon_path = TWINSPIN_DAEMON_PATH;
+  bool latency_only = false;
   app.add_option("--seconds", seconds, "seconds per measurement (default 20)")->check(CLI::PositiveNumber);
+  app.add_option("--daemon", daemon_path, "the twinspind to measure (default: this build's)")->check(CLI::ExistingFile);
+  app.add_flag("--latency-only", latency_only, "only the latency rows (no CPU and RSS runs)");
   CLI11_PARSE(app, argc, argv);
   const std::string dir = fmt::format("/tmp/bench_daemon_{}", getpid());
   std::system(fmt::format("mkdir -p '{}'", dir).c_str());
@@ -186,7 +202,7 @@ int run(int argc, char** argv) {
     write_config(config, {{R"(  domain_id: \d+)", "  " + domain},
                           {R"(command_domain_id: \d+)", command_domain},
                           {R"(shared_memory: \w+)", fmt::format("shared_memory: {}", shm)}});
-    tools::Child d({TWINSPIN_DAEMON_PATH, "--config", config}, dir + "/d.out", dir + "/d.err");
+    tools::Child d({daemon_path, "--config", config}, dir + "/d.out", dir + "/d.err");
     if (!wait_ready(dir + "/d.err")) {
       std::fprintf(stderr, "bench_daemon: twinspind did not start:\n%s\n", slurp(dir + "/d.err").c_str());
       return 1;
@@ -198,20 +214,23 @@ int run(int argc, char** argv) {
     };
     row("attitude 100 Hz from twinspind (sample stamp -> subscriber)", l.daemon);
     row("same payload 100 Hz, DDS only (write -> subscriber), same run", l.dds_only);
-    if (l.dds_only.p99_us > 0)
-      std::printf("| daemon p99 / DDS-only p99 | | | %.2f | |\n", l.daemon.p99_us / l.dds_only.p99_us);
+    row("the same DDS only from the write's due time (with the writer's wake-up)", l.dds_only_due);
+    if (l.dds_only.p99_us > 0 && l.dds_only_due.p99_us > 0)
+      std::printf("| daemon p99 / DDS-only p99 (from the write; from its due time) | | | %.2f; %.2f | |\n",
+                  l.daemon.p99_us / l.dds_only.p99_us, l.daemon.p99_us / l.dds_only_due.p99_us);
     std::fflush(stdout);
     d.stop(10.0);
   }
 
   // CPU and RSS: 500 Hz sensors, 100 Hz attitude, 10 Hz estimates, samples at 500 Hz.
   for (const char* samples : {"true", "false"}) {
+    if (latency_only) break;
     const std::string config = fmt::format("{}/cpu_{}.yaml", dir, samples);
     write_config(config, {{R"(  domain_id: \d+)", "  " + domain},
                           {R"(command_domain_id: \d+)", command_domain},
                           {R"(  rate_hz: 100 )", "  rate_hz: 500 "},
                           {R"(samples: true)", fmt::format("samples: {}", samples)}});
-    tools::Child d({TWINSPIN_DAEMON_PATH, "--config", config}, dir + "/d.out", dir + "/d.err");
+    tools::Child d({daemon_path, "--config", config}, dir + "/d.out", dir + "/d.err");
     if (!wait_ready(dir + "/d.err")) return 1;
     std::this_thread::sleep_for(std::chrono::seconds(2));
     const double cpu0 = cpu_s_of(d.pid());
