@@ -143,12 +143,14 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
   last_stamp_ns_ = stamp_ns;
   track(imu_a_, s.valid_a, s.t);
   track(imu_b_, s.valid_b, s.t);
-  // Publish first: the attitude as soon as the sample is integrated, with the corrections
-  // known before its filter step (TwinEstimator::integrate); the step follows.
+  // Publish first: the attitude (and the ROS Imu) as soon as the sample is integrated, with
+  // the corrections known before its filter step (TwinEstimator::integrate); the step follows.
   AttitudeEstimate early;
   const bool placed = estimator_.integrate(s, early);
   if (placed && due(s.t, publish_.attitude_hz, last_attitude_slot_))
     emit("attitude", [&] { out_.attitude(bus::to_attitude(early, stamp_ns, seq_attitude_++)); });
+  if (placed && publish_.ros.enabled && due(s.t, publish_.ros.imu_hz, last_imu_slot_))
+    emit("imu", [&] { out_.imu(imu_output(early, stamp_ns)); });
   if (publish_.samples) emit("sample", [&] { out_.sample(bus::to_sample(s, stamp_ns, seq_samples_++)); });
   if (!placed || !estimator_.update(estimate_)) return;
   // The raw readings (the estimator applies the tables in use to its own copy).
@@ -167,18 +169,16 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns) {
 
   if (due(s.t, publish_.estimates_hz, last_estimates_slot_))
     emit("estimates", [&] { out_.estimates(bus::to_estimates(estimate_, mode_, stamp_ns, seq_estimates_++)); });
-  if (publish_.ros.enabled && due(s.t, publish_.ros.imu_hz, last_imu_slot_))
-    emit("imu", [&] { out_.imu(imu_output(stamp_ns)); });
 }
 
-bus::ImuOutput FusionCore::imu_output(std::int64_t stamp_ns) const {
+bus::ImuOutput FusionCore::imu_output(const AttitudeEstimate& a, std::int64_t stamp_ns) const {
   bus::ImuOutput m;
-  m.t = estimate_.t;
+  m.t = a.t;
   m.stamp_ns = stamp_ns;
-  m.q_b_n = estimate_.q_b_n;
-  m.sigma_euler = estimate_.sigma_euler;
-  m.omega_ib_b = estimator_.omega_ib_b();
-  m.f_ib_b = estimator_.f_ib_b();
+  m.q_b_n = a.q_b_n;
+  m.sigma_euler = a.sigma_euler;
+  m.omega_ib_b = a.omega_ib_b;
+  m.f_ib_b = a.f_ib_b;
   // Per body axis, for the mean of the two IMUs (docs/ros.md): a quarter of the sum of
   // their residual gyro-bias variances (MODEL.md §5 eps_A, eps_B, averaged over the sensor
   // axes, which turn with the tables) and of their white-noise variances at the sample rate.

@@ -151,8 +151,9 @@ class FusionCore {
   Estimate estimate_;
   Mode mode_ = Mode::kAlignment;
   Vec3 omega_nb_b_ = Vec3::Zero();
-  /// The ROS Imu's content at the last sample (rates, specific force, their sigma).
-  [[nodiscard]] bus::ImuOutput imu_output(std::int64_t stamp_ns) const;
+  /// The ROS Imu's content at the newest sample: its early attitude (the Attitude's), rates
+  /// and specific force, their sigma from the last estimate.
+  [[nodiscard]] bus::ImuOutput imu_output(const AttitudeEstimate& a, std::int64_t stamp_ns) const;
 
   std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1, last_imu_slot_ = -1;
   double sample_dt_ = 0.0;  // s, the last interval between samples (the white noise's bandwidth)

@@ -51,7 +51,9 @@ struct AttitudeEstimate {
   Quat q_b_n = Quat::Identity();
   Euler euler;                     // rad
   Euler sigma_euler;               // rad, 1-sigma (the psi covariance before the step)
-  Vec3 omega_nb_b = Vec3::Zero();  // rad/s, body axes (omega_nb_b())
+  Vec3 omega_nb_b = Vec3::Zero();  // rad/s, body axes (TwinEstimator::omega_nb_b())
+  Vec3 omega_ib_b = Vec3::Zero();  // rad/s, the corrected body rate (TwinEstimator::omega_ib_b())
+  Vec3 f_ib_b = Vec3::Zero();      // m/s^2, body axes (TwinEstimator::f_ib_b())
 };
 
 }  // namespace twinspin

@@ -132,6 +132,8 @@ AttitudeEstimate TwinEstimator::preview() const {
     attitude_output(next.q_b_n(), a);
   }
   a.omega_nb_b = omega_nb_b(r.omega_ib_b, a.mode == Mode::kAlignment ? attitude_.q_b_n() : a.q_b_n);
+  a.omega_ib_b = r.omega_ib_b;
+  a.f_ib_b = r.f_ib_b;
   return a;
 }
 

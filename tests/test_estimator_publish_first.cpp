@@ -83,6 +83,9 @@ TEST(EstimatorPublishFirst, HalvesGiveProcessExactlyAndTheEarlyAttitudeLacksOnly
     worst_step = std::max(worst_step, d);
     const double dw = (early.omega_nb_b - whole.omega_nb_b()).norm();
     sum2_rate += dw * dw;
+    // (omega_ib_b - omega_nb_b: the Earth rate in body axes, turned by the attitude's difference)
+    EXPECT_LT((early.omega_ib_b - early.omega_nb_b - (whole.omega_ib_b() - whole.omega_nb_b())).norm(), 1e-6);
+    EXPECT_LT((early.f_ib_b - whole.f_ib_b()).norm(), 0.01) << "sample " << i;
     EXPECT_LT(std::abs(early.sigma_euler.heading / a.sigma_euler.heading - 1.0), 0.5) << "sample " << i;
   }
   EXPECT_EQ(halves.stats().samples, whole.stats().samples);
