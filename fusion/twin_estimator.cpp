@@ -70,6 +70,10 @@ bool TwinEstimator::integrate(const SyncedSample& sample, AttitudeEstimate& earl
 }
 
 bool TwinEstimator::place(const SyncedSample& sample) {
+  if (placed_.pending) {
+    Estimate skipped;  // integrate() twice: the previous sample's filter step is not lost
+    update(skipped);
+  }
   const SyncedSample s = sanitised(sample, options_);
   const bool have_prev = window_.size() > 0;
   const double dt = have_prev ? s.t - window_.newest().t : 0.0;

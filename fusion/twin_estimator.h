@@ -141,7 +141,8 @@ class TwinEstimator {
   /// current corrections (while levelling: levelled from the samples before it); false
   /// when it cannot be placed (as process()). update(): the rest of process() for the
   /// sample integrate() placed, `out` as process() gives it; false (nothing done) when
-  /// integrate() placed no sample since the last update().
+  /// integrate() placed no sample since the last update(). (A sample placed without its
+  /// update() gets it when the next is placed: no filter step is skipped.)
   bool integrate(const SyncedSample& sample, AttitudeEstimate& early);
   bool update(Estimate& out);
   /// Gives a GNSS fix (MODEL.md §8, eq. (7)); fixes come in time order, each before the

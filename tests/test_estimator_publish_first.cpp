@@ -88,6 +88,7 @@ TEST(EstimatorPublishFirst, HalvesGiveProcessExactlyAndTheEarlyAttitudeLacksOnly
     EXPECT_LT((early.f_ib_b - whole.f_ib_b()).norm(), 0.01) << "sample " << i;
     EXPECT_LT(std::abs(early.sigma_euler.heading / a.sigma_euler.heading - 1.0), 0.5) << "sample " << i;
   }
+  EXPECT_EQ(halves.stats().filter_steps, whole.stats().filter_steps);
   EXPECT_EQ(halves.stats().samples, whole.stats().samples);
   EXPECT_EQ(halves.stats().invalid_samples, whole.stats().invalid_samples);
   EXPECT_EQ(halves.stats().gaps, 1u);
@@ -106,6 +107,35 @@ TEST(EstimatorPublishFirst, HalvesGiveProcessExactlyAndTheEarlyAttitudeLacksOnly
   EXPECT_LT(rms_step, 2e-4);
   EXPECT_LT(worst_step, 0.01);
   EXPECT_LT(rms_rate, 1e-3);
+}
+
+TEST(EstimatorPublishFirst, ASampleWithoutItsUpdateGetsItWithTheNext) {
+  // GIVEN 30 s of the still scenario
+  sim::SimOptions so;
+  so.duration = 30.0;
+  so.profile.kind = sim::ProfileKind::kStill;
+  sim::RigSimulator rig(so);
+  TwinEstimator whole, halves;
+  SyncedSample s;
+  TruthRow truth;
+  Estimate a, b;
+  AttitudeEstimate early;
+  std::size_t k = 0;
+  while (rig.next(s, truth)) {
+    // WHEN every 50th sample is integrated without its update()
+    ASSERT_TRUE(whole.process(s, a));
+    ASSERT_TRUE(halves.integrate(s, early));
+    if (++k % 50 != 0) {
+      ASSERT_TRUE(halves.update(b));
+    }
+  }
+  if (k % 50 == 0) {
+    ASSERT_TRUE(halves.update(b));  // (the last sample was one of them)
+  }
+  // THEN no filter step was skipped and the estimate is process()'s
+  EXPECT_EQ(halves.stats().filter_steps, whole.stats().filter_steps);
+  EXPECT_GT(whole.stats().filter_steps, 2900u);
+  expect_same(a, b, k);
 }
 
 }  // namespace
