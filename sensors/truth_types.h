@@ -30,6 +30,11 @@ struct TruthConstants {
   Vec3 acc_bias_a = Vec3::Zero();  // m/s^2
   Vec3 acc_bias_b = Vec3::Zero();
   double theta = 0.0;  // rad/s^2/sqrt(Hz), bias random-walk intensity
+  // The real-rig errors of MODEL.md §11, when simulated (keys gs_a_RC, gs_b_RC, tau_b):
+  std::optional<Mat3> gs_a;  // rad/s per m/s^2, gyro g-sensitivity G_A (row: gyro axis, column: force axis)
+  std::optional<Mat3> gs_b;
+  std::optional<double> tau_b;  // s, time offset of IMU B at t = 0 (positive: its data later than its stamp)
+  double tau_b_drift = 0.0;     // s/s, tau_b(t) = tau_b + tau_b_drift t (key tau_b_drift, with tau_b only)
 };
 
 }  // namespace twinspin

@@ -1,6 +1,7 @@
 // The interchange formats (DATA-FORMATS.md): round trips, strict reading with errors that
 // name file, line and column, the point-sampling conversion, and the evaluation of
 // estimates against truth (tools/lib/evaluation.h).
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -294,6 +295,58 @@ TEST_F(CsvTest, TruthYamlErrorsNameKeyAndLine) {
   // Catchable as the common base too.
   EXPECT_THROW(csv::read_truth_yaml(missing), csv::FormatError);
   EXPECT_THROW(csv::read_truth_yaml(path("does_not_exist.yaml")), csv::FormatError);
+}
+
+TEST_F(CsvTest, TruthYamlCarriesTheRealRigErrorsWhenSimulated) {
+  // Without them: no keys, and nothing read back.
+  const std::string plain = path("plain.truth.yaml");
+  csv::write_truth_yaml(plain, TruthConstants{});
+  const TruthConstants none = csv::read_truth_yaml(plain);
+  EXPECT_FALSE(none.gs_a || none.gs_b || none.tau_b);
+  {
+    std::ifstream f(plain);
+    const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.find("gs_a"), std::string::npos);
+    EXPECT_EQ(text.find("tau_b"), std::string::npos);
+  }
+  // With them: gs_a_RC, gs_b_RC (row = gyro axis), tau_b, tau_b_drift, bit-exact.
+  ValueSource v;
+  TruthConstants in;
+  Mat3 ga, gb;
+  for (int i = 0; i < 9; ++i) {
+    ga.data()[i] = 1e-4 * v.next();
+    gb.data()[i] = 1e-4 * v.next();
+  }
+  in.gs_a = ga;
+  in.gs_b = gb;
+  in.tau_b = 2.125e-3;
+  in.tau_b_drift = -3.5e-6;
+  const std::string p = path("rig.truth.yaml");
+  csv::write_truth_yaml(p, in);
+  const TruthConstants out = csv::read_truth_yaml(p);
+  ASSERT_TRUE(out.gs_a && out.gs_b && out.tau_b);
+  EXPECT_EQ(*out.gs_a, ga);
+  EXPECT_EQ(*out.gs_b, gb);
+  EXPECT_EQ(*out.tau_b, 2.125e-3);
+  EXPECT_EQ(out.tau_b_drift, -3.5e-6);
+  std::ifstream f(p);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  const auto has = [&](const std::string& key) {
+    return std::any_of(lines.begin(), lines.end(), [&](const std::string& l) { return l.rfind(key + ": ", 0) == 0; });
+  };
+  EXPECT_TRUE(has("gs_a_12") && has("gs_b_33") && has("tau_b") && has("tau_b_drift"));
+  EXPECT_EQ(csv::read_truth_yaml(p).gs_a->coeff(0, 1), ga(0, 1));  // gs_a_12: row 1, column 2
+  // A matrix is all nine entries or none: one missing is named.
+  std::string partial;
+  for (const auto& l : lines)
+    if (l.rfind("gs_b_23:", 0) != 0) partial += l + "\n";
+  try {
+    csv::read_truth_yaml(write_file("partial.truth.yaml", partial));
+    FAIL() << "no error";
+  } catch (const csv::YamlError& e) {
+    EXPECT_EQ(e.key(), "gs_b_23");
+  }
 }
 
 TEST_F(CsvTest, EstimatesRoundTripIsBitExactWithExtraColumns) {

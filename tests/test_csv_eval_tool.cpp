@@ -78,6 +78,24 @@ TEST_F(EvalTool, JsonHasTheNumbers) {
   EXPECT_NEAR(json_value(out, "delta_final_err_arcmin"), 0.0, 1e-12) << out;
 }
 
+TEST_F(EvalTool, TruthYamlWithTheRealRigErrorsIsAccepted) {
+  // A simulation with g-sensitivity and IMU B's time offset writes gs_*, tau_b: the
+  // evaluation of the other states is unchanged.
+  TruthConstants c;
+  c.gs_a = Mat3::Constant(1e-5);
+  c.gs_b = Mat3::Constant(-2e-5);
+  c.tau_b = 1e-3;
+  csv::write_truth_yaml(path("rig.truth.yaml"), c);
+  std::string out, err;
+  ASSERT_EQ(run(path("r.estimates.csv") + " " + path("r.truth.csv") + " --truth-yaml " + path("rig.truth.yaml") +
+                    " --from 2 --json",
+                out, err),
+            0)
+      << err;
+  EXPECT_NEAR(json_value(out, "heading_final_err_deg"), 1.0, 1e-9) << out;
+  EXPECT_NEAR(json_value(out, "ca_11_final_err_ppm"), 0.0, 1e-12) << out;
+}
+
 TEST_F(EvalTool, TableByDefault) {
   std::string out, err;
   ASSERT_EQ(run(path("r.estimates.csv") + " " + path("r.truth.csv"), out, err), 0) << err;

@@ -5,6 +5,8 @@
 //                [--seed N] [--lat-deg DEG] [--heading-deg DEG] [--theta DEG/S^2/SQRT(HZ)]
 //                [--no-errors] [--table-a sine|constant|stopped] [--table-b ...]
 //                [--table-rate-dps DEG/S] [--encoder-harmonics-deg K:A:B ...]
+//                [--rig paper|realistic] [--gyro-g-sensitivity-dpsg S] [--time-offset-b-ms T]
+//                [--time-offset-b-drift-ppm D] [--table-ripple-deg A] [--table-ripple-hz F]
 //
 // Writes PREFIX.samples.csv, PREFIX.truth.csv and PREFIX.truth.yaml.
 // Exit codes: 0 ok; 1 an output file could not be written; 2 bad arguments.
@@ -89,6 +91,16 @@ void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& p
                 sim.imu_b_errors().gyro_bias0.x() / kDeg * 3600.0, sim.imu_b_errors().gyro_bias0.y() / kDeg * 3600.0,
                 sim.imu_b_errors().gyro_bias0.z() / kDeg * 3600.0);
   }
+  const bool g_on = c.gs_a.has_value(), tau_on = c.tau_b.has_value(), ripple_on = o.table_ripple_amplitude > 0.0;
+  if (!g_on && !tau_on && !ripple_on) {
+    std::printf("  real-rig errors (MODEL.md §11): none\n");
+  } else {
+    std::printf(
+        "  real-rig errors (MODEL.md §11): g-sensitivity sigma %.4g deg/s/g; IMU B offset %.4g ms, drift %.4g ppm;"
+        " table ripple %.4g deg at %.4g Hz\n",
+        o.gyro_g_sensitivity_sigma / twinspin::sim::kDpsPerG, o.time_offset_b * 1e3, o.time_offset_b_drift * 1e6,
+        o.table_ripple_amplitude / kDeg, ripple_on ? o.table_ripple_frequency : 0.0);
+  }
   std::printf("  output: %s.samples.csv, %s.truth.csv, %s.truth.yaml\n", prefix.c_str(), prefix.c_str(),
               prefix.c_str());
   std::fflush(stdout);
@@ -117,6 +129,8 @@ static int run(int argc, char** argv) {
   twinspin::sim::GnssOptions gnss;
   double temp_rate_c_per_h = 0.0, gyro_temp_coeff_dph_per_c = 0.0;
   std::vector<std::string> gnss_outages;
+  std::string rig = "paper";
+  std::optional<double> g_sensitivity_dpsg, time_offset_b_ms, time_offset_b_drift_ppm, ripple_deg, ripple_hz;
 
   const std::map<std::string, Law::Kind> kinds = {
       {"sine", Law::Kind::kSine}, {"constant", Law::Kind::kConstantRate}, {"stopped", Law::Kind::kStopped}};
@@ -161,6 +175,27 @@ static int run(int argc, char** argv) {
          "--gyro-temp-coeff", gyro_temp_coeff_dph_per_c,
          "gyro bias temperature coefficient, deg/h per degC, all axes of both IMUs (signs + - + on A, - + + on B)")
       ->capture_default_str();
+  app.add_option("--rig", rig,
+                 "real-rig errors (MODEL.md §11): paper (none, the thesis' model) or realistic (g-sensitivity "
+                 "0.05 deg/s/g per entry, IMU B 2 ms late, table ripple 0.01 deg at 40 Hz); the options below "
+                 "override single values")
+      ->check(CLI::IsMember({"paper", "realistic"}))
+      ->capture_default_str();
+  app.add_option("--gyro-g-sensitivity-dpsg", g_sensitivity_dpsg,
+                 "gyro g-sensitivity: 1-sigma of every entry of G_A, G_B (J += G f, drawn from the seed), deg/s/g")
+      ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--time-offset-b-ms", time_offset_b_ms,
+                 "time offset of IMU B, ms (positive: its data later than its stamp; its rows are means over "
+                 "the shifted interval)")
+      ->check(CLI::Range(-1000.0, 1000.0));
+  app.add_option("--time-offset-b-drift-ppm", time_offset_b_drift_ppm,
+                 "drift of IMU B's time offset, ppm (1 ppm = 1 us per s), the offset staying within +-1 s")
+      ->check(CLI::Range(-1000.0, 1000.0));
+  app.add_option("--table-ripple-deg", ripple_deg,
+                 "micro-step ripple of both tables' true angle, amplitude in deg (0 = none)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--table-ripple-hz", ripple_hz, "frequency of the table ripple, Hz (default 40)")
+      ->check(CLI::Range(1e-3, 500.0));
   app.add_option("--gnss-rate", gnss.rate_hz, "GNSS fixes per second into PREFIX.gnss.csv; 0 = none")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
@@ -200,6 +235,17 @@ static int run(int argc, char** argv) {
     const double k = gyro_temp_coeff_dph_per_c * kDeg / 3600.0;
     o.gyro_temp_coeff_a = k * twinspin::Vec3(1.0, -1.0, 1.0);
     o.gyro_temp_coeff_b = k * twinspin::Vec3(-1.0, 1.0, 1.0);
+    twinspin::sim::apply_rig_preset(o, *twinspin::sim::rig_preset_from_string(rig));
+    if (g_sensitivity_dpsg) o.gyro_g_sensitivity_sigma = *g_sensitivity_dpsg * twinspin::sim::kDpsPerG;
+    if (time_offset_b_ms) o.time_offset_b = *time_offset_b_ms * 1e-3;
+    if (time_offset_b_drift_ppm) o.time_offset_b_drift = *time_offset_b_drift_ppm * 1e-6;
+    if (ripple_deg) o.table_ripple_amplitude = *ripple_deg * kDeg;
+    if (ripple_hz) o.table_ripple_frequency = *ripple_hz;
+    const double tau_end = o.time_offset_b + o.time_offset_b_drift * o.duration;
+    if (std::abs(tau_end) > 1.0) {
+      throw std::invalid_argument("--time-offset-b-drift-ppm: IMU B's offset reaches " + std::to_string(tau_end) +
+                                  " s at the end of the run (--duration); it must stay within +-1 s");
+    }
     twinspin::sim::validate(o);
     for (const std::string& text : gnss_outages) {
       const auto colon = text.find(':');

@@ -65,6 +65,23 @@ void write_truth_yaml(const std::string& path, const TruthConstants& c) {
   for (Eigen::Index i = 0; i < 3; ++i) put(std::string("acc_bias_a_") + kAxes[i], c.acc_bias_a[i]);
   for (Eigen::Index i = 0; i < 3; ++i) put(std::string("acc_bias_b_") + kAxes[i], c.acc_bias_b[i]);
   put("theta", c.theta);
+  if (c.gs_a || c.gs_b) {
+    out +=
+        "# gs_a_RC, gs_b_RC: gyro g-sensitivity G_A, G_B (MODEL.md §11), row R = gyro axis, column C = specific-force "
+        "axis, rad/s per m/s^2\n";
+  }
+  for (auto [prefix, m] : {std::pair<const char*, const std::optional<Mat3>*>{"gs_a", &c.gs_a}, {"gs_b", &c.gs_b}}) {
+    if (!*m) continue;
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col) put(matrix_key(prefix, r, col), (**m)(r, col));
+  }
+  if (c.tau_b) {
+    out +=
+        "# tau_b: time offset of IMU B at t = 0, s (positive: its data later than its stamp); tau_b_drift: its rate, "
+        "s/s\n";
+    put("tau_b", *c.tau_b);
+    put("tau_b_drift", c.tau_b_drift);
+  }
   out += "forward:\n";
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col) put(matrix_key("fa", r, col), c.forward_a(r, col), "  ");
@@ -108,6 +125,25 @@ TruthConstants read_truth_yaml(const std::string& path) {
     }
   }
   c.theta = get(path, map, "theta", "theta");
+  // Optional: the MODEL.md §11 errors; a matrix is all nine entries or none.
+  for (auto [prefix, m] : {std::pair<const char*, std::optional<Mat3>*>{"gs_a", &c.gs_a}, {"gs_b", &c.gs_b}}) {
+    bool any = false;
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col) any = any || static_cast<bool>(map[matrix_key(prefix, r, col)]);
+    if (!any) continue;
+    Mat3 g;
+    for (int r = 0; r < 3; ++r) {
+      for (int col = 0; col < 3; ++col) {
+        const std::string key = matrix_key(prefix, r, col);
+        g(r, col) = get(path, map, key, key);
+      }
+    }
+    *m = g;
+  }
+  if (map["tau_b"] || map["tau_b_drift"]) {
+    c.tau_b = get(path, map, "tau_b", "tau_b");
+    if (map["tau_b_drift"]) c.tau_b_drift = get(path, map, "tau_b_drift", "tau_b_drift");
+  }
 
   const YAML::Node forward = map["forward"];
   if (forward) {

@@ -6,10 +6,15 @@
 //   delta          assembly angle, rad
 //   acc_bias_a_x .. acc_bias_a_z, acc_bias_b_x .. acc_bias_b_z   m/s^2
 //   theta          bias random-walk intensity, rad/s^2/sqrt(Hz)
+//   gs_a_RC, gs_b_RC  optional (all nine or none): gyro g-sensitivity G_A, G_B of
+//                  MODEL.md §11, row R = gyro axis, column C = specific-force axis,
+//                  rad/s per m/s^2
+//   tau_b          optional: time offset of IMU B at t = 0, s (positive: its data later
+//                  than its stamp); tau_b_drift optional with it, s/s
 //   forward:       optional map fa_RC, fb_RC: the forward matrices M = (E + dK) C_p_s
 //                  (identity when the map is absent)
 //
-// All keys above are required (forward's 18 only when forward: is present); other keys
+// The keys not marked optional are required (forward's 18 only when forward: is present); unknown keys
 // are ignored. Numbers are written with full precision and read back bit-exactly.
 #pragma once
 

@@ -27,8 +27,9 @@ enum class NoiseSource : std::uint64_t {
   kEncoderA = 0x9a1f3c5e00000007ULL,
   kEncoderB = 0x9a1f3c5e00000008ULL,
   kErrorDraws = 0x9a1f3c5e00000009ULL,
-  kProfile = 0x9a1f3c5e0000000aULL,  // the random motion profile's parameters
-  kGnss = 0x9a1f3c5e0000000bULL,     // GNSS fix errors, outliers
+  kProfile = 0x9a1f3c5e0000000aULL,       // the random motion profile's parameters
+  kGnss = 0x9a1f3c5e0000000bULL,          // GNSS fix errors, outliers
+  kGSensitivity = 0x9a1f3c5e0000000cULL,  // the gyro g-sensitivity matrices G_A, G_B
 };
 
 class NormalStream {

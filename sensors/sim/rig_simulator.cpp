@@ -1,6 +1,8 @@
 #include "sensors/sim/rig_simulator.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "fusion/truth_model.h"
 #include "sensors/sim/quadrature.h"
@@ -74,6 +76,23 @@ RigSimulator::RigSimulator(const SimOptions& options)
     harmonics_b_ = options_.encoder_harmonics_b;
   }
 
+  // MODEL.md §11 errors: their own stream, so the draws above are as without them.
+  NormalStream g_draws(options_.seed, NoiseSource::kGSensitivity);
+  for (Mat3* g : {&g_a_, &g_b_}) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) (*g)(r, c) = options_.gyro_g_sensitivity_sigma * g_draws.normal();
+  }
+  if (options_.gyro_g_sensitivity_a) g_a_ = *options_.gyro_g_sensitivity_a;
+  if (options_.gyro_g_sensitivity_b) g_b_ = *options_.gyro_g_sensitivity_b;
+  g_on_ = options_.gyro_g_sensitivity_sigma > 0.0 || options_.gyro_g_sensitivity_a || options_.gyro_g_sensitivity_b;
+  shifted_b_ = options_.time_offset_b != 0.0 || options_.time_offset_b_drift != 0.0;
+  pieces_ = options_.quadrature_subintervals;
+  if (options_.table_ripple_amplitude > 0.0) {
+    // 2 pi f h <= 0.25 for the sub-interval length h (sim_options.h).
+    const double w_dt = 2.0 * std::numbers::pi * options_.table_ripple_frequency / options_.rate_hz;
+    pieces_ = std::max(pieces_, static_cast<int>(std::ceil(w_dt / 0.25)));
+  }
+
   m_a_ = errors_a_.forward();
   m_b_ = errors_b_.forward();
   bias_a_ = errors_a_.gyro_bias0;
@@ -87,6 +106,14 @@ RigSimulator::RigSimulator(const SimOptions& options)
   constants_.acc_bias_a = errors_a_.accel_bias;
   constants_.acc_bias_b = errors_b_.accel_bias;
   constants_.theta = theta_;
+  if (g_on_) {
+    constants_.gs_a = g_a_;
+    constants_.gs_b = g_b_;
+  }
+  if (shifted_b_) {
+    constants_.tau_b = options_.time_offset_b;
+    constants_.tau_b_drift = options_.time_offset_b_drift;
+  }
 
   breakpoints_ = profile_->breakpoints(static_cast<double>(n_) / options_.rate_hz);
   v_prev_ = profile_->at(0.0).v_n;
@@ -110,8 +137,8 @@ void RigSimulator::set_table_laws(const motor::ModulationLaw& a, const motor::Mo
   const double phi_a = angle_a(t_next), phi_b = angle_b(t_next);
   law_a_ = a;
   law_b_ = b;
-  offset_a_ = phi_a - a.angle(0.0);
-  offset_b_ = phi_b - b.angle(0.0);
+  offset_a_ = phi_a - a.angle(0.0) - ripple(a, 0.0, kRipplePhaseA);
+  offset_b_ = phi_b - b.angle(0.0) - ripple(b, 0.0, kRipplePhaseB);
   law_start_ = t_next;
   stopped_total_ = 0.0;
   if (!tables_running_) stopped_at_ = t_next;
@@ -121,22 +148,58 @@ double RigSimulator::law_time(double t) const {
   return (tables_running_ ? t : stopped_at_) - law_start_ - stopped_total_;
 }
 
-double RigSimulator::table_rate(const motor::ModulationLaw& law, double t) const {
+double RigSimulator::ripple(const motor::ModulationLaw& law, double tl, double phase) const {
+  if (options_.table_ripple_amplitude == 0.0 || law.kind == motor::ModulationLaw::Kind::kStopped) return 0.0;
+  return options_.table_ripple_amplitude *
+         std::sin(2.0 * std::numbers::pi * options_.table_ripple_frequency * tl + phase);
+}
+
+double RigSimulator::law_rate(const motor::ModulationLaw& law, double t) const {
   return tables_running_ ? law.rate_at(law_time(t)) : 0.0;
 }
 
-void RigSimulator::integrate_piece(double a, double b, Means& acc) const {
-  gauss3_integrate(a, b, options_.quadrature_subintervals, [&](double t, double w) {
+double RigSimulator::table_rate(const motor::ModulationLaw& law, double t, double ripple_phase) const {
+  if (!tables_running_) return 0.0;
+  const double tl = law_time(t);
+  double rate = law.rate_at(tl);
+  if (options_.table_ripple_amplitude != 0.0 && law.kind != motor::ModulationLaw::Kind::kStopped) {
+    const double w = 2.0 * std::numbers::pi * options_.table_ripple_frequency;
+    rate += options_.table_ripple_amplitude * w * std::cos(w * tl + ripple_phase);
+  }
+  return rate;
+}
+
+void RigSimulator::integrate_piece(double a, double b, unsigned parts, Means& acc) const {
+  gauss3_integrate(a, b, pieces_, [&](double t, double w) {
     const BodyKinematics kin = body_kinematics(profile_->at(t), position_.at(t));
-    const double phi_a = angle_a(t);
-    const double phi_b = angle_b(t);
-    acc.omega_ib_b += w * kin.omega_ib_b;
-    acc.f_ib_b += w * kin.f_ib_b;
-    acc.gyro_a += w * gyro_a_reading(kin.omega_ib_b, phi_a, table_rate(law_a_, t), m_a_, Vec3::Zero());
-    acc.gyro_b += w * gyro_b_reading(kin.omega_ib_b, phi_b, table_rate(law_b_, t), delta_, m_b_, Vec3::Zero());
-    acc.acc_a += w * accel_a_reading(kin.f_ib_b, phi_a, Vec3::Zero());
-    acc.acc_b += w * accel_b_reading(kin.f_ib_b, phi_b, delta_, Vec3::Zero());
+    if ((parts & kPartA) != 0u) {
+      const double phi_a = angle_a(t);
+      const Vec3 f_a = accel_a_reading(kin.f_ib_b, phi_a, Vec3::Zero());
+      Vec3 j_a = gyro_a_reading(kin.omega_ib_b, phi_a, law_rate(law_a_, t), m_a_, Vec3::Zero());
+      if (g_on_) j_a += g_a_ * f_a;  // MODEL.md §11: J_A += G_A f_A
+      acc.omega_ib_b += w * kin.omega_ib_b;
+      acc.f_ib_b += w * kin.f_ib_b;
+      acc.gyro_a += w * j_a;
+      acc.acc_a += w * f_a;
+    }
+    if ((parts & kPartB) != 0u) {
+      const double phi_b = angle_b(t);
+      const Vec3 f_b = accel_b_reading(kin.f_ib_b, phi_b, delta_, Vec3::Zero());
+      Vec3 j_b = gyro_b_reading(kin.omega_ib_b, phi_b, law_rate(law_b_, t), delta_, m_b_, Vec3::Zero());
+      if (g_on_) j_b += g_b_ * f_b;  // MODEL.md §11: J_B += G_B f_B
+      acc.gyro_b += w * j_b;
+      acc.acc_b += w * f_b;
+    }
   });
+}
+
+void RigSimulator::integrate_interval(double a, double b, unsigned parts, Means& acc) const {
+  auto bp = std::upper_bound(breakpoints_.begin(), breakpoints_.end(), a);
+  for (; bp != breakpoints_.end() && *bp < b; ++bp) {
+    integrate_piece(a, *bp, parts, acc);
+    a = *bp;
+  }
+  integrate_piece(a, b, parts, acc);
 }
 
 bool RigSimulator::next(SyncedSample& s, TruthRow& truth) {
@@ -153,17 +216,26 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   const MotionState m1 = profile_->at(t1);
   position_.advance(t0, t1, v_prev_, profile_->at(0.5 * (t0 + t1)).v_n, m1.v_n);
 
-  // Interval means of the noise-free readings, split at breakpoints inside (t0, t1).
+  // Interval means of the noise-free readings, split at breakpoints inside (t0, t1);
+  // IMU B's over its own interval when it has a time offset.
   Means acc;
-  while (next_breakpoint_ < breakpoints_.size() && breakpoints_[next_breakpoint_] <= t0) ++next_breakpoint_;
-  double a = t0;
-  while (next_breakpoint_ < breakpoints_.size() && breakpoints_[next_breakpoint_] < t1) {
-    integrate_piece(a, breakpoints_[next_breakpoint_], acc);
-    a = breakpoints_[next_breakpoint_];
-    ++next_breakpoint_;
+  const double t0_b = shifted_b_ ? t0 + time_offset_b(t0) : t0;
+  const double t1_b = shifted_b_ ? t1 + time_offset_b(t1) : t1;
+  integrate_interval(t0, t1, shifted_b_ ? kPartA : kPartA | kPartB, acc);
+  if (shifted_b_) integrate_interval(t0_b, t1_b, kPartB, acc);
+  if (options_.table_ripple_amplitude > 0.0) {
+    // The ripple's own rate term, integrated exactly: the table rate enters eq. (1) as
+    // M C_b_pA [0, r, 0] = M [0, r, 0] (A turns about y_b) and M C~_b_pB C_delta C_delta^T
+    // [r, 0, 0] = M [r, 0, 0] (B about x_b), so its integral is M times the ripple's change.
+    // The rest of the integrand depends on the ripple only through the angle (smooth).
+    auto ripple_at = [this](const motor::ModulationLaw& law, double t, double phase) {
+      return ripple(law, law_time(t), phase);
+    };
+    acc.gyro_a += m_a_.col(1) * (ripple_at(law_a_, t1, kRipplePhaseA) - ripple_at(law_a_, t0, kRipplePhaseA));
+    acc.gyro_b += m_b_.col(0) * (ripple_at(law_b_, t1_b, kRipplePhaseB) - ripple_at(law_b_, t0_b, kRipplePhaseB));
   }
-  integrate_piece(a, t1, acc);
   const double inv_dt = 1.0 / dt;
+  const double inv_dt_b = shifted_b_ ? 1.0 / (t1_b - t0_b) : inv_dt;
 
   // Bias random walk: step to t1, and the exact interval mean given both ends.
   const double theta = t0 >= options_.theta_step_time && options_.errors_enabled ? options_.theta_after_step : theta_;
@@ -192,9 +264,11 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   rates.omega_ib_b_mean = acc.omega_ib_b * inv_dt;
   rates.f_ib_b_mean = acc.f_ib_b * inv_dt;
   rates.gyro_a_clean = acc.gyro_a * inv_dt + rates.bias_a_mean;
-  rates.gyro_b_clean = acc.gyro_b * inv_dt + rates.bias_b_mean;
+  rates.t_begin_b = t0_b;
+  rates.t_end_b = t1_b;
+  rates.gyro_b_clean = acc.gyro_b * inv_dt_b + rates.bias_b_mean;
   rates.acc_a_clean = acc.acc_a * inv_dt + errors_a_.accel_bias;
-  rates.acc_b_clean = acc.acc_b * inv_dt + errors_b_.accel_bias;
+  rates.acc_b_clean = acc.acc_b * inv_dt_b + errors_b_.accel_bias;
 
   const double phi_a = angle_a(t1);
   const double phi_b = angle_b(t1);
@@ -215,8 +289,8 @@ bool RigSimulator::next(SyncedSample& s, TruthRow& truth, TruthRates& rates) {
   rates.omega_nb_b = kin1.omega_nb_b;
   rates.omega_ib_b = kin1.omega_ib_b;
   rates.f_ib_b = kin1.f_ib_b;
-  rates.phi_a_dot = table_rate(law_a_, t1);
-  rates.phi_b_dot = table_rate(law_b_, t1);
+  rates.phi_a_dot = table_rate(law_a_, t1, kRipplePhaseA);
+  rates.phi_b_dot = table_rate(law_b_, t1, kRipplePhaseB);
   rates.position = position_.end();
 
   truth.t = t1;

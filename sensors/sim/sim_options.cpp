@@ -107,9 +107,52 @@ void validate(const SimOptions& o) {
   require_finite("temperature_rate", o.temperature_rate);
   if (!o.gyro_temp_coeff_a.allFinite()) fail("gyro_temp_coeff_a", "must be finite");
   if (!o.gyro_temp_coeff_b.allFinite()) fail("gyro_temp_coeff_b", "must be finite");
+  require_nonneg("gyro_g_sensitivity_sigma", o.gyro_g_sensitivity_sigma);
+  if (o.gyro_g_sensitivity_sigma > 10.0 * kDpsPerG) {
+    fail("gyro_g_sensitivity_sigma",
+         "must be <= 10 deg/s/g, got " + num(o.gyro_g_sensitivity_sigma / kDpsPerG) + " deg/s/g");
+  }
+  if (o.gyro_g_sensitivity_a && !o.gyro_g_sensitivity_a->allFinite()) fail("gyro_g_sensitivity_a", "must be finite");
+  if (o.gyro_g_sensitivity_b && !o.gyro_g_sensitivity_b->allFinite()) fail("gyro_g_sensitivity_b", "must be finite");
+  require_finite("time_offset_b", o.time_offset_b);
+  require_finite("time_offset_b_drift", o.time_offset_b_drift);
+  if (std::abs(o.time_offset_b_drift) > 1e-3) {
+    fail("time_offset_b_drift", "must be within +-1e-3 s/s (1000 ppm), got " + num(o.time_offset_b_drift));
+  }
+  if (std::abs(o.time_offset_b) > 1.0 || std::abs(o.time_offset_b + o.time_offset_b_drift * o.duration) > 1.0) {
+    fail("time_offset_b", "tau_b must stay within +-1 s over the run, got " + num(o.time_offset_b) +
+                              " s at the start, " + num(o.time_offset_b + o.time_offset_b_drift * o.duration) +
+                              " s at the end");
+  }
+  require_nonneg("table_ripple_amplitude", o.table_ripple_amplitude);
+  if (o.table_ripple_amplitude > 1.0 * kDeg) {
+    fail("table_ripple_amplitude", "must be <= 1 deg, got " + num(o.table_ripple_amplitude / kDeg) + " deg");
+  }
+  if (!std::isfinite(o.table_ripple_frequency) || o.table_ripple_frequency <= 0.0 || o.table_ripple_frequency > 500.0) {
+    fail("table_ripple_frequency", "must be in (0, 500] Hz, got " + num(o.table_ripple_frequency));
+  }
   if (o.quadrature_subintervals < 1 || o.quadrature_subintervals > 64) {
     fail("quadrature_subintervals", "must be in [1, 64], got " + std::to_string(o.quadrature_subintervals));
   }
+}
+
+std::string_view to_string(RigPreset preset) { return preset == RigPreset::kRealistic ? "realistic" : "paper"; }
+
+std::optional<RigPreset> rig_preset_from_string(std::string_view name) {
+  if (name == "paper") return RigPreset::kPaper;
+  if (name == "realistic") return RigPreset::kRealistic;
+  return std::nullopt;
+}
+
+void apply_rig_preset(SimOptions& o, RigPreset preset) {
+  const bool real = preset == RigPreset::kRealistic;
+  o.gyro_g_sensitivity_sigma = real ? 0.05 * kDpsPerG : 0.0;
+  o.gyro_g_sensitivity_a.reset();
+  o.gyro_g_sensitivity_b.reset();
+  o.time_offset_b = real ? 2e-3 : 0.0;
+  o.time_offset_b_drift = 0.0;
+  o.table_ripple_amplitude = real ? 0.01 * kDeg : 0.0;
+  o.table_ripple_frequency = 40.0;
 }
 
 }  // namespace twinspin::sim

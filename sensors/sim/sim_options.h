@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "motor/modulation_law.h"
@@ -79,6 +80,29 @@ struct SimOptions {
   Vec3 gyro_temp_coeff_a = Vec3::Zero();
   Vec3 gyro_temp_coeff_b = Vec3::Zero();
 
+  // ---- real-rig errors (MODEL.md §11), all off by default (the thesis' model) --------
+  // Not switched by errors_enabled (that is the Table 1 errors): each is off at 0, so a
+  // run may have ideal sensors and one of these alone. Each has its own random stream.
+  /// Gyro g-sensitivity: J_kappa += G_kappa f_kappa (kappa = A, B), f_kappa the specific
+  /// force in that IMU's accelerometer (platform) frame, without its bias and noise. Every
+  /// entry of G_A, G_B is drawn N(0, sigma^2) from the seed; rad/s per m/s^2
+  /// (1 deg/s/g = kDeg / 9.80665).
+  double gyro_g_sensitivity_sigma = 0.0;
+  std::optional<Mat3> gyro_g_sensitivity_a;  // explicit G_A (row: gyro axis, column: force axis)
+  std::optional<Mat3> gyro_g_sensitivity_b;  // explicit G_B
+  /// Time offset of IMU B, s (positive: its data is later than its stamp): the row stamped
+  /// t_k carries IMU B's gyro and accelerometer means over (t_{k-1} + tau(t_{k-1}),
+  /// t_k + tau(t_k)], tau(t) = time_offset_b + time_offset_b_drift t; IMU A's and the
+  /// encoders' stay at t_k. |tau| <= 1 s over the run.
+  double time_offset_b = 0.0;        // s, tau at t = 0
+  double time_offset_b_drift = 0.0;  // s/s (1e-6 = 1 ppm), |drift| <= 1e-3
+  /// Micro-step ripple of both tables: the true angle (felt by the IMU, seen by the
+  /// encoder) gains a sin(2 pi f t_law + p), t_law the table law's running time (the ripple
+  /// holds while a table is stopped; none on a `stopped` law), p = 0 for table A and pi/2
+  /// for table B.
+  double table_ripple_amplitude = 0.0;   // rad, a (<= 1 deg; 0 = none)
+  double table_ripple_frequency = 40.0;  // Hz, f, in (0, 500]
+
   // ---- numerics --------------------------------------------------------------------
   /// Gauss-Legendre 3-node sub-intervals per sample interval for the interval means.
   /// Error of the mean on one sub-interval of length h: 4.96e-7 h^6 max|f^(6)|; for a
@@ -86,8 +110,23 @@ struct SimOptions {
   /// w = 20 rad/s (table spinning at 3 rev/s, far above the paper's 0.5 rad/s) and A = 20 rad/s
   /// gives 1e-11 rad/s; the paper's motion (w < 2 rad/s) gives < 1e-19. Profile
   /// breakpoints (rate steps) split the interval, so they cost no accuracy.
+  /// With table ripple the simulator uses more, so that 2 pi f h <= 0.25: the ripple's
+  /// rate term is integrated exactly, the rest sees the ripple through the angle a, with
+  /// an error of 4.96e-7 0.25^6 a |x| = 1.2e-10 a |x| for a term x (|omega|, |f|).
   int quadrature_subintervals = 2;
 };
+
+/// Presets of the real-rig errors above (`--rig`): paper = all off (the thesis' model);
+/// realistic = G sigma 0.05 deg/s/g per entry, tau_b 2 ms, table ripple 0.01 deg at 40 Hz.
+enum class RigPreset { kPaper, kRealistic };
+[[nodiscard]] std::string_view to_string(RigPreset preset);
+/// "paper", "realistic"; nullopt for anything else.
+[[nodiscard]] std::optional<RigPreset> rig_preset_from_string(std::string_view name);
+/// Sets the real-rig error fields of `options` to the preset's values (the others stay).
+void apply_rig_preset(SimOptions& options, RigPreset preset);
+
+/// 1 deg/s/g in rad/s per m/s^2 (g = 9.80665 m/s^2, the standard gravity of datasheets).
+inline constexpr double kDpsPerG = kDeg / 9.80665;
 
 /// Throws std::invalid_argument whose message starts with the field's name
 /// (e.g. "rate_hz: must be in [100, 1000] Hz, got 50").
