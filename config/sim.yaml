@@ -29,6 +29,13 @@ sim:
   heading_deg: 0                # true initial heading
   errors: true                  # Table 1 sensor errors (false: ideal sensors)
   dropouts: []                  # e.g. [{imu: a, from_s: 120, duration_s: 10}]: IMU reported missing
+  rig: paper                    # real-rig errors (MODEL.md §11): paper (none, the thesis' model) | realistic (below)
+  # Single values over the preset (realistic: 0.05, 2, 0, 0.01, 40):
+  # gyro_g_sensitivity_dpsg: 0.05 # gyro g-sensitivity J += G f: sigma of every entry of G_A, G_B, deg/s/g (drawn from the seed)
+  # time_offset_b_ms: 2           # IMU B's data this late against its stamp (its rows: means over the shifted interval)
+  # time_offset_b_drift_ppm: 0    # slow drift of that offset, ppm (us per s); it stays within +-1 s over the run
+  # table_ripple_deg: 0.01        # micro-step ripple of both tables' true angle (0 = none) ...
+  # table_ripple_hz: 40           # ... at this frequency
   encoder_harmonics_a_deg: []   # systematic encoder error [[k, cos_deg, sin_deg], ...], e.g. [[1, 0.25, -0.1], [2, 0.1, 0.05]]
   encoder_harmonics_b_deg: []
   gnss_rate_hz: 5               # simulated GNSS fixes (velocity, position) for `twinspinctl mode gnss-aided`; 0 = none

@@ -35,6 +35,24 @@ std::map<std::string, Handler> sim_keys(const std::string& file, SimConfig& s) {
       {"errors", [&](auto& n, auto& k) { o.errors_enabled = boolean(file, n, k); }},
       {"encoder_harmonics_a_deg", [&](auto& n, auto& k) { o.encoder_harmonics_a = harmonic_table(file, n, k); }},
       {"encoder_harmonics_b_deg", [&](auto& n, auto& k) { o.encoder_harmonics_b = harmonic_table(file, n, k); }},
+      // The real-rig errors (MODEL.md §11): a preset and single values over it.
+      {"rig",
+       [&](auto& n, auto& k) {
+         s.rig_errors.preset = *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
+       }},
+      {"gyro_g_sensitivity_dpsg",
+       [&](auto& n, auto& k) { s.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0); }},
+      {"time_offset_b_ms",
+       [&](auto& n, auto& k) { s.rig_errors.time_offset_b_ms = number(file, n, k, -1000.0, 1000.0); }},
+      {"time_offset_b_drift_ppm",
+       [&](auto& n, auto& k) { s.rig_errors.time_offset_b_drift_ppm = number(file, n, k, -1000.0, 1000.0); }},
+      {"table_ripple_deg", [&](auto& n, auto& k) { s.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0); }},
+      {"table_ripple_hz",
+       [&](auto& n, auto& k) {
+         const double hz = number(file, n, k, 0.0, 500.0);
+         if (!(hz > 0.0)) fail(file, n, k, "must be > 0 Hz");
+         s.rig_errors.table_ripple_hz = hz;
+       }},
       {"dropouts",
        [&](auto& n, auto& k) {
          if (!n.IsSequence()) fail(file, n, k, "expected a list of {imu, from_s, duration_s}");
@@ -378,6 +396,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   c.sim.options.table_b = c.tables.b;
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
+  c.sim.rig_errors.apply(c.sim.options);
   try {
     sim::validate(c.sim.options);
     sim::validate(c.sim.gnss);
@@ -452,6 +471,13 @@ std::vector<std::string> describe(const DaemonConfig& c) {
     out.push_back(fmt::format("sim.errors = {}", s.errors_enabled));
     out.push_back(fmt::format("sim.encoder_harmonics_a_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_a)));
     out.push_back(fmt::format("sim.encoder_harmonics_b_deg = {} [k, deg, deg]", harmonics_text(s.encoder_harmonics_b)));
+    out.push_back(fmt::format("sim.rig = {}", sim::to_string(c.sim.rig_errors.preset)));
+    out.push_back(
+        fmt::format("sim.gyro_g_sensitivity_dpsg = {:.4g} deg/s/g", s.gyro_g_sensitivity_sigma / sim::kDpsPerG));
+    out.push_back(fmt::format("sim.time_offset_b_ms = {:.6g} ms", s.time_offset_b * 1e3));
+    out.push_back(fmt::format("sim.time_offset_b_drift_ppm = {:.6g} ppm", s.time_offset_b_drift * 1e6));
+    out.push_back(fmt::format("sim.table_ripple_deg = {:.4g} deg", s.table_ripple_amplitude / kDeg));
+    out.push_back(fmt::format("sim.table_ripple_hz = {:.6g} Hz", s.table_ripple_frequency));
     for (const auto& d : c.sim.dropouts)
       out.push_back(fmt::format("sim.dropouts: IMU {} missing from {:.6g} s for {:.6g} s", d.imu, d.from, d.duration));
     const sim::GnssOptions& g = c.sim.gnss;

@@ -53,6 +53,9 @@ struct SimConfig {
   /// The simulated GNSS receiver (sim.gnss_*; rate 0 = none): its fixes go with the
   /// samples to the fusion thread, on the sample time (deterministic on a virtual clock).
   sim::GnssOptions gnss;
+  /// sim.rig and the single values over it (MODEL.md §11): into options after the walk,
+  /// so the keys' order does not matter.
+  sim::RigErrorSettings rig_errors;
 };
 
 struct ReplayConfig {

@@ -1,5 +1,6 @@
 // twinspind's configuration: the shipped files load, every error names file, line and
 // key (the estimator section included), and twinspind refuses to start on a bad file.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -46,6 +47,47 @@ TEST(DaemonConfig, ShippedFilesLoad) {
   EXPECT_EQ(emulated.sensors, SensorBackendKind::kEmulated);
   EXPECT_EQ(emulated.motor, MotorBackendKind::kEmulated);
   EXPECT_TRUE(emulated.emulated.faults.empty());
+}
+
+TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
+  // Off by default (the embedded config/sim.yaml: the thesis' model).
+  const sim::SimOptions off = parse_daemon_config(kEmbeddedConfig, "embedded").sim.options;
+  EXPECT_EQ(off.gyro_g_sensitivity_sigma, 0.0);
+  EXPECT_EQ(off.time_offset_b, 0.0);
+  EXPECT_EQ(off.table_ripple_amplitude, 0.0);
+  // The preset, with a single value over it, written before or after it.
+  for (const char* text :
+       {"sim:\n  rig: realistic\n  time_offset_b_ms: 1.5\n", "sim:\n  time_offset_b_ms: 1.5\n  rig: realistic\n"}) {
+    const DaemonConfig c = parse_daemon_config(text, "x.yaml");
+    EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.05 * sim::kDpsPerG) << text;
+    EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b, 1.5e-3) << text;
+    EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.01 * sim::kDeg) << text;
+    EXPECT_EQ(c.sim.options.table_ripple_frequency, 40.0) << text;
+  }
+  const DaemonConfig c = parse_daemon_config(
+      "sim:\n  gyro_g_sensitivity_dpsg: 0.02\n  time_offset_b_drift_ppm: -3\n  table_ripple_deg: 0.1\n"
+      "  table_ripple_hz: 12.5\n",
+      "x.yaml");
+  EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.02 * sim::kDpsPerG);
+  EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b_drift, -3e-6);
+  EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.1 * sim::kDeg);
+  EXPECT_EQ(c.sim.options.table_ripple_frequency, 12.5);
+  const auto lines = describe(c);
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "sim.table_ripple_hz = 12.5 Hz"), lines.end());
+  // Bad values name the key and the line.
+  EXPECT_EQ(error_of("sim:\n  rig: lab\n"), "x.yaml:2: key 'sim.rig': 'lab' is not one of: paper, realistic");
+  EXPECT_EQ(error_of("sim:\n  seed: 1\n  gyro_g_sensitivity_dpsg: -1\n"),
+            "x.yaml:3: key 'sim.gyro_g_sensitivity_dpsg': -1 is out of range [0, 10]");
+  EXPECT_EQ(error_of("sim:\n  time_offset_b_ms: 5000\n"),
+            "x.yaml:2: key 'sim.time_offset_b_ms': 5000 is out of range [-1000, 1000]");
+  EXPECT_EQ(error_of("sim:\n  table_ripple_deg: 2\n"),
+            "x.yaml:2: key 'sim.table_ripple_deg': 2 is out of range [0, 1]");
+  EXPECT_NE(error_of("sim:\n  table_ripple_hz: 0\n").find("x.yaml:2: key 'sim.table_ripple_hz': must be > 0 Hz"),
+            std::string::npos)
+      << error_of("sim:\n  table_ripple_hz: 0\n");
+  // The offset must stay within 1 s over the run: the whole sim section is named.
+  EXPECT_NE(error_of("sim:\n  duration_s: 86400\n  time_offset_b_drift_ppm: 100\n").find("time_offset_b"),
+            std::string::npos);
 }
 
 TEST(DaemonConfig, ErrorsNameFileLineAndKey) {

@@ -130,7 +130,7 @@ static int run(int argc, char** argv) {
   double temp_rate_c_per_h = 0.0, gyro_temp_coeff_dph_per_c = 0.0;
   std::vector<std::string> gnss_outages;
   std::string rig = "paper";
-  std::optional<double> g_sensitivity_dpsg, time_offset_b_ms, time_offset_b_drift_ppm, ripple_deg, ripple_hz;
+  twinspin::sim::RigErrorSettings rig_errors;
 
   const std::map<std::string, Law::Kind> kinds = {
       {"sine", Law::Kind::kSine}, {"constant", Law::Kind::kConstantRate}, {"stopped", Law::Kind::kStopped}};
@@ -181,20 +181,20 @@ static int run(int argc, char** argv) {
                  "override single values")
       ->check(CLI::IsMember({"paper", "realistic"}))
       ->capture_default_str();
-  app.add_option("--gyro-g-sensitivity-dpsg", g_sensitivity_dpsg,
+  app.add_option("--gyro-g-sensitivity-dpsg", rig_errors.g_sensitivity_dpsg,
                  "gyro g-sensitivity: 1-sigma of every entry of G_A, G_B (J += G f, drawn from the seed), deg/s/g")
       ->check(CLI::Range(0.0, 10.0));
-  app.add_option("--time-offset-b-ms", time_offset_b_ms,
+  app.add_option("--time-offset-b-ms", rig_errors.time_offset_b_ms,
                  "time offset of IMU B, ms (positive: its data later than its stamp; its rows are means over "
                  "the shifted interval)")
       ->check(CLI::Range(-1000.0, 1000.0));
-  app.add_option("--time-offset-b-drift-ppm", time_offset_b_drift_ppm,
+  app.add_option("--time-offset-b-drift-ppm", rig_errors.time_offset_b_drift_ppm,
                  "drift of IMU B's time offset, ppm (1 ppm = 1 us per s), the offset staying within +-1 s")
       ->check(CLI::Range(-1000.0, 1000.0));
-  app.add_option("--table-ripple-deg", ripple_deg,
+  app.add_option("--table-ripple-deg", rig_errors.table_ripple_deg,
                  "micro-step ripple of both tables' true angle, amplitude in deg (0 = none)")
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--table-ripple-hz", ripple_hz, "frequency of the table ripple, Hz (default 40)")
+  app.add_option("--table-ripple-hz", rig_errors.table_ripple_hz, "frequency of the table ripple, Hz (default 40)")
       ->check(CLI::Range(1e-3, 500.0));
   app.add_option("--gnss-rate", gnss.rate_hz, "GNSS fixes per second into PREFIX.gnss.csv; 0 = none")
       ->check(CLI::Range(0.0, 100.0))
@@ -235,12 +235,8 @@ static int run(int argc, char** argv) {
     const double k = gyro_temp_coeff_dph_per_c * kDeg / 3600.0;
     o.gyro_temp_coeff_a = k * twinspin::Vec3(1.0, -1.0, 1.0);
     o.gyro_temp_coeff_b = k * twinspin::Vec3(-1.0, 1.0, 1.0);
-    twinspin::sim::apply_rig_preset(o, *twinspin::sim::rig_preset_from_string(rig));
-    if (g_sensitivity_dpsg) o.gyro_g_sensitivity_sigma = *g_sensitivity_dpsg * twinspin::sim::kDpsPerG;
-    if (time_offset_b_ms) o.time_offset_b = *time_offset_b_ms * 1e-3;
-    if (time_offset_b_drift_ppm) o.time_offset_b_drift = *time_offset_b_drift_ppm * 1e-6;
-    if (ripple_deg) o.table_ripple_amplitude = *ripple_deg * kDeg;
-    if (ripple_hz) o.table_ripple_frequency = *ripple_hz;
+    rig_errors.preset = *twinspin::sim::rig_preset_from_string(rig);
+    rig_errors.apply(o);
     const double tau_end = o.time_offset_b + o.time_offset_b_drift * o.duration;
     if (std::abs(tau_end) > 1.0) {
       throw std::invalid_argument("--time-offset-b-drift-ppm: IMU B's offset reaches " + std::to_string(tau_end) +

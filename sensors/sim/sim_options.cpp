@@ -155,4 +155,13 @@ void apply_rig_preset(SimOptions& o, RigPreset preset) {
   o.table_ripple_frequency = 40.0;
 }
 
+void RigErrorSettings::apply(SimOptions& o) const {
+  apply_rig_preset(o, preset);
+  if (g_sensitivity_dpsg) o.gyro_g_sensitivity_sigma = *g_sensitivity_dpsg * kDpsPerG;
+  if (time_offset_b_ms) o.time_offset_b = *time_offset_b_ms * 1e-3;
+  if (time_offset_b_drift_ppm) o.time_offset_b_drift = *time_offset_b_drift_ppm * 1e-6;
+  if (table_ripple_deg) o.table_ripple_amplitude = *table_ripple_deg * kDeg;
+  if (table_ripple_hz) o.table_ripple_frequency = *table_ripple_hz;
+}
+
 }  // namespace twinspin::sim

@@ -125,6 +125,19 @@ enum class RigPreset { kPaper, kRealistic };
 /// Sets the real-rig error fields of `options` to the preset's values (the others stay).
 void apply_rig_preset(SimOptions& options, RigPreset preset);
 
+/// The real-rig errors as a user gives them (twinspin-sim's options, the daemon config's
+/// sim: keys): a preset and single values that override it, in the units of the names.
+struct RigErrorSettings {
+  RigPreset preset = RigPreset::kPaper;
+  std::optional<double> g_sensitivity_dpsg;       // deg/s/g, sigma per entry of G_A, G_B
+  std::optional<double> time_offset_b_ms;         // ms
+  std::optional<double> time_offset_b_drift_ppm;  // ppm (us per s)
+  std::optional<double> table_ripple_deg;         // deg
+  std::optional<double> table_ripple_hz;          // Hz
+  /// The preset, then the single values, into the options' SI fields.
+  void apply(SimOptions& options) const;
+};
+
 /// 1 deg/s/g in rad/s per m/s^2 (g = 9.80665 m/s^2, the standard gravity of datasheets).
 inline constexpr double kDpsPerG = kDeg / 9.80665;
 
