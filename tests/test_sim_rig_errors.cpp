@@ -59,6 +59,18 @@ Vec3 simpson_mean(double a, double b, int n, const std::function<Vec3(double)>& 
 Vec3 still_omega(double lat) { return earth::omega_ie_n(lat); }
 Vec3 still_force(double lat) { return -earth::gravity_n(lat, 0.0); }
 
+// Ideal sensors on a still vehicle, both tables on their sine laws with a ripple of
+// 0.05 deg at 40 Hz.
+SimOptions still_ideal_with_ripple(double duration) {
+  SimOptions o;
+  o.duration = duration;
+  o.profile.still_duration = 10.0;
+  o.errors_enabled = false;
+  o.table_ripple_amplitude = 0.05 * kDeg;
+  o.table_ripple_frequency = 40.0;
+  return o;
+}
+
 double max_abs(const Vec3& v) { return v.cwiseAbs().maxCoeff(); }
 
 // ---- defaults ------------------------------------------------------------------------
@@ -287,15 +299,10 @@ TEST(SimRigErrors, HalfARowOffsetGivesTheMeanOfTwoRowsAtTwiceTheRate) {
 TEST(SimRigErrors, DriftingOffsetIsTheMeanOverTheShiftedIntervalComputedIndependently) {
   // GIVEN ideal sensors on a still vehicle, tables turning with ripple, IMU B 3.7 ms late
   // with a drift of 200 ppm
-  SimOptions o;
-  o.duration = 4.0;
-  o.profile.still_duration = 10.0;
-  o.errors_enabled = false;
+  SimOptions o = still_ideal_with_ripple(4.0);
   o.table_b.phase = 0.4;
   o.time_offset_b = 3.7e-3;
   o.time_offset_b_drift = 200e-6;
-  o.table_ripple_amplitude = 0.05 * kDeg;
-  o.table_ripple_frequency = 40.0;
   const double a = o.table_ripple_amplitude, w = 2.0 * kPi * o.table_ripple_frequency;
   auto phi_b = [&](double t) { return o.table_b.angle(t) + a * std::sin(w * t + 0.5 * kPi); };
   auto phi_b_dot = [&](double t) { return o.table_b.rate_at(t) + a * w * std::cos(w * t + 0.5 * kPi); };
@@ -325,12 +332,7 @@ TEST(SimRigErrors, DriftingOffsetIsTheMeanOverTheShiftedIntervalComputedIndepend
 TEST(SimRigErrors, RippleIsInTheTrueAngleTheEncoderAndTheGyros) {
   // GIVEN ideal sensors (no encoder noise or quantisation), a still vehicle and a ripple
   // of 0.05 deg at 40 Hz on both tables
-  SimOptions o;
-  o.duration = 3.0;
-  o.profile.still_duration = 10.0;
-  o.errors_enabled = false;
-  o.table_ripple_amplitude = 0.05 * kDeg;
-  o.table_ripple_frequency = 40.0;
+  const SimOptions o = still_ideal_with_ripple(3.0);
   const double a = o.table_ripple_amplitude, w = 2.0 * kPi * o.table_ripple_frequency;
   auto phi_a = [&](double t) { return o.table_a.angle(t) + a * std::sin(w * t); };
   auto phi_a_dot = [&](double t) { return o.table_a.rate_at(t) + a * w * std::cos(w * t); };

@@ -156,7 +156,9 @@ static int run(int argc, char** argv) {
   app.add_option("--theta", theta_deg, "gyro bias random-walk intensity, deg/s^2/sqrt(Hz)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_flag("--no-errors", no_errors, "ideal sensors: no constant errors, bias, noise or encoder error");
+  app.add_flag("--no-errors", no_errors,
+               "ideal sensors: no Table 1 constant errors, bias, noise or encoder error (the real-rig errors, "
+               "--rig and the options after it, are set by their own options)");
   app.add_option("--table-a", table_a, "table A law: sine ((pi/2) sin(2 pi t / 20 s)), constant (rate), stopped")
       ->check(CLI::IsMember({"sine", "constant", "stopped"}))
       ->capture_default_str();
