@@ -298,6 +298,44 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
                         c.sim.options.encoder_harmonics_b = harmonic_table(file, n, k);
                       },
                       [](const O& c) { return harmonics_text(c.sim.options.encoder_harmonics_b) + " [k, deg, deg]"; }}),
+      // The real-rig errors (MODEL.md §11): a preset and single values over it, read into
+      // sim.rig_errors and applied to the options after the walk (the keys' order does not
+      // matter); printed as resolved.
+      in_sim(Field<O>{"sim.rig",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.rig_errors.preset =
+                            *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
+                      },
+                      [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
+      in_sim(Field<O>{"sim.gyro_g_sensitivity_dpsg",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
+                      },
+                      [](const O& c) {
+                        return fmt::format("{:.4g} deg/s/g", c.sim.options.gyro_g_sensitivity_sigma / sim::kDpsPerG);
+                      }}),
+      in_sim(Field<O>{"sim.time_offset_b_ms",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.rig_errors.time_offset_b_ms = number(file, n, k, -1000.0, 1000.0);
+                      },
+                      [](const O& c) { return fmt::format("{:.6g} ms", c.sim.options.time_offset_b * 1e3); }}),
+      in_sim(Field<O>{"sim.time_offset_b_drift_ppm",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.rig_errors.time_offset_b_drift_ppm = number(file, n, k, -1000.0, 1000.0);
+                      },
+                      [](const O& c) { return fmt::format("{:.6g} ppm", c.sim.options.time_offset_b_drift * 1e6); }}),
+      in_sim(Field<O>{"sim.table_ripple_deg",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        c.sim.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0);
+                      },
+                      [](const O& c) { return fmt::format("{:.4g} deg", c.sim.options.table_ripple_amplitude / kDeg); }}),
+      in_sim(Field<O>{"sim.table_ripple_hz",
+                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                        const double hz = number(file, n, k, 0.0, 500.0);
+                        if (!(hz > 0.0)) fail(file, n, k, "must be > 0 Hz");
+                        c.sim.rig_errors.table_ripple_hz = hz;
+                      },
+                      [](const O& c) { return fmt::format("{:.6g} Hz", c.sim.options.table_ripple_frequency); }}),
       in_sim(section_field(
           "sim.dropouts",
           [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
@@ -513,6 +551,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   c.sim.options.table_b = c.tables.b;
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
+  c.sim.rig_errors.apply(c.sim.options);
   try {
     sim::validate(c.sim.options);
     sim::validate(c.sim.gnss);

@@ -5,6 +5,8 @@
 //                [--seed N] [--lat-deg DEG] [--heading-deg DEG] [--theta DEG/S^2/SQRT(HZ)]
 //                [--no-errors] [--table-a sine|constant|stopped] [--table-b ...]
 //                [--table-rate-dps DEG/S] [--encoder-harmonics-deg K:A:B ...]
+//                [--rig paper|realistic] [--gyro-g-sensitivity-dpsg S] [--time-offset-b-ms T]
+//                [--time-offset-b-drift-ppm D] [--table-ripple-deg A] [--table-ripple-hz F]
 //
 // Writes PREFIX.samples.csv, PREFIX.truth.csv and PREFIX.truth.yaml.
 // Exit codes: 0 ok; 1 an output file could not be written; 2 bad arguments.
@@ -90,6 +92,16 @@ void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& p
                 sim.imu_a_errors().gyro_bias0.z() / kDph, sim.imu_b_errors().gyro_bias0.x() / kDph,
                 sim.imu_b_errors().gyro_bias0.y() / kDph, sim.imu_b_errors().gyro_bias0.z() / kDph);
   }
+  const bool g_on = c.gs_a.has_value(), tau_on = c.tau_b.has_value(), ripple_on = o.table_ripple_amplitude > 0.0;
+  if (!g_on && !tau_on && !ripple_on) {
+    std::printf("  real-rig errors (MODEL.md §11): none\n");
+  } else {
+    std::printf(
+        "  real-rig errors (MODEL.md §11): g-sensitivity sigma %.4g deg/s/g; IMU B offset %.4g ms, drift %.4g ppm;"
+        " table ripple %.4g deg at %.4g Hz\n",
+        o.gyro_g_sensitivity_sigma / twinspin::sim::kDpsPerG, o.time_offset_b * 1e3, o.time_offset_b_drift * 1e6,
+        o.table_ripple_amplitude / kDeg, ripple_on ? o.table_ripple_frequency : 0.0);
+  }
   std::printf("  output: %s.samples.csv, %s.truth.csv, %s.truth.yaml\n", prefix.c_str(), prefix.c_str(),
               prefix.c_str());
   std::fflush(stdout);
@@ -118,6 +130,8 @@ static int run(int argc, char** argv) {
   twinspin::sim::GnssOptions gnss;
   double temp_rate_c_per_h = 0.0, gyro_temp_coeff_dph_per_c = 0.0;
   std::vector<std::string> gnss_outages;
+  std::string rig = "paper";
+  twinspin::sim::RigErrorSettings rig_errors;
 
   const std::map<std::string, Law::Kind> kinds = {
       {"sine", Law::Kind::kSine}, {"constant", Law::Kind::kConstantRate}, {"stopped", Law::Kind::kStopped}};
@@ -143,7 +157,9 @@ static int run(int argc, char** argv) {
   app.add_option("--theta", theta_deg, "gyro bias random-walk intensity, deg/s^2/sqrt(Hz)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_flag("--no-errors", no_errors, "ideal sensors: no constant errors, bias, noise or encoder error");
+  app.add_flag("--no-errors", no_errors,
+               "ideal sensors: no Table 1 constant errors, bias, noise or encoder error (the real-rig errors, "
+               "--rig and the options after it, are set by their own options)");
   app.add_option("--table-a", table_a, "table A law: sine ((pi/2) sin(2 pi t / 20 s)), constant (rate), stopped")
       ->check(CLI::IsMember({"sine", "constant", "stopped"}))
       ->capture_default_str();
@@ -162,6 +178,27 @@ static int run(int argc, char** argv) {
          "--gyro-temp-coeff", gyro_temp_coeff_dph_per_c,
          "gyro bias temperature coefficient, deg/h per degC, all axes of both IMUs (signs + - + on A, - + + on B)")
       ->capture_default_str();
+  app.add_option("--rig", rig,
+                 "real-rig errors (MODEL.md §11): paper (none, the thesis' model) or realistic (g-sensitivity "
+                 "0.05 deg/s/g per entry, IMU B 2 ms late, table ripple 0.01 deg at 40 Hz); the options below "
+                 "override single values")
+      ->check(CLI::IsMember({"paper", "realistic"}))
+      ->capture_default_str();
+  app.add_option("--gyro-g-sensitivity-dpsg", rig_errors.g_sensitivity_dpsg,
+                 "gyro g-sensitivity: 1-sigma of every entry of G_A, G_B (J += G f, drawn from the seed), deg/s/g")
+      ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--time-offset-b-ms", rig_errors.time_offset_b_ms,
+                 "time offset of IMU B, ms (positive: its data later than its stamp; its rows are means over "
+                 "the shifted interval)")
+      ->check(CLI::Range(-1000.0, 1000.0));
+  app.add_option("--time-offset-b-drift-ppm", rig_errors.time_offset_b_drift_ppm,
+                 "drift of IMU B's time offset, ppm (1 ppm = 1 us per s), the offset staying within +-1 s")
+      ->check(CLI::Range(-1000.0, 1000.0));
+  app.add_option("--table-ripple-deg", rig_errors.table_ripple_deg,
+                 "micro-step ripple of both tables' true angle, amplitude in deg (0 = none)")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--table-ripple-hz", rig_errors.table_ripple_hz, "frequency of the table ripple, Hz (default 40)")
+      ->check(CLI::Range(1e-3, 500.0));
   app.add_option("--gnss-rate", gnss.rate_hz, "GNSS fixes per second into PREFIX.gnss.csv; 0 = none")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
@@ -201,6 +238,13 @@ static int run(int argc, char** argv) {
     const double k = gyro_temp_coeff_dph_per_c * kDph;
     o.gyro_temp_coeff_a = k * twinspin::Vec3(1.0, -1.0, 1.0);
     o.gyro_temp_coeff_b = k * twinspin::Vec3(-1.0, 1.0, 1.0);
+    rig_errors.preset = *twinspin::sim::rig_preset_from_string(rig);
+    rig_errors.apply(o);
+    const double tau_end = o.time_offset_b + o.time_offset_b_drift * o.duration;
+    if (std::abs(tau_end) > 1.0) {
+      throw std::invalid_argument("--time-offset-b-drift-ppm: IMU B's offset reaches " + std::to_string(tau_end) +
+                                  " s at the end of the run (--duration); it must stay within +-1 s");
+    }
     twinspin::sim::validate(o);
     for (const std::string& text : gnss_outages) {
       const auto colon = text.find(':');
