@@ -58,7 +58,7 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
     const DaemonConfig c = parse_daemon_config(text, "x.yaml");
     EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.05 * sim::kDpsPerG) << text;
     EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b, 1.5e-3) << text;
-    EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.01 * sim::kDeg) << text;
+    EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.01 * kDeg) << text;
     EXPECT_EQ(c.sim.options.table_ripple_frequency, 40.0) << text;
   }
   const DaemonConfig c = parse_daemon_config(
@@ -67,7 +67,7 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
       "x.yaml");
   EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.02 * sim::kDpsPerG);
   EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b_drift, -3e-6);
-  EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.1 * sim::kDeg);
+  EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.1 * kDeg);
   EXPECT_EQ(c.sim.options.table_ripple_frequency, 12.5);
   const auto lines = describe(c);
   EXPECT_NE(std::find(lines.begin(), lines.end(), "sim.table_ripple_hz = 12.5 Hz"), lines.end());
