@@ -32,22 +32,51 @@ endif()
 # A comma-separated -fsanitize= list for a checking build tree, e.g. "address,undefined" or
 # "thread" (tools/sanitize.sh; clang). Any UBSan finding aborts, so a test fails on it.
 set(TWINSPIN_SANITIZE "" CACHE STRING "Sanitizers to build with (address,undefined | thread); empty: none")
+# UBSan checks left out of the filter and simulator math only (fusion/, sensors/sim/):
+# fixed-size Eigen code where these per-access checks make the suite ~5x slower than the
+# rest of UBSan does, and whose memory accesses AddressSanitizer checks anyway
+# (tools/sanitize.sh sets it; empty: every check everywhere).
+set(TWINSPIN_SANITIZE_MATH_EXCLUDE "" CACHE STRING "UBSan checks (-fno-sanitize=) not applied to fusion/ and sensors/sim/")
 if(TWINSPIN_SANITIZE)
   add_compile_options(-fsanitize=${TWINSPIN_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${TWINSPIN_SANITIZE})
 endif()
-# libFuzzer targets (tests/fuzz): clang only. Every library is built with the coverage
-# instrumentation (-fsanitize=fuzzer-no-link); the targets link libFuzzer's main. Combine
-# with AddressSanitizer and UBSan (tools/fuzz.sh) so that memory errors and undefined
-# behaviour stop the run, not only crashes.
+# twinspin_math_sanitize(<target> [sources]): the math-library exclusions above, on a whole
+# target or on some of its sources.
+function(twinspin_math_sanitize target)
+  if(TWINSPIN_SANITIZE AND TWINSPIN_SANITIZE_MATH_EXCLUDE)
+    if(ARGN)
+      set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=${TWINSPIN_SANITIZE_MATH_EXCLUDE})
+    else()
+      target_compile_options(${target} PRIVATE -fno-sanitize=${TWINSPIN_SANITIZE_MATH_EXCLUDE})
+    endif()
+  endif()
+endfunction()
+# libFuzzer targets (tests/fuzz): clang only. The code that reads outside input (config/,
+# sensors/csv/, daemon/, the tools' library) is built with the coverage instrumentation
+# (-fsanitize=fuzzer-no-link, twinspin_fuzz_coverage()) that guides the fuzzer; the math
+# (fusion/, sensors/sim/) is not, so that the rest of the suite in the same tree keeps its
+# speed. The targets link libFuzzer's main. Combine with AddressSanitizer and UBSan
+# (tools/sanitize.sh asan, tools/fuzz.sh) so that memory errors and undefined behaviour
+# stop the run, not only crashes.
 option(TWINSPIN_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 if(TWINSPIN_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT CMAKE_C_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "TWINSPIN_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++ "
                         "(C: ${CMAKE_C_COMPILER_ID}, C++: ${CMAKE_CXX_COMPILER_ID})")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+# twinspin_fuzz_coverage(<target> [sources]): the fuzzer's coverage instrumentation on a
+# target that reads outside input, or on some of its sources.
+function(twinspin_fuzz_coverage target)
+  if(TWINSPIN_FUZZ)
+    if(ARGN)
+      set_property(SOURCE ${ARGN} APPEND PROPERTY COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+    else()
+      target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+    endif()
+  endif()
+endfunction()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

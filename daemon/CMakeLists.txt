@@ -14,6 +14,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 file(GLOB TWINSPIN_DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bus/*.cpp)
 list(REMOVE_ITEM TWINSPIN_DAEMON_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/twinspind.cpp)
 add_library(twinspin_daemon STATIC ${TWINSPIN_DAEMON_SOURCES})
+twinspin_fuzz_coverage(twinspin_daemon)
 target_include_directories(twinspin_daemon PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(twinspin_daemon PUBLIC twinspin_idl twinspin_ros_idl CycloneDDS::ddsc twinspin_common twinspin_config twinspin_sensors
                                              twinspin_fusion twinspin_motor spdlog::spdlog PkgConfig::SYSTEMD PkgConfig::LIBGPS

@@ -24,3 +24,4 @@ add_library(twinspin_fusion STATIC
 )
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_fusion PUBLIC Eigen3::Eigen)
+twinspin_math_sanitize(twinspin_fusion)

@@ -2,6 +2,7 @@
 file(GLOB TWINSPIN_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 file(GLOB TWINSPIN_TOOLKIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 add_library(twinspin_toolkit STATIC ${TWINSPIN_TOOLKIT_SOURCES})
+twinspin_fuzz_coverage(twinspin_toolkit)
 target_include_directories(twinspin_toolkit PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_toolkit PUBLIC twinspin_common twinspin_config twinspin_hw twinspin_sensors twinspin_fusion CLI11::CLI11 spdlog::spdlog)
 foreach(src ${TWINSPIN_TOOL_SOURCES})

@@ -1,11 +1,18 @@
 #!/usr/bin/env bash
 # Long fuzzing runs of the libFuzzer targets (tests/fuzz/fuzz_<target>.cpp) in their own
-# build tree (clang, AddressSanitizer + UBSan, -DTWINSPIN_FUZZ=ON), one target at a time.
-#   tools/fuzz.sh [-r RUNS] [-b DIR] [TARGET|all] [SECONDS]
+# build tree (clang, -DTWINSPIN_FUZZ=ON), one target at a time.
+#   tools/fuzz.sh [-r RUNS] [-m BYTES] [-s asan|ubsan] [-b DIR] [TARGET|all] [SECONDS]
 #     TARGET    yaml_config, csv, state_file, command, gnss_fix, or all (default)
 #     SECONDS   wall-clock limit per target, s (default 600)
 #     -r RUNS   stop a target after RUNS executions instead (SECONDS still bounds it)
-#     -b DIR    the build tree (default build-fuzz)
+#     -m BYTES  the largest input the fuzzer makes (libFuzzer -max_len; default: libFuzzer's,
+#               from the seeds). yaml-cpp reads ~3 MB/s and yaml_config reads each input
+#               with four loaders: a 4 kB input costs ~5 ms even without sanitizers
+#     -s asan   AddressSanitizer + UBSan (default; tree build-fuzz)
+#     -s ubsan  UBSan only (tree build-fuzz-ubsan): several times faster on the YAML targets,
+#               whose cost under ASan is yaml-cpp's allocations; crashes, aborts and UBSan
+#               findings still stop the run, silent memory errors do not
+#     -b DIR    the build tree (default: from -s)
 # Each target starts from its seed corpus tests/fuzz/corpus/<target>/ and the inputs found
 # by earlier runs (DIR/tests/fuzz/corpus/<target>/, where new ones go); a crash, a
 # sanitizer finding, an uncaught exception, a timeout (10 s) or more than 2 GiB of memory
@@ -15,11 +22,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; }
-runs="" build=build-fuzz
-while getopts "r:b:h" opt; do
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; }
+runs="" build="" max_len="" kind=asan
+while getopts "r:m:s:b:h" opt; do
   case "$opt" in
     r) runs=$OPTARG ;;
+    m) max_len=$OPTARG ;;
+    s) kind=$OPTARG ;;
     b) build=$OPTARG ;;
     h) usage; exit 0 ;;
     *) usage >&2; exit 2 ;;
@@ -45,13 +54,22 @@ if [ -n "$runs" ] && ! [[ "$runs" =~ ^[0-9]+$ ]]; then
   echo "fuzz.sh: RUNS must be a whole number, got '$runs'" >&2
   exit 2
 fi
+if [ -n "$max_len" ] && ! [[ "$max_len" =~ ^[1-9][0-9]*$ ]]; then
+  echo "fuzz.sh: -m BYTES must be a whole number >= 1, got '$max_len'" >&2
+  exit 2
+fi
+case "$kind" in
+  asan) sanitizers=address,undefined; build=${build:-build-fuzz} ;;
+  ubsan) sanitizers=undefined; build=${build:-build-fuzz-ubsan} ;;
+  *) echo "fuzz.sh: -s must be asan or ubsan, got '$kind'" >&2; exit 2 ;;
+esac
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ is missing (tools/install-deps.sh)" >&2; exit 1; }
 
-san="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 if [ ! -f "$build/CMakeCache.txt" ]; then
-  CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DTWINSPIN_FUZZ=ON \
-    -DTWINSPIN_BUILD_BENCH=OFF -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
-    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+  cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" -DTWINSPIN_FUZZ=ON \
+    -DTWINSPIN_BUILD_BENCH=OFF -DTWINSPIN_SANITIZE="$sanitizers" >/dev/null
 fi
 # shellcheck disable=SC2046
 cmake --build "$build" -j "$(nproc 2>/dev/null || echo 2)" --target $(for t in $targets; do echo "fuzz_$t"; done)
@@ -63,8 +81,8 @@ for t in $targets; do
   mkdir -p "$found"
   log="$build/tests/fuzz/$t.log"
   set +e
-  nice "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" ${runs:+-runs=$runs} -timeout=10 -rss_limit_mb=2048 \
-    -print_final_stats=1 -artifact_prefix="$build/tests/fuzz/$t-" "$found" "tests/fuzz/corpus/$t" >"$log" 2>&1
+  nice "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" ${runs:+-runs=$runs} ${max_len:+-max_len=$max_len} -timeout=10 \
+    -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$build/tests/fuzz/$t-" "$found" "tests/fuzz/corpus/$t" >"$log" 2>&1
   rc=$?
   set -e
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The suite under the sanitizers, each in a build tree of its own (clang; tools/install-deps.sh).
 #   tools/sanitize.sh asan   AddressSanitizer + LeakSanitizer + UndefinedBehaviorSanitizer,
-#                            build-asan/, the whole suite
+#                            build-asan/, the whole suite and the libFuzzer targets over
+#                            their seed corpora (Fuzz.*)
 #   tools/sanitize.sh tsan   ThreadSanitizer, build-tsan/, the tests that run threads (the
 #                            queue, the daemon's threads and processes, the drivers' threads)
 #                            and the programs they start
-# Extra arguments go to the cmake configure step (e.g. -DTWINSPIN_FUZZ=ON).
+# Extra arguments go to the cmake configure step (e.g. -DTWINSPIN_FUZZ=OFF).
 # Every process reports into $tree/sanitizer-logs/ (the tests start twinspind, twinspinctl and
 # the tools as children, whose stderr the tests read): any report there fails the run, even
 # when the test that started the process did not look at its exit code. Exit 0 clean, 1 a test
@@ -14,9 +15,13 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 kind=${1:-}
+# The filter and simulator math (fusion/, sensors/sim/) leave out UBSan's per-access checks:
+# with them the estimator tests ran 9x slower than without UBSan, without them 4.8x (one
+# grid-bank test, clang -O2); AddressSanitizer still checks those accesses.
+math_exclude=alignment,null,pointer-overflow,vptr
 case "$kind" in
-  asan) sanitize=address,undefined ;;
-  tsan) sanitize=thread ;;
+  asan) sanitize=address,undefined; extra=(-DTWINSPIN_FUZZ=ON -DTWINSPIN_SANITIZE_MATH_EXCLUDE=$math_exclude) ;;
+  tsan) sanitize=thread; extra=() ;;
   *) echo "usage: $0 asan|tsan [cmake -D options]" >&2; exit 2 ;;
 esac
 shift
@@ -38,14 +43,17 @@ tsan_regex='^(SpscQueue|Wakeup|StepTiming|StepGenerator|DaemonCore|DaemonModes|D
 cmake -S . -B "$tree" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" -DTWINSPIN_WERROR=ON \
-  -DTWINSPIN_BUILD_BENCH=OFF -DTWINSPIN_SANITIZE="$sanitize" "$@"
+  -DTWINSPIN_BUILD_BENCH=OFF -DTWINSPIN_SANITIZE="$sanitize" "${extra[@]}" "$@"
 
+start=$SECONDS
 if [ "$kind" = asan ]; then
   cmake --build "$tree" -j "$jobs"
 else
   cmake --build "$tree" -j "$jobs" --target "${tsan_tests[@]}"
 fi
 
+echo "== $kind: built in $((SECONDS - start)) s"
+start=$SECONDS
 rm -rf "$logs"
 mkdir -p "$logs"
 # exitcode 86: distinct from the tools' own codes (1 failed, 2 bad input) that tests expect.
@@ -73,6 +81,7 @@ lock=${TWINSPIN_ROUDI_LOCK:-/tmp/twinspin-roudi.lock}
 status=0
 "${no_aslr[@]}" ctest "${ctest_args[@]}" -j "$jobs" -LE roudi || status=1
 flock "$lock" "${no_aslr[@]}" ctest "${ctest_args[@]}" -L roudi || status=1
+echo "== $kind: suite ran in $((SECONDS - start)) s"
 if compgen -G "$logs/report*" >/dev/null; then
   echo "== sanitizer reports ($kind):" >&2
   for f in "$logs"/report*; do
