@@ -125,7 +125,9 @@ int run(int argc, char** argv) {
       }
       line += fmt::format(" {:>7.3f}/{:<7.3f}", std::sqrt(sq / seeds), worst);
     };
-    for (int i = 0; i < 3; ++i) column([i](const RunResult& r) { return r.att_err[i]; });
+    column([](const RunResult& r) { return r.att_err[0]; });
+    column([](const RunResult& r) { return r.att_err[1]; });
+    column([](const RunResult& r) { return r.att_err[2]; });
     column([](const RunResult& r) { return r.total; });
     double sq = 0.0;
     std::size_t m = 0;

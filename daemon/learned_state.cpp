@@ -52,6 +52,12 @@ std::string rig_id(const DaemonConfig& c) {
     kind = "sim";
     what = fmt::format("seed {} errors {} encoders a {} b {}", s.seed, s.errors_enabled,
                        table_text(s.encoder_harmonics_a), table_text(s.encoder_harmonics_b));
+    // The real-rig errors make another rig (only when set: the ids of runs without them stay).
+    if (s.gyro_g_sensitivity_sigma != 0.0 || s.time_offset_b != 0.0 || s.time_offset_b_drift != 0.0 ||
+        s.table_ripple_amplitude != 0.0) {
+      what += fmt::format(" rig g {} tau {} drift {} ripple {} {}", s.gyro_g_sensitivity_sigma, s.time_offset_b,
+                          s.time_offset_b_drift, s.table_ripple_amplitude, s.table_ripple_frequency);
+    }
   } else if (c.sensors == SensorBackendKind::kReplay) {
     kind = "replay";
     what = std::filesystem::absolute(c.replay.file).lexically_normal().string();

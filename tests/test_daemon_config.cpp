@@ -10,6 +10,7 @@
 
 #include "daemon/config.h"
 #include "daemon/embedded_config.h"
+#include "daemon/learned_state.h"
 #include "tests/support/daemon_runner.h"
 #include "tests/support/dds_certs.h"
 
@@ -85,6 +86,11 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
   EXPECT_NE(error_of("sim:\n  table_ripple_hz: 0\n").find("x.yaml:2: key 'sim.table_ripple_hz': must be > 0 Hz"),
             std::string::npos)
       << error_of("sim:\n  table_ripple_hz: 0\n");
+  // Another simulated rig for the learned state: its id differs, and the id without them stays.
+  const DaemonConfig plain = parse_daemon_config("sim:\n  seed: 3\n", "x.yaml");
+  const DaemonConfig real = parse_daemon_config("sim:\n  seed: 3\n  rig: realistic\n", "x.yaml");
+  EXPECT_NE(rig_id(real), rig_id(plain));
+  EXPECT_EQ(rig_id(parse_daemon_config("sim:\n  seed: 3\n  rig: paper\n", "x.yaml")), rig_id(plain));
   // The offset must stay within 1 s over the run: the whole sim section is named.
   EXPECT_NE(error_of("sim:\n  duration_s: 86400\n  time_offset_b_drift_ppm: 100\n").find("time_offset_b"),
             std::string::npos);

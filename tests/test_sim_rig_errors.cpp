@@ -183,7 +183,8 @@ TEST(SimRigErrors, GSensitivityAddsGTimesTheSpecificForceAndNothingElse) {
   SimOptions g = o;
   g.gyro_g_sensitivity_sigma = 0.05 * kDpsPerG;
   const RigSimulator sim_g(g);
-  const Mat3 G_a = sim_g.g_sensitivity_a(), G_b = sim_g.g_sensitivity_b();
+  const Mat3& G_a = sim_g.g_sensitivity_a();
+  const Mat3& G_b = sim_g.g_sensitivity_b();
   ASSERT_GT(max_abs(G_a.rowwise().norm()), 1e-5);
   const auto plain = run_rows(o), with_g = run_rows(g);
   ASSERT_EQ(plain.size(), with_g.size());
