@@ -205,8 +205,7 @@ TEST_F(DaemonEmulatedRig, OnAMachineWithoutTheRigTheRigConfigFailsToStartNamingT
   ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   if (std::filesystem::exists("/dev/i2c-1")) GTEST_SKIP() << "this machine has /dev/i2c-1";
   // GIVEN the rig's backends (sensors and motor: hardware) with the test's ids
-  const std::string config =
-      emulated_config({{"backend: emulated", "backend: hardware"}, {"backend: emulated", "backend: hardware"}});
+  const std::string config = emulated_config({{"sensors.backend", "hardware"}, {"motor.backend", "hardware"}});
   // WHEN twinspind starts on it
   start_daemon(config);
   // THEN it exits 1 (not a configuration error) naming the bus and what to do
