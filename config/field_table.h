@@ -156,7 +156,9 @@ std::map<std::string, yaml::Handler> level_handlers(const std::string& file, con
       groups[part].push_back(f);
     }
   }
-  for (auto& [part, members] : groups) {
+  for (const auto& group : groups) {
+    const std::string& part = group.first;
+    const std::vector<const Field<O>*>& members = group.second;  // a plain variable: lambdas may capture it
     const std::string sub = path.empty() ? part : path + "." + part;
     handlers[part] = [&file, members, depth, sub, &o, &after](const YAML::Node& n, const std::string& k) {
       yaml::walk(file, n, k, level_handlers(file, members, depth + 1, sub, o, after));
