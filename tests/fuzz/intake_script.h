@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -202,7 +203,12 @@ inline void run_script(std::string_view text, bool fixes, bool commands) {
       c.heading_rad = e.number("heading", 0.0);
       c.duration_s = e.number("duration_s", 0.0);
       c.table_rate = e.number("table_rate", 0.0);
-      command_ns = e.integer("at_ns", command_ns + 1'000'000);
+      // Default: 1 ms after the last, saturating (a script may have set at_ns to the largest).
+      constexpr std::int64_t kStep = 1'000'000;
+      const std::int64_t after = command_ns > std::numeric_limits<std::int64_t>::max() - kStep
+                                    ? std::numeric_limits<std::int64_t>::max()
+                                    : command_ns + kStep;
+      command_ns = e.integer("at_ns", after);
       const auto sender = static_cast<std::uint64_t>(e.integer("sender", 1));
       const daemon::CommandOutcome o = daemon::dispatch_command(c, sender, command_ns, guard, core);
       if (o.replied() && o.reason.empty()) std::abort();  // an answer always says what or why
