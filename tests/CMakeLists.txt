@@ -67,7 +67,18 @@ endforeach()
 # clock with commands, dropouts and outages, then 5 SIGKILLs at random points. UDP only,
 # but one at a time with the tests that start RouDi: the machine-wide lock the daemon
 # tests take (soak.sh takes it unless `flock /tmp/twinspin-roudi.lock ctest` holds it).
+# Under AddressSanitizer RSS is the allocator's quarantine filling up, not the daemon's
+# memory: not judged there (LeakSanitizer checks leaks at the daemon's exit).
+set(TWINSPIN_SOAK_ARGS)
+if(TWINSPIN_SANITIZE MATCHES "address")
+  list(APPEND TWINSPIN_SOAK_ARGS --no-rss-check)
+endif()
 add_test(NAME Soak.short
          COMMAND ${PROJECT_SOURCE_DIR}/tools/soak.sh --lock /tmp/twinspin-roudi.lock --daemon $<TARGET_FILE:twinspind>
-                 --ctl $<TARGET_FILE:twinspinctl> --kills 5 0.5)
-set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 300)
+                 --ctl $<TARGET_FILE:twinspinctl> --kills 5 ${TWINSPIN_SOAK_ARGS} 0.5)
+# A sanitizer tree's daemon starts and runs several times slower (the kills restart it).
+if(TWINSPIN_SANITIZE)
+  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)
+else()
+  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 300)
+endif()

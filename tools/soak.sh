@@ -34,6 +34,10 @@ usage: tools/soak.sh [options] HOURS
   --ctl PATH     twinspinctl (default build/tools/twinspinctl)
   --seed N       random seed for dropouts, outages, commands and kill points (default 1)
   --keep DIR     work in DIR and keep it (default: a temp dir, removed on success)
+  --no-rss-check RSS is sampled and printed but not judged: for a daemon built with
+                 AddressSanitizer, whose quarantine holds freed memory (up to 256 MiB)
+                 so that RSS grows until it is full; LeakSanitizer's check at the
+                 daemon's exit finds the leaks there instead
   --lock FILE    hold flock(1) on FILE for the run (the machine-wide daemon-test lock),
                  unless a parent process holds it already (flock FILE ctest ...)
 Prints the resource samples' summary and one line per kill. Exit 0 all checks passed,
@@ -49,6 +53,7 @@ seed=1
 keep=""
 lock=""
 hours=""
+rss_check=1
 while [[ $# -gt 0 ]]; do
   case $1 in
     --kills) kills=${2:?}; shift 2 ;;
@@ -57,6 +62,7 @@ while [[ $# -gt 0 ]]; do
     --seed) seed=${2:?}; shift 2 ;;
     --keep) keep=${2:?}; shift 2 ;;
     --lock) lock=${2:?}; shift 2 ;;
+    --no-rss-check) rss_check=0; shift ;;
     -h|--help) usage; exit 0 ;;
     -*) echo "soak: unknown option $1" >&2; usage >&2; exit 2 ;;
     *) [[ -z $hours ]] || { echo "soak: one HOURS only" >&2; exit 2; }; hours=$1; shift ;;
@@ -224,9 +230,9 @@ first_rss=$(awk 'NR == 1 { print $2 }' "$samples")
 last_rss=$(awk -v n=$n 'NR == n { print $2 }' "$samples")
 saves=$(grep -c "saved to " "$log" || true)
 echo "soak: ran $hours simulated hours in $wall s wall; $sent commands ($refused refused, $unanswered unanswered), $saves saves"
-echo "soak: RSS kB first $first_rss, after warm-up $base_rss, max after $max_rss, last $last_rss (bound +8192)"
+echo "soak: RSS kB first $first_rss, after warm-up $base_rss, max after $max_rss, last $last_rss ($( ((rss_check)) && echo "bound +8192" || echo "not judged: --no-rss-check"))"
 echo "soak: fds after warm-up $base_fds, max $max_fds (bound +2); threads $base_thr, range $min_thr..$max_thr, last $last_thr (bound: +1, the security plugins' thread)"
-((max_rss <= base_rss + 8192)) || fail "RSS grew from $base_rss kB to $max_rss kB"
+((!rss_check || max_rss <= base_rss + 8192)) || fail "RSS grew from $base_rss kB to $max_rss kB"
 ((max_fds <= base_fds + 2)) || fail "open fds grew from $base_fds to $max_fds"
 ((max_thr <= base_thr + 1 && min_thr >= base_thr)) ||
   fail "threads changed from $base_thr to $min_thr..$max_thr (last $last_thr)"
