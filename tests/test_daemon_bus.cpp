@@ -114,13 +114,16 @@ TEST_F(DaemonBus, WithoutRoudiOnUdpModesSwitchRefusalsAreAnsweredAndSigtermStops
   // GIVEN a still vehicle at 5x real time, the alignment ending only on command (every
   // refusal below is then a state of the daemon, not a moment of the clock; the refusals
   // of a moving vehicle are checked in process, DaemonModes in test_daemon_core), fixes
-  // accepted up to 30 s old (a busy machine may hold up the program that writes them)
+  // accepted up to 30 s old by the mode switch and by the estimator (a busy machine may hold
+  // up the program that writes them: at 5x real time the estimator's default 2 s of sample
+  // time are 0.4 s of wall time, which a loaded ASan run exceeded)
   const std::string config = write_config({{"sim.time_scale", "5"},
                                            {"sim.duration_s", "5000"},
                                            {"sim.scenario", "still"},
                                            {"sim.gnss_rate_hz", "0"},
                                            {"gnss.source", "bus"},
                                            {"modes.gnss_timeout_s", "30"},
+                                           {"estimator.gnss.timeout_s", "30"},
                                            {"estimator.alignment.finish", "command"}});
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   start_daemon(config);

@@ -67,6 +67,11 @@ export TSAN_OPTIONS="$common:second_deadlock_stack=1:suppressions=$supp/tsan.sup
 
 ctest_args=(--test-dir "$tree" --output-on-failure --timeout 600)
 [ "$kind" = tsan ] && ctest_args+=(-R "$tsan_regex")
+# The Monte Carlo consistency runs (NEES/NIS over many seeds) repeat the code paths of the
+# short filter and grid-bank tests, which do run here, at 8-11x their Release time (122 s and
+# 62 s of the ASan stage's CPU): they run in the Release stage only.
+exclude=()
+[ "$kind" = asan ] && exclude=(-E '[.]MonteCarlo')
 # TSan maps its shadow at fixed addresses; with the kernel's high mmap entropy
 # (vm.mmap_rnd_bits > 28) a randomised layout collides with it. Without randomisation the
 # layout is the one TSan expects; children inherit the personality.
@@ -78,9 +83,11 @@ fi
 # machine-wide lock that every test run takes for them, the others in parallel.
 lock=${TWINSPIN_ROUDI_LOCK:-/tmp/twinspin-roudi.lock}
 
+# One ctest run under that lock: ctest's RESOURCE_LOCK keeps the roudi tests one at a time
+# while the others fill the remaining cores (two runs, the roudi tests after the rest, left
+# one core idle for ~4 min of the ASan stage).
 status=0
-"${no_aslr[@]}" ctest "${ctest_args[@]}" -j "$jobs" -LE roudi || status=1
-flock "$lock" "${no_aslr[@]}" ctest "${ctest_args[@]}" -L roudi || status=1
+flock "$lock" "${no_aslr[@]}" ctest "${ctest_args[@]}" -j "$jobs" "${exclude[@]}" || status=1
 echo "== $kind: suite ran in $((SECONDS - start)) s"
 if compgen -G "$logs/report*" >/dev/null; then
   echo "== sanitizer reports ($kind):" >&2
