@@ -1,0 +1,293 @@
+// twinspin-covariance: the error filter's covariance analysis (docs/observability.md).
+//
+//   twinspin-covariance [--scenario paper|still] [--duration-s T] [--gyro-sigma-dps LIST]
+//                       [--encoder-sigma-deg LIST] [--json] ...
+//
+// Propagates only the filter's covariance (its own StepModel and covariance step,
+// linearised at the true trajectory, noise-free readings; no Monte Carlo) and prints the
+// 1-sigma of every state after T s for each point of a gyro-noise x encoder-noise grid,
+// marking the states the scenario does not observe.
+//
+// Exit codes: 0 ok; 1 the recursion failed (a variance not finite or negative);
+// 2 bad arguments.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "common/guarded_main.h"
+#include "fusion/units.h"
+#include "tools/lib/covariance_analysis.h"
+#include "tools/lib/progress.h"
+#include "tools/lib/state_units.h"
+
+namespace {
+
+using namespace twinspin;
+using namespace twinspin::tools;
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailed = 1;
+constexpr int kExitBadArguments = 2;
+
+struct Settings {
+  TrajectoryOptions trajectory;
+  std::vector<double> gyro_dps = {0.01, 0.02, 0.03, 0.04, 0.05};
+  std::vector<double> encoder_deg = {0.01, 0.02, 0.036, 0.05, 0.075, 0.1};
+  std::vector<double> at = {0.04, 0.036};  // gyro deg/s, encoder deg
+  double theta_dps2_rthz = ErrorFilterOptions{}.theta / kDeg;
+  double encoder_quantum_deg = 0.0;
+  double unobservable_ratio = 0.9;
+  std::vector<std::string> grid_of = {"eps_a_z", "ca_22"};
+  bool json = false;
+};
+
+/// One point of the grid (or the reference point) and its result.
+struct Point {
+  double gyro_dps = 0.0;
+  double encoder_deg = 0.0;
+  std::vector<StateSigma> states;
+  Vec3 attitude = Vec3::Zero();  // rad
+};
+
+double shown(const StateSigma& s, double si) { return si / display_unit(s.name).si_per_unit; }
+
+std::string number(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "null"; }
+
+// How a state fared over the whole grid.
+enum class Verdict { kObservable, kPartly, kUnobservable };
+Verdict verdict(const std::vector<Point>& grid, std::size_t state, double ratio) {
+  std::size_t n_unobs = 0;
+  for (const Point& p : grid) n_unobs += p.states[state].unobservable(ratio) ? 1 : 0;
+  if (n_unobs == 0) return Verdict::kObservable;
+  return n_unobs == grid.size() ? Verdict::kUnobservable : Verdict::kPartly;
+}
+const char* to_string(Verdict v) {
+  switch (v) {
+    case Verdict::kObservable: return "observable";
+    case Verdict::kPartly: return "partly";
+    case Verdict::kUnobservable: return "unobservable";
+  }
+  return "";
+}
+
+std::string scenario_text(const TrajectoryOptions& t) {
+  if (t.scenario == CovarianceScenario::kStill) return "still base";
+  return fmt::format("paper scenario ({:g} s still, then the motion of MODEL.md §10)", t.still_duration);
+}
+
+void print_text(const Settings& s, const std::vector<Point>& grid, const Point& ref) {
+  const auto& t = s.trajectory;
+  std::printf("twinspin-covariance: %s, T = %g s at %g Hz, theta %g deg/s^2/sqrt(Hz), %s\n", scenario_text(t).c_str(),
+              t.duration, t.rate_hz, s.theta_dps2_rthz,
+              t.error_seed ? fmt::format("linearised at the Table 1 errors of seed {}", *t.error_seed).c_str()
+                           : "linearised at an ideal rig");
+  std::printf("grid: gyro sigma %s deg/s (per sample at 100 Hz) x encoder sigma %s deg (quantisation %g deg)\n\n",
+              fmt::format("{}", fmt::join(s.gyro_dps, ", ")).c_str(),
+              fmt::format("{}", fmt::join(s.encoder_deg, ", ")).c_str(), s.encoder_quantum_deg);
+  std::printf("1-sigma after %g s at gyro %g deg/s, encoder %g deg; min and max over the grid:\n", t.duration,
+              ref.gyro_dps, ref.encoder_deg);
+  std::printf("%-10s %-8s %10s %10s %8s %10s %10s  %s\n", "state", "unit", "prior", "sigma", "/prior", "grid min",
+              "grid max", "over the grid");
+  for (std::size_t i = 0; i < ref.states.size(); ++i) {
+    const StateSigma& r = ref.states[i];
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Point& p : grid) {
+      lo = std::min(lo, p.states[i].sigma);
+      hi = std::max(hi, p.states[i].sigma);
+    }
+    std::printf("%-10s %-8s %10s %10s %8.3f %10s %10s  %s\n", r.name.c_str(),
+                std::string(display_unit(r.name).label).c_str(), number(shown(r, r.prior)).c_str(),
+                number(shown(r, r.sigma)).c_str(), r.sigma / r.prior, number(shown(r, lo)).c_str(),
+                number(shown(r, hi)).c_str(), to_string(verdict(grid, i, s.unobservable_ratio)));
+  }
+  std::printf("attitude error the gyros add (psi E, N, U): %.4g, %.4g, %.4g deg\n", ref.attitude.x() / kDeg,
+              ref.attitude.y() / kDeg, ref.attitude.z() / kDeg);
+  std::printf("(unobservable: sigma >= %g of the prior at every grid point; partly: at some)\n", s.unobservable_ratio);
+
+  for (const std::string& name : s.grid_of) {
+    const auto it =
+        std::find_if(ref.states.begin(), ref.states.end(), [&](const StateSigma& x) { return x.name == name; });
+    const auto i = static_cast<std::size_t>(it - ref.states.begin());
+    std::printf("\n%s, %s: rows gyro sigma (deg/s), columns encoder sigma (deg)\n%8s", name.c_str(),
+                std::string(display_unit(name).label).c_str(), "");
+    for (double e : s.encoder_deg) std::printf(" %9g", e);
+    std::printf("\n");
+    for (std::size_t g = 0; g < s.gyro_dps.size(); ++g) {
+      std::printf("%8g", s.gyro_dps[g]);
+      for (std::size_t e = 0; e < s.encoder_deg.size(); ++e) {
+        const StateSigma& x = grid[g * s.encoder_deg.size() + e].states[i];
+        std::printf(" %9s", number(shown(x, x.sigma)).c_str());
+      }
+      std::printf("\n");
+    }
+  }
+}
+
+std::string point_json(const Point& p) {
+  std::string out =
+      fmt::format("{{\"gyro_sigma_dps\": {}, \"encoder_sigma_deg\": {}, \"sigma\": {{", p.gyro_dps, p.encoder_deg);
+  for (std::size_t i = 0; i < p.states.size(); ++i)
+    out += fmt::format("{}\"{}\": {}", i ? ", " : "", p.states[i].name, number(shown(p.states[i], p.states[i].sigma)));
+  out += fmt::format("}}, \"attitude_sigma_deg\": [{}, {}, {}]}}", number(p.attitude.x() / kDeg),
+                     number(p.attitude.y() / kDeg), number(p.attitude.z() / kDeg));
+  return out;
+}
+
+void print_json(const Settings& s, const std::vector<Point>& grid, const Point& ref) {
+  const auto& t = s.trajectory;
+  std::string out = fmt::format(
+      "{{\"scenario\": \"{}\", \"duration_s\": {}, \"still_s\": {}, \"rate_hz\": {}, \"theta_dps2_rthz\": {}, "
+      "\"encoder_quantum_deg\": {}, \"error_seed\": {}, \"unobservable_ratio\": {}, \"states\": [",
+      to_string(t.scenario), t.duration, t.scenario == CovarianceScenario::kPaper ? t.still_duration : t.duration,
+      t.rate_hz, s.theta_dps2_rthz, s.encoder_quantum_deg, t.error_seed ? std::to_string(*t.error_seed) : "null",
+      s.unobservable_ratio);
+  for (std::size_t i = 0; i < ref.states.size(); ++i) {
+    const StateSigma& r = ref.states[i];
+    out += fmt::format("{}{{\"name\": \"{}\", \"unit\": \"{}\", \"prior\": {}, \"verdict\": \"{}\"}}", i ? ", " : "",
+                       r.name, display_unit(r.name).label, number(shown(r, r.prior)),
+                       to_string(verdict(grid, i, s.unobservable_ratio)));
+  }
+  out += "], \"reference\": " + point_json(ref) + ", \"grid\": [";
+  for (std::size_t i = 0; i < grid.size(); ++i) out += (i ? ", " : "") + point_json(grid[i]);
+  out += "]}\n";
+  std::fputs(out.c_str(), stdout);
+}
+
+// Positive, finite values, or a message naming the option.
+std::optional<std::string> check_positive(const char* option, const std::vector<double>& v) {
+  for (double x : v)
+    if (!(x > 0.0) || !std::isfinite(x)) return fmt::format("{}: {} is not a positive number", option, x);
+  return std::nullopt;
+}
+
+std::optional<std::string> check(const Settings& s) {
+  if (auto e = check_positive("--gyro-sigma-dps", s.gyro_dps)) return e;
+  if (auto e = check_positive("--encoder-sigma-deg", s.encoder_deg)) return e;
+  if (auto e = check_positive("--at", s.at)) return e;
+  if (!(s.theta_dps2_rthz >= 0.0) || !std::isfinite(s.theta_dps2_rthz))
+    return "--theta-dps2-rthz: must be a non-negative number";
+  if (!(s.encoder_quantum_deg >= 0.0) || !std::isfinite(s.encoder_quantum_deg))
+    return "--encoder-quantum-deg: must be a non-negative number";
+  if (!(s.unobservable_ratio > 0.0 && s.unobservable_ratio <= 1.0)) return "--unobservable-ratio: must be in (0, 1]";
+  for (const std::string& name : s.grid_of) {
+    const auto& names = state::names();
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      return fmt::format("--grid-of: no state named '{}' (names as in the estimates CSV: eps_a_z, ca_22, ...)", name);
+  }
+  return std::nullopt;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "The error filter's covariance analysis: propagates only its covariance (the filter's own\n"
+      "step model and Riccati recursion, linearised at the true trajectory of the scenario with\n"
+      "noise-free readings; no Monte Carlo) and prints the 1-sigma of every state after T s for a\n"
+      "grid of gyro noise x encoder noise. A state whose sigma stays at or above\n"
+      "--unobservable-ratio of its prior is unobservable in that scenario.\n"
+      "Units: gyro noise sigma in deg/s per sample at 100 Hz (Table 1: 0.033; the filter's\n"
+      "density is sigma / 10 deg/s/sqrt(Hz) at any rate), encoder noise in deg, times in s,\n"
+      "theta in deg/s^2/sqrt(Hz). Output: biases eps_* in deg/h, scale errors (ca_11, ca_22, ...)\n"
+      "in ppm, misalignments (ca_12, ...), delta and table angles in arcmin, attitude in deg;\n"
+      "a state the program does not know is printed in SI. Priors: Table 1 (MODEL.md §4).\n"
+      "Exit codes: 0 ok, 1 the recursion failed (a variance not finite), 2 bad arguments.",
+      "twinspin-covariance"};
+  Settings s;
+  std::string scenario = "paper";
+  std::optional<std::uint64_t> seed;
+  app.add_option("--scenario", scenario, "paper (still, then the motion of MODEL.md §10) or still")
+      ->check(CLI::IsMember({"paper", "still"}))
+      ->capture_default_str();
+  app.add_option("--duration-s", s.trajectory.duration, "run length T, s")->capture_default_str();
+  app.add_option("--still-s", s.trajectory.still_duration, "the paper scenario's still part, s")->capture_default_str();
+  app.add_option("--rate-hz", s.trajectory.rate_hz, "filter step rate, Hz (100 .. 1000)")->capture_default_str();
+  app.add_option("--gyro-sigma-dps", s.gyro_dps, "gyro white noise per sample at 100 Hz, deg/s (list)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--encoder-sigma-deg", s.encoder_deg, "encoder white noise, deg (list)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--at", s.at, "the point of the per-state table: gyro deg/s,encoder deg")
+      ->delimiter(',')
+      ->expected(2)
+      ->capture_default_str();
+  app.add_option("--theta-dps2-rthz", s.theta_dps2_rthz, "bias random-walk intensity theta, deg/s^2/sqrt(Hz)")
+      ->capture_default_str();
+  app.add_option("--encoder-quantum-deg", s.encoder_quantum_deg,
+                 "encoder quantisation step, deg (0: the encoder sigma is the whole white error, as in the thesis)")
+      ->capture_default_str();
+  app.add_option("--error-seed", seed, "linearise at the Table 1 errors drawn from this seed (default: an ideal rig)");
+  app.add_option("--unobservable-ratio", s.unobservable_ratio,
+                 "sigma / prior at or above which a state counts as unobservable")
+      ->capture_default_str();
+  app.add_option("--grid-of", s.grid_of, "states whose sigma is printed as a gyro x encoder grid (text output)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_flag("--json", s.json, "print one JSON object (all states at every grid point) instead of tables");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitBadArguments;
+  }
+  s.trajectory.scenario = *covariance_scenario_from_string(scenario);
+  s.trajectory.error_seed = seed;
+  if (s.trajectory.scenario == CovarianceScenario::kStill) s.trajectory.still_duration = s.trajectory.duration;
+  if (const auto e = check(s)) {
+    std::fprintf(stderr, "twinspin-covariance: %s\n", e->c_str());
+    return kExitBadArguments;
+  }
+
+  ErrorFilterOptions base;
+  base.theta = s.theta_dps2_rthz * kDeg;
+  base.encoder_quantum = s.encoder_quantum_deg * kDeg;
+  std::vector<Point> points;
+  for (double g : s.gyro_dps)
+    for (double e : s.encoder_deg) points.push_back({g, e, {}, Vec3::Zero()});
+  points.push_back({s.at[0], s.at[1], {}, Vec3::Zero()});  // the reference point, last
+  std::vector<ErrorFilterOptions> filters;
+  filters.reserve(points.size());
+  for (const Point& p : points) filters.push_back(with_noise(base, {p.gyro_dps * kDeg, p.encoder_deg * kDeg}));
+
+  std::vector<CovarianceResult> results;
+  try {
+    Progress progress("covariance", 1.0);
+    results = propagate(s.trajectory, filters, [&](std::size_t done, std::size_t total) {
+      progress.update(static_cast<double>(done) / static_cast<double>(total));
+    });
+    progress.finish();
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "twinspin-covariance: bad scenario (--duration-s, --still-s, --rate-hz): %s\n", e.what());
+    return kExitBadArguments;
+  }
+  bool finite = true;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    points[i].states = state_sigmas(results[i]);
+    points[i].attitude = attitude_sigma(results[i]);
+    for (const StateSigma& x : points[i].states) finite = finite && std::isfinite(x.sigma);
+    finite = finite && points[i].attitude.allFinite();
+  }
+  const Point ref = points.back();
+  points.pop_back();
+  if (s.json) {
+    print_json(s, points, ref);
+  } else {
+    print_text(s, points, ref);
+  }
+  if (!finite) {
+    std::fprintf(stderr, "twinspin-covariance: a variance became negative or not finite (printed as null)\n");
+    return kExitFailed;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return twinspin::guarded_main("twinspin-covariance", run, argc, argv); }
