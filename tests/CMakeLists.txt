@@ -8,7 +8,7 @@ if(TWINSPIN_SANITIZE)
   list(FILTER TWINSPIN_TEST_SOURCES EXCLUDE REGEX "_no_allocation\\.cpp$")
 endif()
 set(TWINSPIN_TEST_PROGRAMS twinspin-sim twinspin-replay twinspin-eval twinspin-calibrate twinspin-hwcheck twinspinctl
-                           twinspind)
+                           twinspind twinspin-covariance)
 # What every test target compiles and links with (one function: the precompiled header is
 # only valid for targets compiled exactly like the one that made it).
 function(twinspin_test_usage target)

@@ -53,6 +53,8 @@ class TrueTrajectory {
   /// The next step: its input (interval (t_{k-1}, t_k]) and the true state at t_{k-1},
   /// where the step is linearised; false after the last.
   bool next(FilterInput& in, FilterVec& x_prev);
+  /// The true state at the end of the last step (at the start, x_start()).
+  [[nodiscard]] const FilterVec& x_now() const { return x_now_; }
   /// Steps in the run.
   [[nodiscard]] std::size_t steps() const;
 

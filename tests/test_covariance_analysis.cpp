@@ -1,0 +1,203 @@
+// The covariance analysis (tools/lib/covariance_analysis.h, twinspin-covariance): its
+// recursion is the filter's (the dense oracle and the full filter step give the same P),
+// what a still base and the paper's motion observe (MODEL.md §5, end), and the limiting
+// sigma grows with the noise.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fusion/units.h"
+#include "tests/support/dense_step.h"
+#include "tests/support/tool_runner.h"
+#include "tools/lib/covariance_analysis.h"
+#include "tools/lib/state_units.h"
+
+namespace twinspin {
+namespace {
+
+using namespace state;
+using tools::CovarianceScenario;
+using tools::StateSigma;
+using tools::TrajectoryOptions;
+
+// Largest |A - B| relative to the scale of each entry, sqrt(A_ii A_jj).
+double relative_difference(const FilterMat& A, const FilterMat& B) {
+  double worst = 0.0;
+  for (int i = 0; i < kNF; ++i)
+    for (int j = 0; j < kNF; ++j) {
+      const double scale = std::sqrt(A(i, i) * A(j, j));
+      if (scale > 0.0) worst = std::max(worst, std::abs(A(i, j) - B(i, j)) / scale);
+    }
+  return worst;
+}
+
+TrajectoryOptions short_paper_run() {
+  TrajectoryOptions t;
+  t.scenario = CovarianceScenario::kPaper;
+  t.still_duration = 1.0;
+  t.duration = 4.0;  // 3 s of the paper's motion: every row of the model excited
+  return t;
+}
+
+const StateSigma& find(const std::vector<StateSigma>& v, int index) { return v[static_cast<std::size_t>(index)]; }
+
+TEST(CovarianceAnalysis, RecursionIsTheFiltersCovarianceStep) {
+  // GIVEN the noise-free inputs of a short paper run with Table 1 errors, and three
+  // covariances from the same start: the analysis' recursion, the dense oracle of the
+  // step linearised at the same true states, and the filter stepping on its own estimate
+  const ErrorFilterOptions o;
+  TrajectoryOptions t = short_paper_run();
+  t.error_seed = 7;
+  tools::TrueTrajectory traj(t);
+  tools::CovarianceRecursion rec(o);
+  rec.start(traj.x_start());
+  FilterMat P_dense = rec.P0();
+  FilterVec x_dense;
+  ErrorFilter filter(o);
+  filter.reset(traj.x_start(), rec.P0());
+  FilterInput in;
+  FilterVec x_prev;
+  int steps = 0;
+  // WHEN all three step over the run
+  while (traj.next(in, x_prev)) {
+    rec.step(in, x_prev);
+    testing::dense_step(x_prev, P_dense, in, o, x_dense, P_dense);
+    filter.step(in);
+    ++steps;
+  }
+  EXPECT_EQ(steps, 399);
+  // THEN the recursion's P is the oracle's to rounding
+  const double vs_dense = relative_difference(rec.P(), P_dense);
+  EXPECT_LT(vs_dense, 1e-9);
+  // and the filter's own to first order in how far its estimate strayed from the truth
+  // (noise-free readings keep it there up to the model's discretisation error; it is
+  // linearised at the estimate, the analysis at the truth)
+  double strayed = 0.0;
+  for (int i = 0; i < kN; ++i)
+    strayed = std::max(strayed, std::abs(filter.x()(i) - traj.x_now()(i)) / std::sqrt(filter.P()(i, i)));
+  const double vs_filter = relative_difference(rec.P(), filter.P());
+  std::printf(
+      "relative difference of P: dense oracle %.2e, filter on its own estimate %.2e (estimate %.2e sigma "
+      "from the truth)\n",
+      vs_dense, vs_filter, strayed);
+  EXPECT_LT(strayed, 1e-3);
+  EXPECT_LT(vs_filter, 10.0 * strayed);
+  // and the run taught it something (the comparison is not of two priors)
+  EXPECT_GT(relative_difference(rec.P(), rec.P0()), 0.5);
+}
+
+// MODEL.md §5, end: on a still base only the biases, the rotation-axis scale errors and the
+// misalignments against the rotation axis (alpha_x^z, alpha_z^x) converge.
+const std::vector<int> kObservableStill = {kEpsA,
+                                           kEpsA + 1,
+                                           kEpsA + 2,
+                                           kEpsB,
+                                           kEpsB + 1,
+                                           kEpsB + 2,
+                                           c_index(kCA, 1, 1),
+                                           c_index(kCB, 0, 0),
+                                           c_index(kCA, 0, 1),
+                                           c_index(kCA, 2, 1),
+                                           c_index(kCB, 1, 0),
+                                           c_index(kCB, 2, 0)};
+
+TEST(CovarianceAnalysis, StillBaseKeepsUnobservableStatesAtTheirPrior) {
+  // GIVEN a still base for 120 s with both tables turning, Table 1 noise
+  TrajectoryOptions t;
+  t.scenario = CovarianceScenario::kStill;
+  t.duration = 120.0;
+  const auto r = tools::propagate(t, {ErrorFilterOptions{}});
+  const std::vector<StateSigma> s = tools::state_sigmas(r[0]);
+  ASSERT_EQ(s.size(), names().size());
+  // THEN the observable states shrink well below their prior
+  for (int i : kObservableStill) {
+    EXPECT_LT(find(s, i).sigma, 0.3 * find(s, i).prior) << names()[static_cast<std::size_t>(i)];
+    EXPECT_FALSE(find(s, i).unobservable(0.9));
+  }
+  // and every other error state keeps (at least 90 % of) its prior
+  for (int i = kErr; i < kN; ++i) {
+    if (std::find(kObservableStill.begin(), kObservableStill.end(), i) != kObservableStill.end()) continue;
+    EXPECT_TRUE(find(s, i).unobservable(0.9))
+        << names()[static_cast<std::size_t>(i)] << " sigma/prior " << find(s, i).sigma / find(s, i).prior;
+  }
+}
+
+TEST(CovarianceAnalysis, PaperMotionObservesEveryState) {
+  // GIVEN 10 s still, then 50 s of the paper's body motion (MODEL.md §10)
+  TrajectoryOptions t;
+  t.still_duration = 10.0;
+  t.duration = 60.0;
+  const auto r = tools::propagate(t, {ErrorFilterOptions{}});
+  // THEN every state's sigma is below half its prior
+  for (const StateSigma& x : tools::state_sigmas(r[0])) EXPECT_LT(x.sigma, 0.5 * x.prior) << x.name;
+}
+
+TEST(CovarianceAnalysis, LimitingBiasSigmaGrowsWithEitherNoise) {
+  // GIVEN a still base for 60 s and four filters: gyro 0.02 / 0.04 deg/s x encoder 0.01 / 0.1 deg
+  TrajectoryOptions t;
+  t.scenario = CovarianceScenario::kStill;
+  t.duration = 60.0;
+  const std::vector<tools::NoisePoint> points = {
+      {0.02 * kDeg, 0.01 * kDeg}, {0.04 * kDeg, 0.01 * kDeg}, {0.02 * kDeg, 0.1 * kDeg}, {0.04 * kDeg, 0.1 * kDeg}};
+  std::vector<ErrorFilterOptions> filters;
+  for (const auto& p : points) filters.push_back(tools::with_noise(ErrorFilterOptions{}, p));
+  const auto r = tools::propagate(t, filters);
+  // THEN more gyro noise or more encoder noise gives a larger sigma of every bias
+  for (int i : {kEpsA, kEpsA + 1, kEpsA + 2, kEpsB, kEpsB + 1, kEpsB + 2}) {
+    auto sigma = [&](std::size_t k) { return std::sqrt(r[k].P(i, i)); };
+    const auto name = names()[static_cast<std::size_t>(i)];
+    EXPECT_GT(sigma(1), sigma(0)) << name << ": gyro noise, fine encoder";
+    EXPECT_GT(sigma(3), sigma(2)) << name << ": gyro noise, coarse encoder";
+    EXPECT_GT(sigma(2), sigma(0)) << name << ": encoder noise, quiet gyro";
+    EXPECT_GT(sigma(3), sigma(1)) << name << ": encoder noise, noisy gyro";
+  }
+}
+
+TEST(CovarianceAnalysis, DisplayUnitsFollowTheStateNames) {
+  EXPECT_EQ(tools::display_unit("eps_a_z").label, "deg/h");
+  EXPECT_DOUBLE_EQ(tools::display_unit("eps_a_z").si_per_unit, kDph);
+  EXPECT_EQ(tools::display_unit("ca_22").label, "ppm");
+  EXPECT_EQ(tools::display_unit("cb_12").label, "arcmin");
+  EXPECT_EQ(tools::display_unit("delta").label, "arcmin");
+  EXPECT_EQ(tools::display_unit("gs_a_13").label, "deg/s/g");
+  EXPECT_EQ(tools::display_unit("tau_b").label, "ms");
+  EXPECT_EQ(tools::display_unit("something_new").label, "SI");
+}
+
+class CovarianceTool : public testing::ToolTest {};
+
+TEST_F(CovarianceTool, JsonHasEveryStateAtEveryGridPointAndBadArgumentsExit2) {
+  // GIVEN a 2 x 2 grid over a short still run
+  std::string out, err;
+  ASSERT_EQ(
+      run("twinspin-covariance",
+          "--scenario still --duration-s 20 --gyro-sigma-dps 0.02,0.04 --encoder-sigma-deg 0.01,0.1 --json", out, err),
+      0)
+      << err;
+  // THEN every state is listed with a verdict, and each grid point holds every state
+  for (const auto name : names()) {
+    EXPECT_NE(out.find("{\"name\": \"" + std::string(name) + "\", \"unit\""), std::string::npos) << name;
+  }
+  std::size_t points = 0;
+  for (std::size_t p = out.find("\"gyro_sigma_dps\""); p != std::string::npos;
+       p = out.find("\"gyro_sigma_dps\"", p + 1))
+    ++points;
+  EXPECT_EQ(points, 5u);  // the grid and the reference point
+  EXPECT_EQ(testing::json_text(out, "scenario"), "still");
+  EXPECT_NE(out.find("\"name\": \"delta\", \"unit\": \"arcmin\", \"prior\": 60, \"verdict\": \"unobservable\""),
+            std::string::npos);
+  EXPECT_NE(out.find("\"name\": \"eps_a_z\", \"unit\": \"deg/h\", \"prior\": 36, \"verdict\": \"observable\""),
+            std::string::npos);
+  // and bad arguments are refused with exit code 2, naming the option
+  for (const std::string bad : {"--gyro-sigma-dps -0.01", "--grid-of nonsense", "--rate-hz 10", "--scenario spinning",
+                                "--unobservable-ratio 2"}) {
+    EXPECT_EQ(run("twinspin-covariance", bad, out, err), 2) << bad << ": " << err;
+    EXPECT_NE(err.find(bad.substr(0, bad.find(' '))), std::string::npos) << err;
+  }
+}
+
+}  // namespace
+}  // namespace twinspin
