@@ -47,6 +47,7 @@ struct Settings {
   double encoder_quantum_deg = 0.0;
   double unobservable_ratio = 0.9;
   std::vector<std::string> grid_of = {"eps_a_z", "ca_22"};
+  std::vector<double> times_s;  // snapshots of the reference point
   bool json = false;
 };
 
@@ -56,6 +57,12 @@ struct Point {
   double encoder_deg = 0.0;
   std::vector<StateSigma> states;
   Vec3 attitude = Vec3::Zero();  // rad
+};
+
+/// The reference point's sigmas at a time of --times-s.
+struct Snapshot {
+  double t = 0.0;  // s
+  std::vector<StateSigma> states;
 };
 
 double shown(const StateSigma& s, double si) { return si / display_unit(s.name).si_per_unit; }
@@ -84,7 +91,22 @@ std::string scenario_text(const TrajectoryOptions& t) {
   return fmt::format("paper scenario ({:g} s still, then the motion of MODEL.md §10)", t.still_duration);
 }
 
-void print_text(const Settings& s, const std::vector<Point>& grid, const Point& ref) {
+void print_over_time(const Point& ref, const std::vector<Snapshot>& snaps, double duration) {
+  std::printf("\n1-sigma at gyro %g deg/s, encoder %g deg over time (s):\n%-10s %-8s %10s", ref.gyro_dps,
+              ref.encoder_deg, "state", "unit", "prior");
+  for (const Snapshot& sn : snaps) std::printf(" %10g", sn.t);
+  std::printf(" %10g\n", duration);
+  for (std::size_t i = 0; i < ref.states.size(); ++i) {
+    const StateSigma& r = ref.states[i];
+    std::printf("%-10s %-8s %10s", r.name.c_str(), std::string(display_unit(r.name).label).c_str(),
+                number(shown(r, r.prior)).c_str());
+    for (const Snapshot& sn : snaps) std::printf(" %10s", number(shown(r, sn.states[i].sigma)).c_str());
+    std::printf(" %10s\n", number(shown(r, r.sigma)).c_str());
+  }
+}
+
+void print_text(const Settings& s, const std::vector<Point>& grid, const Point& ref,
+                const std::vector<Snapshot>& snaps) {
   const auto& t = s.trajectory;
   std::printf("twinspin-covariance: %s, T = %g s at %g Hz, theta %g deg/s^2/sqrt(Hz), %s\n", scenario_text(t).c_str(),
               t.duration, t.rate_hz, s.theta_dps2_rthz,
@@ -112,6 +134,7 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
   std::printf("attitude error the gyros add (psi E, N, U): %.4g, %.4g, %.4g deg\n", ref.attitude.x() / kDeg,
               ref.attitude.y() / kDeg, ref.attitude.z() / kDeg);
   std::printf("(unobservable: sigma >= %g of the prior at every grid point; partly: at some)\n", s.unobservable_ratio);
+  if (!snaps.empty()) print_over_time(ref, snaps, t.duration);
 
   for (const std::string& name : s.grid_of) {
     const auto it =
@@ -132,17 +155,22 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
   }
 }
 
-std::string point_json(const Point& p) {
-  std::string out =
-      fmt::format("{{\"gyro_sigma_dps\": {}, \"encoder_sigma_deg\": {}, \"sigma\": {{", p.gyro_dps, p.encoder_deg);
-  for (std::size_t i = 0; i < p.states.size(); ++i)
-    out += fmt::format("{}\"{}\": {}", i ? ", " : "", p.states[i].name, number(shown(p.states[i], p.states[i].sigma)));
-  out += fmt::format("}}, \"attitude_sigma_deg\": [{}, {}, {}]}}", number(p.attitude.x() / kDeg),
-                     number(p.attitude.y() / kDeg), number(p.attitude.z() / kDeg));
-  return out;
+std::string sigmas_json(const std::vector<StateSigma>& states) {
+  std::string out = "{";
+  for (std::size_t i = 0; i < states.size(); ++i)
+    out += fmt::format("{}\"{}\": {}", i ? ", " : "", states[i].name, number(shown(states[i], states[i].sigma)));
+  return out + "}";
 }
 
-void print_json(const Settings& s, const std::vector<Point>& grid, const Point& ref) {
+std::string point_json(const Point& p) {
+  return fmt::format(
+      "{{\"gyro_sigma_dps\": {}, \"encoder_sigma_deg\": {}, \"sigma\": {}, \"attitude_sigma_deg\": [{}, {}, {}]}}",
+      p.gyro_dps, p.encoder_deg, sigmas_json(p.states), number(p.attitude.x() / kDeg), number(p.attitude.y() / kDeg),
+      number(p.attitude.z() / kDeg));
+}
+
+void print_json(const Settings& s, const std::vector<Point>& grid, const Point& ref,
+                const std::vector<Snapshot>& snaps) {
   const auto& t = s.trajectory;
   std::string out = fmt::format(
       "{{\"scenario\": \"{}\", \"duration_s\": {}, \"still_s\": {}, \"rate_hz\": {}, \"theta_dps2_rthz\": {}, "
@@ -156,7 +184,10 @@ void print_json(const Settings& s, const std::vector<Point>& grid, const Point& 
                        r.name, display_unit(r.name).label, number(shown(r, r.prior)),
                        to_string(verdict(grid, i, s.unobservable_ratio)));
   }
-  out += "], \"reference\": " + point_json(ref) + ", \"grid\": [";
+  out += "], \"reference\": " + point_json(ref) + ", \"reference_over_time\": [";
+  for (std::size_t i = 0; i < snaps.size(); ++i)
+    out += fmt::format("{}{{\"t_s\": {}, \"sigma\": {}}}", i ? ", " : "", snaps[i].t, sigmas_json(snaps[i].states));
+  out += "], \"grid\": [";
   for (std::size_t i = 0; i < grid.size(); ++i) out += (i ? ", " : "") + point_json(grid[i]);
   out += "]}\n";
   std::fputs(out.c_str(), stdout);
@@ -178,6 +209,11 @@ std::optional<std::string> check(const Settings& s) {
   if (!(s.encoder_quantum_deg >= 0.0) || !std::isfinite(s.encoder_quantum_deg))
     return "--encoder-quantum-deg: must be a non-negative number";
   if (!(s.unobservable_ratio > 0.0 && s.unobservable_ratio <= 1.0)) return "--unobservable-ratio: must be in (0, 1]";
+  for (std::size_t i = 0; i < s.times_s.size(); ++i) {
+    const double t = s.times_s[i];
+    if (!(t > 0.0 && t < s.trajectory.duration) || (i > 0 && !(t > s.times_s[i - 1])))
+      return fmt::format("--times-s: {} is not ascending inside (0, --duration-s)", t);
+  }
   for (const std::string& name : s.grid_of) {
     const auto& names = state::names();
     if (std::find(names.begin(), names.end(), name) == names.end())
@@ -231,6 +267,8 @@ int run(int argc, char** argv) {
   app.add_option("--grid-of", s.grid_of, "states whose sigma is printed as a gyro x encoder grid (text output)")
       ->delimiter(',')
       ->capture_default_str();
+  app.add_option("--times-s", s.times_s, "also the reference point's sigmas at these times, s (list, ascending, < T)")
+      ->delimiter(',');
   app.add_flag("--json", s.json, "print one JSON object (all states at every grid point) instead of tables");
   try {
     app.parse(argc, argv);
@@ -257,11 +295,15 @@ int run(int argc, char** argv) {
   for (const Point& p : points) filters.push_back(with_noise(base, {p.gyro_dps * kDeg, p.encoder_deg * kDeg}));
 
   std::vector<CovarianceResult> results;
+  std::vector<Snapshot> snaps;
   try {
     Progress progress("covariance", 1.0);
-    results = propagate(s.trajectory, filters, [&](std::size_t done, std::size_t total) {
+    auto observe = [&](double t, std::size_t done, std::size_t total, const std::vector<CovarianceRecursion>& rec) {
       progress.update(static_cast<double>(done) / static_cast<double>(total));
-    });
+      if (snaps.size() < s.times_s.size() && t >= s.times_s[snaps.size()] - 1e-9)
+        snaps.push_back({t, state_sigmas({rec.back().P0(), rec.back().P()})});
+    };
+    results = propagate(s.trajectory, filters, observe);
     progress.finish();
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "twinspin-covariance: bad scenario (--duration-s, --still-s, --rate-hz): %s\n", e.what());
@@ -277,9 +319,9 @@ int run(int argc, char** argv) {
   const Point ref = points.back();
   points.pop_back();
   if (s.json) {
-    print_json(s, points, ref);
+    print_json(s, points, ref, snaps);
   } else {
-    print_text(s, points, ref);
+    print_text(s, points, ref, snaps);
   }
   if (!finite) {
     std::fprintf(stderr, "twinspin-covariance: a variance became negative or not finite (printed as null)\n");

@@ -57,6 +57,7 @@ TrueTrajectory::TrueTrajectory(const TrajectoryOptions& options)
   TruthRow t;
   if (!rig_->next(s, t)) throw std::invalid_argument("duration: shorter than two samples");
   x_start_ = x_now_ = filter_state(t, rig_->constants());
+  t_now_ = t.t;
 }
 
 TrueTrajectory::~TrueTrajectory() = default;
@@ -79,6 +80,7 @@ bool TrueTrajectory::next(FilterInput& in, FilterVec& x_prev) {
   in.omega_used = rates.omega_ib_b_mean;
   x_prev = x_now_;
   x_now_ = filter_state(t, rig_->constants());
+  t_now_ = t.t;
   return true;
 }
 
@@ -108,8 +110,7 @@ ErrorFilterOptions with_noise(const ErrorFilterOptions& base, const NoisePoint& 
 }
 
 std::vector<CovarianceResult> propagate(const TrajectoryOptions& trajectory,
-                                        const std::vector<ErrorFilterOptions>& filters,
-                                        const std::function<void(std::size_t, std::size_t)>& progress) {
+                                        const std::vector<ErrorFilterOptions>& filters, const StepObserver& observe) {
   TrueTrajectory traj(trajectory);
   std::vector<CovarianceRecursion> rec;
   rec.reserve(filters.size());
@@ -123,7 +124,8 @@ std::vector<CovarianceResult> propagate(const TrajectoryOptions& trajectory,
   std::size_t done = 0;
   while (traj.next(in, x_prev)) {
     for (CovarianceRecursion& r : rec) r.step(in, x_prev);
-    if (progress) progress(++done, total);
+    ++done;
+    if (observe) observe(traj.t_now(), done, total, rec);
   }
   std::vector<CovarianceResult> out;
   out.reserve(rec.size());

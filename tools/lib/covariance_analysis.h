@@ -53,8 +53,9 @@ class TrueTrajectory {
   /// The next step: its input (interval (t_{k-1}, t_k]) and the true state at t_{k-1},
   /// where the step is linearised; false after the last.
   bool next(FilterInput& in, FilterVec& x_prev);
-  /// The true state at the end of the last step (at the start, x_start()).
+  /// The true state at the end of the last step (at the start, x_start()), and its time, s.
   [[nodiscard]] const FilterVec& x_now() const { return x_now_; }
+  [[nodiscard]] double t_now() const { return t_now_; }
   /// Steps in the run.
   [[nodiscard]] std::size_t steps() const;
 
@@ -62,6 +63,7 @@ class TrueTrajectory {
   std::unique_ptr<sim::RigSimulator> rig_;
   FilterVec x_start_ = FilterVec::Zero();
   FilterVec x_now_ = FilterVec::Zero();
+  double t_now_ = 0.0;
 };
 
 /// One error filter's covariance, stepped with ErrorFilter::apply() on the StepModel of
@@ -95,14 +97,16 @@ struct NoisePoint {
 [[nodiscard]] ErrorFilterOptions with_noise(const ErrorFilterOptions& base, const NoisePoint& p);
 
 /// The covariance of each filter after the run, all stepped in one pass over the
-/// trajectory; progress(done, total) after every step (may be empty).
+/// trajectory; observe(t, done, total, recursions) after every step (t: the time the step
+/// ended, s; may be empty), for progress and intermediate covariances.
 struct CovarianceResult {
   FilterMat P0;
   FilterMat P;
 };
-[[nodiscard]] std::vector<CovarianceResult> propagate(
-    const TrajectoryOptions& trajectory, const std::vector<ErrorFilterOptions>& filters,
-    const std::function<void(std::size_t, std::size_t)>& progress = {});
+using StepObserver = std::function<void(double, std::size_t, std::size_t, const std::vector<CovarianceRecursion>&)>;
+[[nodiscard]] std::vector<CovarianceResult> propagate(const TrajectoryOptions& trajectory,
+                                                      const std::vector<ErrorFilterOptions>& filters,
+                                                      const StepObserver& observe = {});
 
 /// What one state's sigma did: sigma after the run against the prior's.
 struct StateSigma {
