@@ -26,11 +26,12 @@ using tools::TrajectoryOptions;
 // Largest |A - B| relative to the scale of each entry, sqrt(A_ii A_jj).
 double relative_difference(const FilterMat& A, const FilterMat& B) {
   double worst = 0.0;
-  for (int i = 0; i < kNF; ++i)
+  for (int i = 0; i < kNF; ++i) {
     for (int j = 0; j < kNF; ++j) {
       const double scale = std::sqrt(A(i, i) * A(j, j));
       if (scale > 0.0) worst = std::max(worst, std::abs(A(i, j) - B(i, j)) / scale);
     }
+  }
   return worst;
 }
 
@@ -143,6 +144,7 @@ TEST(CovarianceAnalysis, LimitingBiasSigmaGrowsWithEitherNoise) {
   const std::vector<tools::NoisePoint> points = {
       {0.02 * kDeg, 0.01 * kDeg}, {0.04 * kDeg, 0.01 * kDeg}, {0.02 * kDeg, 0.1 * kDeg}, {0.04 * kDeg, 0.1 * kDeg}};
   std::vector<ErrorFilterOptions> filters;
+  filters.reserve(points.size());
   for (const auto& p : points) filters.push_back(tools::with_noise(ErrorFilterOptions{}, p));
   const auto r = tools::propagate(t, filters);
   // THEN more gyro noise or more encoder noise gives a larger sigma of every bias

@@ -155,16 +155,19 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
   }
 }
 
+// ", " before every element of a JSON list but the first.
+const char* separator(std::size_t i) { return i > 0 ? ", " : ""; }
+
 std::string sigmas_json(const std::vector<StateSigma>& states) {
   std::string out = "{";
   for (std::size_t i = 0; i < states.size(); ++i)
-    out += fmt::format("{}\"{}\": {}", i ? ", " : "", states[i].name, number(shown(states[i], states[i].sigma)));
+    out += fmt::format(R"({}"{}": {})", separator(i), states[i].name, number(shown(states[i], states[i].sigma)));
   return out + "}";
 }
 
 std::string point_json(const Point& p) {
   return fmt::format(
-      "{{\"gyro_sigma_dps\": {}, \"encoder_sigma_deg\": {}, \"sigma\": {}, \"attitude_sigma_deg\": [{}, {}, {}]}}",
+      R"({{"gyro_sigma_dps": {}, "encoder_sigma_deg": {}, "sigma": {}, "attitude_sigma_deg": [{}, {}, {}]}})",
       p.gyro_dps, p.encoder_deg, sigmas_json(p.states), number(p.attitude.x() / kDeg), number(p.attitude.y() / kDeg),
       number(p.attitude.z() / kDeg));
 }
@@ -173,22 +176,22 @@ void print_json(const Settings& s, const std::vector<Point>& grid, const Point& 
                 const std::vector<Snapshot>& snaps) {
   const auto& t = s.trajectory;
   std::string out = fmt::format(
-      "{{\"scenario\": \"{}\", \"duration_s\": {}, \"still_s\": {}, \"rate_hz\": {}, \"theta_dps2_rthz\": {}, "
-      "\"encoder_quantum_deg\": {}, \"error_seed\": {}, \"unobservable_ratio\": {}, \"states\": [",
+      R"({{"scenario": "{}", "duration_s": {}, "still_s": {}, "rate_hz": {}, "theta_dps2_rthz": {}, )"
+      R"("encoder_quantum_deg": {}, "error_seed": {}, "unobservable_ratio": {}, "states": [)",
       to_string(t.scenario), t.duration, t.scenario == CovarianceScenario::kPaper ? t.still_duration : t.duration,
       t.rate_hz, s.theta_dps2_rthz, s.encoder_quantum_deg, t.error_seed ? std::to_string(*t.error_seed) : "null",
       s.unobservable_ratio);
   for (std::size_t i = 0; i < ref.states.size(); ++i) {
     const StateSigma& r = ref.states[i];
-    out += fmt::format("{}{{\"name\": \"{}\", \"unit\": \"{}\", \"prior\": {}, \"verdict\": \"{}\"}}", i ? ", " : "",
-                       r.name, display_unit(r.name).label, number(shown(r, r.prior)),
+    out += fmt::format(R"({}{{"name": "{}", "unit": "{}", "prior": {}, "verdict": "{}"}})", separator(i), r.name,
+                       display_unit(r.name).label, number(shown(r, r.prior)),
                        to_string(verdict(grid, i, s.unobservable_ratio)));
   }
-  out += "], \"reference\": " + point_json(ref) + ", \"reference_over_time\": [";
+  out += R"(], "reference": )" + point_json(ref) + R"(, "reference_over_time": [)";
   for (std::size_t i = 0; i < snaps.size(); ++i)
-    out += fmt::format("{}{{\"t_s\": {}, \"sigma\": {}}}", i ? ", " : "", snaps[i].t, sigmas_json(snaps[i].states));
-  out += "], \"grid\": [";
-  for (std::size_t i = 0; i < grid.size(); ++i) out += (i ? ", " : "") + point_json(grid[i]);
+    out += fmt::format(R"({}{{"t_s": {}, "sigma": {}}})", separator(i), snaps[i].t, sigmas_json(snaps[i].states));
+  out += R"(], "grid": [)";
+  for (std::size_t i = 0; i < grid.size(); ++i) out += separator(i) + point_json(grid[i]);
   out += "]}\n";
   std::fputs(out.c_str(), stdout);
 }
