@@ -158,6 +158,23 @@ TEST(CovarianceAnalysis, LimitingBiasSigmaGrowsWithEitherNoise) {
   }
 }
 
+TEST(CovarianceAnalysis, AStateSwitchedOffStaysOffAndIsNotCalledUnobservable) {
+  // GIVEN a filter whose delta has no prior (known exactly: switched off)
+  ErrorFilterOptions o;
+  o.sigma_delta0 = 0.0;
+  TrajectoryOptions t = short_paper_run();
+  const auto r = tools::propagate(t, {o});
+  // THEN delta keeps a zero variance and counts as inactive; the others are active
+  for (const StateSigma& x : tools::state_sigmas(r[0])) {
+    if (x.name == "delta") {
+      EXPECT_FALSE(x.active());
+      EXPECT_EQ(x.sigma, 0.0);
+    } else {
+      EXPECT_TRUE(x.active()) << x.name;
+    }
+  }
+}
+
 TEST(CovarianceAnalysis, DisplayUnitsFollowTheStateNames) {
   EXPECT_EQ(tools::display_unit("eps_a_z").label, "deg/h");
   EXPECT_DOUBLE_EQ(tools::display_unit("eps_a_z").si_per_unit, kDph);

@@ -67,11 +67,16 @@ struct Snapshot {
 
 double shown(const StateSigma& s, double si) { return si / display_unit(s.name).si_per_unit; }
 
+// A value in JSON (null when not finite) and in a table ("-").
 std::string number(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "null"; }
+std::string cell(double v, const char* format = "{:.4g}") {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : "-";
+}
 
 // How a state fared over the whole grid.
-enum class Verdict { kObservable, kPartly, kUnobservable };
+enum class Verdict { kObservable, kPartly, kUnobservable, kInactive };
 Verdict verdict(const std::vector<Point>& grid, std::size_t state, double ratio) {
+  if (!grid.front().states[state].active()) return Verdict::kInactive;
   std::size_t n_unobs = 0;
   for (const Point& p : grid) n_unobs += p.states[state].unobservable(ratio) ? 1 : 0;
   if (n_unobs == 0) return Verdict::kObservable;
@@ -82,6 +87,7 @@ const char* to_string(Verdict v) {
     case Verdict::kObservable: return "observable";
     case Verdict::kPartly: return "partly";
     case Verdict::kUnobservable: return "unobservable";
+    case Verdict::kInactive: return "inactive";
   }
   return "";
 }
@@ -99,9 +105,9 @@ void print_over_time(const Point& ref, const std::vector<Snapshot>& snaps, doubl
   for (std::size_t i = 0; i < ref.states.size(); ++i) {
     const StateSigma& r = ref.states[i];
     std::printf("%-10s %-8s %10s", r.name.c_str(), std::string(display_unit(r.name).label).c_str(),
-                number(shown(r, r.prior)).c_str());
-    for (const Snapshot& sn : snaps) std::printf(" %10s", number(shown(r, sn.states[i].sigma)).c_str());
-    std::printf(" %10s\n", number(shown(r, r.sigma)).c_str());
+                cell(shown(r, r.prior)).c_str());
+    for (const Snapshot& sn : snaps) std::printf(" %10s", cell(shown(r, sn.states[i].sigma)).c_str());
+    std::printf(" %10s\n", cell(shown(r, r.sigma)).c_str());
   }
 }
 
@@ -126,14 +132,17 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
       lo = std::min(lo, p.states[i].sigma);
       hi = std::max(hi, p.states[i].sigma);
     }
-    std::printf("%-10s %-8s %10s %10s %8.3f %10s %10s  %s\n", r.name.c_str(),
-                std::string(display_unit(r.name).label).c_str(), number(shown(r, r.prior)).c_str(),
-                number(shown(r, r.sigma)).c_str(), r.sigma / r.prior, number(shown(r, lo)).c_str(),
-                number(shown(r, hi)).c_str(), to_string(verdict(grid, i, s.unobservable_ratio)));
+    std::printf("%-10s %-8s %10s %10s %8s %10s %10s  %s\n", r.name.c_str(),
+                std::string(display_unit(r.name).label).c_str(), cell(shown(r, r.prior)).c_str(),
+                cell(shown(r, r.sigma)).c_str(), cell(r.sigma / r.prior, "{:.3f}").c_str(), cell(shown(r, lo)).c_str(),
+                cell(shown(r, hi)).c_str(), to_string(verdict(grid, i, s.unobservable_ratio)));
   }
   std::printf("attitude error the gyros add (psi E, N, U): %.4g, %.4g, %.4g deg\n", ref.attitude.x() / kDeg,
               ref.attitude.y() / kDeg, ref.attitude.z() / kDeg);
-  std::printf("(unobservable: sigma >= %g of the prior at every grid point; partly: at some)\n", s.unobservable_ratio);
+  std::printf(
+      "(unobservable: sigma >= %g of the prior at every grid point; partly: at some; inactive: prior 0, switched "
+      "off)\n",
+      s.unobservable_ratio);
   if (!snaps.empty()) print_over_time(ref, snaps, t.duration);
 
   for (const std::string& name : s.grid_of) {
@@ -148,7 +157,7 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
       std::printf("%8g", s.gyro_dps[g]);
       for (std::size_t e = 0; e < s.encoder_deg.size(); ++e) {
         const StateSigma& x = grid[g * s.encoder_deg.size() + e].states[i];
-        std::printf(" %9s", number(shown(x, x.sigma)).c_str());
+        std::printf(" %9s", cell(shown(x, x.sigma)).c_str());
       }
       std::printf("\n");
     }

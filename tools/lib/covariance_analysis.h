@@ -115,6 +115,8 @@ struct StateSigma {
   double sigma = 0.0;  // SI (NaN if the recursion lost positive definiteness)
   /// sigma >= ratio * prior: the run taught the filter nothing about the state.
   [[nodiscard]] bool unobservable(double ratio) const { return !(sigma < ratio * prior); }
+  /// A state with a zero prior is switched off (its rows and columns stay zero).
+  [[nodiscard]] bool active() const { return prior > 0.0; }
 };
 /// Every state of state::names() (in the layout's order) from a result.
 [[nodiscard]] std::vector<StateSigma> state_sigmas(const CovarianceResult& r);
