@@ -94,7 +94,8 @@ const char* to_string(Verdict v) {
 
 std::string scenario_text(const TrajectoryOptions& t) {
   if (t.scenario == CovarianceScenario::kStill) return "still base";
-  return fmt::format("paper scenario ({:g} s still, then the motion of MODEL.md §10)", t.still_duration);
+  return fmt::format("paper scenario ({:g} s still, then the motion of MODEL.md §10{})", t.still_duration,
+                     t.duration > t.still_duration ? "" : "; T ends before it");
 }
 
 void print_over_time(const Point& ref, const std::vector<Snapshot>& snaps, double duration) {
