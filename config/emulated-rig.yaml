@@ -94,6 +94,7 @@ logging:
   file: ""                      # "" = stderr (the journal under systemd)
 threads:
   sample_queue: 1024            # sensor -> fusion queue, samples (oldest dropped when full)
+  bank: 1                       # threads stepping the grid bank's filters, the fusion thread's included (1..32)
   watchdog_stall_s: 2           # a thread without progress this long withholds WATCHDOG=1
 modes:
   gnss_timeout_s: 2             # gnss_aided needs a fix at most this old

@@ -301,12 +301,12 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
       // The real-rig errors (MODEL.md §11): a preset and single values over it, read into
       // sim.rig_errors and applied to the options after the walk (the keys' order does not
       // matter); printed as resolved.
-      in_sim(Field<O>{"sim.rig",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.preset =
-                            *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
-                      },
-                      [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
+      in_sim(
+          Field<O>{"sim.rig",
+                   [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                     c.sim.rig_errors.preset = *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
+                   },
+                   [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
       in_sim(Field<O>{"sim.gyro_g_sensitivity_dpsg",
                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
                         c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
@@ -324,11 +324,12 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
                         c.sim.rig_errors.time_offset_b_drift_ppm = number(file, n, k, -1000.0, 1000.0);
                       },
                       [](const O& c) { return fmt::format("{:.6g} ppm", c.sim.options.time_offset_b_drift * 1e6); }}),
-      in_sim(Field<O>{"sim.table_ripple_deg",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0);
-                      },
-                      [](const O& c) { return fmt::format("{:.4g} deg", c.sim.options.table_ripple_amplitude / kDeg); }}),
+      in_sim(
+          Field<O>{"sim.table_ripple_deg",
+                   [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                     c.sim.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0);
+                   },
+                   [](const O& c) { return fmt::format("{:.4g} deg", c.sim.options.table_ripple_amplitude / kDeg); }}),
       in_sim(Field<O>{"sim.table_ripple_hz",
                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
                         const double hz = number(file, n, k, 0.0, 500.0);
@@ -497,6 +498,7 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
                  c.sample_queue = static_cast<std::size_t>(integer(file, n, k, 16, 1 << 20));
                },
                [](const O& c) { return fmt::format("{} samples", c.sample_queue); }},
+      F::integer<O>("threads.bank", TS_GET(bank_threads), 1, static_cast<std::int64_t>(kMaxBankSize)),
       F::number<O>("threads.watchdog_stall_s", TS_GET(watchdog_stall_s), 0.1, 60.0, 1.0, "s"),
       F::number<O>("modes.gnss_timeout_s", TS_GET(gnss_timeout_s), 0.1, 60.0, 1.0, "s"),
       F::number<O>("modes.still_rate_dps", TS_GET(still_rate_dps), 0.0, 100.0, 1.0, "deg/s"),

@@ -126,6 +126,7 @@ struct DaemonConfig {
   DdsConfig dds;
   LoggingConfig logging;
   std::size_t sample_queue = 1024;  // sensor -> fusion queue capacity, samples
+  std::size_t bank_threads = 1;     // threads stepping the grid bank's filters, the fusion thread's included
   double watchdog_stall_s = 2.0;    // a thread without progress this long stops WATCHDOG=1
   double motor_rate_hz = 50.0;      // motor thread loop rate
   double gnss_timeout_s = 2.0;      // a fix older than this does not count as "receiving fixes"

@@ -106,6 +106,8 @@ class FusionCore {
   [[nodiscard]] bool gnss_requested() const { return modes_.gnss_requested(); }
   [[nodiscard]] ImuView imu(char which) const;
   [[nodiscard]] const TwinEstimator& estimator() const { return estimator_; }
+  /// Steps the grid bank's filters through runner (TwinEstimator::set_bank_runner).
+  void set_bank_runner(RangeRunner* runner) { estimator_.set_bank_runner(runner); }
   [[nodiscard]] const EstimatorStats& stats() const { return estimator_.stats(); }
   [[nodiscard]] std::uint64_t filter_steps() const { return estimator_.stats().filter_steps; }
   /// Pseudo-measurement updates since start (none while an IMU is missing).

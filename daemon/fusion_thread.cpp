@@ -55,11 +55,11 @@ void DdsOutputs::imu(const bus::ImuOutput& m) {
 }
 
 std::string DdsOutputs::transports() const {
-  std::string out = fmt::format("{}: {}, {}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(),
-                                transport(attitude_.shared_memory()), estimates_.topic_name(),
-                                transport(estimates_.shared_memory()), health_.topic_name(),
-                                transport(health_.shared_memory()), samples_.topic_name(),
-                                transport(samples_.shared_memory()), fixes_.topic_name(), transport(fixes_.shared_memory()));
+  std::string out =
+      fmt::format("{}: {}, {}: {}, {}: {}, {}: {}, {}: {}", attitude_.topic_name(),
+                  transport(attitude_.shared_memory()), estimates_.topic_name(), transport(estimates_.shared_memory()),
+                  health_.topic_name(), transport(health_.shared_memory()), samples_.topic_name(),
+                  transport(samples_.shared_memory()), fixes_.topic_name(), transport(fixes_.shared_memory()));
   if (ros_imu_) out += fmt::format(", {}: {}", ros_imu_->topic_name(), transport(ros_imu_->shared_memory()));
   if (ros_diagnostics_) {
     out += fmt::format(", {}: {}", ros_diagnostics_->topic_name(), transport(ros_diagnostics_->shared_memory()));
@@ -74,6 +74,7 @@ std::uint32_t DdsOutputs::readers() const {
 FusionThread::FusionThread(const FusionThreadDeps& deps)
     : deps_(deps),
       outputs_(deps.data, deps.config.publish, deps.log),
+      bank_pool_(std::min(deps.config.bank_threads, deps.estimator.bank.size)),
       core_(deps.estimator, deps.config.publish, mode_options(deps.config), calibration_options(deps.config), outputs_,
             deps.config.motor == MotorBackendKind::kNone || deps.config.sensors == SensorBackendKind::kReplay
                 ? nullptr
@@ -82,6 +83,7 @@ FusionThread::FusionThread(const FusionThreadDeps& deps)
       reply_writer_(deps.commands.participant(), deps.commands.reply(), bus::kCommandQos),
       gnss_reader_(deps.commands.participant(), deps.commands.gnss(), bus::kStreamQos),
       guard_(deps.config.commands) {
+  core_.set_bank_runner(&bank_pool_);
   core_.set_gnss_limits(deps.config.gnss_input);
   core_.set_gnss_source(static_cast<std::uint8_t>(gnss_source_code(deps.config.gnss.source)));
   core_.set_time_scale(deps.config.sensors == SensorBackendKind::kSim      ? deps.config.sim.time_scale

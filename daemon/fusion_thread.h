@@ -11,6 +11,7 @@
 
 #include <spdlog/logger.h>
 
+#include "common/worker_pool.h"
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
 #include "daemon/fusion_core.h"
@@ -107,6 +108,7 @@ class FusionThread {
 
   FusionThreadDeps deps_;
   DdsOutputs outputs_;
+  WorkerPool bank_pool_;  // threads.bank: the grid bank's filters (outlives core_)
   FusionCore core_;
   bus::Reader<twinspin_bus_Command> command_reader_;
   bus::Writer<twinspin_bus_CommandReply> reply_writer_;

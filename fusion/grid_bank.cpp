@@ -137,11 +137,35 @@ BankReport GridBank::step(const FilterInput& in) {
   if (options_.linearisation == BankLinearisation::kCombined && in.gyro_valid) {
     // One model at the combined estimate for every filter (it does not depend on theta).
     const StepModel m = build_step_model(x_, in, filter_options());
-    for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].apply(&m, in);
+    run_filters(&m, in);
   } else {
-    for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].step(in);
+    run_filters(nullptr, in);
   }
   return finish_step(in.dt, in.gyro_valid);
+}
+
+void GridBank::run_filters(const StepModel* m, const FilterInput& in) {
+  if (runner_ == nullptr || size() < 2) {
+    step_filters(m, in, 0, size());
+    return;
+  }
+  struct Context {
+    GridBank* bank;
+    const StepModel* m;
+    const FilterInput* in;
+  } context{this, m, &in};
+  runner_->run(
+      size(),
+      [](void* c, std::size_t begin, std::size_t end) {
+        const auto* ctx = static_cast<const Context*>(c);
+        ctx->bank->step_filters(ctx->m, *ctx->in, begin, end);
+      },
+      &context);
+}
+
+void GridBank::step_filters(const StepModel* m, const FilterInput& in, std::size_t begin, std::size_t end) {
+  for (std::size_t j = begin; j < end; ++j)
+    reports_[j] = m != nullptr ? filters_[j].apply(m, in) : filters_[j].step(in);
 }
 
 void GridBank::start_velocity(const Eigen::Matrix2d& P_dv) {

@@ -19,6 +19,11 @@
 // collapse_time reset the bank.
 //
 // No heap allocation per step: the filters live in a vector sized at construction.
+//
+// Threads: the M filters' covariance updates are independent, so a caller with threads can
+// give a RangeRunner (set_runner) that runs them on several cores; the model build, the
+// weights and the combination stay on the calling thread. Every filter does the same
+// arithmetic either way: the results are bit-identical with and without a runner.
 #pragma once
 
 #include <array>
@@ -32,6 +37,7 @@
 #include "fusion/error_prior.h"
 #include "fusion/estimate.h"
 #include "fusion/grid_bank_options.h"
+#include "fusion/range_runner.h"
 #include "fusion/theta_posterior.h"
 
 namespace twinspin {
@@ -96,6 +102,9 @@ class GridBank {
 
   /// One step of every filter and of the weights.
   BankReport step(const FilterInput& in);
+  /// Runs the filters' steps through runner (nullptr: on the calling thread, the default).
+  /// The runner must outlive its use by this bank.
+  void set_runner(RangeRunner* runner) { runner_ = runner; }
   /// A GNSS velocity update of every filter (ErrorFilter::update_velocity); its
   /// likelihood enters the weights like the step's innovations (no forgetting: no time
   /// passes).
@@ -145,11 +154,16 @@ class GridBank {
   /// Weights, combination and status after the filters' reports_ are in.
   BankReport finish_step(double dt, bool pseudo_used);
   void combine();
+  /// Steps every filter with the model m (nullptr: each builds its own), through the runner.
+  void run_filters(const StepModel* m, const FilterInput& in);
+  /// Steps filters [begin, end): one range of run_filters().
+  void step_filters(const StepModel* m, const FilterInput& in, std::size_t begin, std::size_t end);
   void collapse_reset();
   void uniform_weights();
   [[nodiscard]] BankStatus settled_status() const;
 
   BankOptions options_;
+  RangeRunner* runner_ = nullptr;
   std::vector<ErrorFilter> filters_;
   std::vector<double> theta_;
   std::vector<double> log_posterior_;  // log p(theta^j | innovations so far), normalised

@@ -192,6 +192,8 @@ class TwinEstimator {
 
   /// The error filters: the grid bank (a single filter when options().bank.size == 1).
   [[nodiscard]] const GridBank& bank() const { return bank_; }
+  /// Runs the bank's filters through runner (GridBank::set_runner; nullptr: this thread).
+  void set_bank_runner(RangeRunner* runner) { bank_.set_runner(runner); }
   [[nodiscard]] const EstimatorStats& stats() const { return stats_; }
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
   /// The last step's report of the error filter (the bank's filter of largest weight).

@@ -30,12 +30,13 @@ jobs=$(nproc 2>/dev/null || echo 2)
 supp=$PWD/tools/sanitizers
 logs=$PWD/$tree/sanitizer-logs
 
-# The threaded tests: the queue, the daemon core, the daemon as a process on the bus (its
-# sensor, fusion, motor and state-writer threads driving the simulated drivers, Cyclone's
-# threads, the CLI). Their targets build twinspind and twinspinctl, which they start.
-tsan_tests=(test_spsc_queue test_wakeup test_step_faults test_daemon_core test_daemon_bus test_daemon_bus_notify
+# The threaded tests: the queue, the worker pool (and a grid bank stepped through it), the
+# daemon core, the daemon as a process on the bus (its sensor, fusion, motor and
+# state-writer threads driving the simulated drivers, Cyclone's threads, the CLI). Their
+# targets build twinspind and twinspinctl, which they start.
+tsan_tests=(test_spsc_queue test_worker_pool test_wakeup test_step_faults test_daemon_core test_daemon_bus test_daemon_bus_notify
             test_daemon_bus_state test_daemon_bus_transport)
-tsan_regex='^(SpscQueue|Wakeup|StepTiming|StepGenerator|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
+tsan_regex='^(SpscQueue|WorkerPool|GridBankThreads|Wakeup|StepTiming|StepGenerator|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
 
 # -O2 with line tables; asserts stay on. At -O1 Eigen's small functions are not inlined and
 # the estimator tests ran ~100x slower than in Release (30-160 s each), more than the CI

@@ -1,4 +1,5 @@
 // twinspin-replay: run the error filter (or the grid bank) and the attitude on a samples file.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "common/guarded_main.h"
+#include "common/worker_pool.h"
 #include "config/estimator_config.h"
 #include "fusion/twin_estimator.h"
 #include "sensors/csv/estimates_csv.h"
@@ -31,6 +33,7 @@ int run(int argc, char** argv) {
   std::string rate_source, delta_column;
   int decimate = 1;
   std::optional<std::size_t> bank_size;
+  std::size_t threads = 1;
   bool json = false;
   app.add_option("samples", samples_path, "input *.samples.csv")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", estimates_path, "output *.estimates.csv")->required();
@@ -55,6 +58,11 @@ int run(int argc, char** argv) {
                  "GNSS fixes (*.gnss.csv, DATA-FORMATS.md) for the GNSS-aided mode (MODEL.md §8), fed in time "
                  "order with the samples")
       ->check(CLI::ExistingFile);
+  app.add_option("--threads", threads,
+                 "threads that step the bank's filters, 1.." + std::to_string(kMaxBankSize) +
+                     "; the output does not depend on it. Faster only with idle cores: every sample "
+                     "waits for the slowest thread (default 1)")
+      ->check(CLI::Range(std::size_t{1}, kMaxBankSize));
   app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
   try {
@@ -95,6 +103,8 @@ int run(int argc, char** argv) {
   double t_first = 0.0, t_last = 0.0;
   std::uint64_t rows = 0, written = 0;
   TwinEstimator estimator(options);
+  WorkerPool pool(std::min(threads, options.bank.size));
+  estimator.set_bank_runner(&pool);
   try {
     csv::SamplesReader reader(samples_path);
     csv::EstimatesWriter writer(estimates_path, weight_columns);
@@ -136,19 +146,21 @@ int run(int argc, char** argv) {
   if (json) {
     std::string grid;
     for (std::size_t j = 0; j < bank.size(); ++j) grid += fmt::format("{}{:.6g}", j ? ", " : "", bank.theta(j) / kDeg);
-    std::printf("%s\n", fmt::format("{{\"rows\": {}, \"written\": {}, \"invalid_samples\": {}, \"filter_steps\": {}, "
-                                    "\"mean_pseudo_nis\": {:.6g}, \"duration_s\": {:.6g}, \"wall_s\": {:.6g}, "
-                                    "\"speed_x_realtime\": {:.6g}, \"bank_size\": {}, \"bank_theta_dps2_rthz\": [{}], "
-                                    "\"theta_dps2_rthz\": {:.6g}, \"sigma_theta_dps2_rthz\": {:.6g}, "
-                                    "\"bank_status\": \"{}\", \"bank_resets\": {}, \"gnss_fixes\": {}, "
-                                    "\"gnss_used\": {}, \"gnss_rejected_gate\": {}, \"gnss_rejected_accuracy\": {}, "
-                                    "\"gnss_dropped\": {}, \"gnss_aided_at_end\": {}}}",
-                                    rows, written, st.invalid_samples, st.filter_steps, mean_nis, span, wall,
-                                    wall > 0 ? span / wall : 0.0, bank.size(), grid, theta.theta / kDeg,
-                                    theta.sigma_theta / kDeg, bank_status_name(bank.status()), bank.resets(),
-                                    st.gnss_fixes, st.gnss_used, st.gnss_rejected_gate, st.gnss_rejected_accuracy,
-                                    st.gnss_dropped, estimator.gnss_status().aided)
-                            .c_str());
+    std::printf(
+        "%s\n",
+        fmt::format(
+            "{{\"rows\": {}, \"written\": {}, \"invalid_samples\": {}, \"filter_steps\": {}, "
+            "\"mean_pseudo_nis\": {:.6g}, \"duration_s\": {:.6g}, \"wall_s\": {:.6g}, "
+            "\"speed_x_realtime\": {:.6g}, \"bank_size\": {}, \"bank_threads\": {}, \"bank_theta_dps2_rthz\": [{}], "
+            "\"theta_dps2_rthz\": {:.6g}, \"sigma_theta_dps2_rthz\": {:.6g}, "
+            "\"bank_status\": \"{}\", \"bank_resets\": {}, \"gnss_fixes\": {}, "
+            "\"gnss_used\": {}, \"gnss_rejected_gate\": {}, \"gnss_rejected_accuracy\": {}, "
+            "\"gnss_dropped\": {}, \"gnss_aided_at_end\": {}}}",
+            rows, written, st.invalid_samples, st.filter_steps, mean_nis, span, wall, wall > 0 ? span / wall : 0.0,
+            bank.size(), pool.threads(), grid, theta.theta / kDeg, theta.sigma_theta / kDeg,
+            bank_status_name(bank.status()), bank.resets(), st.gnss_fixes, st.gnss_used, st.gnss_rejected_gate,
+            st.gnss_rejected_accuracy, st.gnss_dropped, estimator.gnss_status().aided)
+            .c_str());
   } else {
     if (bank.size() > 1) {
       std::fprintf(stderr, "twinspin-replay: bank of %zu over [%.4g, %.4g] deg/s^2/sqrt(Hz): theta %.4g +- %.2g, %s\n",

@@ -1,0 +1,112 @@
+// common/worker_pool.h: every item of a run is visited exactly once, by ranges that depend
+// only on n and the threads; runs follow each other without losing or repeating work; the
+// pool's threads really share a run; a grid bank stepped through a pool is bit for bit the
+// bank stepped on one thread.
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/worker_pool.h"
+#include "fusion/grid_bank.h"
+#include "tests/support/simulated_inputs.h"
+
+namespace twinspin {
+namespace {
+
+struct Visits {
+  std::vector<std::atomic<int>> count;
+  std::atomic<int> calls{0};
+  explicit Visits(std::size_t n) : count(n) {}
+  static void body(void* c, std::size_t begin, std::size_t end) {
+    auto* v = static_cast<Visits*>(c);
+    v->calls.fetch_add(1);
+    for (std::size_t i = begin; i < end; ++i) v->count[i].fetch_add(1);
+  }
+};
+
+TEST(WorkerPool, EveryItemOnceForAnyCountOfItemsAndThreads) {
+  for (std::size_t threads : {1U, 2U, 3U, 5U}) {
+    WorkerPool pool(threads);
+    for (std::size_t n : {0U, 1U, 2U, 3U, 7U, 16U, 33U}) {
+      // GIVEN a pool of `threads` and a loop of n items
+      Visits v(n);
+      // WHEN one run goes over them
+      pool.run(n, &Visits::body, &v);
+      // THEN each item was visited once, by min(threads, n) non-empty ranges
+      for (std::size_t i = 0; i < n; ++i)
+        ASSERT_EQ(v.count[i].load(), 1) << threads << " threads, n " << n << ", item " << i;
+      EXPECT_EQ(v.calls.load(), static_cast<int>(std::min(threads, n))) << threads << " threads, n " << n;
+    }
+  }
+}
+
+TEST(WorkerPool, ManyRunsBackToBackAndAfterSleepingLoseNothing) {
+  // GIVEN a pool whose workers go to sleep after 50 us without work
+  WorkerPool pool(3, std::chrono::microseconds(50));
+  Visits v(10);
+  // WHEN it runs 2000 times in a row, then again after the workers have slept
+  for (int r = 0; r < 2000; ++r) pool.run(10, &Visits::body, &v);
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  pool.run(10, &Visits::body, &v);
+  // THEN every item was done once per run
+  for (std::size_t i = 0; i < 10; ++i) EXPECT_EQ(v.count[i].load(), 2001) << "item " << i;
+}
+
+TEST(WorkerPool, TheRangesRunOnDifferentThreads) {
+  // GIVEN a pool of 2 and a body that records its thread and waits until both ranges have
+  // started (which only two threads can do)
+  WorkerPool pool(2);
+  struct Meet {
+    std::atomic<int> started{0};
+    std::thread::id ids[2];
+    static void body(void* c, std::size_t begin, std::size_t) {
+      auto* m = static_cast<Meet*>(c);
+      m->ids[begin] = std::this_thread::get_id();
+      m->started.fetch_add(1);
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (m->started.load() < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+    }
+  } meet;
+  // WHEN it runs two items
+  pool.run(2, &Meet::body, &meet);
+  // THEN both ranges ran, at the same time, on two threads
+  EXPECT_EQ(meet.started.load(), 2);
+  EXPECT_NE(meet.ids[0], meet.ids[1]);
+}
+
+TEST(GridBankThreads, ABankSteppedThroughAPoolIsTheOneThreadBankBitForBit) {
+  // GIVEN two banks of 16 filters with the same options, one stepped through a pool of 3
+  const std::vector<FilterInput> inputs = testing::simulated_inputs(60.0, 7);
+  ErrorFilterOptions fo;
+  BankOptions bo;
+  bo.size = 16;
+  GridBank one(fo, bo), many(fo, bo);
+  WorkerPool pool(3);
+  many.set_runner(&pool);
+  for (GridBank* b : {&one, &many}) {
+    b->reset(inputs[0].enc_a, inputs[0].enc_b);
+    b->start_attitude(Mat3::Identity() * 1e-6);
+  }
+  // WHEN both run the same inputs, with a stretch of missing gyro rows
+  for (std::size_t k = 1; k < inputs.size(); ++k) {
+    FilterInput in = inputs[k];
+    in.gyro_valid = !(k > 3000 && k < 3100);
+    const BankReport a = one.step(in);
+    const BankReport b = many.step(in);
+    // THEN estimates, variances, weights and reports agree exactly, every step
+    ASSERT_EQ(one.x(), many.x()) << "step " << k;
+    ASSERT_EQ(one.variance(), many.variance()) << "step " << k;
+    ASSERT_EQ(a.best.log_likelihood, b.best.log_likelihood) << "step " << k;
+    ASSERT_EQ(a.best_index, b.best_index) << "step " << k;
+    for (std::size_t j = 0; j < one.size(); ++j)
+      ASSERT_EQ(one.weight(j), many.weight(j)) << "step " << k << ", filter " << j;
+  }
+  EXPECT_EQ(one.covariance(), many.covariance());
+}
+
+}  // namespace
+}  // namespace twinspin
