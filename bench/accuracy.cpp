@@ -64,7 +64,7 @@ RunResult run_dual(const Data& d, const Variant& v, double still_end) {
     // NEES of the filter's own state at its own (lagged) time.
     if (est.stats().filter_steps > 0 && k >= est.lag() && k % 10 == 0) {
       const TruthRow& tc = d.truth[k - est.lag()];
-      const double nees = testing::nees_27(est, tc, d.constants);
+      const double nees = testing::nees_model(est, tc, d.constants);
       if (tc.t < still_end) {
         r.nees_still += nees;
         ++r.nees_still_n;

@@ -60,7 +60,7 @@ RunResult run(const bench::SimulatedRun& d, const EstimatorOptions& o, const Ste
   static_cast<bench::Score&>(r) = bench::run_and_score(est, d, e, [&](std::size_t k, const Estimate& ek) {
     const TruthRow& tr = d.truth[k];
     if (tr.t >= bench::kScoreFrom_s && k % 100 == 0 && k >= est.lag()) {
-      r.nees += testing::nees_27(est, d.truth[k - est.lag()], d.constants);
+      r.nees += testing::nees_model(est, d.truth[k - est.lag()], d.constants);
       ++r.nees_n;
     }
     if (r.theta_at[0] == 0.0 && tr.t >= 1000.0) {

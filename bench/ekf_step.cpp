@@ -25,10 +25,12 @@ struct StepCase {
   ErrorFilterOptions options;
 };
 
-StepCase make_case() {
+// rig_errors: with the MODEL.md §11 states (the default) or the thesis' 27.
+StepCase make_case(bool rig_errors) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   StepCase c;
+  c.options.rig_errors = rig_errors;
   ErrorFilter f(c.options);
   f.reset(0.3, -0.2);
   c.x = f.x();
@@ -36,6 +38,9 @@ StepCase make_case() {
   c.in.dt = 0.01;
   for (Vec3* v : {&c.in.gyro.gyro_a, &c.in.gyro.gyro_b, &c.in.gyro.gyro_a_f, &c.in.gyro.gyro_b_f})
     *v = Vec3(u(rng), u(rng), u(rng));
+  c.in.gyro.accel_a_f = Vec3(1.0, 2.0, 9.5);
+  c.in.gyro.accel_b_f = Vec3(-1.0, 0.5, 9.7);
+  c.in.gyro.gyro_b_dot_f = Vec3(0.1, -0.05, 0.02);
   c.in.enc_a = 0.3;
   c.in.enc_b = -0.2;
   c.in.attitude_active = true;
@@ -47,17 +52,17 @@ StepCase make_case() {
 }
 
 void BM_StructuredStep(benchmark::State& state) {
-  const StepCase c = make_case();
+  const StepCase c = make_case(state.range(0) != 0);
   ErrorFilter f(c.options);
   for ([[maybe_unused]] auto _ : state) {
     f.reset(c.x, c.P);
     benchmark::DoNotOptimize(f.step(c.in));
   }
 }
-BENCHMARK(BM_StructuredStep);
+BENCHMARK(BM_StructuredStep)->Arg(0)->Arg(1)->ArgName("rig");
 
 void BM_DenseStep(benchmark::State& state) {
-  const StepCase c = make_case();
+  const StepCase c = make_case(state.range(0) != 0);
   FilterVec x;
   FilterMat P;
   for ([[maybe_unused]] auto _ : state) {
@@ -65,18 +70,18 @@ void BM_DenseStep(benchmark::State& state) {
     benchmark::DoNotOptimize(P.data());
   }
 }
-BENCHMARK(BM_DenseStep);
+BENCHMARK(BM_DenseStep)->Arg(0)->Arg(1)->ArgName("rig");
 
 void BM_BuildModelOnly(benchmark::State& state) {
   // The covariance-free, theta-free part of a step (shareable across a bank).
-  const StepCase c = make_case();
+  const StepCase c = make_case(state.range(0) != 0);
   for ([[maybe_unused]] auto _ : state) benchmark::DoNotOptimize(build_step_model(c.x, c.in, c.options));
 }
-BENCHMARK(BM_BuildModelOnly);
+BENCHMARK(BM_BuildModelOnly)->Arg(0)->Arg(1)->ArgName("rig");
 
 void BM_ApplyOnly(benchmark::State& state) {
   // The per-filter part of a step with a prebuilt model (what each bank member costs).
-  const StepCase c = make_case();
+  const StepCase c = make_case(state.range(0) != 0);
   const StepModel m = build_step_model(c.x, c.in, c.options);
   ErrorFilter f(c.options);
   for ([[maybe_unused]] auto _ : state) {
@@ -84,18 +89,18 @@ void BM_ApplyOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(f.apply(&m, c.in));
   }
 }
-BENCHMARK(BM_ApplyOnly);
+BENCHMARK(BM_ApplyOnly)->Arg(0)->Arg(1)->ArgName("rig");
 
 void BM_ResetOnly(benchmark::State& state) {
   // The cost of copying x and P that BM_StructuredStep includes.
-  const StepCase c = make_case();
+  const StepCase c = make_case(state.range(0) != 0);
   ErrorFilter f(c.options);
   for ([[maybe_unused]] auto _ : state) {
     f.reset(c.x, c.P);
     benchmark::DoNotOptimize(f.P().data());
   }
 }
-BENCHMARK(BM_ResetOnly);
+BENCHMARK(BM_ResetOnly)->Arg(0)->Arg(1)->ArgName("rig");
 
 }  // namespace
 }  // namespace twinspin
@@ -148,25 +153,34 @@ void step_through_minute(benchmark::State& state, Filter& filter, bool aided = f
   }
 }
 
+ErrorFilterOptions with_rig_errors(bool on) {
+  ErrorFilterOptions o;
+  o.rig_errors = on;
+  return o;
+}
+
 void BM_SingleOnInputs(benchmark::State& state) {
-  ErrorFilter f{ErrorFilterOptions{}};
+  ErrorFilter f{with_rig_errors(state.range(0) != 0)};
   step_through_minute(state, f);
 }
-BENCHMARK(BM_SingleOnInputs)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SingleOnInputs)->Arg(0)->Arg(1)->ArgName("rig")->Unit(benchmark::kMicrosecond);
 
-// Arguments: M, linearisation (0 combined, 1 own). The counter us_per_filter is the time
-// per filter; compare it with BM_SingleOnInputs.
+// Arguments: M, linearisation (0 combined, 1 own), rig_errors (0, 1). The counter
+// us_per_filter is the time per filter; compare it with BM_SingleOnInputs.
 void BM_BankOnInputs(benchmark::State& state) {
   BankOptions bo;
   bo.size = static_cast<std::size_t>(state.range(0));
   bo.linearisation = state.range(1) == 0 ? BankLinearisation::kCombined : BankLinearisation::kOwn;
-  GridBank bank(ErrorFilterOptions{}, bo);
+  GridBank bank(with_rig_errors(state.range(2) != 0), bo);
   step_through_minute(state, bank);
   // kIsRate | kInvert prints CPU time / value: with value = steps M 1e-6 that is us per filter.
   state.counters["us_per_filter"] = benchmark::Counter(1e-6 * static_cast<double>(state.iterations() * state.range(0)),
                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_BankOnInputs)->ArgsProduct({{8, 16, 32}, {0, 1}})->ArgNames({"M", "own"})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BankOnInputs)
+    ->ArgsProduct({{8, 16, 32}, {0, 1}, {0, 1}})
+    ->ArgNames({"M", "own", "rig"})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_SingleOnInputsAided(benchmark::State& state) {
   ErrorFilter f{ErrorFilterOptions{}};

@@ -67,6 +67,11 @@ const std::vector<Field<O>>& estimator_fields() {
                 std::vector<std::pair<std::string, DeltaColumn>>{{"corrected", DeltaColumn::kCorrected},
                                                                  {"literal", DeltaColumn::kLiteral}}),
       boolean<O>("filter.correlated_noise", TS_GET(filter.correlated_noise)),
+      // MODEL.md §11: the g-sensitivity and IMU B's time offset states; false: the thesis' 27.
+      boolean<O>("filter.rig_errors", TS_GET(filter.rig_errors)),
+      number<O>("filter.sigma_g_sensitivity0_dpsg", TS_GET(filter.sigma_g_sensitivity0), 1e-9, 10.0, kDpsPerG,
+                "deg/s/g"),
+      number<O>("filter.sigma_time_offset0_ms", TS_GET(filter.sigma_time_offset0), 1e-9, 1000.0, 1e-3, "ms"),
       number<O>("filter.smoothing_half_window_s", TS_GET(smoothing_half_window), 0.0, 0.5, 1.0, "s"),
       integer<O>("bank.size", TS_GET(bank.size), 1, kMaxBankSize),
       number<O>("bank.theta_min_dps2_rthz", TS_GET(bank.theta_min), 0.0, 1.0, kDps, "deg/s^2/sqrt(Hz)"),

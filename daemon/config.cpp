@@ -301,19 +301,18 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
       // The real-rig errors (MODEL.md §11): a preset and single values over it, read into
       // sim.rig_errors and applied to the options after the walk (the keys' order does not
       // matter); printed as resolved.
-      in_sim(Field<O>{"sim.rig",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.preset =
-                            *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
-                      },
-                      [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
-      in_sim(Field<O>{"sim.gyro_g_sensitivity_dpsg",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
-                      },
-                      [](const O& c) {
-                        return fmt::format("{:.4g} deg/s/g", c.sim.options.gyro_g_sensitivity_sigma / sim::kDpsPerG);
-                      }}),
+      in_sim(
+          Field<O>{"sim.rig",
+                   [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                     c.sim.rig_errors.preset = *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
+                   },
+                   [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
+      in_sim(Field<O>{
+          "sim.gyro_g_sensitivity_dpsg",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
+          },
+          [](const O& c) { return fmt::format("{:.4g} deg/s/g", c.sim.options.gyro_g_sensitivity_sigma / kDpsPerG); }}),
       in_sim(Field<O>{"sim.time_offset_b_ms",
                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
                         c.sim.rig_errors.time_offset_b_ms = number(file, n, k, -1000.0, 1000.0);
@@ -324,11 +323,12 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
                         c.sim.rig_errors.time_offset_b_drift_ppm = number(file, n, k, -1000.0, 1000.0);
                       },
                       [](const O& c) { return fmt::format("{:.6g} ppm", c.sim.options.time_offset_b_drift * 1e6); }}),
-      in_sim(Field<O>{"sim.table_ripple_deg",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0);
-                      },
-                      [](const O& c) { return fmt::format("{:.4g} deg", c.sim.options.table_ripple_amplitude / kDeg); }}),
+      in_sim(
+          Field<O>{"sim.table_ripple_deg",
+                   [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+                     c.sim.rig_errors.table_ripple_deg = number(file, n, k, 0.0, 1.0);
+                   },
+                   [](const O& c) { return fmt::format("{:.4g} deg", c.sim.options.table_ripple_amplitude / kDeg); }}),
       in_sim(Field<O>{"sim.table_ripple_hz",
                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
                         const double hz = number(file, n, k, 0.0, 500.0);

@@ -132,9 +132,10 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
     s.prior.theta = n["theta"].as<double>();
     s.prior.sigma_theta = n["sigma_theta"].as<double>();
     Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P;
-    if (!numbers(n["x"], s.prior.x.data(), state::kN)) return refuse("x: expected 27 numbers");
+    if (!numbers(n["x"], s.prior.x.data(), state::kN))
+      return refuse("x: expected " + std::to_string(state::kN) + " numbers");
     if (!numbers(n["P"], P.data(), static_cast<std::size_t>(state::kN * state::kN)))
-      return refuse("P: expected 27 x 27 numbers");
+      return refuse("P: expected " + std::to_string(state::kN) + " x " + std::to_string(state::kN) + " numbers");
     s.prior.P = P;
     for (auto [key, dst] : {std::pair{"encoder_a", &s.encoder_a}, std::pair{"encoder_b", &s.encoder_b}}) {
       for (const auto& h : n[key])

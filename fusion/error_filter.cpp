@@ -50,17 +50,29 @@ void accumulate(StepReport& rep, double innovation, double S) {
 
 // The updates keep only the lower triangle of P current (symmetric rank-1 updates at half
 // the cost); restore_symmetry() copies it to the upper one at the end of the step.
-// `live`: the states 0 .. live-1 that can be non-zero in P (kNF while the velocity is
-// aided, kDV otherwise: the inactive dV and b have zero rows and columns, so the loops
-// stop there and the autonomous step costs what a 30-state one does).
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, int live);
+// `live` (ErrorFilter::live()): the states that can be non-zero in P; the inactive ones
+// have zero rows and columns, so the loops skip them and the step costs what one of the
+// live states alone does.
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, const LiveStates& live);
+
+// out = P v over the live states (zero elsewhere): column-major matrix-vector products.
+void live_product(const FilterMat& P, const FilterVec& v, FilterVec& out, const LiveStates& live) {
+  out.setZero();
+  for (int a = 0; a < live.n; ++a) {
+    const int ba = live.begin[a], na = live.end[a] - live.begin[a];
+    for (int b = 0; b < live.n; ++b) {
+      const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
+      out.segment(ba, na).noalias() += P.block(ba, bb, na, nb) * v.segment(bb, nb);
+    }
+  }
+}
 
 // Scalar update with the cross-covariance vector s between the prediction error and the
 // measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
 double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
-                         double R, StepReport& rep, int live) {
-  FilterVec Pht = FilterVec::Zero();
-  Pht.head(live).noalias() = P.topLeftCorner(live, live) * h.head(live).transpose();
+                         double R, StepReport& rep, const LiveStates& live) {
+  FilterVec Pht;
+  live_product(P, h.transpose(), Pht, live);
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
@@ -70,7 +82,8 @@ double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const F
 }
 
 // A measurement of one state (encoder), without the dense product; reads P's lower triangle.
-void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep, int live) {
+void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep,
+                  const LiveStates& live) {
   FilterVec c;
   c.head(index) = P.row(index).head(index).transpose();
   c.tail(kNF - index) = P.col(index).tail(kNF - index);
@@ -80,15 +93,31 @@ void state_update(FilterVec& x, FilterMat& P, int index, double innovation, doub
   accumulate(rep, innovation, S);
 }
 
-void restore_symmetry(FilterMat& P, int live) {
-  P.topLeftCorner(live, live).triangularView<Eigen::StrictlyUpper>() = P.topLeftCorner(live, live).transpose();
+void restore_symmetry(FilterMat& P, const LiveStates& live) {
+  for (int a = 0; a < live.n; ++a) {
+    const int ba = live.begin[a], na = live.end[a] - live.begin[a];
+    P.block(ba, ba, na, na).triangularView<Eigen::StrictlyUpper>() = P.block(ba, ba, na, na).transpose();
+    for (int b = a + 1; b < live.n; ++b) {
+      const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
+      P.block(ba, bb, na, nb) = P.block(bb, ba, nb, na).transpose();
+    }
+  }
 }
 
 // P <- P + alpha c c^T on the lower triangle, column by column (contiguous axpys;
 // Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more than
 // the arithmetic at this size).
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, int live) {
-  for (int j = 0; j < live; ++j) P.col(j).segment(j, live - j) += (alpha * c(j)) * c.segment(j, live - j);
+void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, const LiveStates& live) {
+  for (int a = 0; a < live.n; ++a) {
+    for (int j = live.begin[a]; j < live.end[a]; ++j) {
+      const double cj = alpha * c(j);
+      P.col(j).segment(j, live.end[a] - j) += cj * c.segment(j, live.end[a] - j);
+      for (int b = a + 1; b < live.n; ++b) {
+        const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
+        P.col(j).segment(bb, nb) += cj * c.segment(bb, nb);
+      }
+    }
+  }
 }
 
 // The velocity rows of MODEL.md §8, eq. (7), in this filter's convention (psi: the
@@ -190,6 +219,11 @@ FilterMat ErrorFilter::initial_covariance() const {
   var.segment<3>(kEpsA).setConstant(options_.sigma_bias0 * options_.sigma_bias0);
   var.segment<3>(kEpsB).setConstant(options_.sigma_bias0 * options_.sigma_bias0);
   var(kDelta) = options_.sigma_delta0 * options_.sigma_delta0;
+  if (options_.rig_errors) {
+    // MODEL.md §11: G_A, G_B per entry and tau.
+    var.segment<18>(kGA).setConstant(options_.sigma_g_sensitivity0 * options_.sigma_g_sensitivity0);
+    var(kTau) = options_.sigma_time_offset0 * options_.sigma_time_offset0;
+  }
   return var.asDiagonal();
 }
 
@@ -205,6 +239,19 @@ void ErrorFilter::reset(const FilterVec& x, const FilterMat& P) {
   x_ = x;
   P_ = P;
   velocity_active_ = P.block<4, kNF>(kDV, 0).cwiseAbs().maxCoeff() > 0.0;
+  if (!options_.rig_errors) {
+    // The thesis' model: the real-rig states stay zero and inactive.
+    x_.segment<kNRig>(kGA).setZero();
+    P_.block<kNRig, kNF>(kGA, 0).setZero();
+    P_.block<kNF, kNRig>(0, kGA).setZero();
+  }
+}
+
+LiveStates ErrorFilter::live() const {
+  // The real-rig states kGA .. kTau, then psi, then dV and b (contiguous).
+  const int end = velocity_active_ ? kNF : kDV;
+  if (options_.rig_errors) return {{0, 0}, {end, 0}, 1};
+  return {{0, kPsi}, {kGA, end}, 2};
 }
 
 void ErrorFilter::start_attitude(const Mat3& P_psi) {
@@ -295,10 +342,12 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // Five matrix-vector products: at this size Eigen's GEMM spends more on packing its
     // operands than on the arithmetic.
     Eigen::Matrix<double, kNF, kMaxDynRows> Nt;
-    const int nl = live();
-    Nt.bottomRows(kNF - nl).setZero();
-    for (int i = 0; i < n; ++i)
-      Nt.col(i).head(nl).noalias() = P_.topLeftCorner(nl, nl) * m.A_rows.row(i).head(nl).transpose();
+    const LiveStates nl = live();
+    FilterVec col;
+    for (int i = 0; i < n; ++i) {
+      live_product(P_, m.A_rows.row(i).transpose(), col, nl);
+      Nt.col(i) = col;
+    }
     Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> corner;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) corner(i, j) = m.A_rows.row(i).dot(Nt.col(j)) + m.Q_dyn(i, j);

@@ -74,6 +74,14 @@ struct FilterInput {
   double coriolis_u = 0.0;
 };
 
+/// The states that can be non-zero in the covariance: up to two index ranges
+/// [begin[i], end[i]), in increasing order (ErrorFilter::live()).
+struct LiveStates {
+  std::array<int, 2> begin{};
+  std::array<int, 2> end{};
+  int n = 0;
+};
+
 /// What a step reports: the innovations and their variances (for NIS and the grid bank).
 struct StepReport {
   int n_meas = 0;                  // scalar measurements used (0..3)
@@ -179,9 +187,10 @@ class ErrorFilter {
   [[nodiscard]] double encoder_variance() const;
 
  private:
-  /// The states that can be non-zero in P: all while the velocity is aided, else the 30
-  /// before dV (the inactive ones have zero rows and columns and are skipped).
-  [[nodiscard]] int live() const { return velocity_active_ ? state::kNF : state::kDV; }
+  /// The states that can be non-zero in P: all while the velocity is aided, else those
+  /// before dV; without the real-rig states (options rig_errors) not those either (the
+  /// inactive ones have zero rows and columns and are skipped).
+  [[nodiscard]] LiveStates live() const;
 
   ErrorFilterOptions options_;
   FilterVec x_ = FilterVec::Zero();

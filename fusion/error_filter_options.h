@@ -1,4 +1,4 @@
-// Tunable constants of the 27-state error filter (MODEL.md §5), with the Table 1 defaults.
+// Tunable constants of the error filter (MODEL.md §5, §11), with the Table 1 defaults.
 // SI units inside: rad, rad/s, rad/s/sqrt(Hz), rad/s^2/sqrt(Hz).
 #pragma once
 
@@ -25,6 +25,13 @@ struct ErrorFilterOptions {
   double sigma_scale0 = 0.002;              // diagonal of C
   double sigma_misalignment0 = 1.0 * kDeg;  // off-diagonal of C, rad
   double sigma_delta0 = 1.0 * kDeg;         // rad
+  /// The real-rig errors of MODEL.md §11 (state_layout.h kGA .. kTau): the gyros'
+  /// g-sensitivity G_A, G_B and IMU B's time offset tau, constants with these prior
+  /// 1-sigma (0.05 deg/s/g per matrix entry, 5 ms). Off: the thesis' 27-state model (those
+  /// states zero with zero covariance and skipped, as cheap as before they existed).
+  bool rig_errors = true;
+  double sigma_g_sensitivity0 = 0.05 * kDpsPerG;  // rad/s per m/s^2
+  double sigma_time_offset0 = 5e-3;               // s
   /// The delta column of F (MODEL.md §5 notes): corrected (default) or as in the thesis.
   DeltaColumn delta_column = DeltaColumn::kCorrected;
   /// Account for the gyro noise that drives phiA, phiB and also enters the

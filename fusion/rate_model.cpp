@@ -1,5 +1,6 @@
 #include "fusion/rate_model.h"
 
+#include <array>
 #include <cmath>
 
 namespace twinspin {
@@ -14,13 +15,68 @@ struct Blocks {
   Vec3 eps_a;
   Vec3 eps_b;
   double delta;
+  Eigen::Map<const Mat3> G_a;
+  Eigen::Map<const Mat3> G_b;
+  double tau;
   explicit Blocks(const StateVec& x)
       : C_a(x.data() + kCA),
         C_b(x.data() + kCB),
         eps_a(x.segment<3>(kEpsA)),
         eps_b(x.segment<3>(kEpsB)),
-        delta(x(kDelta)) {}
+        delta(x(kDelta)),
+        G_a(x.data() + kGA),
+        G_b(x.data() + kGB),
+        tau(x(kTau)) {}
+  // e_B of the header: bias and the time offset tau dJ_B/dt (MODEL.md §11).
+  [[nodiscard]] Vec3 additive_b(const RateReadings& j) const { return eps_b + tau * j.gyro_b_dot_f; }
 };
+
+// The specific force for the g-sensitivity terms (MODEL.md §11), f_A' = C_b_pA f^ and
+// f_B' = C_b_pB f^ from one body-frame force f^ = (C_pA_b f_A + C_pB_b f_B) / 2 of both
+// accelerometers, and their derivatives by phi_a, phi_b, delta. Both IMUs feel the same
+// specific force; taking it from one estimate for both keeps the part of G the gyro
+// difference cannot see (G_A = G_B = k E, fusion/rate_model.h) exactly unseen, where each
+// IMU's own reading (its bias and noise differ) would let any model error leak into k.
+struct CommonForce {
+  Vec3 f_a, f_b;
+  std::array<Vec3, 3> df_a, df_b;  // d/dphi_a, d/dphi_b, d/ddelta
+};
+
+Mat3 dC_delta(double delta) {
+  const double c = std::cos(delta), s = std::sin(delta);
+  Mat3 d;
+  d << -s, c, 0.0, -c, -s, 0.0, 0.0, 0.0, 0.0;
+  return d;
+}
+
+void common_force(const Mat3& C_pA_b, const Mat3& Ct_pB_b, double phi_a, double phi_b, double delta,
+                  const RateReadings& j, bool with_jacobian, CommonForce& out) {
+  const Mat3 Cd = C_delta(delta);
+  const Vec3 fb_b = Ct_pB_b * j.accel_b_f;  // B's force in the delta-turned body axes
+  const Vec3 f = 0.5 * (C_pA_b * j.accel_a_f + Cd.transpose() * fb_b);
+  const Mat3 Ct_b_pB = Ct_pB_b.transpose();
+  out.f_a = C_pA_b.transpose() * f;
+  out.f_b = Ct_b_pB * (Cd * f);
+  if (!with_jacobian) return;
+  const Mat3 dA = dC_b_pA(phi_a), dB = dC_b_pB_tilde(phi_b), dD = dC_delta(delta);
+  // d f^ by phi_a, phi_b, delta
+  const std::array<Vec3, 3> df = {Vec3(0.5 * dA.transpose() * j.accel_a_f),
+                                  Vec3(0.5 * Cd.transpose() * (dB.transpose() * j.accel_b_f)),
+                                  Vec3(0.5 * dD.transpose() * fb_b)};
+  for (int k = 0; k < 3; ++k) {
+    out.df_a[k] = C_pA_b.transpose() * df[k];
+    out.df_b[k] = Ct_b_pB * (Cd * df[k]);
+  }
+  out.df_a[0] += dA * f;
+  out.df_b[1] += dB * (Cd * f);
+  out.df_b[2] += Ct_b_pB * (dD * f);
+}
+
+// The columns of cs(G) for a term M G f (MODEL.md §11): the block of column c of G is
+// f(c) M.
+void g_sensitivity_columns(Mat3xN& d, int base, const Mat3& M, const Vec3& f) {
+  for (int col = 0; col < 3; ++col) d.block<3, 3>(0, base + 3 * col) = f(col) * M;
+}
 
 // ---- kCorrected: the exact two-IMU rate equations ------------------------------------
 
@@ -38,11 +94,16 @@ void imu_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings
   const Blocks st(x);
   out.C_pA_b = C_b_pA(phi_a).transpose();
   out.C_pB_b = C_b_pB_tilde(phi_b).transpose();
-  const Vec3 d_a = j.gyro_a_f - st.eps_a, d_b = j.gyro_b_f - st.eps_b;
-  out.a = out.C_pA_b * (j.gyro_a - st.eps_a - st.C_a * d_a);
-  out.b = out.C_pB_b * (j.gyro_b - st.eps_b - st.C_b * d_b);
+  const Vec3& e_a = st.eps_a;
+  const Vec3 e_b = st.additive_b(j);
+  const Vec3 d_a = j.gyro_a_f - e_a, d_b = j.gyro_b_f - e_b;
+  CommonForce f;
+  common_force(out.C_pA_b, out.C_pB_b, phi_a, phi_b, st.delta, j, with_jacobian, f);
+  const Vec3 g_a = st.G_a * f.f_a, g_b = st.G_b * f.f_b;  // MODEL.md §11: G_kappa f_kappa
+  out.a = out.C_pA_b * (j.gyro_a - e_a - st.C_a * d_a - g_a);
+  out.b = out.C_pB_b * (j.gyro_b - e_b - st.C_b * d_b - g_b);
   if (!with_jacobian) return;
-  const Vec3 q_a = (Mat3::Identity() - st.C_a) * d_a, q_b = (Mat3::Identity() - st.C_b) * d_b;
+  const Vec3 q_a = (Mat3::Identity() - st.C_a) * d_a - g_a, q_b = (Mat3::Identity() - st.C_b) * d_b - g_b;
   out.a_f = out.C_pA_b * q_a;
   out.b_f = out.C_pB_b * q_b;
   out.da.setZero();
@@ -51,10 +112,21 @@ void imu_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings
     out.da.block<3, 3>(0, kCA + 3 * col) = -d_a(col) * out.C_pA_b;  // da/dC_A(i, col) = -C_pA_b(:, i) d_a(col)
     out.db.block<3, 3>(0, kCB + 3 * col) = -d_b(col) * out.C_pB_b;
   }
-  out.da.block<3, 3>(0, kEpsA) = -out.C_pA_b * (Mat3::Identity() - st.C_a);
-  out.db.block<3, 3>(0, kEpsB) = -out.C_pB_b * (Mat3::Identity() - st.C_b);
+  const Mat3 de_a = -out.C_pA_b * (Mat3::Identity() - st.C_a);  // da/de_A
+  const Mat3 de_b = -out.C_pB_b * (Mat3::Identity() - st.C_b);
+  out.da.block<3, 3>(0, kEpsA) = de_a;
+  out.db.block<3, 3>(0, kEpsB) = de_b;
+  g_sensitivity_columns(out.da, kGA, -out.C_pA_b, f.f_a);
+  g_sensitivity_columns(out.db, kGB, -out.C_pB_b, f.f_b);
+  out.db.col(kTau) = de_b * j.gyro_b_dot_f;
   out.da.col(kPhiA) = dC_b_pA(phi_a).transpose() * q_a;
   out.db.col(kPhiB) = dC_b_pB_tilde(phi_b).transpose() * q_b;
+  // The common force turns with the table angles and delta.
+  constexpr std::array<int, 3> kBy = {kPhiA, kPhiB, kDelta};
+  for (int k = 0; k < 3; ++k) {
+    out.da.col(kBy[k]) -= out.C_pA_b * (st.G_a * f.df_a[k]);
+    out.db.col(kBy[k]) -= out.C_pB_b * (st.G_b * f.df_b[k]);
+  }
 }
 
 Vec3 exact_residual(const Vec3& a, const Vec3& b, double delta) {
@@ -70,7 +142,7 @@ Vec3 exact_from(const ImuRates& m, double delta, Mat3xN& dr_dx, Mat3x6& G) {
   Mb << 1.0, -s / c, 0.0, 0.0, 1.0 / c, 0.0, 0.0, 0.0, 1.0;
   dr_dx.noalias() = Ma * m.da;
   dr_dx.noalias() += Mb * m.db;
-  dr_dx.col(kDelta) = Vec3(-(m.b_f.y() + s * m.a_f.x()) / (c * c), (m.a_f.x() + s * m.b_f.y()) / (c * c), 0.0);
+  dr_dx.col(kDelta) += Vec3(-(m.b_f.y() + s * m.a_f.x()) / (c * c), (m.a_f.x() + s * m.b_f.y()) / (c * c), 0.0);
   G.block<3, 3>(0, 0) = -Ma * m.C_pA_b;
   G.block<3, 3>(0, 3) = -Mb * m.C_pB_b;
   return exact_residual(m.a, m.b, delta);
@@ -93,8 +165,10 @@ Vec3 literal(const StateVec& x, double phi_a, double phi_b, const RateReadings& 
   const Mat3 C_pA_b = C_b_pA(phi_a).transpose();
   const Mat3 C_pB_b = C_b_pB_tilde(phi_b).transpose();
   // e = C_pA_b u_A - C~_pB_b u_B + delta [-w_y, w_x, 0] with w from the raw F readings.
-  const Vec3 u_a = st.C_a * j.gyro_a_f + st.eps_a;
-  const Vec3 u_b = st.C_b * j.gyro_b_f + st.eps_b;
+  CommonForce f;
+  common_force(C_pA_b, C_pB_b, phi_a, phi_b, st.delta, j, dr_dx != nullptr, f);
+  const Vec3 u_a = st.C_a * j.gyro_a_f + st.eps_a + st.G_a * f.f_a;
+  const Vec3 u_b = st.C_b * j.gyro_b_f + st.additive_b(j) + st.G_b * f.f_b;
   const Vec3 w_a = C_pA_b * j.gyro_a_f, w_b = C_pB_b * j.gyro_b_f;
   Vec3 e = C_pA_b * u_a - C_pB_b * u_b;
   e.x() -= st.delta * w_b.y();
@@ -108,6 +182,9 @@ Vec3 literal(const StateVec& x, double phi_a, double phi_b, const RateReadings& 
   }
   dr_dx->block<3, 3>(0, kEpsA) = C_pA_b;
   dr_dx->block<3, 3>(0, kEpsB) = -C_pB_b;
+  g_sensitivity_columns(*dr_dx, kGA, C_pA_b, f.f_a);
+  g_sensitivity_columns(*dr_dx, kGB, -C_pB_b, f.f_b);
+  dr_dx->col(kTau) = -C_pB_b * j.gyro_b_dot_f;
   dr_dx->col(kDelta) = Vec3(-w_b.y(), w_a.x(), 0.0);
   const Mat3 dC_pA_b = dC_b_pA(phi_a).transpose();
   const Mat3 dC_pB_b = dC_b_pB_tilde(phi_b).transpose();
@@ -115,6 +192,8 @@ Vec3 literal(const StateVec& x, double phi_a, double phi_b, const RateReadings& 
   dr_dx->col(kPhiB) = -dC_pB_b * (u_b - j.gyro_b);
   (*dr_dx)(1, kPhiA) += st.delta * (dC_pA_b.row(0) * j.gyro_a_f)(0);
   (*dr_dx)(0, kPhiB) -= st.delta * (dC_pB_b.row(1) * j.gyro_b_f)(0);
+  constexpr std::array<int, 3> kBy = {kPhiA, kPhiB, kDelta};  // the common force turns with them
+  for (int k = 0; k < 3; ++k) dr_dx->col(kBy[k]) += C_pA_b * (st.G_a * f.df_a[k]) - C_pB_b * (st.G_b * f.df_b[k]);
   *G = noise_rows(phi_a, phi_b);
   return r;
 }
@@ -154,7 +233,7 @@ Vec3 body_rate_from(const ImuRates& m, double delta, RateSource src, Mat3xN& dw_
   dw_dx.row(0) = m.da.row(0);
   dw_dx.row(1) = (s * m.da.row(0) + m.db.row(1)) / c;
   dw_dx.row(2) = w * m.da.row(2) + (1.0 - w) * m.db.row(2);
-  dw_dx(1, kDelta) = (m.a_f.x() + s * m.b_f.y()) / (c * c);
+  dw_dx(1, kDelta) += (m.a_f.x() + s * m.b_f.y()) / (c * c);
   dw_dv.setZero();
   dw_dv.block<1, 3>(0, 0) = m.C_pA_b.row(0);
   dw_dv.block<1, 3>(1, 0) = (s / c) * m.C_pA_b.row(0);
@@ -189,10 +268,10 @@ Mat3x6 noise_rows(double phi_a, double phi_b) {
   return g;
 }
 
-Eigen::Matrix<double, 3, kNErr> printed_F_rows(double phi_a, double phi_b, const Vec3& J_a, const Vec3& J_b) {
+Eigen::Matrix<double, 3, kNErrThesis> printed_F_rows(double phi_a, double phi_b, const Vec3& J_a, const Vec3& J_b) {
   const double cA = std::cos(phi_a), sA = std::sin(phi_a), cB = std::cos(phi_b), sB = std::sin(phi_b);
   const double ax = J_a.x(), ay = J_a.y(), az = J_a.z(), bx = J_b.x(), by = J_b.y(), bz = J_b.z();
-  Eigen::Matrix<double, 3, kNErr> f;
+  Eigen::Matrix<double, 3, kNErrThesis> f;
   // clang-format off
   f.row(0) << ax * cA, 0, ax * sA,  ay * cA, 0, ay * sA,  az * cA, 0, az * sA,  cA, 0, sA,
               -bx, 0, 0,  -by, 0, 0,  -bz, 0, 0,  -1, 0, 0,  -by * cB + bz * sB;

@@ -6,25 +6,22 @@ namespace twinspin {
 
 namespace {
 
-// Accumulates the normal equations of y(tau) = a0 + a1 tau + a2 tau^2 for 3 channels.
+// Accumulates the normal equations of y(tau) = a0 + a1 tau + a2 tau^2 for C channels.
+template <int C>
 struct QuadFit {
+  using Channels = Eigen::Matrix<double, C, 1>;
+  using Coefficients = Eigen::Matrix<double, 3, C>;
   Eigen::Matrix3d N = Eigen::Matrix3d::Zero();
-  Eigen::Matrix3d b = Eigen::Matrix3d::Zero();  // column per channel
+  Coefficients b = Coefficients::Zero();  // column per channel
   int n = 0;
-  void add(double tau, const Vec3& y) {
+  void add(double tau, const Channels& y) {
     const Vec3 phi(1.0, tau, tau * tau);
     N.noalias() += phi * phi.transpose();
     b.noalias() += phi * y.transpose();
     ++n;
   }
-  bool solve(Vec3& at_zero) const {
-    Eigen::Matrix3d coef;
-    if (!coefficients(coef)) return false;
-    at_zero = coef.row(0).transpose();
-    return at_zero.allFinite();
-  }
   // Row i: the coefficient of tau^i for each channel.
-  bool coefficients(Eigen::Matrix3d& coef) const {
+  bool coefficients(Coefficients& coef) const {
     if (n < 4) return false;
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(N);
     if (ldlt.info() != Eigen::Success) return false;
@@ -33,6 +30,14 @@ struct QuadFit {
   }
 };
 
+// One IMU's gyro and accelerometer channels.
+using ImuFit = QuadFit<6>;
+Eigen::Matrix<double, 6, 1> imu_channels(const Vec3& gyro, const Vec3& acc) {
+  Eigen::Matrix<double, 6, 1> y;
+  y << gyro, acc;
+  return y;
+}
+
 }  // namespace
 
 SmoothedGyro smooth_gyro(const SampleWindow& w, std::size_t first, std::size_t center, std::size_t last) {
@@ -40,21 +45,28 @@ SmoothedGyro smooth_gyro(const SampleWindow& w, std::size_t first, std::size_t c
   const double t_c = midpoint(center);
   // Abscissae scaled to the half window so the normal equations stay well conditioned.
   const double scale = std::max(1e-9, 0.5 * (w[last].t - w[first].t));
-  QuadFit fa, fb;
+  ImuFit fa, fb;
   for (std::size_t i = first; i <= last; ++i) {
     if (i == center) continue;
     const double tau = (midpoint(i) - t_c) / scale;
-    if (w[i].valid_a) fa.add(tau, w[i].gyro_a);
-    if (w[i].valid_b) fb.add(tau, w[i].gyro_b);
+    if (w[i].valid_a) fa.add(tau, imu_channels(w[i].gyro_a, w[i].acc_a));
+    if (w[i].valid_b) fb.add(tau, imu_channels(w[i].gyro_b, w[i].acc_b));
   }
   SmoothedGyro out;
-  out.ok = fa.solve(out.gyro_a) && fb.solve(out.gyro_b);
+  ImuFit::Coefficients ca, cb;
+  out.ok = fa.coefficients(ca) && fb.coefficients(cb);
+  if (!out.ok) return out;
+  out.gyro_a = ca.block<1, 3>(0, 0).transpose();
+  out.acc_a = ca.block<1, 3>(0, 3).transpose();
+  out.gyro_b = cb.block<1, 3>(0, 0).transpose();
+  out.acc_b = cb.block<1, 3>(0, 3).transpose();
+  out.gyro_b_dot = cb.block<1, 3>(1, 0).transpose() / scale;  // d/dt = d/dtau / scale
   return out;
 }
 
 EncoderFit fit_encoders(const SampleWindow& w, std::size_t first, std::size_t last, double t_now, double t_prev) {
   const double scale = std::max(1e-9, 0.5 * (w[last].t - w[first].t));
-  QuadFit f;
+  QuadFit<3> f;
   // Angles relative to the newest reading keep the fit well conditioned for spinning tables.
   const Vec3 ref(w[last].enc_a, w[last].enc_b, 0.0);
   for (std::size_t i = first; i <= last; ++i) {
@@ -62,7 +74,7 @@ EncoderFit fit_encoders(const SampleWindow& w, std::size_t first, std::size_t la
     if (y.allFinite()) f.add((w[i].t - t_now) / scale, y - ref);
   }
   EncoderFit out;
-  Eigen::Matrix3d c;
+  QuadFit<3>::Coefficients c;
   if (!f.coefficients(c)) return out;
   const double tau = (t_prev - t_now) / scale;
   const Vec3 now = c.row(0).transpose();

@@ -12,10 +12,16 @@ using namespace state;
 
 namespace {
 
-RateReadings raw_readings(const SyncedSample& s) {
+// The readings of one sample without smoothing, the accelerometers less their biases
+// (MODEL.md §11: f_kappa is the specific force, not the bias). No derivative of IMU B's
+// rate: where the attitude integrates these (the newest sample), the error filter's psi
+// states account for what the rate model at the smoothed readings removes beyond them.
+RateReadings raw_readings(const SyncedSample& s, const Vec3& accel_bias_a, const Vec3& accel_bias_b) {
   RateReadings j;
   j.gyro_a = j.gyro_a_f = s.gyro_a;
   j.gyro_b = j.gyro_b_f = s.gyro_b;
+  j.accel_a_f = s.acc_a - accel_bias_a;
+  j.accel_b_f = s.acc_b - accel_bias_b;
   return j;
 }
 
@@ -112,8 +118,8 @@ TwinEstimator::SampleRates TwinEstimator::sample_rates(const SyncedSample& s) co
   r.dt_own = placed_.gap ? nominal_dt_ : placed_.dt;
   r.rated = placed_.interval || (placed_.gap && s.valid_a && s.valid_b && filter_started_);
   r.phi_rate = !placed_.gap ? Eigen::Vector2d(inc / r.dt_own)
-               : r.rated    ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s))
-                            : Eigen::Vector2d::Zero();
+               : r.rated ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s, accel_bias_a_, accel_bias_b_))
+                         : Eigen::Vector2d::Zero();
   r.omega_ib_b = r.rated ? body_rate(s, r.phi_mid, r.phi_rate) : last_omega_;
   r.f_ib_b = body_specific_force(s, r.phi_mid);
   return r;
@@ -514,7 +520,7 @@ void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
   Eigen::Vector2d inc;
   head_from_encoders_ = false;
   if (s.valid_a && s.valid_b && filter_started_) {
-    const RateReadings j = raw_readings(s);
+    const RateReadings j = raw_readings(s, accel_bias_a_, accel_bias_b_);
     const Eigen::Vector2d f0 = bank_.table_rates(head_phi_(0), head_phi_(1), j);
     const Eigen::Vector2d mid = head_phi_ + 0.5 * dt * f0;
     inc = dt * bank_.table_rates(mid(0), mid(1), j);
@@ -559,12 +565,15 @@ void TwinEstimator::run_filter() {
   }
   FilterInput in;
   in.dt = c.t - p.t;
-  in.gyro = raw_readings(c);
+  in.gyro = raw_readings(c, accel_bias_a_, accel_bias_b_);
   in.gyro_valid = c.valid_a && c.valid_b;
   if (lag_ > 0) {
     const SmoothedGyro sm = smooth_gyro(window_, center - lag_, center, n - 1);
     in.gyro.gyro_a_f = sm.gyro_a;
     in.gyro.gyro_b_f = sm.gyro_b;
+    in.gyro.accel_a_f = sm.acc_a - accel_bias_a_;
+    in.gyro.accel_b_f = sm.acc_b - accel_bias_b_;
+    in.gyro.gyro_b_dot_f = sm.gyro_b_dot;
     in.gyro_valid = in.gyro_valid && sm.ok;
   }
   in.enc_a = c.enc_a;
@@ -602,12 +611,13 @@ void TwinEstimator::run_filter() {
 
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
                               const Eigen::Vector2d& phi_rate) const {
-  if (s.valid_a && s.valid_b) return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s));
+  if (s.valid_a && s.valid_b)
+    return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s, accel_bias_a_, accel_bias_b_));
   if (!s.valid_a && !s.valid_b) return last_omega_;
   // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
   // here from the encoder fit; the missing IMU's values are not used.
   const StateVec x = bank_.model_state();
-  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s));
+  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s, accel_bias_a_, accel_bias_b_));
   if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
   return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
 }

@@ -14,5 +14,7 @@ inline constexpr double kDph = kDeg / kHour;              // rad/s per degree/ho
 /// Standard gravity g_n, m/s^2: the "g" of accelerometer data sheets (MPU6050 product
 /// specification §6.2 quotes LSB/g) and of ranges such as ±2 g.
 inline constexpr double kStandardGravity = 9.80665;
+/// 1 deg/s/g in rad/s per m/s^2: the unit of gyro g-sensitivity in data sheets.
+inline constexpr double kDpsPerG = kDeg / kStandardGravity;
 
 }  // namespace twinspin

@@ -57,7 +57,7 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
   for (const char* text :
        {"sim:\n  rig: realistic\n  time_offset_b_ms: 1.5\n", "sim:\n  time_offset_b_ms: 1.5\n  rig: realistic\n"}) {
     const DaemonConfig c = parse_daemon_config(text, "x.yaml");
-    EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.05 * sim::kDpsPerG) << text;
+    EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.05 * kDpsPerG) << text;
     EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b, 1.5e-3) << text;
     EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.01 * kDeg) << text;
     EXPECT_EQ(c.sim.options.table_ripple_frequency, 40.0) << text;
@@ -66,7 +66,7 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
       "sim:\n  gyro_g_sensitivity_dpsg: 0.02\n  time_offset_b_drift_ppm: -3\n  table_ripple_deg: 0.1\n"
       "  table_ripple_hz: 12.5\n",
       "x.yaml");
-  EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.02 * sim::kDpsPerG);
+  EXPECT_DOUBLE_EQ(c.sim.options.gyro_g_sensitivity_sigma, 0.02 * kDpsPerG);
   EXPECT_DOUBLE_EQ(c.sim.options.time_offset_b_drift, -3e-6);
   EXPECT_DOUBLE_EQ(c.sim.options.table_ripple_amplitude, 0.1 * kDeg);
   EXPECT_EQ(c.sim.options.table_ripple_frequency, 12.5);

@@ -1,5 +1,5 @@
 // The structured EKF step against straightforward dense references (MODEL.md §5):
-//  * the dense step: P^- = Phi P Phi^T + Q with the full 27x27 Phi, then one joint
+//  * the dense step: P^- = Phi P Phi^T + Q with the full Phi, then one joint
 //    3-dimensional update with the cross-covariance of the correlated noise;
 //  * the augmented step: the gyro noise v of the interval made part of the state, so
 //    the correlation is explicit and a textbook update without cross terms applies.
@@ -33,6 +33,10 @@ Case random_case(std::mt19937_64& rng, bool velocity = false) {
   c.x(kPhiA) = 1.5 * u(rng);
   c.x(kPhiB) = 1.5 * u(rng);
   for (int i = kErr; i < kNF; ++i) c.x(i) = 0.01 * n(rng);
+  // MODEL.md §11 states at their physical scale (G ~ 0.06 deg/s/g, tau ~ ms), so that G f
+  // stays the small rate error it is.
+  c.x.segment<kNRig>(kGA) *= 1e-2;
+  c.x(kTau) *= 0.1;
   FilterMat L = FilterMat::Zero();
   for (int i = 0; i < kNF; ++i)
     for (int j = 0; j <= i; ++j) L(i, j) = (i == j ? 1.0 : 0.3) * n(rng) * 1e-2;
@@ -40,6 +44,9 @@ Case random_case(std::mt19937_64& rng, bool velocity = false) {
   c.in.dt = 0.01;
   for (Vec3* v : {&c.in.gyro.gyro_a, &c.in.gyro.gyro_b, &c.in.gyro.gyro_a_f, &c.in.gyro.gyro_b_f})
     *v = Vec3(0.5 * u(rng), 0.5 * u(rng), 0.5 * u(rng));
+  // MODEL.md §11 readings: specific forces ~ g, IMU B's angular acceleration.
+  for (Vec3* v : {&c.in.gyro.accel_a_f, &c.in.gyro.accel_b_f}) *v = Vec3(5.0 * u(rng), 5.0 * u(rng), 9.8 + u(rng));
+  c.in.gyro.gyro_b_dot_f = Vec3(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
   c.in.enc_a = c.x(kPhiA) + 0.01 * u(rng);
   c.in.enc_b = c.x(kPhiB) + 0.01 * u(rng);
   c.in.attitude_active = true;
@@ -78,6 +85,45 @@ TEST(ErrorFilterStep, StructuredEqualsDense) {
   }
 }
 
+TEST(ErrorFilterStep, StructuredEqualsDenseWithoutRigErrors) {
+  // The thesis' 27-state model (options rig_errors off): the real-rig states are inactive
+  // (zero rows and columns, skipped by the structured step), with and without the velocity
+  // rows (the skipped states are then one range or two).
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = random_case(rng, trial % 2 == 1);
+    c.options.rig_errors = false;
+    ErrorFilter f(c.options);
+    f.reset(c.x, c.P);
+    if (trial % 2 == 0) f.stop_velocity();
+    const FilterVec x0 = f.x();
+    const FilterMat P0 = f.P();
+    EXPECT_EQ((P0.block<kNRig, kNF>(kGA, 0).cwiseAbs().maxCoeff()), 0.0);
+    EXPECT_EQ((x0.segment<kNRig>(kGA).cwiseAbs().maxCoeff()), 0.0);
+    f.step(c.in);
+    FilterVec x;
+    FilterMat P;
+    testing::dense_step(x0, P0, c.in, c.options, x, P);
+    EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
+    EXPECT_EQ((f.P().block<kNRig, kNF>(kGA, 0).cwiseAbs().maxCoeff()), 0.0) << "trial " << trial;
+    EXPECT_EQ((f.P().block<kNF, kNRig>(0, kGA).cwiseAbs().maxCoeff()), 0.0) << "trial " << trial;
+    EXPECT_EQ((f.x().segment<kNRig>(kGA).cwiseAbs().maxCoeff()), 0.0) << "trial " << trial;
+  }
+}
+
+TEST(ErrorFilterStep, RigErrorStatesStartAtTheirPrior) {
+  // MODEL.md §11 priors: sigma 0.05 deg/s/g per entry of G_A, G_B and 5 ms for tau by
+  // default; none without the real-rig states.
+  const ErrorFilter on{ErrorFilterOptions{}};
+  for (int i = kGA; i < kTau; ++i) EXPECT_DOUBLE_EQ(std::sqrt(on.P()(i, i)), 0.05 * kDeg / 9.80665) << names()[i];
+  EXPECT_DOUBLE_EQ(std::sqrt(on.P()(kTau, kTau)), 5e-3);
+  ErrorFilterOptions o;
+  o.rig_errors = false;
+  const ErrorFilter off(o);
+  EXPECT_EQ((off.P().block<kNRig, kNF>(kGA, 0).cwiseAbs().maxCoeff()), 0.0);
+}
+
 TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
   // Augment x_k with v (6): x_k = f(x_{k-1}) + Gamma v + w_eps, 0 = h(x_k) + G3 v.
   // Gamma, G3 and R_v are built here from noise_rows() and the densities, independently of
@@ -91,7 +137,7 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
 
     const double dt = c.in.dt;
     // The same midpoint angles the filter evaluates G at.
-    const StateVec x27 = c.x.head<kN>();
+    const StateVec x27 = c.x.head<kN>();  // the model's states
     const Eigen::Vector2d phi0(c.x(kPhiA), c.x(kPhiB));
     const Vec3 r0 = rate_residual(x27, phi0(0), phi0(1), c.in.gyro, c.options.delta_column);
     const Eigen::Vector2d mid = phi0 + 0.5 * dt * Eigen::Vector2d(-r0.y(), r0.x());
@@ -267,6 +313,8 @@ TEST(ErrorFilterApply, SharedLinearisationShiftsTheMeansToFirstOrder) {
     c.in.gyro.gyro_b_f = c.in.gyro.gyro_b;
     FilterVec x_bar = c.x;
     for (int i = 0; i < kNF; ++i) x_bar(i) += 1e-6 * n(rng);
+    // G in rad/s per m/s^2 meets ~10 m/s^2: the same ~1e-6 rad/s offset of the rates.
+    x_bar.segment<kNRig - 1>(kGA) = c.x.segment<kNRig - 1>(kGA) + 0.1 * (x_bar - c.x).segment<kNRig - 1>(kGA);
     ErrorFilterOptions own = c.options;
     own.theta = 3.0 * c.options.theta;
     ErrorFilter a(own), b(own);

@@ -116,6 +116,7 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
     so.duration = 300.0;
     so.profile.still_duration = 60.0;
     EstimatorOptions eo;
+    eo.filter.rig_errors = false;  // the thesis' 27 states on its model (tests/test_filter_rig_errors.cpp: §11)
     std::size_t next = 0;
     run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {
       const StepReport& rep = est.last_report();
@@ -124,7 +125,7 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
         nis_n += 1.0;
       }
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
-        nees_sum[next] += testing::nees_27(est, tr, c);
+        nees_sum[next] += testing::nees_model(est, tr, c);
         ++next;
       }
     });

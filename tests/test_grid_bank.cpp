@@ -233,6 +233,7 @@ TEST(GridBank, MonteCarloNeesOfTheCombinedEstimateWithinChiSquareBounds) {
     sim::RigSimulator rig(so);
     EstimatorOptions eo;
     eo.bank = bo;
+    eo.filter.rig_errors = false;  // the thesis' 27 states on its model
     TwinEstimator est(eo);
     std::vector<TruthRow> truth;
     SyncedSample s;
@@ -246,7 +247,7 @@ TEST(GridBank, MonteCarloNeesOfTheCombinedEstimateWithinChiSquareBounds) {
       const TruthRow& tr = truth[truth.size() - 1 - est.lag()];
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
         // WHEN the combined estimate with the spread term is compared with the truth
-        nees_sum[next] += testing::nees_27(est, tr, rig.constants());
+        nees_sum[next] += testing::nees_model(est, tr, rig.constants());
         ++next;
       }
     }

@@ -1,5 +1,6 @@
-// MODEL.md §5: the F and G rows against the truth model of §4, and the Jacobian of the
-// implemented (corrected) model against numerical derivatives.
+// MODEL.md §5: the F and G rows against the truth model of §4, the real-rig columns
+// (g-sensitivity, IMU B's time offset) against the truth model of §4 + §11, and the
+// Jacobian of the implemented (corrected) model against numerical derivatives.
 #include <cstdio>
 #include <random>
 
@@ -7,6 +8,7 @@
 
 #include "fusion/rate_model.h"
 #include "fusion/truth_model.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 namespace {
@@ -54,7 +56,7 @@ TEST(RateModel, PrintedFRowsMatchCentralDifferenceOfTruthModel) {
     truth_readings(m, StateVec::Zero(), J_a, J_b);
     const auto F = printed_F_rows(m.phi_a, m.phi_b, J_a, J_b);
     const double h = 1e-6;
-    for (int i = 0; i < kNErr; ++i) {
+    for (int i = 0; i < kNErrThesis; ++i) {
       StateVec xp = StateVec::Zero(), xm = StateVec::Zero();
       xp(kErr + i) = h;
       xm(kErr + i) = -h;
@@ -105,7 +107,7 @@ TEST(RateModel, JacobianAtZeroErrorsEqualsPrintedRows) {
       Mat3xN R;
       Mat3x6 G;
       rate_residual_jacobian(StateVec::Zero(), m.phi_a, m.phi_b, j, mode, R, G);
-      EXPECT_LT((R.block<3, kNErr>(0, kErr) - F).cwiseAbs().maxCoeff(), 1e-14);
+      EXPECT_LT((R.block<3, kNErrThesis>(0, kErr) - F).cwiseAbs().maxCoeff(), 1e-14);
       EXPECT_LT((G - noise_rows(m.phi_a, m.phi_b)).cwiseAbs().maxCoeff(), 1e-15);
     }
   }
@@ -122,9 +124,13 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
       // The literal model is linear in the F readings, so they may differ from the data; the
       // exact model's Jacobian takes its coefficients from the F readings, so it equals the
       // derivative of the residual where they coincide.
-      std::normal_distribution<double> n(0.0, mode == DeltaColumn::kLiteral ? 0.01 : 0.0);
+      std::normal_distribution<double> n(0.0, mode == DeltaColumn::kLiteral ? 0.01 : 0.0), u(0.0, 1.0);
       j.gyro_a_f = j.gyro_a + Vec3(n(rng), n(rng), n(rng));
       j.gyro_b_f = j.gyro_b + Vec3(n(rng), n(rng), n(rng));
+      // MODEL.md §11 readings: specific force ~ g, IMU B's angular acceleration ~ 0.2 rad/s^2.
+      j.accel_a_f = 5.0 * Vec3(u(rng), u(rng), u(rng));
+      j.accel_b_f = 5.0 * Vec3(u(rng), u(rng), u(rng));
+      j.gyro_b_dot_f = 0.2 * Vec3(u(rng), u(rng), u(rng));
       Mat3xN R;
       Mat3x6 G;
       const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R, G);
@@ -149,6 +155,112 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
         EXPECT_LT((G.col(k) - numeric).norm(), 1e-9) << "G col " << k;
       }
     }
+  }
+}
+
+// ---- MODEL.md §11: g-sensitivity and IMU B's time offset -------------------------------
+
+// A motion with constant angular accelerations, so that IMU B's reading at t + tau differs
+// from the one at t: body rate omega + omega_dot t, table angles phi + phi_dot t +
+// phi_ddot t^2 / 2; a constant specific force in body axes.
+struct Accelerating {
+  Motion m;
+  Vec3 omega_dot, f_ib_b;
+  double phi_a_ddot, phi_b_ddot;
+  [[nodiscard]] Motion at(double t) const {
+    return {m.omega_ib_b + omega_dot * t, m.phi_a + m.phi_a_dot * t + 0.5 * phi_a_ddot * t * t,
+            m.phi_b + m.phi_b_dot * t + 0.5 * phi_b_ddot * t * t, m.phi_a_dot + phi_a_ddot * t,
+            m.phi_b_dot + phi_b_ddot * t};
+  }
+};
+
+Accelerating random_accelerating(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> acc(-0.3, 0.3), force(-10.0, 10.0);
+  return {random_motion(rng), Vec3(acc(rng), acc(rng), acc(rng)), Vec3(force(rng), force(rng), force(rng)), acc(rng),
+          acc(rng)};
+}
+
+// The readings of §4 + §11 at time 0 (errors of x, filter meaning of C): IMU A at 0 with
+// J_A += G_A f_A, IMU B's as stamped at 0 but taken at tau = x(kTau), J_B += G_B f_B; and
+// the noise-free F readings the rate model needs (accelerometers, dJ_B/dt at 0).
+RateReadings rig_readings(const Accelerating& a, const StateVec& x) {
+  // The truth model's G_t = (E - C)^-1 G = M G of the filter's G (fusion/rate_model.h).
+  const Mat3 G_a =
+      forward_from_filter_C(Eigen::Map<const Mat3>(x.data() + kCA)) * Eigen::Map<const Mat3>(x.data() + kGA);
+  const Mat3 G_b =
+      forward_from_filter_C(Eigen::Map<const Mat3>(x.data() + kCB)) * Eigen::Map<const Mat3>(x.data() + kGB);
+  auto reading_b = [&](double t) {
+    const Motion m = a.at(t);
+    Vec3 J_a, J_b;
+    truth_readings(m, x, J_a, J_b);
+    return Vec3(J_b + G_b * accel_b_reading(a.f_ib_b, m.phi_b, x(kDelta), Vec3::Zero()));
+  };
+  RateReadings j;
+  Vec3 unused;
+  truth_readings(a.m, x, j.gyro_a, unused);
+  j.accel_a_f = accel_a_reading(a.f_ib_b, a.m.phi_a, Vec3::Zero());
+  j.accel_b_f = accel_b_reading(a.f_ib_b, a.m.phi_b, x(kDelta), Vec3::Zero());
+  j.gyro_a += G_a * j.accel_a_f;
+  j.gyro_b = reading_b(x(kTau));
+  const double h = 1e-4;
+  j.gyro_b_dot_f = (reading_b(h) - reading_b(-h)) / (2.0 * h);
+  j.gyro_a_f = j.gyro_a;
+  j.gyro_b_f = j.gyro_b;
+  return j;
+}
+
+Vec3 rig_difference(const Accelerating& a, const StateVec& x) {
+  const RateReadings j = rig_readings(a, x);
+  return C_b_pA(a.m.phi_a).transpose() * j.gyro_a - C_b_pB_tilde(a.m.phi_b).transpose() * j.gyro_b;
+}
+
+TEST(RateModel, RigErrorColumnsMatchCentralDifferenceOfTruthModel) {
+  // As the printed rows: D = [-phiB_dot, phiA_dot, 0] + F x~ to first order, so the
+  // columns of G_A, G_B and tau of the model's Jacobian at x~ = 0 are dD/dx of the §4 +
+  // §11 truth model (readings with J += G f, IMU B taken tau later than its stamp).
+  std::mt19937_64 rng(29);
+  for (DeltaColumn mode : {DeltaColumn::kLiteral, DeltaColumn::kCorrected}) {
+    for (int trial = 0; trial < 30; ++trial) {
+      const Accelerating a = random_accelerating(rng);
+      const RateReadings j = rig_readings(a, StateVec::Zero());
+      Mat3xN R;
+      Mat3x6 G;
+      rate_residual_jacobian(StateVec::Zero(), a.m.phi_a, a.m.phi_b, j, mode, R, G);
+      for (int i = kGA; i < kN; ++i) {
+        const double h = i == kTau ? 1e-5 : 1e-6;
+        StateVec xp = StateVec::Zero(), xm = StateVec::Zero();
+        xp(i) = h;
+        xm(i) = -h;
+        const Vec3 numeric = (rig_difference(a, xp) - rig_difference(a, xm)) / (2.0 * h);
+        for (int r = 0; r < 3; ++r) {
+          EXPECT_NEAR(R(r, i), numeric(r), 1e-8 * (1.0 + std::abs(numeric(r))))
+              << names()[i] << " row " << r + 1 << " trial " << trial;
+        }
+      }
+    }
+  }
+}
+
+TEST(RateModel, CorrectedModelRemovesRigErrors) {
+  // At the true errors the corrected model's residual gives the table rates: exactly for
+  // the g-sensitivity, to first order in tau for the time offset (the rest ~ tau^2 dJ_B^2/dt^2
+  // is zero for this motion's linear rates but for the table angles' sin/cos: tau^2 * rate^2).
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Accelerating a = random_accelerating(rng);
+    StateVec x = random_errors(rng, 0.01);
+    for (int i = kGA; i < kTau; ++i) x(i) = 0.05 * kDpsPerG * n(rng);
+    x(kTau) = 0.002 * n(rng);
+    const RateReadings j = rig_readings(a, x);
+    const Vec3 r = rate_residual(x, a.m.phi_a, a.m.phi_b, j, DeltaColumn::kCorrected);
+    const Vec3 err(a.m.phi_b_dot - r.x(), a.m.phi_a_dot + r.y(), r.z());
+    EXPECT_LT(err.norm(), 1e-5 * x(kTau) * x(kTau) / 4e-6 + 1e-13) << "trial " << trial;
+    // Without the real-rig states the error is what they cause: g-sensitivity x gravity.
+    StateVec x27 = x;
+    x27.segment<kNRig>(kGA).setZero();
+    const Vec3 r27 = rate_residual(x27, a.m.phi_a, a.m.phi_b, j, DeltaColumn::kCorrected);
+    EXPECT_GT(Vec3(a.m.phi_b_dot - r27.x(), a.m.phi_a_dot + r27.y(), r27.z()).norm(), 10.0 * err.norm());
   }
 }
 

@@ -99,7 +99,7 @@ void print_settings(const twinspin::sim::RigSimulator& sim, const std::string& p
     std::printf(
         "  real-rig errors (MODEL.md §11): g-sensitivity sigma %.4g deg/s/g; IMU B offset %.4g ms, drift %.4g ppm;"
         " table ripple %.4g deg at %.4g Hz\n",
-        o.gyro_g_sensitivity_sigma / twinspin::sim::kDpsPerG, o.time_offset_b * 1e3, o.time_offset_b_drift * 1e6,
+        o.gyro_g_sensitivity_sigma / twinspin::kDpsPerG, o.time_offset_b * 1e3, o.time_offset_b_drift * 1e6,
         o.table_ripple_amplitude / kDeg, ripple_on ? o.table_ripple_frequency : 0.0);
   }
   std::printf("  output: %s.samples.csv, %s.truth.csv, %s.truth.yaml\n", prefix.c_str(), prefix.c_str(),

@@ -193,7 +193,9 @@ twinspin_bus_ErrorEstimates to_estimates(const Estimate& e, Mode mode, std::int6
   m.t = e.t;
   m.stamp_ns = stamp_ns;
   m.seq = seq;
-  for (int i = 0; i < state::kN; ++i) {
+  // The bus type carries the states of MODEL.md §5 (its STATE_COUNT).
+  static_assert(twinspin_bus_STATE_COUNT <= state::kN);
+  for (int i = 0; i < twinspin_bus_STATE_COUNT; ++i) {
     m.x[i] = e.x[i];
     m.sigma[i] = e.sigma[i];
   }

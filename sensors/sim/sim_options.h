@@ -137,9 +137,6 @@ struct RigErrorSettings {
   void apply(SimOptions& options) const;
 };
 
-/// 1 deg/s/g in rad/s per m/s^2 (g = 9.80665 m/s^2, the standard gravity of datasheets).
-inline constexpr double kDpsPerG = kDeg / 9.80665;
-
 /// Throws std::invalid_argument whose message starts with the field's name
 /// (e.g. "rate_hz: must be in [100, 1000] Hz, got 50").
 void validate(const SimOptions& options);

@@ -1,5 +1,5 @@
 // Monte Carlo consistency checks (NEES, NIS) of the estimator against the simulator's
-// truth: chi-square bounds and the NEES of the 27 states of MODEL.md §5.
+// truth: chi-square bounds and the NEES of the model states (MODEL.md §5, §11).
 #pragma once
 
 #include <cmath>
@@ -28,19 +28,24 @@ inline MeanChi2Band mean_chi2_band(double dof, double runs) {
   return {chi2_quantile(dof * runs, -1.959964) / runs, chi2_quantile(dof * runs, 1.959964) / runs};
 }
 
-/// NEES of the estimator's 27 states (the bank's combined estimate and covariance) against
-/// the truth row at the filter's own time.
-inline double nees_27(const TwinEstimator& est, const TruthRow& tc, const TruthConstants& c) {
-  const StateVec err = est.bank().model_state() - true_state(tc, c);
-  const StateMat P = est.bank().covariance().topLeftCorner<state::kN, state::kN>();
+/// The model states a filter with these options estimates: the 27 of MODEL.md §5, and the
+/// 19 of §11 after them unless rig_errors is off.
+inline int model_dof(const ErrorFilterOptions& o) { return o.rig_errors ? state::kN : state::kNThesis; }
+
+/// NEES of the estimator's model states (the bank's combined estimate and covariance;
+/// model_dof of them) against the truth row at the filter's own time.
+inline double nees_model(const TwinEstimator& est, const TruthRow& tc, const TruthConstants& c) {
+  const int n = model_dof(est.bank().filter_options());
+  const Eigen::VectorXd err = (est.bank().model_state() - true_state(tc, c)).head(n);
+  const Eigen::MatrixXd P = est.bank().covariance().topLeftCorner(n, n);
   return err.dot(P.ldlt().solve(err));
 }
 
 /// Prints the run-averaged NEES at each snapshot time and returns whether every one lies in
-/// the 95 % band of chi2(27 runs) / runs; `bad` gets the first snapshot outside (or -1).
+/// the 95 % band of chi2(dof runs) / runs; `bad` gets the first snapshot outside (or -1).
 inline bool anees_within_band(const char* label, const std::vector<double>& nees_sums, const std::vector<double>& times,
-                              int runs, int& bad) {
-  const MeanChi2Band band = mean_chi2_band(27.0, runs);
+                              int runs, int& bad, int dof = state::kNThesis) {
+  const MeanChi2Band band = mean_chi2_band(dof, runs);
   bad = -1;
   for (std::size_t j = 0; j < times.size(); ++j) {
     const double anees = nees_sums[j] / runs;

@@ -8,7 +8,7 @@
 
 namespace twinspin::testing {
 
-/// P^- = Phi P Phi^T + Q with the full 32x32 Phi, then one joint update of
+/// P^- = Phi P Phi^T + Q with the full kNF x kNF Phi, then one joint update of
 /// z = [0 (pseudo-measurement), enc_a, enc_b] with the cross-covariance S.
 inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInput& in,
                        const ErrorFilterOptions& options, FilterVec& x, FilterMat& P) {

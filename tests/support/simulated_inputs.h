@@ -28,6 +28,8 @@ inline std::vector<FilterInput> simulated_inputs(double duration, std::uint64_t 
     t_prev = s.t;
     in.gyro.gyro_a = in.gyro.gyro_a_f = s.gyro_a;
     in.gyro.gyro_b = in.gyro.gyro_b_f = s.gyro_b;
+    in.gyro.accel_a_f = s.acc_a;
+    in.gyro.accel_b_f = s.acc_b;
     in.enc_a = s.enc_a;
     in.enc_b = s.enc_b;
     in.attitude_active = true;
