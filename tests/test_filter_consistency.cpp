@@ -18,23 +18,7 @@ namespace twinspin {
 namespace {
 
 using namespace state;
-
-// Runs the estimator over a simulation; calls visit(filter, truth at the filter's time)
-// after every step.
-template <typename Visit>
-void run(const sim::SimOptions& so, const EstimatorOptions& eo, Visit visit) {
-  sim::RigSimulator rig(so);
-  TwinEstimator est(eo);
-  std::vector<TruthRow> truth;
-  SyncedSample s;
-  TruthRow t;
-  Estimate e;
-  while (rig.next(s, t)) {
-    truth.push_back(t);
-    est.process(s, e);
-    if (est.stats().filter_steps > 0) visit(est, truth[truth.size() - 1 - est.lag()], rig.constants());
-  }
-}
+using testing::run;
 
 struct StillRun {
   StateVec x_end, x_true;

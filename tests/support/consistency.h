@@ -9,9 +9,27 @@
 #include <Eigen/Cholesky>
 
 #include "fusion/twin_estimator.h"
+#include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
 
 namespace twinspin::testing {
+
+/// Runs the estimator over a simulation; calls visit(estimator, truth at the filter's
+/// time, constants) after every filter step.
+template <typename Visit>
+void run(const sim::SimOptions& so, const EstimatorOptions& eo, Visit visit) {
+  sim::RigSimulator rig(so);
+  TwinEstimator est(eo);
+  std::vector<TruthRow> truth;
+  SyncedSample s;
+  TruthRow t;
+  Estimate e;
+  while (rig.next(s, t)) {
+    truth.push_back(t);
+    est.process(s, e);
+    if (est.stats().filter_steps > 0) visit(est, truth[truth.size() - 1 - est.lag()], rig.constants());
+  }
+}
 
 /// Chi-square quantile by the Wilson–Hilferty approximation (accurate to < 0.5 % for k > 30);
 /// z is the standard normal quantile (1.959964 for 97.5 %).
