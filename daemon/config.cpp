@@ -307,13 +307,12 @@ std::vector<Field<O>> daemon_fields(ParseState* st) {
                      c.sim.rig_errors.preset = *sim::rig_preset_from_string(choice(file, n, k, {"paper", "realistic"}));
                    },
                    [](const O& c) { return std::string(sim::to_string(c.sim.rig_errors.preset)); }}),
-      in_sim(Field<O>{"sim.gyro_g_sensitivity_dpsg",
-                      [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
-                        c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
-                      },
-                      [](const O& c) {
-                        return fmt::format("{:.4g} deg/s/g", c.sim.options.gyro_g_sensitivity_sigma / sim::kDpsPerG);
-                      }}),
+      in_sim(Field<O>{
+          "sim.gyro_g_sensitivity_dpsg",
+          [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
+            c.sim.rig_errors.g_sensitivity_dpsg = number(file, n, k, 0.0, 10.0);
+          },
+          [](const O& c) { return fmt::format("{:.4g} deg/s/g", c.sim.options.gyro_g_sensitivity_sigma / kDpsPerG); }}),
       in_sim(Field<O>{"sim.time_offset_b_ms",
                       [](const std::string& file, const YAML::Node& n, const std::string& k, O& c) {
                         c.sim.rig_errors.time_offset_b_ms = number(file, n, k, -1000.0, 1000.0);

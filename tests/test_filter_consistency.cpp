@@ -18,23 +18,7 @@ namespace twinspin {
 namespace {
 
 using namespace state;
-
-// Runs the estimator over a simulation; calls visit(filter, truth at the filter's time)
-// after every step.
-template <typename Visit>
-void run(const sim::SimOptions& so, const EstimatorOptions& eo, Visit visit) {
-  sim::RigSimulator rig(so);
-  TwinEstimator est(eo);
-  std::vector<TruthRow> truth;
-  SyncedSample s;
-  TruthRow t;
-  Estimate e;
-  while (rig.next(s, t)) {
-    truth.push_back(t);
-    est.process(s, e);
-    if (est.stats().filter_steps > 0) visit(est, truth[truth.size() - 1 - est.lag()], rig.constants());
-  }
-}
+using testing::run;
 
 struct StillRun {
   StateVec x_end, x_true;
@@ -116,6 +100,7 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
     so.duration = 300.0;
     so.profile.still_duration = 60.0;
     EstimatorOptions eo;
+    eo.filter.rig_errors = false;  // the thesis' 27 states on its model (tests/test_filter_rig_errors.cpp: §11)
     std::size_t next = 0;
     run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {
       const StepReport& rep = est.last_report();
@@ -124,7 +109,7 @@ TEST(FilterConsistency, MonteCarloNeesAndNisWithinChiSquareBounds) {
         nis_n += 1.0;
       }
       if (next < snapshots.size() && tr.t >= snapshots[next]) {
-        nees_sum[next] += testing::nees_27(est, tr, c);
+        nees_sum[next] += testing::nees_model(est, tr, c);
         ++next;
       }
     });
