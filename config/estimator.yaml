@@ -40,6 +40,18 @@ alignment:                                  # when the alignment (MODEL.md §8) 
   still_window_s: 2                         # stillness test window
   still_margin: 2                           # still while body-rate RMS and specific-force σ stay below margin × noise
   still_gravity_tolerance_mps2: 0.2         # and | |f| − g | below this (raise it for uncalibrated accelerometers)
+gravity:                                    # tilt from the accelerometers once the attitude runs (docs/filter.md)
+  enabled: true                             # false: pitch and roll from the gyros alone after the alignment
+  interval_s: 1.0                           # the specific force in n is averaged this long per update
+  gravity_tolerance_mps2: 0.1               # used only while | |f| − g | stays below this
+  max_rate_dps: 30                          # and the body rate below this
+  rejection_deg: 1.0                        # acceleration rejection: f more than max(this, 3 σ_tilt) off the vertical
+  recovery_period_s: 120                    # rejected this long (net of 9× the accepted time): taken for a tilt error
+  accel_allowance_mps2: 0.05                # 1-σ per axis for unmodelled acceleration and accelerometer bias
+  nis_gate: 13.8                            # χ² gate of the 2-dof innovation (99.9 %)
+earth_rate:                                 # the body rate against Earth rate while the vehicle is still (docs/filter.md)
+  enabled: true                             # false: no absolute rate reference (the gyro difference alone)
+  nis_gate: 10.8                            # χ² gate of each whitened 1-dof innovation (99.9 %)
 site:
   latitude_deg: 59.94
   height_m: 0

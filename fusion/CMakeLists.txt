@@ -9,6 +9,8 @@ add_library(twinspin_fusion STATIC
   single_imu_baseline.cpp
   rate_model.cpp
   error_filter.cpp
+  gravity_update.cpp
+  earth_rate_update.cpp
   error_prior.cpp
   magnetometer_heading.cpp
   grid_bank.cpp

@@ -7,16 +7,15 @@ namespace twinspin {
 
 using namespace state;
 
-namespace {
-
-// Per-sample gyro noise covariance diag(density^2 / dt), IMU A then B (MODEL.md §4: the
-// per-sample sigma scales with sqrt(rate) so that the density stays the same).
 Eigen::Matrix<double, 6, 1> gyro_noise_variance(const ErrorFilterOptions& o, double dt) {
+  // MODEL.md §4: the per-sample sigma scales with sqrt(rate) so that the density stays the same.
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = o.gyro_noise_density_a.array().square() / dt;
   r.tail<3>() = o.gyro_noise_density_b.array().square() / dt;
   return r;
 }
+
+namespace {
 
 // Velocity-error process noise per horizontal axis over dt, (m/s)^2 (MODEL.md §8).
 double velocity_noise_variance(const ErrorFilterOptions& o, double dt) {
@@ -260,6 +259,19 @@ StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
   for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep, live());
   restore_symmetry(P_, live());
   return rep;
+}
+
+StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, double R) {
+  StepReport rep;
+  correlated_update(x_, P_, H, FilterVec::Zero(), innovation, R, rep, live());
+  restore_symmetry(P_, live());
+  return rep;
+}
+
+double ErrorFilter::scalar_nis(const FilterRow& H, double innovation, double R) const {
+  const int n = live();
+  const double S = (H.head(n) * P_.topLeftCorner(n, n) * H.head(n).transpose())(0) + R;
+  return innovation * innovation / S;
 }
 
 Eigen::Vector2d ErrorFilter::table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,

@@ -140,6 +140,12 @@ class ErrorFilter {
   /// with variance R per component: two scalar updates. The report's NIS and likelihood
   /// are those of the two updates (the pseudo-measurement fields stay 0).
   StepReport update_velocity(const Eigen::Vector2d& z, double R);
+  /// A scalar measurement z = h(x) + n, n ~ N(0, R) independent of everything else, given
+  /// as its row H = dh/dx and its innovation z - h(x^): the update every other one here
+  /// makes (K = P H^T / S, P -= K S K^T). The report holds its NIS and likelihood.
+  StepReport update_scalar(const FilterRow& H, double innovation, double R);
+  /// The NIS innovation^2 / (H P H^T + R) of such a measurement, for a gate before it.
+  [[nodiscard]] double scalar_nis(const FilterRow& H, double innovation, double R) const;
 
   /// One predict + update step over an interval (structured, allocation-free):
   /// apply(build_step_model(x(), in, options()), in).
@@ -188,6 +194,9 @@ class ErrorFilter {
   FilterMat P_ = FilterMat::Identity();
   bool velocity_active_ = false;  // start_velocity() .. stop_velocity()
 };
+
+/// The per-sample gyro noise variances diag(density^2 / dt), IMU A then B, (rad/s)^2.
+Eigen::Matrix<double, 6, 1> gyro_noise_variance(const ErrorFilterOptions& o, double dt);
 
 /// Builds the StepModel at state x for one interval.
 StepModel build_step_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options);

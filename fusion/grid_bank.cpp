@@ -161,12 +161,29 @@ void GridBank::remove_velocity_error(const Eigen::Vector2d& dv_hat) {
 
 BankReport GridBank::update_velocity(const Eigen::Vector2d& z, double R) {
   for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].update_velocity(z, R);
-  // A velocity update is no evidence about a run of pseudo-measurement outliers: the
+  return finish_update();
+}
+
+BankReport GridBank::finish_update() {
+  // A measurement update is no evidence about a run of pseudo-measurement outliers: the
   // collapse timer stays where it was.
   const double outlier_run = outlier_run_time_;
   const BankReport rep = finish_step(0.0, false);
   outlier_run_time_ = outlier_run;
   return rep;
+}
+
+BankReport GridBank::update_scalar(const FilterRow& H, double innovation, double R, double nis_gate) {
+  const auto best = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
+  auto own = [&](std::size_t j) { return innovation - H.dot(filters_[j].x() - x_); };
+  if (!(filters_[best].scalar_nis(H, own(best), R) <= nis_gate)) {
+    BankReport rejected;
+    rejected.best_index = best;
+    rejected.status = status_;
+    return rejected;
+  }
+  for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].update_scalar(H, own(j), R);
+  return finish_update();
 }
 
 BankReport GridBank::finish_step(double dt, bool pseudo_used) {

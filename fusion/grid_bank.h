@@ -100,6 +100,12 @@ class GridBank {
   /// likelihood enters the weights like the step's innovations (no forgetting: no time
   /// passes).
   BankReport update_velocity(const Eigen::Vector2d& z, double R);
+  /// A scalar measurement of every filter (ErrorFilter::update_scalar): H and the
+  /// innovation at the combined estimate (each filter's own innovation follows to first
+  /// order, innovation - H (x^j - x^)), noise variance R. Gated: when the NIS of the filter
+  /// of largest weight exceeds nis_gate nothing changes and the report has n_meas = 0.
+  /// The likelihood enters the weights as for update_velocity.
+  BankReport update_scalar(const FilterRow& H, double innovation, double R, double nis_gate);
 
   [[nodiscard]] std::size_t size() const { return filters_.size(); }
   [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }
@@ -144,6 +150,8 @@ class GridBank {
   void mixing_from_posterior();
   /// Weights, combination and status after the filters' reports_ are in.
   BankReport finish_step(double dt, bool pseudo_used);
+  /// finish_step for a measurement update between steps (no time passes).
+  BankReport finish_update();
   void combine();
   void collapse_reset();
   void uniform_weights();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "fusion/earth.h"
 #include "fusion/magnetometer_heading.h"
@@ -50,6 +51,7 @@ TwinEstimator::TwinEstimator(const EstimatorOptions& options)
       bank_(options.filter, options.bank),
       attitude_(options.attitude),
       accel_align_(options.accel_noise_100hz),
+      gravity_rejection_(options.gravity.recovery_period),
       still_(stillness_options(options)),
       gravity_(earth::normal_gravity(options.latitude, options.height)) {
   if (options_.prior) {
@@ -183,6 +185,12 @@ bool TwinEstimator::update(Estimate& out) {
   } else {
     last_omega_ = r.omega_ib_b;
     if (placed_.have_prev) attitude_.step(r.omega_ib_b, r.f_ib_b, r.dt_own);
+    if (placed_.have_prev && (s.valid_a || s.valid_b)) {
+      // The accelerometer noise per sample at this rate, averaged over the valid IMUs.
+      const double sigma = options_.accel_noise_100hz * std::sqrt(0.01 / r.dt_own);
+      gravity_sum_.add(attitude_.q_b_n() * r.f_ib_b, omega_nb_b(r.omega_ib_b, attitude_.q_b_n()), r.dt_own,
+                       sigma * sigma / (s.valid_a && s.valid_b ? 2.0 : 1.0));
+    }
     trace.active = s.valid_a && s.valid_b;
     trace.omega = r.omega_ib_b;
     trace.f_n = attitude_.q_b_n() * r.f_ib_b;
@@ -223,8 +231,10 @@ void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
   if (std::isfinite(s.enc_b)) head_phi_(1) = s.enc_b;
   head_from_encoders_ = false;
   filter_restart_ = filter_started_;
-  // A gap is not motion: the stillness test starts a new window.
+  // A gap is not motion: the stillness test starts a new window; the tilt update starts
+  // a new interval.
   still_.reset();
+  gravity_sum_.reset();
   stillness_ = Stillness{};
 }
 
@@ -484,6 +494,8 @@ void TwinEstimator::start_attitude() {
   attitude_.init(q_b_n_from_euler(start), options_.latitude, options_.height);
   const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
   bank_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
+  gravity_sum_.reset();
+  gravity_rejection_.reset();
   levelled_ = true;
 }
 
@@ -581,10 +593,13 @@ void TwinEstimator::run_filter() {
   last_report_ = rep.best;
   use_gnss(c.t, center);
   if (levelled_) {
+    if (options_.earth_rate.enabled && stillness_.still && in.attitude_active) earth_rate_update(in);
+    if (options_.gravity.enabled && gravity_sum_.span() >= options_.gravity.interval) gravity_update();
     // What the filters now know of the attitude error goes into the attitude.
     const Vec3 psi_hat = bank_.x().segment<3>(kPsi);
     attitude_.correct(psi_hat);
     bank_.remove_attitude_error(psi_hat);
+    gravity_sum_.correct(psi_hat);
   }
   ++stats_.filter_steps;
   stats_.bank_outliers += rep.outlier ? 1 : 0;
@@ -598,6 +613,61 @@ void TwinEstimator::run_filter() {
   if (head_from_encoders_) return;
   head_phi_ = Eigen::Vector2d(bank_.x()(kPhiA), bank_.x()(kPhiB));
   for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
+}
+
+void TwinEstimator::earth_rate_update(const FilterInput& in) {
+  // earth_rate_update.h: at the filter's time, with the table angles of the interval's
+  // middle (the readings are interval means) and the attitude integrated at that sample.
+  const FilterVec& x = bank_.x();
+  const Eigen::Vector2d phi(x(kPhiA), x(kPhiB));
+  const Eigen::Vector2d mid = phi - 0.5 * in.dt * bank_.table_rates(phi(0), phi(1), in.gyro);
+  const EarthRateMeasurement m =
+      earth_rate_measurement(x, mid(0), mid(1), in.gyro, in.C_b_n, options_.latitude, in.dt, options_.filter);
+  for (int i = 0; i < 3; ++i) {
+    // Each whitened scalar at the estimate its predecessors left (first order).
+    const double nu = m.innovation(i) - m.H[i].dot(bank_.x() - x);
+    const BankReport rep = bank_.update_scalar(m.H[i], nu, 1.0, options_.earth_rate.nis_gate);
+    ++(rep.best.n_meas > 0 ? stats_.earth_rate_used : stats_.earth_rate_rejected);
+  }
+}
+
+void TwinEstimator::gravity_update() {
+  // gravity_update.h: the mean f^_n of the interval against gravity, with x-io Fusion's
+  // acceleration rejection and recovery.
+  const GravityUpdateOptions& o = options_.gravity;
+  const double span = gravity_sum_.span();
+  const Vec3 f = gravity_sum_.mean();
+  const bool level = std::abs(f.norm() - gravity_) < o.gravity_tolerance && gravity_sum_.max_rate() < o.max_rate;
+  const double R = gravity_sum_.mean_variance() + o.accel_allowance * o.accel_allowance;
+  gravity_sum_.reset();
+  if (!level) {
+    ++stats_.gravity_skipped;
+    return;
+  }
+  const TiltMeasurement m = tilt_measurement(f, bank_.x().segment<3>(kPsi), gravity_);
+  const Mat3 P_psi = bank_.psi_covariance();
+  const Eigen::Matrix2d S = m.H_psi * P_psi * m.H_psi.transpose() + R * Eigen::Matrix2d::Identity();
+  const double nis = m.innovation.dot(S.ldlt().solve(m.innovation));
+  const double tilt_sigma = std::sqrt(std::max(0.0, std::max(P_psi(0, 0), P_psi(1, 1))));
+  const double angle = m.innovation.norm() / gravity_;
+  const bool rejected = nis > o.nis_gate || angle > std::max(o.rejection, 3.0 * tilt_sigma);
+  if (!gravity_rejection_.next(rejected, span)) {
+    ++stats_.gravity_rejected;
+    return;
+  }
+  if (rejected) {
+    // Recovery: the disagreement has lasted; it is taken for an attitude error, and the
+    // tilt covariance widened so that it explains it.
+    const double q = angle * angle;
+    bank_.inflate_attitude(Eigen::Vector3d(q, q, 0.0).asDiagonal());
+    ++stats_.gravity_recovered;
+  }
+  const FilterVec x = bank_.x();
+  for (int i = 0; i < 2; ++i) {
+    const double nu = m.innovation(i) - m.H[i].dot(bank_.x() - x);
+    bank_.update_scalar(m.H[i], nu, R, std::numeric_limits<double>::infinity());
+  }
+  ++stats_.gravity_used;
 }
 
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,

@@ -27,12 +27,14 @@
 #include "fusion/accel_bias_alignment.h"
 #include "fusion/alignment_options.h"
 #include "fusion/attitude.h"
+#include "fusion/earth_rate_update.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
 #include "fusion/error_prior.h"
 #include "fusion/estimate.h"
 #include "fusion/gnss_aiding.h"
 #include "fusion/gnss_fix.h"
+#include "fusion/gravity_update.h"
 #include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
 #include "fusion/stillness_detector.h"
@@ -89,6 +91,11 @@ struct EstimatorOptions {
   std::optional<ErrorPrior> prior;
   /// The GNSS-aided mode (MODEL.md §8): gates and timeout (used when fixes are given).
   GnssOptions gnss;
+  /// The tilt update from the accelerometers once the attitude runs (gravity_update.h).
+  GravityUpdateOptions gravity;
+  /// The Earth-rate update while the vehicle is still, once the attitude runs
+  /// (earth_rate_update.h).
+  EarthRateUpdateOptions earth_rate;
 };
 
 /// Counters for health and for the tools' reports.
@@ -113,6 +120,15 @@ struct EstimatorStats {
   std::uint64_t gnss_rejected_gate = 0;
   std::uint64_t gnss_rejected_accuracy = 0;
   std::uint64_t gnss_dropped = 0;
+  // The tilt updates (gravity_update.h): intervals used, ignored (not level enough or
+  // turning too fast), rejected (acceleration), and used in a recovery.
+  std::uint64_t gravity_used = 0;
+  std::uint64_t gravity_skipped = 0;
+  std::uint64_t gravity_rejected = 0;
+  std::uint64_t gravity_recovered = 0;
+  // The Earth-rate updates (earth_rate_update.h): scalar updates used and gated out.
+  std::uint64_t earth_rate_used = 0;
+  std::uint64_t earth_rate_rejected = 0;
 };
 
 /// The GNSS-aided mode's state for tools and health.
@@ -221,6 +237,9 @@ class TwinEstimator {
   void attitude_output(const Quat& q_b_n, AttitudeEstimate& a) const;
   [[nodiscard]] Vec3 omega_nb_b(const Vec3& omega_ib_b, const Quat& q_b_n) const;
   void run_filter();
+  /// The updates of the filter's time after its step (gravity_update.h, earth_rate_update.h).
+  void earth_rate_update(const FilterInput& in);
+  void gravity_update();
   /// A gap before sample s of dt s: the attitude coasts over it, the windows restart.
   void begin_gap(const SyncedSample& s, double dt);
   void coast_attitude(double dt);
@@ -302,6 +321,8 @@ class TwinEstimator {
   AccelBiasAlignment accel_align_{0.056};
   AccelAlignment alignment_;  // the fit at the end of levelling (ok = used)
   std::uint64_t level_n_ = 0;
+  GravityAccumulator gravity_sum_;  // f^_n since the last tilt update
+  AccelerationRejection gravity_rejection_;
   StillnessDetector still_;
   Stillness stillness_;
   double gravity_;                                                  // m/s^2, normal gravity at the site

@@ -123,6 +123,7 @@ static int run(int argc, char** argv) {
   double theta_deg = 6e-4, table_rate_dps = 36.0, table_b_phase_deg = 0.0;
   std::optional<double> still_s;
   double speed_mps = 0.0;
+  std::vector<double> push;  // still: acceleration m/s^2, start s, duration s
   std::uint64_t seed = 1;
   bool no_errors = false;
   std::string table_a = "sine", table_b = "sine";
@@ -154,6 +155,10 @@ static int run(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--speed", speed_mps, "turns/random: ground speed along the heading, m/s (ramped in over 25 s)")
       ->capture_default_str();
+  app.add_option("--push", push,
+                 "still: a level acceleration along the heading, A START DURATION (m/s^2, s from the start of the run, "
+                 "s); the velocity is held after it")
+      ->expected(3);
   app.add_option("--theta", theta_deg, "gyro bias random-walk intensity, deg/s^2/sqrt(Hz)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
@@ -226,6 +231,14 @@ static int run(int argc, char** argv) {
     o.profile.initial.heading = heading_deg * kDeg;
     if (still_s) o.profile.still_duration = *still_s;
     o.profile.moving_speed = speed_mps;
+    if (!push.empty()) {
+      if (o.profile.kind != twinspin::sim::ProfileKind::kStill) {
+        throw std::invalid_argument("--push: only with --scenario still");
+      }
+      o.profile.still_accel = push[0];
+      o.profile.still_accel_start = push[1];
+      o.profile.still_accel_duration = push[2];
+    }
     o.theta = theta_deg * kDeg;
     o.errors_enabled = !no_errors;
     o.table_a = make_law(kinds.at(table_a), table_rate_dps * kDeg);

@@ -70,6 +70,12 @@ void validate(const ProfileOptions& o) {
   require_positive("random_period_max", o.random_period_max);
   if (o.random_period_max < o.random_period_min) fail("random_period_max", "must be >= random_period_min");
   require_finite("moving_speed", o.moving_speed);
+  require_finite("still_accel", o.still_accel);
+  if (std::abs(o.still_accel) > 100.0) fail("still_accel", "must be within +-100 m/s^2");
+  if (!std::isfinite(o.still_accel_start) || o.still_accel_start < 0.0) fail("still_accel_start", "must be >= 0 s");
+  if (!std::isfinite(o.still_accel_duration) || o.still_accel_duration < 0.0) {
+    fail("still_accel_duration", "must be >= 0 s");
+  }
 }
 
 std::unique_ptr<MotionProfile> make_profile(const ProfileOptions& options, std::uint64_t seed) {

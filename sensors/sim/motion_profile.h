@@ -72,6 +72,13 @@ struct ProfileOptions {
   double random_period_min = 5.0;                                                   // s
   double random_period_max = 60.0;                                                  // s
 
+  // still: a level acceleration along the heading of still_accel (m/s^2) for
+  // still_accel_duration (s) from still_accel_start (s, absolute time); the velocity then
+  // stays (the attitude never changes). 0 = none.
+  double still_accel = 0.0;
+  double still_accel_start = 0.0;
+  double still_accel_duration = 0.0;
+
   // turns and random: ground speed along the heading (level), ramped in like paper_speed
   // over speed_ramp_time. 0 keeps the base at rest (rotations only).
   double moving_speed = 0.0;  // m/s

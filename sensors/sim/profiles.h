@@ -33,6 +33,7 @@ class StillProfile final : public MotionProfile {
 
  private:
   Euler initial_;
+  double accel_, accel_start_, accel_duration_;  // the push of ProfileOptions::still_accel
 };
 
 class PaperProfile final : public MotionProfile {

@@ -1,0 +1,46 @@
+#include "fusion/earth_rate_update.h"
+
+#include <Eigen/Cholesky>
+
+#include "fusion/earth.h"
+#include "fusion/error_filter.h"
+
+namespace twinspin {
+
+using namespace state;
+
+Vec3 earth_rate_residual(const FilterVec& x, double phi_a, double phi_b, const RateReadings& j, const Mat3& C_b_n,
+                         double lat, RateSource src) {
+  const Vec3 w_ie = earth::omega_ie_n(lat);
+  const Mat3 C_n_b = C_b_n.transpose();
+  const Vec3 psi = x.segment<3>(kPsi);
+  return body_rate(x.head<kN>(), phi_a, phi_b, j, src) - C_n_b * w_ie + C_n_b * skew(w_ie) * psi;
+}
+
+EarthRateMeasurement earth_rate_measurement(const FilterVec& x, double phi_a, double phi_b, const RateReadings& j,
+                                            const Mat3& C_b_n, double lat, double dt, const ErrorFilterOptions& o) {
+  Mat3xN dw_dx;
+  Mat3x6 dw_dv;
+  const Vec3 omega = body_rate_jacobian(x.head<kN>(), phi_a, phi_b, j, o.rate_source, dw_dx, dw_dv);
+  const Vec3 w_ie = earth::omega_ie_n(lat);
+  const Mat3 C_n_b = C_b_n.transpose();
+  const Mat3 H_psi = C_n_b * skew(w_ie);
+  EarthRateMeasurement m;
+  m.residual = omega - C_n_b * w_ie + H_psi * x.segment<3>(kPsi);
+  Eigen::Matrix<double, 3, kNF>& H = m.H_raw;
+  H.setZero();
+  H.leftCols<Mat3xN::ColsAtCompileTime>() = dw_dx;
+  H.middleCols<3>(kPsi) = H_psi;
+  // Whitening: R = D R_v D^T = L L^T; L^-1 [H | nu] have unit, independent noise.
+  const Mat3 R = dw_dv * gyro_noise_variance(o, dt).asDiagonal() * dw_dv.transpose();
+  const Eigen::LLT<Mat3> llt(R);
+  const auto L = llt.matrixL();
+  m.L = L;
+  const Eigen::Matrix<double, 3, kNF> Hw = L.solve(H);
+  const Vec3 nu = L.solve(Vec3(-m.residual));
+  for (int i = 0; i < 3; ++i) m.H[i] = Hw.row(i);
+  m.innovation = nu;
+  return m;
+}
+
+}  // namespace twinspin
