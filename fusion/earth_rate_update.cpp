@@ -4,10 +4,22 @@
 
 #include "fusion/earth.h"
 #include "fusion/error_filter.h"
+#include "fusion/truth_model.h"
 
 namespace twinspin {
 
 using namespace state;
+
+RateReadings still_readings(const FilterVec& x, double phi_a, double phi_b, const Eigen::Vector2d& phi_rate,
+                            const Mat3& C_b_n, double lat, const RateReadings& j) {
+  const Vec3 omega = C_b_n.transpose() * earth::omega_ie_n(lat);
+  const Mat3 C_A = Eigen::Map<const Mat3>(x.data() + kCA);
+  const Mat3 C_B = Eigen::Map<const Mat3>(x.data() + kCB);
+  RateReadings r = j;
+  r.gyro_a_f = gyro_a_reading(omega, phi_a, phi_rate(0), forward_from_filter_C(C_A), x.segment<3>(kEpsA));
+  r.gyro_b_f = gyro_b_reading(omega, phi_b, phi_rate(1), x(kDelta), forward_from_filter_C(C_B), x.segment<3>(kEpsB));
+  return r;
+}
 
 Vec3 earth_rate_residual(const FilterVec& x, double phi_a, double phi_b, const RateReadings& j, const Mat3& C_b_n,
                          double lat, RateSource src) {

@@ -39,6 +39,16 @@ struct EarthRateMeasurement {
   Mat3 L = Mat3::Identity();                   // R = L L^T
 };
 
+/// The readings for the measurement: the raw ones of j in the data term and, where the
+/// readings multiply states, the noise-free readings a still vehicle gives at the estimate
+/// x (truth_model.h with omega_ib_b = C_n_b omega_ie_n and the table rates phi_rate,
+/// rad/s) instead of j's smoothed ones. On a still vehicle these are known: smoothed
+/// readings would carry noise that looks like excitation (errors in variables) and, through
+/// the three rows of this update, give the states only Earth rate reaches a precision they
+/// do not have.
+RateReadings still_readings(const FilterVec& x, double phi_a, double phi_b, const Eigen::Vector2d& phi_rate,
+                            const Mat3& C_b_n, double lat, const RateReadings& j);
+
 /// The measurement for one filter interval of length dt (s): the filter's estimate x at
 /// table angles (phi_a, phi_b) of the interval's middle, readings j, the attitude C_b_n
 /// integrated at that sample, latitude lat (rad); gyro noise and rate source from o.

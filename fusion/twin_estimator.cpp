@@ -621,8 +621,10 @@ void TwinEstimator::earth_rate_update(const FilterInput& in) {
   const FilterVec& x = bank_.x();
   const Eigen::Vector2d phi(x(kPhiA), x(kPhiB));
   const Eigen::Vector2d mid = phi - 0.5 * in.dt * bank_.table_rates(phi(0), phi(1), in.gyro);
+  const Eigen::Vector2d rates = bank_.table_rates(mid(0), mid(1), in.gyro);
+  const RateReadings j = still_readings(x, mid(0), mid(1), rates, in.C_b_n, options_.latitude, in.gyro);
   const EarthRateMeasurement m =
-      earth_rate_measurement(x, mid(0), mid(1), in.gyro, in.C_b_n, options_.latitude, in.dt, options_.filter);
+      earth_rate_measurement(x, mid(0), mid(1), j, in.C_b_n, options_.latitude, in.dt, options_.filter);
   for (int i = 0; i < 3; ++i) {
     // Each whitened scalar at the estimate its predecessors left (first order).
     const double nu = m.innovation(i) - m.H[i].dot(bank_.x() - x);

@@ -13,6 +13,7 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/estimator_pair.h"
 
 namespace twinspin {
 namespace {
@@ -91,16 +92,11 @@ TEST(EarthRateUpdate, FindsARateErrorCommonToBothImus) {
   EstimatorOptions with, without;
   with.gravity.enabled = without.gravity.enabled = false;
   without.earth_rate.enabled = false;
-  sim::RigSimulator rig(common_bias_run());
   TwinEstimator a(with), b(without);
-  SyncedSample s;
   TruthRow t;
   Estimate ea, eb;
   // WHEN both run for 900 s still
-  while (rig.next(s, t)) {
-    ASSERT_TRUE(a.process(s, ea));
-    ASSERT_TRUE(b.process(s, eb));
-  }
+  testing::run_pair(common_bias_run(), a, b, ea, eb, t, [](auto&&...) {});
   const double head_with = std::abs(wrap_pi(ea.euler.heading - t.euler.heading));
   const double head_without = std::abs(wrap_pi(eb.euler.heading - t.euler.heading));
   // THEN without it the heading drifts with the vertical bias (0.01 deg/s: ~9 deg), with it

@@ -11,6 +11,7 @@
 #include "fusion/twin_estimator.h"
 #include "sensors/sim/rig_simulator.h"
 #include "sensors/truth_state.h"
+#include "tests/support/estimator_pair.h"
 
 namespace twinspin {
 namespace {
@@ -160,19 +161,16 @@ TEST(GravityUpdate, SwitchedOffNothingOfTheUpdatesRuns) {
   EstimatorOptions idle;
   idle.gravity.interval = 1e6;
   idle.earth_rate.nis_gate = -1.0;
-  sim::RigSimulator rig(so);
   TwinEstimator a(off), b(idle);
-  SyncedSample s;
   TruthRow t;
   Estimate ea, eb;
   // WHEN both run over the same samples
-  while (rig.next(s, t)) {
-    ASSERT_TRUE(a.process(s, ea));
-    ASSERT_TRUE(b.process(s, eb));
-    // THEN their estimates are identical: the bookkeeping of the updates changes nothing
-    ASSERT_EQ(ea.x, eb.x) << s.t;
-    ASSERT_EQ(ea.q_b_n.coeffs(), eb.q_b_n.coeffs()) << s.t;
-  }
+  testing::run_pair(so, a, b, ea, eb, t,
+                    [](const SyncedSample& s, const TruthRow&, const Estimate& x, const Estimate& y) {
+                      // THEN their estimates are identical: the bookkeeping of the updates changes nothing
+                      ASSERT_EQ(x.x, y.x) << s.t;
+                      ASSERT_EQ(x.q_b_n.coeffs(), y.q_b_n.coeffs()) << s.t;
+                    });
   EXPECT_EQ(a.stats().gravity_used + a.stats().earth_rate_used + a.stats().earth_rate_rejected, 0u);
   EXPECT_GT(b.stats().earth_rate_rejected, 1000u);
 }
