@@ -45,9 +45,12 @@ gravity:                                    # tilt from the accelerometers once 
   interval_s: 1.0                           # the specific force in n is averaged this long per update
   gravity_tolerance_mps2: 0.1               # used only while | |f| − g | stays below this
   max_rate_dps: 30                          # and the body rate below this
-  rejection_deg: 1.0                        # acceleration rejection: f more than max(this, 3 σ_tilt) off the vertical
+  rejection_deg: 1.0                        # acceleration rejection: f more than this off the vertical (still: max(this, 3 σ_tilt))
   recovery_period_s: 120                    # rejected this long (net of 9× the accepted time): taken for a tilt error
   accel_allowance_mps2: 0.05                # 1-σ per axis for unmodelled acceleration and accelerometer bias
+  moving_allowance_mps2: 0.1                # added while the vehicle moves (the acceleration the rejection lets through)
+  tilt_sigma_floor_deg: 0.05                # smallest tilt σ the updates leave (or the alignment's bias σ / g if larger)
+  max_attitude_sigma_deg: 5                 # no update while the tilt or heading σ is above this (small angles)
   nis_gate: 13.8                            # χ² gate of the 2-dof innovation (99.9 %)
 earth_rate:                                 # the body rate against Earth rate while the vehicle is still (docs/filter.md)
   enabled: true                             # false: no absolute rate reference (the gyro difference alone)

@@ -31,8 +31,9 @@ struct GravityUpdateOptions {
   double gravity_tolerance = 0.1;
   /// ... and the body rate against n below this over the interval, rad/s.
   double max_rate = 30.0 * kDeg;
-  /// x-io Fusion's acceleration rejection: an interval whose f^_n is more than
-  /// max(rejection, 3 sigma_tilt) off the vertical is ignored, rad.
+  /// x-io Fusion's acceleration rejection: an interval whose f^_n is more than this off
+  /// the vertical is ignored, rad; while the vehicle is still (the stillness detector) more
+  /// than max(rejection, 3 sigma_tilt), so that a still vehicle levels a large tilt error.
   double rejection = 1.0 * kDeg;
   /// Rejections this long without acceptances (net of nine per acceptance) start the
   /// recovery, s. Longer than the sustained accelerations to be ignored.
@@ -40,6 +41,17 @@ struct GravityUpdateOptions {
   /// 1-sigma per horizontal axis of what the mean specific force may carry beyond white
   /// noise (unmodelled acceleration, residual accelerometer bias), m/s^2.
   double accel_allowance = 0.05;
+  /// Added (in quadrature) while the vehicle moves: the acceleration the rejection lets
+  /// through (up to g x rejection) is not white, m/s^2.
+  double moving_allowance = 0.1;
+  /// The smallest tilt 1-sigma the updates may leave, rad: the accelerometer biases left
+  /// after the alignment are constant in each sensor frame, not white, so gravity cannot
+  /// tell the tilt better than they allow. The floor is the larger of this and the
+  /// alignment fit's bias sigma / g (the levelling sigma without a fit).
+  double tilt_sigma_floor = 0.05 * kDeg;
+  /// No update while the attitude sigma (tilt or heading) is above this, rad: the
+  /// small-angle model of psi no longer holds (after a long gap in motion).
+  double max_attitude_sigma = 5.0 * kDeg;
   /// Gate on the 2-dof NIS of the horizontal innovation (13.8: 99.9 %).
   double nis_gate = 13.8;
 };

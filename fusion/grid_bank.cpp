@@ -173,17 +173,25 @@ BankReport GridBank::finish_update() {
   return rep;
 }
 
-BankReport GridBank::update_scalar(const FilterRow& H, double innovation, double R, double nis_gate) {
+std::size_t GridBank::update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
+                                     double nis_gate) {
   const auto best = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
-  auto own = [&](std::size_t j) { return innovation - H.dot(filters_[j].x() - x_); };
-  if (!(filters_[best].scalar_nis(H, own(best), R) <= nis_gate)) {
-    BankReport rejected;
-    rejected.best_index = best;
-    rejected.status = status_;
-    return rejected;
+  const FilterVec x0 = x_;
+  for (StepReport& r : reports_) r = StepReport{};
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < H.size(); ++i) {
+    auto own = [&](std::size_t j) { return innovation[i] - H[i].dot(filters_[j].x() - x0); };
+    if (!(filters_[best].scalar_nis(H[i], own(best), R) <= nis_gate)) continue;
+    for (std::size_t j = 0; j < size(); ++j) {
+      const StepReport r = filters_[j].update_scalar(H[i], own(j), R);
+      reports_[j].n_meas += r.n_meas;
+      reports_[j].nis += r.nis;
+      reports_[j].log_likelihood += r.log_likelihood;
+    }
+    ++used;
   }
-  for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].update_scalar(H, own(j), R);
-  return finish_update();
+  if (used > 0) finish_update();
+  return used;
 }
 
 BankReport GridBank::finish_step(double dt, bool pseudo_used) {

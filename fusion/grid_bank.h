@@ -23,6 +23,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -100,12 +101,15 @@ class GridBank {
   /// likelihood enters the weights like the step's innovations (no forgetting: no time
   /// passes).
   BankReport update_velocity(const Eigen::Vector2d& z, double R);
-  /// A scalar measurement of every filter (ErrorFilter::update_scalar): H and the
-  /// innovation at the combined estimate (each filter's own innovation follows to first
-  /// order, innovation - H (x^j - x^)), noise variance R. Gated: when the NIS of the filter
-  /// of largest weight exceeds nis_gate nothing changes and the report has n_meas = 0.
-  /// The likelihood enters the weights as for update_velocity.
-  BankReport update_scalar(const FilterRow& H, double innovation, double R, double nis_gate);
+  /// Independent scalar measurements of every filter, one after the other
+  /// (ErrorFilter::update_scalar): rows H[i] and innovations at the combined estimate as it
+  /// is on entry (each filter's own innovation follows to first order,
+  /// innovation[i] - H[i] (x^j - x^), x^j as the rows before left it), noise variance R
+  /// each. Each is gated: when the NIS of the filter of largest weight exceeds nis_gate it
+  /// is not used. Returns how many were used; their likelihood enters the weights as for
+  /// update_velocity (one weight update and combination for all).
+  std::size_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
+                             double nis_gate);
 
   [[nodiscard]] std::size_t size() const { return filters_.size(); }
   [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }

@@ -625,12 +625,10 @@ void TwinEstimator::earth_rate_update(const FilterInput& in) {
   const RateReadings j = still_readings(x, mid(0), mid(1), rates, in.C_b_n, options_.latitude, in.gyro);
   const EarthRateMeasurement m =
       earth_rate_measurement(x, mid(0), mid(1), j, in.C_b_n, options_.latitude, in.dt, options_.filter);
-  for (int i = 0; i < 3; ++i) {
-    // Each whitened scalar at the estimate its predecessors left (first order).
-    const double nu = m.innovation(i) - m.H[i].dot(bank_.x() - x);
-    const BankReport rep = bank_.update_scalar(m.H[i], nu, 1.0, options_.earth_rate.nis_gate);
-    ++(rep.best.n_meas > 0 ? stats_.earth_rate_used : stats_.earth_rate_rejected);
-  }
+  const std::array<double, 3> nu = {m.innovation(0), m.innovation(1), m.innovation(2)};
+  const std::size_t used = bank_.update_scalars(m.H, nu, 1.0, options_.earth_rate.nis_gate);
+  stats_.earth_rate_used += used;
+  stats_.earth_rate_rejected += 3 - used;
 }
 
 void TwinEstimator::gravity_update() {
@@ -640,19 +638,30 @@ void TwinEstimator::gravity_update() {
   const double span = gravity_sum_.span();
   const Vec3 f = gravity_sum_.mean();
   const bool level = std::abs(f.norm() - gravity_) < o.gravity_tolerance && gravity_sum_.max_rate() < o.max_rate;
-  const double R = gravity_sum_.mean_variance() + o.accel_allowance * o.accel_allowance;
+  // Moving, the acceleration within the rejection angle is in the noise too, and a large
+  // tilt sigma does not open the gate (acceleration and tilt look alike; the recovery path
+  // covers a real tilt error).
+  const bool still = stillness_.still;
+  const double allowance2 =
+      o.accel_allowance * o.accel_allowance + (still ? 0.0 : o.moving_allowance * o.moving_allowance);
+  const double R = gravity_sum_.mean_variance() + allowance2;
   gravity_sum_.reset();
   if (!level) {
     ++stats_.gravity_skipped;
     return;
   }
-  const TiltMeasurement m = tilt_measurement(f, bank_.x().segment<3>(kPsi), gravity_);
   const Mat3 P_psi = bank_.psi_covariance();
+  const double tilt_var = std::max(P_psi(0, 0), P_psi(1, 1));
+  if (!(std::max(tilt_var, P_psi(2, 2)) <= o.max_attitude_sigma * o.max_attitude_sigma)) {
+    ++stats_.gravity_skipped;
+    return;
+  }
+  const TiltMeasurement m = tilt_measurement(f, bank_.x().segment<3>(kPsi), gravity_);
   const Eigen::Matrix2d S = m.H_psi * P_psi * m.H_psi.transpose() + R * Eigen::Matrix2d::Identity();
   const double nis = m.innovation.dot(S.ldlt().solve(m.innovation));
-  const double tilt_sigma = std::sqrt(std::max(0.0, std::max(P_psi(0, 0), P_psi(1, 1))));
+  const double tilt_sigma = std::sqrt(std::max(0.0, tilt_var));
   const double angle = m.innovation.norm() / gravity_;
-  const bool rejected = nis > o.nis_gate || angle > std::max(o.rejection, 3.0 * tilt_sigma);
+  const bool rejected = nis > o.nis_gate || angle > (still ? std::max(o.rejection, 3.0 * tilt_sigma) : o.rejection);
   if (!gravity_rejection_.next(rejected, span)) {
     ++stats_.gravity_rejected;
     return;
@@ -664,11 +673,20 @@ void TwinEstimator::gravity_update() {
     bank_.inflate_attitude(Eigen::Vector3d(q, q, 0.0).asDiagonal());
     ++stats_.gravity_recovered;
   }
-  const FilterVec x = bank_.x();
-  for (int i = 0; i < 2; ++i) {
-    const double nu = m.innovation(i) - m.H[i].dot(bank_.x() - x);
-    bank_.update_scalar(m.H[i], nu, R, std::numeric_limits<double>::infinity());
+  // The accelerometer biases left after the alignment are constant, not white: the tilt
+  // from gravity is no better than they allow (the alignment fit's bias sigma / g, else
+  // the levelling sigma). R grows so that the tilt sigma stays at that floor.
+  const double floor =
+      std::max(o.tilt_sigma_floor, alignment_.ok ? accel_bias_sigma(alignment_) / gravity_ : options_.level_tilt_sigma);
+  const double p = std::max(tilt_var, P_psi(0, 0) + P_psi(1, 1) - tilt_var) + (rejected ? angle * angle : 0.0);
+  const double f2 = floor * floor;
+  if (!(p > f2)) {
+    ++stats_.gravity_skipped;
+    return;
   }
+  const double R_floor = std::max(R, gravity_ * gravity_ * p * f2 / (p - f2));
+  const std::array<double, 2> nu = {m.innovation(0), m.innovation(1)};
+  bank_.update_scalars(m.H, nu, R_floor, std::numeric_limits<double>::infinity());  // (gated above)
   ++stats_.gravity_used;
 }
 

@@ -112,7 +112,9 @@ TEST(GravityUpdate, SustainedAccelerationDoesNotTiltTheEstimate) {
   EXPECT_LT(on.max_change, 0.1 * kDeg);
   EXPECT_GE(on.stats.gravity_rejected, 55u);
   EXPECT_EQ(on.stats.gravity_recovered, 0u);
-  EXPECT_GT(on.stats.gravity_used, 250u);
+  // (the intervals before the push: used, or skipped once the tilt sigma is at its floor)
+  EXPECT_GT(on.stats.gravity_used, 20u);
+  EXPECT_GT(on.stats.gravity_used + on.stats.gravity_skipped, 250u);
   // and with the rejection and the gate opened the same push does tilt it (the test sees it)
   EstimatorOptions open;
   open.gravity.rejection = 90.0 * kDeg;
