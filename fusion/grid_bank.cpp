@@ -185,12 +185,37 @@ void GridBank::remove_velocity_error(const Eigen::Vector2d& dv_hat) {
 
 BankReport GridBank::update_velocity(const Eigen::Vector2d& z, double R) {
   for (std::size_t j = 0; j < size(); ++j) reports_[j] = filters_[j].update_velocity(z, R);
-  // A velocity update is no evidence about a run of pseudo-measurement outliers: the
+  return finish_update();
+}
+
+BankReport GridBank::finish_update() {
+  // A measurement update is no evidence about a run of pseudo-measurement outliers: the
   // collapse timer stays where it was.
   const double outlier_run = outlier_run_time_;
   const BankReport rep = finish_step(0.0, false);
   outlier_run_time_ = outlier_run;
   return rep;
+}
+
+std::size_t GridBank::update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
+                                     double nis_gate) {
+  const auto best = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
+  const FilterVec x0 = x_;
+  for (StepReport& r : reports_) r = StepReport{};
+  std::size_t used = 0;
+  for (std::size_t i = 0; i < H.size(); ++i) {
+    auto own = [&](std::size_t j) { return innovation[i] - H[i].dot(filters_[j].x() - x0); };
+    if (!(filters_[best].scalar_nis(H[i], own(best), R) <= nis_gate)) continue;
+    for (std::size_t j = 0; j < size(); ++j) {
+      const StepReport r = filters_[j].update_scalar(H[i], own(j), R);
+      reports_[j].n_meas += r.n_meas;
+      reports_[j].nis += r.nis;
+      reports_[j].log_likelihood += r.log_likelihood;
+    }
+    ++used;
+  }
+  if (used > 0) finish_update();
+  return used;
 }
 
 BankReport GridBank::finish_step(double dt, bool pseudo_used) {

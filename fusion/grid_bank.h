@@ -28,6 +28,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -109,6 +110,15 @@ class GridBank {
   /// likelihood enters the weights like the step's innovations (no forgetting: no time
   /// passes).
   BankReport update_velocity(const Eigen::Vector2d& z, double R);
+  /// Independent scalar measurements of every filter, one after the other
+  /// (ErrorFilter::update_scalar): rows H[i] and innovations at the combined estimate as it
+  /// is on entry (each filter's own innovation follows to first order,
+  /// innovation[i] - H[i] (x^j - x^), x^j as the rows before left it), noise variance R
+  /// each. Each is gated: when the NIS of the filter of largest weight exceeds nis_gate it
+  /// is not used. Returns how many were used; their likelihood enters the weights as for
+  /// update_velocity (one weight update and combination for all).
+  std::size_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
+                             double nis_gate);
 
   [[nodiscard]] std::size_t size() const { return filters_.size(); }
   [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }
@@ -153,6 +163,8 @@ class GridBank {
   void mixing_from_posterior();
   /// Weights, combination and status after the filters' reports_ are in.
   BankReport finish_step(double dt, bool pseudo_used);
+  /// finish_step for a measurement update between steps (no time passes).
+  BankReport finish_update();
   void combine();
   /// Steps every filter with the model m (nullptr: each builds its own), through the runner.
   void run_filters(const StepModel* m, const FilterInput& in);
