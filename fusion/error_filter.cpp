@@ -316,8 +316,9 @@ StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, dou
 }
 
 double ErrorFilter::scalar_nis(const FilterRow& H, double innovation, double R) const {
-  const int n = live();
-  const double S = (H.head(n) * P_.topLeftCorner(n, n) * H.head(n).transpose())(0) + R;
+  FilterVec Ph;
+  live_product(P_, H.transpose(), Ph, live());
+  const double S = H.dot(Ph) + R;
   return innovation * innovation / S;
 }
 
