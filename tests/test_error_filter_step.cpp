@@ -56,6 +56,7 @@ Case random_case(std::mt19937_64& rng, bool velocity = false) {
   c.options.gyro_noise_density_a = Vec3(1.0, 2.0, 3.0) * 1e-3;
   c.options.gyro_noise_density_b = Vec3(3.0, 1.5, 0.7) * 1e-3;
   c.options.theta = 1e-4;
+  c.options.rig_errors = true;  // the MODEL.md §11 states (StructuredEqualsDenseWithoutRigErrors: off)
   // The GNSS-aided rows (MODEL.md §8), with couplings scaled up so that they matter at 1e-9.
   // (drawn only then, so that the other cases stay what they were)
   c.in.velocity_active = velocity;
@@ -114,8 +115,10 @@ TEST(ErrorFilterStep, StructuredEqualsDenseWithoutRigErrors) {
 
 TEST(ErrorFilterStep, RigErrorStatesStartAtTheirPrior) {
   // MODEL.md §11 priors: sigma 0.05 deg/s/g per entry of G_A, G_B and 5 ms for tau by
-  // default; none without the real-rig states.
-  const ErrorFilter on{ErrorFilterOptions{}};
+  // default; none without the real-rig states (the default).
+  ErrorFilterOptions with;
+  with.rig_errors = true;
+  const ErrorFilter on(with);
   for (int i = kGA; i < kTau; ++i) EXPECT_DOUBLE_EQ(std::sqrt(on.P()(i, i)), 0.05 * kDeg / 9.80665) << names()[i];
   EXPECT_DOUBLE_EQ(std::sqrt(on.P()(kTau, kTau)), 5e-3);
   ErrorFilterOptions o;

@@ -48,6 +48,12 @@ sim::SimOptions realistic(std::uint64_t seed, double duration) {
   return so;
 }
 
+EstimatorOptions with_rig_errors() {
+  EstimatorOptions eo;
+  eo.filter.rig_errors = true;
+  return eo;
+}
+
 // Column j (0-based) of G_A or G_B: its three entries.
 std::vector<int> g_column(int base, int j) { return {c_index(base, 0, j), c_index(base, 1, j), c_index(base, 2, j)}; }
 
@@ -57,7 +63,7 @@ TEST(FilterRigErrors, StillBaseUnexcitedColumnsStayAtPrior) {
   // IMU B's (about x_b), never through A's y or B's x (MODEL.md §11)
   sim::SimOptions so = realistic(5, 600.0);
   so.profile.kind = sim::ProfileKind::kStill;
-  const End r = run_to_end(so, EstimatorOptions{});
+  const End r = run_to_end(so, with_rig_errors());
   // THEN the columns of G multiplying A's f_y and B's f_x keep their prior: sigma not
   // shrunk, the estimate near zero: within what the information gained allows plus a fifth
   // of the prior sigma, the allowance of the unobservable states of MODEL.md §5
@@ -85,7 +91,7 @@ TEST(FilterRigErrors, StillBaseUnexcitedColumnsStayAtPrior) {
 TEST(FilterRigErrors, RealisticRigRecoversTauAndExcitedG) {
   // GIVEN the realistic rig: 600 s still, then 600 s of the paper's motion
   const sim::SimOptions so = realistic(7, 1200.0);
-  const End r = run_to_end(so, EstimatorOptions{});
+  const End r = run_to_end(so, with_rig_errors());
   // THEN tau is found within 3 sigma (sigma far below the prior)
   const double s_tau = std::sqrt(r.P(kTau, kTau));
   std::printf("tau: %.4f ms, true %.4f ms, sigma %.4f ms\n", r.x(kTau) * 1e3, r.x_true(kTau) * 1e3, s_tau * 1e3);
@@ -121,7 +127,7 @@ TEST(FilterRigErrors, MonteCarloNeesAndNisWithinChiSquareBounds) {
     so.profile.still_duration = 60.0;
     so.table_ripple_amplitude = 0.0;
     so.time_offset_b = tau(rng);
-    EstimatorOptions eo;
+    EstimatorOptions eo = with_rig_errors();
     eo.filter.sigma_time_offset0 = 2e-3;
     std::size_t next = 0;
     run(so, eo, [&](const TwinEstimator& est, const TruthRow& tr, const TruthConstants& c) {

@@ -204,7 +204,8 @@ TEST(GridBank, CombinedAndOwnLinearisationAgree) {
   }
   // THEN the combined estimates differ by a small fraction of their sigma (the first-order
   // shift of the means is what separates them)
-  for (int i = 0; i < kN; ++i) {
+  // (the states of the options' model: without the MODEL.md §11 states the 27 of §5)
+  for (int i = 0; i < testing::model_dof(own.filter_options()); ++i) {
     const double sigma = std::sqrt(own.variance()(i));
     EXPECT_LT(std::abs(combined.x()(i) - own.x()(i)), 0.05 * sigma) << names()[i];
   }
