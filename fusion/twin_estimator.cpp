@@ -20,8 +20,11 @@ RateReadings raw_readings(const SyncedSample& s, const Vec3& accel_bias_a, const
   RateReadings j;
   j.gyro_a = j.gyro_a_f = s.gyro_a;
   j.gyro_b = j.gyro_b_f = s.gyro_b;
-  j.accel_a_f = s.acc_a - accel_bias_a;
-  j.accel_b_f = s.acc_b - accel_bias_b;
+  // A missing IMU's accelerometers count as zero (the rate model's force is the mean of
+  // both: half the force then, in G terms only, while the IMU is missing).
+  const bool a_ok = s.valid_a && s.acc_a.allFinite(), b_ok = s.valid_b && s.acc_b.allFinite();
+  j.accel_a_f = a_ok ? Vec3(s.acc_a - accel_bias_a) : Vec3::Zero();
+  j.accel_b_f = b_ok ? Vec3(s.acc_b - accel_bias_b) : Vec3::Zero();
   return j;
 }
 
