@@ -132,8 +132,13 @@ TEST(CovarianceAnalysis, PaperMotionObservesEveryState) {
   t.still_duration = 10.0;
   t.duration = 60.0;
   const auto r = tools::propagate(t, {ErrorFilterOptions{}});
-  // THEN every state's sigma is below half its prior
-  for (const StateSigma& x : tools::state_sigmas(r[0])) EXPECT_LT(x.sigma, 0.5 * x.prior) << x.name;
+  // THEN every active state's sigma is below half its prior (the real-rig states are
+  // switched off by default: zero prior, inactive)
+  for (const StateSigma& x : tools::state_sigmas(r[0])) {
+    if (x.active()) {
+      EXPECT_LT(x.sigma, 0.5 * x.prior) << x.name;
+    }
+  }
 }
 
 TEST(CovarianceAnalysis, LimitingBiasSigmaGrowsWithEitherNoise) {
@@ -159,8 +164,10 @@ TEST(CovarianceAnalysis, LimitingBiasSigmaGrowsWithEitherNoise) {
 }
 
 TEST(CovarianceAnalysis, AStateSwitchedOffStaysOffAndIsNotCalledUnobservable) {
-  // GIVEN a filter whose delta has no prior (known exactly: switched off)
+  // GIVEN a filter with every state of the layout on (the real-rig states too) whose delta
+  // has no prior (known exactly: switched off)
   ErrorFilterOptions o;
+  o.rig_errors = true;
   o.sigma_delta0 = 0.0;
   TrajectoryOptions t = short_paper_run();
   const auto r = tools::propagate(t, {o});

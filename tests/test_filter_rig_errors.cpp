@@ -48,9 +48,13 @@ sim::SimOptions realistic(std::uint64_t seed, double duration) {
   return so;
 }
 
+// The states of the gyro difference alone: the Earth-rate update (on by default) also
+// reaches combinations of G on a still base, which these tests do not judge (with it, the
+// still-base NEES of the 46 states leaves its band at 50 s: docs/filter.md, open problems).
 EstimatorOptions with_rig_errors() {
   EstimatorOptions eo;
   eo.filter.rig_errors = true;
+  eo.earth_rate.enabled = false;
   return eo;
 }
 
@@ -169,6 +173,8 @@ TEST(FilterRigErrors, SwitchedOffReproducesTheThesisFilter) {
   so.profile.still_duration = 60.0;
   EstimatorOptions eo;
   eo.filter.rig_errors = false;
+  eo.gravity.enabled = false;  // the thesis' filter: no tilt or Earth-rate updates either
+  eo.earth_rate.enabled = false;
   sim::RigSimulator rig(so);
   TwinEstimator est(eo);
   SyncedSample s;

@@ -91,7 +91,7 @@ std::string to_json(const twinspin_bus_Attitude& m) {
 std::string to_json(const twinspin_bus_ErrorEstimates& m) {
   std::string states;
   const auto& names = state::names();
-  // The bus type carries the first STATE_COUNT states (those of MODEL.md §5).
+  // The bus type carries every model state (STATE_COUNT == state::kN, messages.cpp).
   for (std::size_t i = 0; i < static_cast<std::size_t>(twinspin_bus_STATE_COUNT); ++i) {
     if (i > 0) states += ", ";
     states += fmt::format(R"("{}": [{}, {}])", names[i], num(m.x[i]), num(m.sigma[i]));

@@ -193,8 +193,8 @@ twinspin_bus_ErrorEstimates to_estimates(const Estimate& e, Mode mode, std::int6
   m.t = e.t;
   m.stamp_ns = stamp_ns;
   m.seq = seq;
-  // The bus type carries the states of MODEL.md §5 (its STATE_COUNT).
-  static_assert(twinspin_bus_STATE_COUNT <= state::kN);
+  // The bus type carries every model state (its STATE_COUNT): MODEL.md §5 and §11.
+  static_assert(twinspin_bus_STATE_COUNT == state::kN);
   for (int i = 0; i < twinspin_bus_STATE_COUNT; ++i) {
     m.x[i] = e.x[i];
     m.sigma[i] = e.sigma[i];
