@@ -156,12 +156,7 @@ TEST(FilterRigErrors, MonteCarloNeesAndNisWithinChiSquareBounds) {
   EXPECT_TRUE(testing::anees_within_band("rig errors", nees_sum, snapshots, kRuns, bad, kN))
       << "first outside at t = " << (bad >= 0 ? snapshots[bad] : 0.0);
   // and the mean NIS of the pseudo-measurement in the 95 % band of chi2(n) / n
-  const double mean_nis = nis_sum / nis_n;
-  const double nis_lo = testing::chi2_quantile(nis_n, -1.959964) / nis_n;
-  const double nis_hi = testing::chi2_quantile(nis_n, 1.959964) / nis_n;
-  std::printf("mean NIS %.5f over %.0f updates (95 %% band %.5f .. %.5f)\n", mean_nis, nis_n, nis_lo, nis_hi);
-  EXPECT_GT(mean_nis, nis_lo);
-  EXPECT_LT(mean_nis, nis_hi);
+  EXPECT_TRUE(testing::mean_nis_within_band(nis_sum, nis_n));
 }
 
 TEST(FilterRigErrors, SwitchedOffReproducesTheThesisFilter) {

@@ -44,16 +44,18 @@ TEST(WorkerPool, EveryItemOnceForAnyCountOfItemsAndThreads) {
   }
 }
 
-TEST(WorkerPool, ManyRunsBackToBackAndAfterSleepingLoseNothing) {
-  // GIVEN a pool whose workers go to sleep after 50 us without work
-  WorkerPool pool(3, std::chrono::microseconds(50));
-  Visits v(10);
-  // WHEN it runs 2000 times in a row, then again after the workers have slept
-  for (int r = 0; r < 2000; ++r) pool.run(10, &Visits::body, &v);
-  std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  pool.run(10, &Visits::body, &v);
-  // THEN every item was done once per run
-  for (std::size_t i = 0; i < 10; ++i) EXPECT_EQ(v.count[i].load(), 2001) << "item " << i;
+TEST(WorkerPool, ManyRunsBackToBackLoseNothingSpinningOrSleeping) {
+  for (const auto spin : {std::chrono::microseconds(200), std::chrono::microseconds(0)}) {
+    // GIVEN a pool whose workers spin for a while between runs, and one whose workers go to
+    // sleep on the counter at once (every run wakes them)
+    WorkerPool pool(3, spin);
+    Visits v(10);
+    // WHEN it runs 2000 times in a row
+    for (int r = 0; r < 2000; ++r) pool.run(10, &Visits::body, &v);
+    // THEN every item was done once per run
+    for (std::size_t i = 0; i < 10; ++i)
+      EXPECT_EQ(v.count[i].load(), 2000) << "spin " << spin.count() << " us, item " << i;
+  }
 }
 
 TEST(WorkerPool, TheRangesRunOnDifferentThreads) {

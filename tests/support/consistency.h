@@ -73,4 +73,13 @@ inline bool anees_within_band(const char* label, const std::vector<double>& nees
   return bad < 0;
 }
 
+/// Prints the mean NIS of n scalar updates (sum nis_sum) and returns whether it lies in the
+/// 95 % band of chi2(n) / n.
+inline bool mean_nis_within_band(double nis_sum, double n) {
+  const MeanChi2Band band = mean_chi2_band(1.0, n);
+  const double mean_nis = nis_sum / n;
+  std::printf("mean NIS %.5f over %.0f updates (95 %% band %.5f .. %.5f)\n", mean_nis, n, band.lo, band.hi);
+  return mean_nis > band.lo && mean_nis < band.hi;
+}
+
 }  // namespace twinspin::testing
