@@ -71,31 +71,30 @@ class DaemonBusGpsd : public twinspin::testing::DaemonTest {
     if (!twinspin::testing::gpsfake_installed())
       GTEST_SKIP()
           << "gpsfake or gpsd is not installed (Debian: gpsd gpsd-clients; tools/install-deps.sh installs them)";
-    port_ = twinspin::testing::free_tcp_port();
-    ASSERT_GT(port_, 0);
   }
   /// config/sim.yaml on UDP, a still rig in real time without the simulated receiver,
-  /// the alignment ended on command, the fixes from the gpsd on port_.
-  std::string gpsd_config() {
+  /// the alignment ended on command, the fixes from the gpsd on `port`.
+  std::string gpsd_config(int port) {
     return write_config({{"sim.time_scale", "1"},
                          {"sim.scenario", "still"},
                          {"sim.gnss_rate_hz", "0"},
                          {"dds.shared_memory", "off"},
                          {"gnss.source", "gpsd"},
-                         {"gnss.gpsd.port", fmt::format("{}", port_)},
+                         {"gnss.gpsd.port", fmt::format("{}", port)},
                          {"gnss.gpsd.reconnect_s", "0.2"},
                          {"estimator.alignment.finish", "command"}});
   }
-  int port_ = 0;
+  /// The site the simulated receiver's track stands at (the estimator's), before gpsd has a port.
+  daemon::DaemonConfig site() { return daemon::load_daemon_config(gpsd_config(2947)); }
 };
 
 TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestarts) {
   // GIVEN a gpsd replaying the simulator's track of a still rig (5 fixes/s), and the daemon on it
-  const std::string config = gpsd_config();
+  twinspin::testing::write_nmea_log(path("track.nmea"), lines_of_track(still_track(site(), 100)));
+  Gpsfake gpsd(path("track.nmea"), path("gpsfake"), 0.04);
+  ASSERT_TRUE(gpsd.start()) << gpsd.diagnosis();
+  const std::string config = gpsd_config(gpsd.port());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  twinspin::testing::write_nmea_log(path("track.nmea"), lines_of_track(still_track(c, 100)));
-  Gpsfake gpsd(path("track.nmea"), port_, path("gpsfake"), 0.04);
-  ASSERT_TRUE(gpsd.start()) << "gpsfake did not listen on port " << port_;
   HealthWatch health(c.dds);
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
@@ -107,6 +106,7 @@ TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestar
                              return h.gnss.connected && h.gnss.unused >= 5 && h.gnss.satellites_used > 0;
                            }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_EQ(health.last.gnss.source, twinspin_bus_GNSS_SOURCE_GPSD);
   EXPECT_EQ(health.last.gnss.fix_mode, twinspin_bus_GNSS_FIX_3D);
@@ -116,8 +116,9 @@ TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestar
   EXPECT_EQ(health.last.gnss.invalid + health.last.gnss.refused_future + health.last.gnss.refused_stale +
                 health.last.gnss.refused_speed,
             0u);
-  EXPECT_NE(daemon_log().find(fmt::format("gpsd: connected to 127.0.0.1:{}", port_)), std::string::npos)
+  EXPECT_NE(daemon_log().find(fmt::format("gpsd: connected to 127.0.0.1:{}", gpsd.port())), std::string::npos)
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
 
   // WHEN the alignment ends and GNSS-aided is asked for: the estimator uses the fixes
@@ -126,6 +127,7 @@ TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestar
   ASSERT_TRUE(eventually(60.0, [&] { return ctl(config, "mode gnss-aided", out, err) == 0; })) << out << err;
   ASSERT_TRUE(health.until(60.0, [](const twinspin_bus_Health& h) { return h.gnss.aided && h.gnss.used >= 5; }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_EQ(health.last.mode, twinspin_bus_MODE_GNSS_AIDED);
   EXPECT_EQ(health.last.gnss.rejected_gate, 0u);  // the fixes agree with a still rig
@@ -134,19 +136,22 @@ TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestar
   ASSERT_TRUE(gpsd.stop()) << "gpsfake's gpsd still listens";
   ASSERT_TRUE(health.until(30.0, [](const twinspin_bus_Health& h) { return !h.gnss.connected; }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_TRUE(daemon_logged("gpsd: connection lost", 30.0)) << daemon_log();
   ASSERT_TRUE(health.until(30.0, [](const twinspin_bus_Health& h) { return !h.gnss.aided; }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   const std::uint64_t received_before = health.last.gnss.received;
   // ... and comes back on the same port: the client reconnects, the fixes come and are fused again
-  ASSERT_TRUE(gpsd.start()) << "gpsfake did not listen again on port " << port_;
+  ASSERT_TRUE(gpsd.start()) << "not again on the same port: " << gpsd.diagnosis();
   ASSERT_TRUE(health.until(60.0,
                            [&](const twinspin_bus_Health& h) {
                              return h.gnss.connected && h.gnss.connects >= 2 && h.gnss.received > received_before + 5;
                            }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_GE(health.last.gnss.connect_failures, 1u) << "gpsd was away for at least one attempt";
   const std::uint64_t used_before = health.last.gnss.used;
@@ -154,6 +159,7 @@ TEST_F(DaemonBusGpsd, FixesReachTheEstimatorAndTheClientReconnectsWhenGpsdRestar
   ASSERT_TRUE(
       health.until(60.0, [&](const twinspin_bus_Health& h) { return h.gnss.aided && h.gnss.used > used_before + 5; }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   // AND the daemon exits cleanly
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
@@ -163,9 +169,7 @@ TEST_F(DaemonBusGpsd, GarbageSentencesAndEpochsWithoutAFixAreCountedTheGoodFixes
   // GIVEN the still track with, after every 10th epoch: binary junk, a sentence with a
   // wrong checksum, a truncated one; after the 20th an epoch at 500 kn (its checksum
   // right: gpsd passes it on) and after the 30th an epoch without a fix (RMC void, GSA 1)
-  const std::string config = gpsd_config();
-  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  const std::vector<GnssFix> track = still_track(c, 60);
+  const std::vector<GnssFix> track = still_track(site(), 60);
   std::vector<std::string> lines;
   for (std::size_t i = 0; i < track.size(); ++i) {
     for (std::string& s : nmea_epoch(track[i])) lines.push_back(std::move(s));
@@ -187,8 +191,10 @@ TEST_F(DaemonBusGpsd, GarbageSentencesAndEpochsWithoutAFixAreCountedTheGoodFixes
     }
   }
   twinspin::testing::write_nmea_log(path("garbage.nmea"), lines);
-  Gpsfake gpsd(path("garbage.nmea"), port_, path("gpsfake"), 0.02);
-  ASSERT_TRUE(gpsd.start()) << "gpsfake did not listen on port " << port_;
+  Gpsfake gpsd(path("garbage.nmea"), path("gpsfake"), 0.02);
+  ASSERT_TRUE(gpsd.start()) << gpsd.diagnosis();
+  const std::string config = gpsd_config(gpsd.port());
+  const daemon::DaemonConfig c = daemon::load_daemon_config(config);
   HealthWatch health(c.dds);
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
@@ -199,6 +205,7 @@ TEST_F(DaemonBusGpsd, GarbageSentencesAndEpochsWithoutAFixAreCountedTheGoodFixes
                              return h.gnss.refused_speed >= 1 && h.gnss.unusable >= 1 && h.gnss.unused >= 70;
                            }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_EQ(health.last.gnss.invalid, 0u);
   EXPECT_EQ(health.last.gnss.connects, 1u) << "garbage must not cost the connection";
@@ -208,11 +215,10 @@ TEST_F(DaemonBusGpsd, GarbageSentencesAndEpochsWithoutAFixAreCountedTheGoodFixes
 
 TEST_F(DaemonBusGpsd, ARealReceiversLogGivesValidFixesAndItsOtherSentencesAreSkipped) {
   // GIVEN gpsd replaying a B&G Zeus 9 on a boat (RMC, GGA, GSA, GSV, VTG, depth, wind)
-  const std::string config = gpsd_config();
+  Gpsfake gpsd(fmt::format("{}/tests/data/gnss/bundg_zeus_9.nmea.log", TWINSPIN_SOURCE_DIR), path("gpsfake"), 0.005);
+  ASSERT_TRUE(gpsd.start()) << gpsd.diagnosis();
+  const std::string config = gpsd_config(gpsd.port());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
-  Gpsfake gpsd(fmt::format("{}/tests/data/gnss/bundg_zeus_9.nmea.log", TWINSPIN_SOURCE_DIR), port_, path("gpsfake"),
-               0.005);
-  ASSERT_TRUE(gpsd.start()) << "gpsfake did not listen on port " << port_;
   HealthWatch health(c.dds);
   start_daemon(config);
   ASSERT_TRUE(daemon_ready(60.0)) << daemon_log();
@@ -220,6 +226,7 @@ TEST_F(DaemonBusGpsd, ARealReceiversLogGivesValidFixesAndItsOtherSentencesAreSki
   // stands still, gnss_aided is not asked for), from its 12 satellites, 3D
   ASSERT_TRUE(health.until(120.0, [](const twinspin_bus_Health& h) { return h.gnss.unused >= 10; }))
       << bus::to_json(health.last) << "\n"
+      << gpsd.diagnosis() << "\n"
       << daemon_log();
   EXPECT_EQ(health.last.gnss.fix_mode, twinspin_bus_GNSS_FIX_3D);
   EXPECT_GT(health.last.gnss.satellites_used, 0u);
