@@ -13,6 +13,14 @@ void StillnessDetector::reset() {
 }
 
 Stillness StillnessDetector::add(double dt, const Vec3& w, const Vec3& f, double g, double rate_uncertainty) {
+  // A sample that cannot be judged (NaN or inf in it, no valid interval) ends the still
+  // period: it would stay in the running sums after leaving the window and make every
+  // later verdict NaN. The window starts again with the next good sample.
+  if (!(dt > 0.0) || !std::isfinite(dt) || !w.allFinite() || !f.allFinite() || !std::isfinite(g) ||
+      !std::isfinite(rate_uncertainty)) {
+    reset();
+    return Stillness{};
+  }
   const auto n_window = static_cast<std::size_t>(
       std::clamp(std::round(options_.window / std::max(dt, 1e-6)), 2.0, static_cast<double>(kMaxWindow)));
   // Running sums over the window: drop what leaves it (the oldest when full).

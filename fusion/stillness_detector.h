@@ -44,7 +44,8 @@ class StillnessDetector {
   /// One sample at interval dt (s): body rate (rad/s) and specific force (m/s^2), local
   /// gravity g (m/s^2). rate_uncertainty (rad/s) is what the body rate may carry beyond
   /// its white noise (a model error not yet estimated), added in quadrature to its
-  /// sigma. Returns the verdict over the window ending here.
+  /// sigma. Returns the verdict over the window ending here. A sample with a NaN or inf
+  /// (or dt <= 0) is not still and empties the window.
   Stillness add(double dt, const Vec3& omega_ib_b, const Vec3& f_ib_b, double g, double rate_uncertainty = 0.0);
   void reset();
 

@@ -1,5 +1,7 @@
 // The stillness detector (stillness_detector.h) on the simulator's body-frame truth plus
 // Table 1 noise: still through the paper scenario's still part, moving in its motion.
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -65,6 +67,36 @@ TEST(StillnessDetector, ASmallTurnOrAKnockIsMotion) {
   // a knock: 1 m/s^2 for 50 ms
   for (int k = 0; k < 5; ++k) st = noisy(Vec3::Zero(), f_still + Vec3(1.0, 0.0, 0.0), 0.01);
   EXPECT_FALSE(st.still);
+}
+
+TEST(StillnessDetector, ANanSampleEndsTheStillPeriodAndTheNextWindowIsStillAgain) {
+  // GIVEN a still vehicle, judged still
+  StillnessDetector det;
+  std::mt19937_64 rng(6);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const Vec3 f_still(0.0, 0.0, 9.81);
+  auto noisy = [&](const Vec3& w, const Vec3& f, double dt) {
+    return det.add(dt, w + 0.033 * kDeg * Vec3(n(rng), n(rng), n(rng)), f + 0.056 * Vec3(n(rng), n(rng), n(rng)), 9.81);
+  };
+  Stillness st;
+  for (int k = 0; k < 300; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
+  ASSERT_TRUE(st.still);
+  // WHEN one sample carries a NaN rate, another an infinite force, another no interval
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (const Stillness& bad : {det.add(0.01, Vec3(nan, 0.0, 0.0), f_still, 9.81),
+                               det.add(0.01, Vec3::Zero(), Vec3(0.0, inf, 9.81), 9.81),
+                               det.add(nan, Vec3::Zero(), f_still, 9.81), det.add(0.0, Vec3::Zero(), f_still, 9.81)}) {
+    // THEN each is not still, and its verdict holds no NaN
+    EXPECT_FALSE(bad.still);
+    EXPECT_FALSE(bad.window_full);
+    EXPECT_TRUE(std::isfinite(bad.rate_rms) && std::isfinite(bad.force_std) && std::isfinite(bad.gravity_error));
+  }
+  // AND a full window of good samples later the vehicle is still again, with finite sums
+  for (int k = 0; k < 199; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
+  EXPECT_FALSE(st.window_full) << "the window restarted at the bad sample";
+  for (int k = 0; k < 101; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
+  EXPECT_TRUE(st.still);
+  EXPECT_TRUE(std::isfinite(st.rate_rms) && std::isfinite(st.force_std) && std::isfinite(st.gravity_error));
 }
 
 }  // namespace
