@@ -366,6 +366,18 @@ void FusionCore::fill_health(twinspin_bus_Health& h) const {
     h.gnss.innovation_en[i] = g.last_innovation(i);
     h.gnss.sigma_velocity_mps[i] = g.sigma_velocity(i);
   }
+  twinspin_bus_EstimatorHealth& e = h.estimator;
+  e.invalid_samples = st.invalid_samples;
+  e.gaps = st.gaps;
+  e.gap_time_s = st.gap_time;
+  e.bank_outliers = st.bank_outliers;
+  e.bank_resets = st.bank_resets;
+  e.gravity_used = st.gravity_used;
+  e.gravity_skipped = st.gravity_skipped;
+  e.gravity_rejected = st.gravity_rejected;
+  e.gravity_recovered = st.gravity_recovered;
+  e.earth_rate_used = st.earth_rate_used;
+  e.earth_rate_rejected = st.earth_rate_rejected;
 }
 
 }  // namespace twinspin::daemon

@@ -121,7 +121,7 @@ class FusionCore {
   /// What the estimator has learnt, with the encoder tables and temperature coefficients in
   /// use, for the state file (fixed size, no allocation).
   [[nodiscard]] LearnedSnapshot snapshot() const;
-  /// The Health sections the core knows (alignment, calibration, gnss).
+  /// The Health sections the core knows (alignment, calibration, gnss, estimator).
   void fill_health(twinspin_bus_Health& h) const;
 
  private:

@@ -267,10 +267,8 @@ void FusionThread::publish_health() {
   imu(h.imu_a, 'a', sc.fifo_overflows_a, sc.bus_errors_a, sc.lost_events_a);
   imu(h.imu_b, 'b', sc.fifo_overflows_b, sc.bus_errors_b, sc.lost_events_b);
   const bool have = core_.samples() > 0;
-  h.encoder_a = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
-                 sc.lost_counts_a};
-  h.encoder_b = {have ? std::uint8_t{twinspin_bus_DEVICE_OK} : std::uint8_t{twinspin_bus_DEVICE_LOST}, core_.samples(),
-                 sc.lost_counts_b};
+  h.encoder_a = {encoder_a_.state(have, sc.lost_counts_a, h.t), core_.samples(), sc.lost_counts_a};
+  h.encoder_b = {encoder_b_.state(have, sc.lost_counts_b, h.t), core_.samples(), sc.lost_counts_b};
   h.motor = deps_.motor.health();
   h.backend = deps_.sensors.kind();
   h.realtime = deps_.sensors.realtime();

@@ -14,6 +14,7 @@
 #include "common/worker_pool.h"
 #include "daemon/bus/domains.h"
 #include "daemon/command_guard.h"
+#include "daemon/encoder_watch.h"
 #include "daemon/fusion_core.h"
 #include "daemon/gpsd_client.h"
 #include "daemon/heartbeat.h"
@@ -119,6 +120,7 @@ class FusionThread {
   Heartbeat beat_;
   std::int64_t start_ns_ = 0, last_health_ns_ = 0;
   double last_cpu_s_ = 0.0;
+  EncoderWatch encoder_a_, encoder_b_;
   std::uint64_t seq_health_ = 0, commands_ = 0, refused_ = 0, health_write_errors_ = 0;
   double last_offer_t_ = 0.0;  // sample time of the last snapshot offered to the saver
   std::thread thread_;

@@ -161,6 +161,8 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
   bool a_lost = false, a_ok_after = false, b_ok_after = false, motor_stalled = false, motor_ok_after = false;
   double b_overflows_before = -1, b_overflows_after = -1, a_lost_events = 0, stalls = 0;
   double lost_counts_before = -1, lost_counts_in = -1, lost_counts_end = -1, lost_counts_later = -1;
+  bool enc_b_degraded = false, enc_b_ok_after = false;
+  double earth_rate_used = 0, gravity_used = 0, invalid_samples = 0;
   for (const auto& line : lines_of(slurp(path("health.out")))) {
     const double t = json_value(line, "t");
     const std::string imu_a = section(line, "imu_a"), imu_b = section(line, "imu_b");
@@ -183,6 +185,12 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
     if (t > 95 && t < 100) lost_counts_in = json_value(enc_b, "lost_counts");
     if (t > 105 && t < 106) lost_counts_end = json_value(enc_b, "lost_counts");
     if (t > 128) lost_counts_later = json_value(enc_b, "lost_counts");
+    if (t > 85 && t < 110) enc_b_degraded = enc_b_degraded || json_text(enc_b, "state") == "degraded";
+    if (t > 122) enc_b_ok_after = enc_b_ok_after || json_text(enc_b, "state") == "ok";
+    const std::string est = section(line, "estimator");
+    earth_rate_used = std::max(earth_rate_used, json_value(est, "earth_rate_used"));
+    gravity_used = std::max(gravity_used, json_value(est, "gravity_used"));
+    invalid_samples = std::max(invalid_samples, json_value(est, "invalid_samples"));
   }
   // IMU A NACKs: lost, then re-initialised and ok again
   EXPECT_TRUE(a_lost);
@@ -199,6 +207,14 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
   EXPECT_EQ(lost_counts_before, 0.0);
   EXPECT_GT(lost_counts_in, 0.0);
   EXPECT_EQ(lost_counts_later, lost_counts_end);
+  // ... shown as encoder B degraded while counts were being lost, ok again after
+  EXPECT_TRUE(enc_b_degraded);
+  EXPECT_TRUE(enc_b_ok_after);
+  // AND the estimator's own counters are in Health: the Earth-rate updates of the still
+  // start, the tilt updates, and IMU A's flagged samples while it NACKed
+  EXPECT_GT(earth_rate_used, 0.0);
+  EXPECT_GT(gravity_used, 0.0);
+  EXPECT_GT(invalid_samples, 0.0);
 }
 
 TEST_F(DaemonEmulatedRig, OnAMachineWithoutTheRigTheRigConfigFailsToStartNamingTheDevice) {

@@ -165,6 +165,7 @@ void print_view(const Latest& l) {
     std::printf("calibrate  %s\n", calibration_text(l.health->calibration).c_str());
     std::printf("state      %s\n", state_text(l.health->state).c_str());
     std::printf("gnss       %s\n", gnss_text(l.health->gnss).c_str());
+    std::printf("estimator  %s\n", estimator_text(l.health->estimator).c_str());
   }
 }
 

@@ -38,6 +38,15 @@ std::string encoder(const twinspin_bus_EncoderHealth& h) {
                      h.lost_counts);
 }
 
+std::string estimator(const twinspin_bus_EstimatorHealth& e) {
+  return fmt::format(
+      R"({{"invalid_samples": {}, "gaps": {}, "gap_time_s": {}, "bank_outliers": {}, "bank_resets": {}, )"
+      R"("gravity_used": {}, "gravity_skipped": {}, "gravity_rejected": {}, "gravity_recovered": {}, )"
+      R"("earth_rate_used": {}, "earth_rate_rejected": {}}})",
+      e.invalid_samples, e.gaps, num(e.gap_time_s), e.bank_outliers, e.bank_resets, e.gravity_used, e.gravity_skipped,
+      e.gravity_rejected, e.gravity_recovered, e.earth_rate_used, e.earth_rate_rejected);
+}
+
 std::string alignment(const twinspin_bus_AlignmentHealth& a) {
   return fmt::format(
       R"({{"aligning": {}, "still": {}, "still_known": {}, "waiting_for": "{}", "elapsed_s": {}, "tilt_sigma": {}, )"
@@ -112,14 +121,14 @@ std::string to_json(const twinspin_bus_Health& m) {
              R"("drops": {}}}, "filter_steps": {}, "pseudo_updates": {}, "filter_nis": {}, "uptime_s": {}, "cpu_load": {}, )"
              R"("write_errors": {}, "gnss_fixes": {}, "commands": {}, "commands_refused": {}, "commands_repeated": {}, )"
              R"("commands_rate_limited": {}, "alignment": {}, "calibration": {}, )"
-             R"("state": {}, "gnss": {}, "backend": "{}", "realtime": "{}"}})",
+             R"("state": {}, "gnss": {}, "backend": "{}", "realtime": "{}", "estimator": {}}})",
              mode_text(m.mode), imu(m.imu_a), imu(m.imu_b), encoder(m.encoder_a), encoder(m.encoder_b),
              device_text(m.motor.state), m.motor.faults, motor_failure_text(m.motor.failure), m.motor.stalls,
              m.motor.missed_steps, m.sample_queue.fill, m.sample_queue.capacity, m.sample_queue.drops, m.filter_steps,
              m.pseudo_updates, num(m.filter_nis), num(m.uptime_s), num(m.cpu_load), m.write_errors, m.gnss_fixes,
              m.commands, m.commands_refused, m.commands_repeated, m.commands_rate_limited, alignment(m.alignment),
              calibration(m.calibration), state(m.state), gnss(m.gnss), backend_text(m.backend),
-             realtime_text(m.realtime));
+             realtime_text(m.realtime), estimator(m.estimator));
 }
 
 std::string to_json(const twinspin_bus_SyncedSample& m) {

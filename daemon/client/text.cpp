@@ -85,6 +85,14 @@ std::string state_text(const twinspin_bus_StateHealth& s) {
   return out;
 }
 
+std::string estimator_text(const twinspin_bus_EstimatorHealth& e) {
+  return fmt::format(
+      "{} invalid samples, {} gaps ({:.3f} s)  bank {} outlier steps, {} resets  tilt updates {} used, {} skipped, "
+      "{} rejected, {} recovering  Earth-rate updates {} used, {} rejected",
+      e.invalid_samples, e.gaps, e.gap_time_s, e.bank_outliers, e.bank_resets, e.gravity_used, e.gravity_skipped,
+      e.gravity_rejected, e.gravity_recovered, e.earth_rate_used, e.earth_rate_rejected);
+}
+
 std::string gnss_text(const twinspin_bus_GnssHealth& g) {
   std::string out = fmt::format("source {}", bus::gnss_source_text(g.source));
   if (g.source == twinspin_bus_GNSS_SOURCE_GPSD) {

@@ -17,6 +17,7 @@ std::string backend_text(const twinspin_bus_Health& h);
 std::string alignment_text(const twinspin_bus_AlignmentHealth& a);
 std::string calibration_text(const twinspin_bus_CalibrationHealth& c);
 std::string state_text(const twinspin_bus_StateHealth& s);
+std::string estimator_text(const twinspin_bus_EstimatorHealth& e);
 std::string gnss_text(const twinspin_bus_GnssHealth& g);
 std::string sample_text(const twinspin_bus_SyncedSample& s);
 
