@@ -18,6 +18,10 @@ esac
 
 tools/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
+# Ninja (tools/install-deps.sh installs it) schedules the ~300 targets better than make; a
+# build/ made earlier keeps the generator it was made with (cmake refuses to switch).
+generator=(-G Ninja)
+[ -f build/CMakeCache.txt ] && generator=()
 # The command domain's DDS Security files (config/sim.yaml: dds.security.dir: dds-certs).
 if [ "$cmd" != demo ] && [ ! -e config/dds-certs/ca.pem ]; then
   echo "== making the DDS Security certificates (tools/make-dds-certs.sh config/dds-certs)"
@@ -25,11 +29,11 @@ if [ "$cmd" != demo ] && [ ! -e config/dds-certs/ca.pem ]; then
 fi
 
 if [ "$cmd" = test ]; then
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTWINSPIN_WERROR=ON
+  cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release -DTWINSPIN_WERROR=ON
   cmake --build build -j "$jobs"
   ctest --test-dir build --output-on-failure -j "$jobs"
 elif [ "$cmd" = run ]; then
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release
   cmake --build build -j "$jobs" --target twinspind twinspinctl
   logs=$(mktemp -d)
   roudi_pid="" daemon_pid=""
@@ -57,7 +61,7 @@ elif [ "$cmd" = run ]; then
   echo "== twinspinctl monitor (Ctrl-C ends; in another terminal: build/tools/twinspinctl mode alignment --heading-deg 0)"
   build/tools/twinspinctl monitor || true
 else
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+  cmake -S . -B build "${generator[@]}" -DCMAKE_BUILD_TYPE=Release
   cmake --build build -j "$jobs" --target twinspin-sim twinspin-replay twinspin-eval
   out=$(mktemp -d)
   trap 'rm -rf "$out"' EXIT
