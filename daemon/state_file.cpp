@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -131,12 +132,19 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
     }
     s.prior.theta = n["theta"].as<double>();
     s.prior.sigma_theta = n["sigma_theta"].as<double>();
-    Eigen::Matrix<double, state::kN, state::kN, Eigen::RowMajor> P;
-    if (!numbers(n["x"], s.prior.x.data(), state::kN))
-      return refuse("x: expected " + std::to_string(state::kN) + " numbers");
-    if (!numbers(n["P"], P.data(), static_cast<std::size_t>(state::kN * state::kN)))
-      return refuse("P: expected " + std::to_string(state::kN) + " x " + std::to_string(state::kN) + " numbers");
-    s.prior.P = P;
+    // kN states, or the kNThesis of a file saved before MODEL.md §11's states: those are
+    // the first kNThesis of today's order, the rest stay zero (GridBank::start_from then
+    // keeps the filter's own prior for them).
+    const int count = n["x"].IsSequence() && n["x"].size() == static_cast<std::size_t>(state::kNThesis)
+                          ? state::kNThesis
+                          : state::kN;
+    if (!numbers(n["x"], s.prior.x.data(), static_cast<std::size_t>(count)))
+      return refuse(fmt::format("x: expected {} numbers (or {} from a file without the real-rig states)", state::kN,
+                                state::kNThesis));
+    std::vector<double> P(static_cast<std::size_t>(count * count));
+    if (!numbers(n["P"], P.data(), P.size())) return refuse(fmt::format("P: expected {} x {} numbers", count, count));
+    for (int i = 0; i < count; ++i)
+      for (int j = 0; j < count; ++j) s.prior.P(i, j) = P[static_cast<std::size_t>(i * count + j)];
     for (auto [key, dst] : {std::pair{"encoder_a", &s.encoder_a}, std::pair{"encoder_b", &s.encoder_b}}) {
       for (const auto& h : n[key])
         dst->push_back(EncoderHarmonic{h[0].as<int>(), h[1].as<double>(), h[2].as<double>()});

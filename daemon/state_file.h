@@ -25,7 +25,7 @@ namespace twinspin::daemon {
 struct LearnedState {
   std::string rig_id;
   double saved_unix_s = 0.0;  // s since the epoch, when it was saved
-  ErrorPrior prior;           // the 27 states with their covariance, theta, the accelerometer biases
+  ErrorPrior prior;           // the model states with their covariance, theta, the accelerometer biases
   std::vector<EncoderHarmonic> encoder_a, encoder_b;
   Vec3 gyro_temp_coeff_a = Vec3::Zero(), gyro_temp_coeff_b = Vec3::Zero();  // rad/s/degC
 };

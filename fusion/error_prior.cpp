@@ -65,6 +65,10 @@ bool usable(const ErrorPrior& prior, const char** why) {
     reason = "scale factor or misalignment (C_A, C_B) or its sigma beyond 0.1";
   } else if (!within(prior, kDelta, 1, bounds.delta)) {
     reason = "angle delta or its sigma beyond 0.2 rad";
+  } else if (!within(prior, kGA, 18, bounds.g_sensitivity)) {
+    reason = "gyro g-sensitivity (G_A, G_B) or its sigma beyond 10 deg/s/g";
+  } else if (!within(prior, kTau, 1, bounds.time_offset)) {
+    reason = "time offset tau_b or its sigma beyond 0.1 s";
   } else if (prior.theta > bounds.theta || prior.sigma_theta > bounds.theta) {
     reason = "theta or its sigma beyond 1e-3 rad/s^2/sqrt(Hz)";
   } else if (prior.accel_bias_a.cwiseAbs().maxCoeff() > bounds.accel_bias ||

@@ -1,12 +1,14 @@
 // What the estimator has learnt about the rig, carried into a later run (the daemon's
-// persisted state) as the error filter's prior: the 27 states of MODEL.md §5 with their
-// covariance (the table-angle entries are ignored: the encoders give them afresh), the
+// persisted state) as the error filter's prior: the states of MODEL.md §5 and §11 with
+// their covariance (a prior without the §11 states has a zero block for them: the filter
+// keeps its own initial values there, GridBank::start_from) (the table-angle entries are ignored: the encoders give them afresh), the
 // posterior of the bias drift intensity theta (MODEL.md §7) and the accelerometer biases
 // of the alignment (MODEL.md §8).
 #pragma once
 
 #include "fusion/frames.h"
 #include "fusion/state_layout.h"
+#include "fusion/units.h"
 
 namespace twinspin {
 
@@ -34,6 +36,10 @@ struct PriorBounds {
   double delta = 0.2;               // rad: 11 deg (Table 1: 1 deg)
   double theta = 1e-3;              // rad/s^2/sqrt(Hz): 100 x Table 1's 6e-4 deg/s^2/sqrt(Hz)
   double accel_bias = 5.0;          // m/s^2: 10 x the raw MPU6050's 0.5 m/s^2
+  /// MODEL.md §11: each entry of G_A, G_B, rad/s per m/s^2: 10 deg/s/g, 100 x the
+  /// MPU6050's typical 0.1 deg/s/g.
+  double g_sensitivity = 10.0 * kDeg / 9.80665;
+  double time_offset = 0.1;  // s: tau_b, 50 x a 500 Hz sample interval
 };
 inline constexpr PriorBounds kPriorBounds{};
 

@@ -87,6 +87,15 @@ void GridBank::start_from(const ErrorPrior& prior) {
     P.block<kNErr, kNF>(kErr, 0).setZero();
     P.block<kNF, kNErr>(0, kErr).setZero();
     P.block<kNErr, kNErr>(kErr, kErr) = prior.P.block<kNErr, kNErr>(kErr, kErr);
+    if (!(prior.P.diagonal().segment<kNRig>(kGA).maxCoeff() > 0.0)) {
+      // A prior without the real-rig states (MODEL.md §11: saved by the 27-state filter, or
+      // with filter.rig_errors off) knows nothing of them: they keep this filter's own
+      // values and covariance, uncorrelated with the learnt states.
+      x.segment<kNRig>(kGA) = f.x().segment<kNRig>(kGA);
+      P.block<kNRig, kNF>(kGA, 0).setZero();
+      P.block<kNF, kNRig>(0, kGA).setZero();
+      P.block<kNRig, kNRig>(kGA, kGA) = f.P().block<kNRig, kNRig>(kGA, kGA);
+    }
     f.reset(x, P);
   }
   uniform_weights();

@@ -60,6 +60,44 @@ TEST(GridBank, SizeOneIsTheSingleFilterBitForBit) {
   EXPECT_EQ(bank.theta_estimate().theta, fo.theta);
 }
 
+TEST(GridBank, APriorWithoutTheRealRigStatesLeavesThemAtTheFiltersOwnPrior) {
+  // GIVEN a bank with the real-rig states (MODEL.md §11) and a learnt prior of the 27-state
+  // filter: its G and tau block zero, as a file saved before them or with them off holds
+  ErrorFilterOptions fo;
+  fo.rig_errors = true;
+  BankOptions bo;
+  bo.size = 3;
+  GridBank bank(fo, bo);
+  bank.reset(0.1, 0.2);
+  const FilterMat P0 = bank.filter(0).P();
+  ErrorPrior prior;
+  for (int i = kErr; i < kNThesis; ++i) {
+    prior.x(i) = 1e-4 * (i + 1);
+    prior.P(i, i) = 1e-8 * (i + 1);
+  }
+  prior.P(kEpsA, kCA) = prior.P(kCA, kEpsA) = 1e-9;
+  // WHEN the bank starts from it
+  bank.start_from(prior);
+  // THEN every filter has the learnt states and covariance, and for G and tau its own
+  // initial sigma (not zero: they are still estimated), uncorrelated with the rest
+  for (std::size_t j = 0; j < bank.size(); ++j) {
+    const ErrorFilter& f = bank.filter(j);
+    EXPECT_EQ(f.x().segment<kNThesis - kErr>(kErr), prior.x.segment<kNThesis - kErr>(kErr));
+    EXPECT_EQ(f.P()(kEpsA, kCA), 1e-9);
+    EXPECT_EQ(f.x().segment<kNRig>(kGA), (Eigen::Matrix<double, kNRig, 1>::Zero()));
+    EXPECT_EQ((f.P().block<kNRig, kNRig>(kGA, kGA)), (P0.block<kNRig, kNRig>(kGA, kGA)));
+    EXPECT_GT(f.P()(kGA, kGA), 0.0);
+    EXPECT_EQ((f.P().block<kNRig, kNThesis>(kGA, 0).cwiseAbs().maxCoeff()), 0.0);
+  }
+  // AND a prior that has them is taken as it is
+  prior.x(kTau) = 2e-3;
+  prior.P(kTau, kTau) = 1e-8;
+  bank.start_from(prior);
+  EXPECT_EQ(bank.filter(1).x()(kTau), 2e-3);
+  EXPECT_EQ(bank.filter(1).P()(kTau, kTau), 1e-8);
+  EXPECT_EQ(bank.filter(1).P()(kGA, kGA), 0.0);
+}
+
 TEST(GridBank, GridIsUniformOrGeometricOverTheBounds) {
   BankOptions o;
   o.size = 4;

@@ -55,12 +55,18 @@ TEST(PriorChecks, EstimatesAndSigmasBeyondTheBoundsAreRefused) {
   EXPECT_EQ(with([](ErrorPrior& p) { p.x(kDelta) = 0.3; }), "angle delta or its sigma beyond 0.2 rad");
   EXPECT_EQ(with([](ErrorPrior& p) { p.theta = 0.01; }), "theta or its sigma beyond 1e-3 rad/s^2/sqrt(Hz)");
   EXPECT_EQ(with([](ErrorPrior& p) { p.accel_bias_b.y() = 9.81; }), "accelerometer bias beyond 5 m/s^2");
+  // MODEL.md §11: 20 deg/s/g of g-sensitivity, a 0.5 s time offset
+  EXPECT_EQ(with([](ErrorPrior& p) { p.x(kGB + 4) = 20.0 * kDeg / 9.80665; }),
+            "gyro g-sensitivity (G_A, G_B) or its sigma beyond 10 deg/s/g");
+  EXPECT_EQ(with([](ErrorPrior& p) { p.P(kTau, kTau) = 0.25; }), "time offset tau_b or its sigma beyond 0.1 s");
   // At the bounds: still usable.
   EXPECT_EQ(with([](ErrorPrior& p) {
               p.x(kEpsA) = 0.69;
               p.x(kCA) = 0.099;
               p.x(kDelta) = 0.19;
               p.accel_bias_b.x() = -4.9;
+              p.x(kGA) = 9.9 * kDeg / 9.80665;
+              p.x(kTau) = -0.099;
             }),
             "usable");
 }

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "daemon/state_file.h"
@@ -74,6 +75,44 @@ TEST(StateFile, CorruptForeignOldAndMissingFilesAreRefusedWithTheReason) {
   const LoadResult missing = load_state(temp_path("missing.yaml"), "rig-0042", 0.0, 1.0);
   EXPECT_FALSE(missing.state);
   EXPECT_EQ(missing.reason, "no state file");
+}
+
+TEST(StateFile, AFileOfThe27StateFilterIsReadWithTheRealRigStatesZero) {
+  // GIVEN the file an earlier version wrote: x and P of MODEL.md §5's 27 states only
+  LearnedState s = sample_state();
+  std::string text = serialise(s);
+  const auto replace_line = [&](const std::string& key, const std::string& line) {
+    const std::size_t at = text.find("\n" + key + ": ") + 1;
+    text.replace(at, text.find('\n', at) - at, line);
+  };
+  std::string x = "x: [", P = "P: [";
+  for (int i = 0; i < state::kNThesis; ++i) {
+    x += fmt::format("{}{:.17g}", i ? ", " : "", s.prior.x(i));
+    for (int j = 0; j < state::kNThesis; ++j) P += fmt::format("{}{:.17g}", i + j ? ", " : "", s.prior.P(i, j));
+  }
+  replace_line("x", x + "]");
+  replace_line("P", P + "]");
+  const std::size_t sum = text.rfind("checksum: ");
+  text = text.substr(0, sum) + fmt::format("checksum: {:016x}\n", fnv1a64(text.substr(0, sum)));
+  // WHEN it is read
+  const LoadResult r = parse_state(text, "state.yaml", "rig-0042", 1.8e9 + 1.0, 86400.0);
+  // THEN its states are the first 27 and G, tau are zero with a zero covariance block (the
+  // filter keeps its own prior there: GridBank::start_from)
+  ASSERT_TRUE(r.state) << r.reason;
+  EXPECT_EQ(r.state->prior.x.head<state::kNThesis>(), s.prior.x.head<state::kNThesis>());
+  EXPECT_EQ((r.state->prior.P.topLeftCorner<state::kNThesis, state::kNThesis>()),
+            (s.prior.P.topLeftCorner<state::kNThesis, state::kNThesis>()));
+  EXPECT_EQ(r.state->prior.x.tail<state::kNRig>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.state->prior.P.bottomRows<state::kNRig>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.state->prior.P.rightCols<state::kNRig>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.state->prior.theta, s.prior.theta);
+  // AND any other length is refused with both lengths named
+  replace_line("x", "x: [1, 2, 3]");
+  const std::size_t sum2 = text.rfind("checksum: ");
+  text = text.substr(0, sum2) + fmt::format("checksum: {:016x}\n", fnv1a64(text.substr(0, sum2)));
+  const LoadResult bad = parse_state(text, "state.yaml", "rig-0042", 1.8e9 + 1.0, 86400.0);
+  EXPECT_FALSE(bad.state);
+  EXPECT_NE(bad.reason.find("x: expected 46 numbers (or 27"), std::string::npos) << bad.reason;
 }
 
 TEST(StateFile, SaveIntoAMissingDirectoryFailsWithThePath) {
