@@ -79,6 +79,11 @@ class Child {
     for (const auto& a : argv)
       args.push_back(const_cast<char*>(a.c_str()));  // NOLINT(cppcoreguidelines-pro-type-const-cast)
     args.push_back(nullptr);
+    // The output files are made (emptied) before fork(): once spawn() returns, a reader sees
+    // the new child's output only, never what an earlier child left under the same name.
+    // O_CLOEXEC: no child another thread starts meanwhile inherits them.
+    const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     const pid_t parent = ::getpid();
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -88,13 +93,14 @@ class Child {
       // the machine-wide test lock it inherited.
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
-      const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(out, 1);
-      ::dup2(err, 2);
+      // dup2 leaves the copies on 1 and 2 open across exec (no O_CLOEXEC on them).
+      if (out >= 0) ::dup2(out, 1);
+      if (err >= 0) ::dup2(err, 2);
       ::execv(args[0], args.data());
       ::_exit(127);
     }
+    if (out >= 0) ::close(out);
+    if (err >= 0) ::close(err);
     return pid;
   }
 
