@@ -48,14 +48,20 @@ TEST(StillnessDetector, StillPartIsStillAndMotionIsNot) {
   EXPECT_GT(checked_motion, 5000);
 }
 
-TEST(StillnessDetector, ASmallTurnOrAKnockIsMotion) {
-  StillnessDetector det;
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> n(0.0, 1.0);
-  const Vec3 f_still(0.0, 0.0, 9.81);
-  auto noisy = [&](const Vec3& w, const Vec3& f, double dt) {
+/// A detector fed rate and force plus Table 1 noise (0.033 deg/s, 0.056 m/s^2 per sample).
+struct NoisyDetector {
+  explicit NoisyDetector(unsigned seed) : rng(seed) {}
+  Stillness operator()(const Vec3& w, const Vec3& f, double dt) {
     return det.add(dt, w + 0.033 * kDeg * Vec3(n(rng), n(rng), n(rng)), f + 0.056 * Vec3(n(rng), n(rng), n(rng)), 9.81);
-  };
+  }
+  StillnessDetector det;
+  std::mt19937_64 rng;
+  std::normal_distribution<double> n{0.0, 1.0};
+};
+
+TEST(StillnessDetector, ASmallTurnOrAKnockIsMotion) {
+  NoisyDetector noisy(5);
+  const Vec3 f_still(0.0, 0.0, 9.81);
   Stillness st;
   for (int k = 0; k < 300; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
   ASSERT_TRUE(st.still);
@@ -71,13 +77,9 @@ TEST(StillnessDetector, ASmallTurnOrAKnockIsMotion) {
 
 TEST(StillnessDetector, ANanSampleEndsTheStillPeriodAndTheNextWindowIsStillAgain) {
   // GIVEN a still vehicle, judged still
-  StillnessDetector det;
-  std::mt19937_64 rng(6);
-  std::normal_distribution<double> n(0.0, 1.0);
+  NoisyDetector noisy(6);
+  StillnessDetector& det = noisy.det;
   const Vec3 f_still(0.0, 0.0, 9.81);
-  auto noisy = [&](const Vec3& w, const Vec3& f, double dt) {
-    return det.add(dt, w + 0.033 * kDeg * Vec3(n(rng), n(rng), n(rng)), f + 0.056 * Vec3(n(rng), n(rng), n(rng)), 9.81);
-  };
   Stillness st;
   for (int k = 0; k < 300; ++k) st = noisy(Vec3::Zero(), f_still, 0.01);
   ASSERT_TRUE(st.still);
