@@ -79,7 +79,11 @@ class FusionCore {
   FusionCore(const EstimatorOptions& estimator, const PublishConfig& publish, const ModeOptions& modes,
              const CalibrationRunOptions& calibration, Outputs& out, TableLaws* tables);
 
-  void on_sample(const SyncedSample& s, std::int64_t stamp_ns);
+  /// One sample; `seq` is its number from its source (the sensor thread's count), which the
+  /// published sample carries: a sample lost before the core shows as a gap there.
+  void on_sample(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq);
+  /// The same, numbered by the core's own count (a source that loses nothing on the way).
+  void on_sample(const SyncedSample& s, std::int64_t stamp_ns) { on_sample(s, stamp_ns, samples_); }
   /// A command, judged at the newest sample's time.
   CommandResult command(const CommandRequest& cmd);
   /// Sample seconds per CLOCK_MONOTONIC second of the sample stamps (the backend's
@@ -159,7 +163,7 @@ class FusionCore {
 
   std::int64_t last_attitude_slot_ = -1, last_estimates_slot_ = -1, last_imu_slot_ = -1;
   double sample_dt_ = 0.0;  // s, the last interval between samples (the white noise's bandwidth)
-  std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_samples_ = 0, seq_fixes_ = 0;
+  std::uint64_t seq_attitude_ = 0, seq_estimates_ = 0, seq_fixes_ = 0;
   std::uint8_t gnss_source_ = 0;
   std::uint64_t samples_ = 0;
   std::uint64_t output_errors_ = 0;

@@ -131,7 +131,7 @@ std::size_t FusionThread::drain(std::size_t max_items) {
   StampedSample item;
   std::size_t n = 0;
   while (n < max_items && deps_.queue.pop(item)) {
-    core_.on_sample(item.sample, item.stamp_ns);
+    core_.on_sample(item.sample, item.stamp_ns, item.seq);
     // The simulator's receiver, on the sample time.
     if (item.has_gnss && deps_.config.gnss.source == GnssSourceKind::kSim) core_.gnss(item.gnss);
     ++n;

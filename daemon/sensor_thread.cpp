@@ -36,6 +36,7 @@ void SensorThread::run() {
         break;
       }
       item.has_gnss = backend_.gnss(item.gnss);
+      item.seq = samples_.load(std::memory_order_relaxed);
       if (virtual_clock) {
         while (!queue_.try_push(item)) {
           if (stop_.load(std::memory_order_relaxed)) return;

@@ -22,6 +22,9 @@ namespace twinspin::daemon {
 struct StampedSample {
   SyncedSample sample;
   std::int64_t stamp_ns = 0;
+  /// The sensor thread's count of the sample (0 first): the published samples carry it, so a
+  /// sample the queue dropped shows as a gap in their sequence numbers (twinspinctl record).
+  std::uint64_t seq = 0;
   bool has_gnss = false;
   GnssFix gnss;
 };

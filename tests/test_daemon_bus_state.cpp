@@ -152,8 +152,11 @@ class DaemonState : public twinspin::testing::DaemonTest {
 };
 
 TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
-  // GIVEN a first run of 300 s of still data (virtual clock), no state file yet
-  const std::string first = config(300, "0");
+  // GIVEN a first run of 300 s of still data (virtual clock), no state file yet, with the
+  // shipped bank of 16 (how fast the bias sigmas grow again after a restart depends on
+  // the theta grid the prior's weights fall on: a coarse grid of 4 reaches 3x theta^)
+  const twinspin::testing::YamlEdits bank16 = {{"estimator.bank.size", "16"}};
+  const std::string first = config(300, "0", bank16);
   ASSERT_EQ(run_to_end(first, 180.0), 0) << daemon_log();
   EXPECT_NE(daemon_log().find("no state file"), std::string::npos) << daemon_log();
   EXPECT_NE(daemon_log().find("state: saved at shutdown to " + path("learned.yaml")), std::string::npos)
@@ -167,7 +170,7 @@ TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
 
   // WHEN the daemon starts again (12 s of data at 2x real time) with a subscriber on the
   // estimates, its sensors held until the subscriber is matched
-  const std::string second = config(12, "2", {{"publish.start_after_readers", "1"}});
+  const std::string second = config(12, "2", {{"publish.start_after_readers", "1"}, {"estimator.bank.size", "16"}});
   twinspin::testing::Child echo = this->echo(second, "estimates", "echo");
   start_daemon(second);
   EXPECT_EQ(daemon_.wait(120.0), 0) << daemon_log();

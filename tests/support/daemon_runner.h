@@ -104,7 +104,12 @@ class DaemonTest : public ToolTest {
                      {"dds.command_domain_id", std::to_string(domain_ + 1)},
                      {"dds.topic_prefix", prefix_},
                      // The learned state in the test's own directory (never /var/lib/twinspin).
-                     {"state.file", path("learned.yaml")}};
+                     {"state.file", path("learned.yaml")},
+                     // A bank of 4, not the shipped 16: the fusion thread must keep up in real
+                     // time (up to 500 Hz, or 5x real time) in the ASan build on a loaded 2-core
+                     // machine, where the bank's step costs ~5x its Release time. The bank is
+                     // tested in test_grid_bank; the soak runs the shipped 16 (virtual clock).
+                     {"estimator.bank.size", "4"}};
     all.insert(all.end(), edits.begin(), edits.end());
     const std::string text = edited_yaml(base, all);
     // The command domain's security files next to it (dds.security.dir: dds-certs).
