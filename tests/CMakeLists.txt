@@ -27,6 +27,12 @@ if(TWINSPIN_PCH)
   target_precompile_headers(twinspin_test_pch PRIVATE support/precompiled.h)
 endif()
 
+# Daemon tests on the bus whose every process has dds.shared_memory off: no RouDi starting
+# or stopping anywhere touches them, so they run beside the others (each test has its own
+# DDS domain and topic prefix). test_daemon_bus_netns stays under the lock: it builds
+# network namespaces.
+set(TWINSPIN_UDP_ONLY_BUS_TESTS test_daemon_bus_emulated_rig test_daemon_bus_gpsd test_daemon_bus_notify
+                                test_daemon_bus_record test_daemon_bus_state)
 foreach(src ${TWINSPIN_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -53,11 +59,14 @@ foreach(src ${TWINSPIN_TEST_SOURCES})
     list(REMOVE_DUPLICATES programs)
     add_dependencies(${name} ${programs})
   endif()
-  if(name MATCHES "^test_daemon_bus")
+  if(name MATCHES "^test_daemon_bus" AND NOT name IN_LIST TWINSPIN_UDP_ONLY_BUS_TESTS)
     # iceoryx 2.0 allows one RouDi per machine: the tests that start RouDi or need it
-    # absent run one at a time (tests/support/daemon_runner.h); the label lets a script
-    # run them apart from the rest (tools/sanitize.sh).
+    # absent, and those whose daemon would use shared memory if one ran (dds.shared_memory:
+    # auto, which a RouDi stopping under them ends), run one at a time
+    # (tests/support/daemon_runner.h); the label lets a script run them apart from the rest.
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK roudi LABELS roudi)
+  elseif(name IN_LIST TWINSPIN_UDP_ONLY_BUS_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS daemon_udp)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endif()

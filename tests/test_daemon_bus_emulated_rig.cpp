@@ -54,7 +54,6 @@ class DaemonEmulatedRig : public twinspin::testing::DaemonTest {
 };
 
 TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSigtermStopsTheTables) {
-  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN the paper scenario on the emulated rig, attitude at 10 Hz of the run's time
   const std::string config = emulated_config(paper_run_edits());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
@@ -85,7 +84,6 @@ TEST_F(DaemonEmulatedRig, StartsAlignsGoesAutonomousAttitudeMatchesTheTruthAndSi
 }
 
 TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinishes) {
-  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN a still vehicle on the emulated rig
   const std::string config = emulated_config({{"sim.duration_s", "100000"}, {"sim.scenario", "still"}});
   start_daemon(config);
@@ -110,7 +108,6 @@ TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinish
 }
 
 TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEachRecovers) {
-  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   // GIVEN 130 s of the paper scenario with a fault schedule on the run's time, at 4x real
   // time (Health comes at 10 Hz of the wall clock: 2.5 per second of the run, or more
   // when a busy machine holds the daemon back)
@@ -218,7 +215,6 @@ TEST_F(DaemonEmulatedRig, NamedFaultsShowInHealthTheAttitudeKeepsPublishingAndEa
 }
 
 TEST_F(DaemonEmulatedRig, OnAMachineWithoutTheRigTheRigConfigFailsToStartNamingTheDevice) {
-  ASSERT_FALSE(bus::roudi_running()) << "a RouDi runs on this machine: this test needs none";
   if (std::filesystem::exists("/dev/i2c-1")) GTEST_SKIP() << "this machine has /dev/i2c-1";
   // GIVEN the rig's backends (sensors and motor: hardware) with the test's ids
   const std::string config = emulated_config({{"sensors.backend", "hardware"}, {"motor.backend", "hardware"}});

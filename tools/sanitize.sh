@@ -68,11 +68,19 @@ export TSAN_OPTIONS="$common:second_deadlock_stack=1:suppressions=$supp/tsan.sup
 
 ctest_args=(--test-dir "$tree" --output-on-failure --timeout 600)
 [ "$kind" = tsan ] && ctest_args+=(-R "$tsan_regex")
-# The Monte Carlo consistency runs (NEES/NIS over many seeds) repeat the code paths of the
-# short filter and grid-bank tests, which do run here, at 8-11x their Release time (122 s and
-# 62 s of the ASan stage's CPU): they run in the Release stage only.
+# Runs that repeat the code paths of shorter tests which do run here, over more data or more
+# seeds, at 5-11x their Release time: they run in the Release stage only.
+#   * the Monte Carlo consistency runs (NEES/NIS over many seeds; 122 s and 62 s of the ASan
+#     stage's CPU);
+#   * the long simulated runs: four GNSS-aided accuracy runs (GnssAidedEstimator; its
+#     accuracy gate test, the aided rows and the daemon's GNSS-aided tests stay), the tilt over a long moving run, the
+#     realistic rig's 20 min, theta between grid points;
+#   * the gap runs' second and third seeds (the first seed of each kind stays).
+asan_release_only='[.]MonteCarlo|^GnssAidedEstimator[.](HeadingConverges|OutliersAre|OutageFalls|AttitudeErrorIs)'
+asan_release_only+='|^GravityUpdate[.]TiltStaysBoundedInALongMovingRun$'
+asan_release_only+='|^FilterRigErrors[.]RealisticRig|^GridBank[.]ThetaBetween|^Seeds/[A-Za-z]+WithGaps[.].*/[4578]$'
 exclude=()
-[ "$kind" = asan ] && exclude=(-E '[.]MonteCarlo')
+[ "$kind" = asan ] && exclude=(-E "$asan_release_only")
 # TSan maps its shadow at fixed addresses; with the kernel's high mmap entropy
 # (vm.mmap_rnd_bits > 28) a randomised layout collides with it. Without randomisation the
 # layout is the one TSan expects; children inherit the personality.

@@ -3,7 +3,9 @@
 # on a crash, a sanitizer finding, an uncaught exception, a timeout or running out of
 # memory. New inputs go to <build>/tests/fuzz/corpus/<what>/, crashes to
 # <build>/tests/fuzz/<what>-crash-*. tools/fuzz.sh does long runs.
-set(TWINSPIN_FUZZ_SECONDS 15 CACHE STRING "Seconds each Fuzz.* test runs its target")
+# 5 s: a smoke run of the seeds and a little beyond in every ASan stage; tools/fuzz.sh does the
+# long runs (10^6 executions and more).
+set(TWINSPIN_FUZZ_SECONDS 5 CACHE STRING "Seconds each Fuzz.* test runs its target")
 file(GLOB TWINSPIN_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${TWINSPIN_FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
