@@ -30,9 +30,11 @@ struct EarthRateUpdateOptions {
   double nis_gate = 10.8;
 };
 
-/// Three whitened scalar measurements (unit noise variance each).
+/// Three whitened scalar measurements: noise noise[i] v of the interval's gyro noise v
+/// (unit variance each, independent of each other).
 struct EarthRateMeasurement {
   std::array<FilterRow, 3> H;
+  std::array<GyroNoiseRow, 3> noise;           // rows of -L^-1 D
   Vec3 innovation = Vec3::Zero();              // 0 - h(x^), whitened (dimensionless)
   Vec3 residual = Vec3::Zero();                // h(x^), rad/s, before whitening
   Eigen::Matrix<double, 3, state::kNF> H_raw;  // dh/dx before whitening
@@ -41,13 +43,14 @@ struct EarthRateMeasurement {
 
 /// The readings for the measurement: the raw ones of j in the data term and, where the
 /// readings multiply states, the noise-free readings a still vehicle gives at the estimate
-/// x (truth_model.h with omega_ib_b = C_n_b omega_ie_n and the table rates phi_rate,
-/// rad/s) instead of j's smoothed ones. On a still vehicle these are known: smoothed
+/// x (truth_model.h with omega_ib_b = C_n_b omega_ie_n, the table rates phi_rate, rad/s,
+/// and MODEL.md §11's G f and tau dJ_B/dt; the specific force f_b = C_n_b [0, 0, g], g in
+/// m/s^2) instead of j's smoothed ones. On a still vehicle these are known: smoothed
 /// readings would carry noise that looks like excitation (errors in variables) and, through
 /// the three rows of this update, give the states only Earth rate reaches a precision they
-/// do not have.
+/// do not have (the columns of G that gravity does not reach on a level vehicle, too).
 RateReadings still_readings(const FilterVec& x, double phi_a, double phi_b, const Eigen::Vector2d& phi_rate,
-                            const Mat3& C_b_n, double lat, const RateReadings& j);
+                            const Mat3& C_b_n, double lat, double gravity, const RateReadings& j);
 
 /// The measurement for one filter interval of length dt (s): the filter's estimate x at
 /// table angles (phi_a, phi_b) of the interval's middle, readings j, the attitude C_b_n

@@ -27,13 +27,13 @@ struct ErrorFilterOptions {
   double sigma_delta0 = 1.0 * kDeg;         // rad
   /// The real-rig errors of MODEL.md §11 (state_layout.h kGA .. kTau): the gyros'
   /// g-sensitivity G_A, G_B and IMU B's time offset tau, constants with these prior
-  /// 1-sigma (0.05 deg/s/g per matrix entry, 5 ms). Off: the thesis' 27-state model (those
-  /// states zero with zero covariance and skipped, as cheap as before they existed). Off by
-  /// default until an absolute rate reference (a zero-rate update while still) holds the
-  /// part of G common to both IMUs, which the gyro difference cannot see (MODEL.md §11):
-  /// without one the attitude on the paper scenario is 2-4 deg off after 1 h
-  /// (bench_rig_errors), against 0.2-0.3 deg with the 27 states.
-  bool rig_errors = false;
+  /// 1-sigma (0.05 deg/s/g per matrix entry, 5 ms). On by default: a real rig has these
+  /// errors (a realistic rig loses ~100 deg of heading in 1 h without them,
+  /// bench_rig_errors); the part of G common to both IMUs, which the gyro difference cannot
+  /// see (MODEL.md §11), is held by the Earth-rate update while still (earth_rate_update.h).
+  /// Off: the thesis' 27-state model (those states zero with zero covariance and skipped,
+  /// as cheap as before they existed), for the comparisons with the thesis.
+  bool rig_errors = true;
   double sigma_g_sensitivity0 = 0.05 * kDpsPerG;  // rad/s per m/s^2
   double sigma_time_offset0 = 5e-3;               // s
   /// The delta column of F (MODEL.md §5 notes): corrected (default) or as in the thesis.

@@ -129,6 +129,17 @@ void imu_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings
   }
 }
 
+}  // namespace
+
+GSensitivityRates g_sensitivity_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j) {
+  const Blocks st(x);
+  CommonForce f;
+  common_force(C_b_pA(phi_a).transpose(), C_b_pB_tilde(phi_b).transpose(), phi_a, phi_b, st.delta, j, false, f);
+  return {st.G_a * f.f_a, st.G_b * f.f_b};
+}
+
+namespace {
+
 Vec3 exact_residual(const Vec3& a, const Vec3& b, double delta) {
   const double c = std::cos(delta), s = std::sin(delta);
   return Vec3(b.x() - (a.x() + s * b.y()) / c, -a.y() + (s * a.x() + b.y()) / c, b.z() - a.z());

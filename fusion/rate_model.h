@@ -50,6 +50,8 @@ enum class RateSource { kThesisImuB, kBothImus };
 
 using Mat3xN = Eigen::Matrix<double, 3, state::kN>;
 using Mat3x6 = Eigen::Matrix<double, 3, 6>;
+/// A linear map of one interval's gyro noise v = [v_A; v_B] (6) to a scalar.
+using GyroNoiseRow = Eigen::Matrix<double, 1, 6>;
 
 /// Readings of one interval that the model needs (rad/s, sensor axes).
 struct RateReadings {
@@ -80,6 +82,15 @@ struct ImuBodyRates {
   Vec3 b = Vec3::Zero();  // = C_delta omega_ib_b + [phiB_dot, 0, 0]
 };
 ImuBodyRates imu_body_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j);
+
+/// MODEL.md §11: the g-sensitivity terms G_kappa f_kappa' of the estimate x in the filter's
+/// meaning (rad/s, sensor axes), with the one specific force of both accelerometers in j
+/// that the rows use (f_A' = C_b_pA f^, f_B' = C_b_pB f^).
+struct GSensitivityRates {
+  Vec3 a = Vec3::Zero();
+  Vec3 b = Vec3::Zero();
+};
+GSensitivityRates g_sensitivity_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j);
 
 /// The corrected inertial body rate omega_ib_b (rad/s) for the readings j (MODEL.md §6).
 Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src);

@@ -199,6 +199,92 @@ TEST(ErrorFilterStep, CorrelatedNoiseEqualsAugmentedState) {
   }
 }
 
+TEST(ErrorFilterStep, UpdateWithTheStepsNoiseEqualsAugmentedState) {
+  // A scalar update after the step whose noise is partly the step's own gyro noise v (the
+  // Earth-rate update: z = h(x) + n + m v): with the step keeping Cov(x, v)
+  // (keep_noise_cross) through its pseudo-measurement and encoder updates, the filter equals
+  // the state augmented with v (a textbook sequence of updates without cross terms).
+  constexpr int kA = kNF + 6;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = random_case(rng);
+    c.in.keep_noise_cross = true;
+    const StepModel m = build_step_model(c.x, c.in, c.options);
+    const double dt = c.in.dt;
+    const Eigen::Matrix<double, 6, 1> rv = gyro_noise_variance(c.options, dt);
+    const Eigen::Matrix<double, 6, 6> Rv = rv.asDiagonal();
+    // Gamma from the model's Cov(w, v) = Gamma R_v (CorrelatedNoiseEqualsAugmentedState checks
+    // the model's rows themselves).
+    Eigen::Matrix<double, kNF, 6> Gamma = Eigen::Matrix<double, kNF, 6>::Zero();
+    for (int i = 0; i < kDynRows; ++i) Gamma.row(kDynIndex[i]) = m.Gamma_Rv.row(i) * Rv.inverse();
+    FilterMat Phi = FilterMat::Identity();
+    for (int i = 0; i < kDynRows; ++i) Phi.row(kDynIndex[i]) = m.A_rows.row(i);
+    FilterMat Qeps = FilterMat::Zero();
+    for (int i = 0; i < 3; ++i)
+      Qeps(kEpsA + i, kEpsA + i) = Qeps(kEpsB + i, kEpsB + i) = c.options.theta * c.options.theta * dt;
+    Eigen::Matrix<double, kA, kA> Pa = Eigen::Matrix<double, kA, kA>::Zero();
+    Pa.topLeftCorner<kNF, kNF>() = Phi * c.P * Phi.transpose() + Gamma * Rv * Gamma.transpose() + Qeps;
+    Pa.topRightCorner<kNF, 6>() = Gamma * Rv;
+    Pa.bottomLeftCorner<6, kNF>() = Rv * Gamma.transpose();
+    Pa.bottomRightCorner<6, 6>() = Rv;
+    Eigen::Matrix<double, kA, 1> xa = Eigen::Matrix<double, kA, 1>::Zero();
+    xa.head<kNF>() = c.x;
+    xa(kPhiA) = m.phi_next(0);
+    xa(kPhiB) = m.phi_next(1);
+    xa.segment<3>(kPsi) += m.psi_shift;
+    auto update = [&](const Eigen::Matrix<double, 1, kA>& Ha, double nu, double R) {
+      const double S = (Ha * Pa * Ha.transpose())(0) + R;
+      const Eigen::Matrix<double, kA, 1> K = Pa * Ha.transpose() / S;
+      xa += K * nu;
+      Pa -= K * S * K.transpose();
+    };
+    Eigen::Matrix<double, 1, kA> Ha = Eigen::Matrix<double, 1, kA>::Zero();
+    Ha << m.H_pseudo, m.G3;
+    update(Ha, -m.pseudo_residual, 0.0);
+    ErrorFilter f(c.options);
+    const double R_enc = f.encoder_variance();
+    for (int k : {kPhiA, kPhiB}) {
+      Ha.setZero();
+      Ha(k) = 1.0;
+      update(Ha, wrap_pi((k == kPhiA ? c.in.enc_a : c.in.enc_b) - xa(k)), R_enc);
+    }
+    // Two measurements after the step, each with noise n + m v.
+    std::array<FilterRow, 2> H;
+    std::array<GyroNoiseRow, 2> noise;
+    std::array<double, 2> nu{}, R{};
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < kNF; ++j) H[i](j) = n(rng);
+      for (int j = 0; j < 6; ++j) noise[i](j) = n(rng);
+      nu[i] = 1e-3 * n(rng);
+      R[i] = 1e-6 * (1.0 + i);
+    }
+    f.reset(c.x, c.P);
+    f.step(c.in);
+    EXPECT_LT(rel_diff(f.step_noise().cross, Eigen::Matrix<double, kNF, 6>(Pa.topRightCorner<kNF, 6>())), 1e-9);
+    EXPECT_LT(rel_diff(f.step_noise().P, Eigen::Matrix<double, 6, 6>(Pa.bottomRightCorner<6, 6>())), 1e-9);
+    EXPECT_LT(rel_diff(f.step_noise().mean, Eigen::Matrix<double, 6, 1>(xa.tail<6>())), 1e-9);
+    for (int i = 0; i < 2; ++i) {
+      const double nu_i = nu[i] - H[i].dot(f.x() - c.x);  // z - h(x^) at the filter's x^
+      Ha << H[i], noise[i];
+      update(Ha, nu_i - H[i].dot(xa.head<kNF>() - f.x()) - noise[i].dot(xa.tail<6>()), R[i]);
+      const double nis = f.scalar_nis(H[i], nu_i, R[i], noise[i]);
+      const StepReport rep = f.update_scalar(H[i], nu_i, R[i], noise[i]);
+      EXPECT_NEAR(rep.nis, nis, 1e-9 * nis);
+    }
+    EXPECT_LT(rel_diff(f.x(), FilterVec(xa.head<kNF>())), 1e-9) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), FilterMat(Pa.topLeftCorner<kNF, kNF>())), 1e-9) << "trial " << trial;
+    // and the cross-covariance matters: without it (not kept) the result differs
+    ErrorFilter g(c.options);
+    g.reset(c.x, c.P);
+    FilterInput in = c.in;
+    in.keep_noise_cross = false;
+    g.step(in);
+    for (int i = 0; i < 2; ++i) g.update_scalar(H[i], nu[i] - H[i].dot(g.x() - c.x), R[i], noise[i]);
+    EXPECT_GT(rel_diff(g.P(), f.P()), 1e-6);
+  }
+}
+
 TEST(ErrorFilterStep, VelocityUpdateEqualsDense) {
   // The two scalar GNSS velocity updates against one joint update (MODEL.md §8).
   std::mt19937_64 rng(5);

@@ -4,6 +4,7 @@
 // tau and the excited entries of G are recovered within 3 sigma; Monte Carlo NEES and NIS
 // of the 46 model states inside the 95 % chi-square bands; the switch to the thesis' 27
 // states reproduces that filter.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -48,13 +49,11 @@ sim::SimOptions realistic(std::uint64_t seed, double duration) {
   return so;
 }
 
-// The states of the gyro difference alone: the Earth-rate update (on by default) also
-// reaches combinations of G on a still base, which these tests do not judge (with it, the
-// still-base NEES of the 46 states leaves its band at 50 s: docs/filter.md, open problems).
+// The estimator as configured by default: the real-rig states with the tilt and Earth-rate
+// updates (the latter reaches combinations of G on a still base, earth_rate_update.h).
 EstimatorOptions with_rig_errors() {
   EstimatorOptions eo;
   eo.filter.rig_errors = true;
-  eo.earth_rate.enabled = false;
   return eo;
 }
 
@@ -157,6 +156,68 @@ TEST(FilterRigErrors, MonteCarloNeesAndNisWithinChiSquareBounds) {
       << "first outside at t = " << (bad >= 0 ? snapshots[bad] : 0.0);
   // and the mean NIS of the pseudo-measurement in the 95 % band of chi2(n) / n
   EXPECT_TRUE(testing::mean_nis_within_band(nis_sum, nis_n));
+}
+
+// The isotropic g-sensitivity k E in both IMUs (MODEL.md §11, end): the gyro difference
+// cannot see it; k g is a vertical rate error (0.01 deg/s/g: 36 deg of heading in 1 h).
+struct IsotropicRun {
+  double k = 0.0, k_true = 0.0, sigma_k = 0.0, sigma_k0 = 0.0;  // rad/s per m/s^2
+  double max_heading_error = 0.0;                               // rad, over the run
+};
+
+IsotropicRun isotropic_run(bool earth_rate) {
+  // 120 s still (tables turning), then 180 s of the paper's motion; Table 1 errors and
+  // G_A = G_B = 0.01 deg/s/g E, nothing else of §11.
+  sim::SimOptions so;
+  so.seed = 11;
+  so.duration = 300.0;
+  so.profile.still_duration = 120.0;
+  const Mat3 G = 0.01 * kDpsPerG * Mat3::Identity();
+  so.gyro_g_sensitivity_a = G;
+  so.gyro_g_sensitivity_b = G;
+  EstimatorOptions eo = with_rig_errors();
+  eo.earth_rate.enabled = earth_rate;
+  // k^: the mean of the diagonal entries gravity reaches on a level vehicle (A's x, z and
+  // B's y, z columns; A's f_y and B's f_x stay near zero), each k for k E.
+  StateVec w = StateVec::Zero();
+  for (int i : {c_index(kGA, 0, 0), c_index(kGA, 2, 2), c_index(kGB, 1, 1), c_index(kGB, 2, 2)}) w(i) = 0.25;
+  IsotropicRun r;
+  r.sigma_k0 = std::sqrt(w.dot(ErrorFilter(eo.filter).initial_covariance().topLeftCorner<kN, kN>() * w));
+  sim::RigSimulator rig(so);
+  TwinEstimator est(eo);
+  std::vector<TruthRow> truth;
+  SyncedSample s;
+  TruthRow t;
+  Estimate e;
+  while (rig.next(s, t)) {
+    truth.push_back(t);
+    if (est.process(s, e) && e.mode != Mode::kAlignment)
+      r.max_heading_error = std::max(r.max_heading_error, std::abs(wrap_pi(e.euler.heading - t.euler.heading)));
+  }
+  r.k = w.dot(est.bank().model_state());
+  r.k_true = w.dot(true_state(truth[truth.size() - 1 - est.lag()], rig.constants()));
+  r.sigma_k = std::sqrt(w.dot(est.bank().covariance().topLeftCorner<kN, kN>() * w));
+  std::printf("earth rate %s: k^ %.5f, true %.5f, sigma %.5f (prior %.5f) deg/s/g; largest heading error %.3f deg\n",
+              earth_rate ? "on " : "off", r.k / kDpsPerG, r.k_true / kDpsPerG, r.sigma_k / kDpsPerG,
+              r.sigma_k0 / kDpsPerG, r.max_heading_error / kDeg);
+  return r;
+}
+
+TEST(FilterRigErrors, IsotropicGSensitivityFoundOnlyByTheEarthRateUpdate) {
+  // GIVEN the isotropic case of MODEL.md §11 (k = 0.01 deg/s/g in both IMUs)
+  const IsotropicRun with = isotropic_run(true), without = isotropic_run(false);
+  // THEN with the Earth-rate update at the still start k is found: its sigma falls to a
+  // tenth of the prior and the estimate is within 3 sigma of the truth, and the heading
+  // stays within 0.3 deg over the run
+  EXPECT_LT(with.sigma_k, 0.1 * with.sigma_k0);
+  EXPECT_LT(std::abs(with.k - with.k_true), 3.0 * with.sigma_k);
+  EXPECT_LT(with.max_heading_error, 0.3 * kDeg);
+  // and without it k keeps most of its prior sigma (0.81 of it measured: the gyro difference
+  // sees the differences of these entries, not their common part), stays unestimated, and
+  // the heading drifts by k g t (0.01 deg/s over the 290 s since the levelling: 2.9 deg)
+  EXPECT_GT(without.sigma_k, 0.75 * without.sigma_k0);
+  EXPECT_GT(std::abs(without.k - without.k_true), 0.5 * std::abs(without.k_true));
+  EXPECT_GT(without.max_heading_error, 2.0 * kDeg);
 }
 
 TEST(FilterRigErrors, SwitchedOffReproducesTheThesisFilter) {
