@@ -62,11 +62,7 @@ EarthRateMeasurement earth_rate_measurement(const FilterVec& x, double phi_a, do
   m.L = L;
   const Eigen::Matrix<double, 3, kNF> Hw = L.solve(H);
   const Vec3 nu = L.solve(Vec3(-m.residual));
-  const Mat3x6 noise = -L.solve(dw_dv);  // 0 = h(x) - D v: noise -D v, whitened
-  for (int i = 0; i < 3; ++i) {
-    m.H[i] = Hw.row(i);
-    m.noise[i] = noise.row(i);
-  }
+  for (int i = 0; i < 3; ++i) m.H[i] = Hw.row(i);
   m.innovation = nu;
   return m;
 }

@@ -11,8 +11,9 @@
 // into three independent scalar updates. That noise is the same gyro noise the
 // pseudo-measurement and the table angles see; with equal noise on every axis of an IMU
 // the body rate is uncorrelated with the pseudo-measurement (each IMU's rows are
-// orthogonal), so nothing is counted twice; the part shared with psi's own process
-// noise is left out (docs/filter.md gives its size).
+// orthogonal); the parts shared with the table angles' and psi's own process noise are
+// left out (docs/filter.md, "Noise counted once": handling them exactly made psi's
+// increments known while still and the tilt sigma too small for the gravity update).
 #pragma once
 
 #include <array>
@@ -30,11 +31,9 @@ struct EarthRateUpdateOptions {
   double nis_gate = 10.8;
 };
 
-/// Three whitened scalar measurements: noise noise[i] v of the interval's gyro noise v
-/// (unit variance each, independent of each other).
+/// Three whitened scalar measurements (unit noise variance each).
 struct EarthRateMeasurement {
   std::array<FilterRow, 3> H;
-  std::array<GyroNoiseRow, 3> noise;           // rows of -L^-1 D
   Vec3 innovation = Vec3::Zero();              // 0 - h(x^), whitened (dimensionless)
   Vec3 residual = Vec3::Zero();                // h(x^), rad/s, before whitening
   Eigen::Matrix<double, 3, state::kNF> H_raw;  // dh/dx before whitening

@@ -66,46 +66,29 @@ void live_product(const FilterMat& P, const FilterVec& v, FilterVec& out, const 
   }
 }
 
-// The kept gyro noise v of the step (StepNoise: the state augmented with v) after an
-// update z = h x + m v + n with gain c / S on x and innovation nu: Cov(v, z) = cross^T h^T
-// + P_v m^T = c_v gives v^ += c_v nu / S, Cov(x, v) -= c c_v^T / S, P_v -= c_v c_v^T / S.
-// hC = h cross, taken before the update. nullptr: not kept.
-void noise_update(StepNoise* sn, const FilterVec& c, double S, const GyroNoiseRow& hC, const GyroNoiseRow& m,
-                  double innovation) {
-  if (sn == nullptr) return;
-  const Eigen::Matrix<double, 6, 1> c_v = (hC + m * sn->P).transpose();
-  sn->mean += c_v * (innovation / S);
-  sn->cross.noalias() -= c * (c_v.transpose() / S);
-  sn->P -= c_v * c_v.transpose() / S;
-}
-
 // Scalar update with the cross-covariance vector s between the prediction error and the
 // measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
-// sn, m: the kept gyro noise of the step and the measurement's noise row on it.
 double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
-                         double R, StepReport& rep, const LiveStates& live, StepNoise* sn = nullptr,
-                         const GyroNoiseRow& m = GyroNoiseRow::Zero()) {
+                         double R, StepReport& rep, const LiveStates& live) {
   FilterVec Pht;
   live_product(P, h.transpose(), Pht, live);
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
   lower_rank1_update(P, c, -1.0 / S, live);
-  if (sn != nullptr) noise_update(sn, c, S, h * sn->cross, m, innovation);
   accumulate(rep, innovation, S);
   return S;
 }
 
 // A measurement of one state (encoder), without the dense product; reads P's lower triangle.
 void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep,
-                  const LiveStates& live, StepNoise* sn) {
+                  const LiveStates& live) {
   FilterVec c;
   c.head(index) = P.row(index).head(index).transpose();
   c.tail(kNF - index) = P.col(index).tail(kNF - index);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
   lower_rank1_update(P, c, -1.0 / S, live);
-  if (sn != nullptr) noise_update(sn, c, S, sn->cross.row(index), GyroNoiseRow::Zero(), innovation);
   accumulate(rep, innovation, S);
 }
 
@@ -211,9 +194,7 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   m.H_pseudo.head<kN>() = R.row(2);
   m.pseudo_residual = r.z();
   m.R_pseudo = (G.row(2) * Rv.asDiagonal() * G.row(2).transpose())(0);
-  m.Gamma_Rv = Gamma * Rv.asDiagonal();
-  m.G3 = G.row(2);
-  m.S_cross = m.Gamma_Rv * G.row(2).transpose();
+  m.S_cross = Gamma * Rv.asDiagonal() * G.row(2).transpose();
   if (!o.correlated_noise) m.S_cross.setZero();
   return m;
 }
@@ -251,15 +232,11 @@ void ErrorFilter::reset(double phi_a, double phi_b) {
   x_(kPhiB) = phi_b;
   P_ = initial_covariance();
   velocity_active_ = false;
-  noise_ = StepNoise{};
-  noise_kept_ = false;
 }
 
 void ErrorFilter::reset(const FilterVec& x, const FilterMat& P) {
   x_ = x;
   P_ = P;
-  noise_ = StepNoise{};
-  noise_kept_ = false;
   velocity_active_ = P.block<4, kNF>(kDV, 0).cwiseAbs().maxCoeff() > 0.0;
   if (!options_.rig_errors) {
     // The thesis' model: the real-rig states stay zero and inactive.
@@ -281,7 +258,6 @@ void ErrorFilter::start_attitude(const Mat3& P_psi) {
   P_.block<3, kNF>(kPsi, 0).setZero();
   P_.block<kNF, 3>(0, kPsi).setZero();
   P_.block<3, 3>(kPsi, kPsi) = P_psi;
-  noise_.cross.middleRows<3>(kPsi).setZero();
 }
 
 void ErrorFilter::remove_attitude_error(const Vec3& psi_hat) { x_.segment<3>(kPsi) -= psi_hat; }
@@ -302,7 +278,6 @@ void ErrorFilter::restart_table_angles(double dt, double phi_a, double phi_b) {
     // against a flat prior: mean = reading, variance = the encoder's, uncorrelated.
     P_.row(k).setZero();
     P_.col(k).setZero();
-    noise_.cross.row(k).setZero();
     P_(k, k) = encoder_variance();
     x_(k) = phi[i];
   }
@@ -320,7 +295,6 @@ void ErrorFilter::stop_velocity() {
   x_.segment<4>(kDV).setZero();  // dV and b (contiguous)
   P_.block<4, kNF>(kDV, 0).setZero();
   P_.block<kNF, 4>(0, kDV).setZero();
-  noise_.cross.middleRows<4>(kDV).setZero();
   velocity_active_ = false;
 }
 
@@ -329,27 +303,23 @@ void ErrorFilter::remove_velocity_error(const Eigen::Vector2d& dv_hat) { x_.segm
 StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
   // MODEL.md §8: GNSS velocity against the integrated one, H = unit rows at dV.
   StepReport rep;
-  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep, live(), kept_noise());
+  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep, live());
   restore_symmetry(P_, live());
   return rep;
 }
 
-StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, double R, const GyroNoiseRow& m) {
-  // Noise n + m v (the header); not kept, v^ = 0, P_v = R_v and the cross-covariance zero.
+StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, double R) {
   StepReport rep;
-  const FilterVec s = noise_.cross * m.transpose();
-  correlated_update(x_, P_, H, s, innovation - m.dot(noise_.mean), R + m.dot(m * noise_.P), rep, live(),
-                    kept_noise(), m);
+  correlated_update(x_, P_, H, FilterVec::Zero(), innovation, R, rep, live());
   restore_symmetry(P_, live());
   return rep;
 }
 
-double ErrorFilter::scalar_nis(const FilterRow& H, double innovation, double R, const GyroNoiseRow& m) const {
+double ErrorFilter::scalar_nis(const FilterRow& H, double innovation, double R) const {
   FilterVec Ph;
   live_product(P_, H.transpose(), Ph, live());
-  const double S = H.dot(Ph) + 2.0 * (H * noise_.cross).dot(m) + R + m.dot(m * noise_.P);
-  const double nu = innovation - m.dot(noise_.mean);
-  return nu * nu / S;
+  const double S = H.dot(Ph) + R;
+  return innovation * innovation / S;
 }
 
 Eigen::Vector2d ErrorFilter::table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,
@@ -371,10 +341,6 @@ StepReport ErrorFilter::step(const FilterInput& in) {
 StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   StepReport rep;
   if (in.velocity_active) velocity_active_ = true;  // (start_velocity() normally did it)
-  // This interval's gyro noise: independent of everything before it (StepNoise).
-  noise_ = StepNoise{};
-  noise_.P = gyro_noise_variance(options_, in.dt).asDiagonal();
-  noise_kept_ = model != nullptr && in.keep_noise_cross && options_.correlated_noise;
   if (model != nullptr) {
     const StepModel& m = *model;
     // A model linearised elsewhere (a bank's shared point): first-order shift of the
@@ -404,9 +370,6 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     }
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) P_(kDynIndex[i], kDynIndex[j]) = corner(i, j);
-    // Cov(w, v) = Gamma R_v: what the prediction error shares with this interval's noise.
-    if (noise_kept_)
-      for (int i = 0; i < n; ++i) noise_.cross.row(kDynIndex[i]) = m.Gamma_Rv.row(i);
     add_bias_noise(P_, options_.theta * options_.theta * in.dt);  // this filter's own theta
     if (n == kMaxDynRows) add_accel_bias_noise(P_, options_, in.dt);
     x_(kPhiA) = m.phi_next(0) + shift(0);
@@ -420,7 +383,7 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     FilterVec s = FilterVec::Zero();
     for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
     const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
-    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep, live(), kept_noise(), m.G3);
+    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
     rep.pseudo_innovation = nu;
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
@@ -438,8 +401,8 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   }
 
   const double R_enc = encoder_variance();
-  if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep, live(), kept_noise());
-  if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep, live(), kept_noise());
+  if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep, live());
+  if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep, live());
   restore_symmetry(P_, live());
   return rep;
 }

@@ -64,10 +64,6 @@ struct FilterInput {
   bool attitude_active = false;
   Mat3 C_b_n = Mat3::Identity();
   Vec3 omega_used = Vec3::Zero();
-  // An update whose noise is this interval's gyro noise v follows the step (the Earth-rate
-  // update): the step keeps Cov(state error, v) through its own updates for it
-  // (ErrorFilter::update_scalar with a noise row).
-  bool keep_noise_cross = false;
   // The velocity-error states (GNSS-aided mode): whether they are active, the specific
   // force in n (m/s^2) the velocity integrated over this interval, d omega_en_n / d v as
   // [1 / R_phi, 1 / R_lambda, tan(lat) / R_lambda] (1/m; the last 0 when the vertical
@@ -116,17 +112,6 @@ struct StepModel {
   double pseudo_residual = 0.0;                           // r_z at the prediction
   double R_pseudo = 0.0;                                  // G(3,:) R_v G(3,:)^T
   Eigen::Matrix<double, kMaxDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
-  Eigen::Matrix<double, kMaxDynRows, 6> Gamma_Rv;         // Cov(w, v) = Gamma R_v on those rows
-  GyroNoiseRow G3;                                        // the pseudo-measurement's noise e = G(3,:) v
-};
-
-/// One interval's gyro noise v = [v_A; v_B] (rad/s) as the updates that used it leave it:
-/// the state augmented with v (ErrorFilter while FilterInput::keep_noise_cross). Before
-/// any update: mean 0, covariance R_v, Cov(state error, v) = Gamma R_v on the rows of Phi.
-struct StepNoise {
-  Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, state::kNF, 6> cross = Eigen::Matrix<double, state::kNF, 6>::Zero();
 };
 
 class ErrorFilter {
@@ -166,19 +151,9 @@ class ErrorFilter {
   /// A scalar measurement z = h(x) + n, n ~ N(0, R) independent of everything else, given
   /// as its row H = dh/dx and its innovation z - h(x^): the update every other one here
   /// makes (K = P H^T / S, P -= K S K^T). The report holds its NIS and likelihood.
-  /// With a noise row m the noise is n + m v, v the gyro noise of the last step's interval:
-  /// the noise the table angles, psi and the pseudo-measurement of that step saw too.
-  /// While the step kept v (FilterInput::keep_noise_cross; step_noise()) the update is that
-  /// of the state augmented with v: innovation less m v^, S = H P H^T + 2 H Cov(x, v) m^T +
-  /// m P_v m^T + R, gain P H^T + Cov(x, v) m^T, and v^, P_v, Cov(x, v) updated for the next
-  /// one. Not kept: v independent of the state, variance m R_v m^T.
-  StepReport update_scalar(const FilterRow& H, double innovation, double R,
-                           const GyroNoiseRow& m = GyroNoiseRow::Zero());
-  /// The NIS innovation^2 / S of such a measurement, for a gate before it.
-  [[nodiscard]] double scalar_nis(const FilterRow& H, double innovation, double R,
-                                  const GyroNoiseRow& m = GyroNoiseRow::Zero()) const;
-  /// The last step's gyro noise v as the updates left it (cross-covariance zero when not kept).
-  [[nodiscard]] const StepNoise& step_noise() const { return noise_; }
+  StepReport update_scalar(const FilterRow& H, double innovation, double R);
+  /// The NIS innovation^2 / (H P H^T + R) of such a measurement, for a gate before it.
+  [[nodiscard]] double scalar_nis(const FilterRow& H, double innovation, double R) const;
 
   /// One predict + update step over an interval (structured, allocation-free):
   /// apply(build_step_model(x(), in, options()), in).
@@ -222,15 +197,11 @@ class ErrorFilter {
   /// before dV; without the real-rig states (options rig_errors) not those either (the
   /// inactive ones have zero rows and columns and are skipped).
   [[nodiscard]] LiveStates live() const;
-  StepNoise* kept_noise() { return noise_kept_ ? &noise_ : nullptr; }
 
   ErrorFilterOptions options_;
   FilterVec x_ = FilterVec::Zero();
   FilterMat P_ = FilterMat::Identity();
   bool velocity_active_ = false;  // start_velocity() .. stop_velocity()
-  // The last step's gyro noise v; updated by the updates while kept (keep_noise_cross).
-  StepNoise noise_;
-  bool noise_kept_ = false;
 };
 
 /// The per-sample gyro noise variances diag(density^2 / dt), IMU A then B, (rad/s)^2.

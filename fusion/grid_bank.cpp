@@ -198,17 +198,16 @@ BankReport GridBank::finish_update() {
 }
 
 std::size_t GridBank::update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
-                                     double nis_gate, std::span<const GyroNoiseRow> noise) {
+                                     double nis_gate) {
   const auto best = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
   const FilterVec x0 = x_;
   for (StepReport& r : reports_) r = StepReport{};
   std::size_t used = 0;
   for (std::size_t i = 0; i < H.size(); ++i) {
     auto own = [&](std::size_t j) { return innovation[i] - H[i].dot(filters_[j].x() - x0); };
-    const GyroNoiseRow m = noise.empty() ? GyroNoiseRow::Zero() : noise[i];
-    if (!(filters_[best].scalar_nis(H[i], own(best), R, m) <= nis_gate)) continue;
+    if (!(filters_[best].scalar_nis(H[i], own(best), R) <= nis_gate)) continue;
     for (std::size_t j = 0; j < size(); ++j) {
-      const StepReport r = filters_[j].update_scalar(H[i], own(j), R, m);
+      const StepReport r = filters_[j].update_scalar(H[i], own(j), R);
       reports_[j].n_meas += r.n_meas;
       reports_[j].nis += r.nis;
       reports_[j].log_likelihood += r.log_likelihood;

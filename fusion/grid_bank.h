@@ -116,11 +116,9 @@ class GridBank {
   /// innovation[i] - H[i] (x^j - x^), x^j as the rows before left it), noise variance R
   /// each. Each is gated: when the NIS of the filter of largest weight exceeds nis_gate it
   /// is not used. Returns how many were used; their likelihood enters the weights as for
-  /// update_velocity (one weight update and combination for all). With noise rows (one per
-  /// measurement) the noise of measurement i is also noise[i] v, v the gyro noise of the
-  /// last step (ErrorFilter::update_scalar).
+  /// update_velocity (one weight update and combination for all).
   std::size_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
-                             double nis_gate, std::span<const GyroNoiseRow> noise = {});
+                             double nis_gate);
 
   [[nodiscard]] std::size_t size() const { return filters_.size(); }
   [[nodiscard]] const ErrorFilter& filter(std::size_t j) const { return filters_[j]; }

@@ -50,8 +50,6 @@ enum class RateSource { kThesisImuB, kBothImus };
 
 using Mat3xN = Eigen::Matrix<double, 3, state::kN>;
 using Mat3x6 = Eigen::Matrix<double, 3, 6>;
-/// A linear map of one interval's gyro noise v = [v_A; v_B] (6) to a scalar.
-using GyroNoiseRow = Eigen::Matrix<double, 1, 6>;
 
 /// Readings of one interval that the model needs (rad/s, sensor axes).
 struct RateReadings {

@@ -600,7 +600,6 @@ void TwinEstimator::run_filter() {
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
   if (gnss_.aided) velocity_input(in, center);
-  in.keep_noise_cross = levelled_ && options_.earth_rate.enabled && stillness_.still;  // earth_rate_update
   const BankReport rep = bank_.step(in);
   filter_t_ = c.t;
   last_report_ = rep.best;
@@ -639,9 +638,7 @@ void TwinEstimator::earth_rate_update(const FilterInput& in) {
   const EarthRateMeasurement m =
       earth_rate_measurement(x, mid(0), mid(1), j, in.C_b_n, options_.latitude, in.dt, options_.filter);
   const std::array<double, 3> nu = {m.innovation(0), m.innovation(1), m.innovation(2)};
-  // The noise is the interval's gyro noise, which the step's table angles, psi and
-  // pseudo-measurement saw too (the step kept their cross-covariance: keep_noise_cross).
-  const std::size_t used = bank_.update_scalars(m.H, nu, 0.0, options_.earth_rate.nis_gate, m.noise);
+  const std::size_t used = bank_.update_scalars(m.H, nu, 1.0, options_.earth_rate.nis_gate);
   stats_.earth_rate_used += used;
   stats_.earth_rate_rejected += 3 - used;
 }
