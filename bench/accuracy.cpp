@@ -52,6 +52,7 @@ using bench::simulate;
 
 RunResult run_dual(const Data& d, const Variant& v, double still_end) {
   EstimatorOptions o;
+  o.filter.rig_errors = false;  // the thesis' 27-state filter, which its numbers are for
   o.filter.delta_column = v.delta;
   o.smoothing_half_window = v.smoothing;
   o.filter.rate_source = v.rate;

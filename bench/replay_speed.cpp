@@ -2,7 +2,8 @@
 // paper scenario (MODEL.md §10, 100 Hz, default errors) is simulated once into memory,
 // outside every timed region; the benchmarks then time only TwinEstimator::process.
 //
-//  * BM_ReplayHour/M: a fresh estimator (default EstimatorOptions, a grid bank of M)
+//  * BM_ReplayHour/M/rig: a fresh estimator (default EstimatorOptions, a grid bank of M,
+//    rig_errors on or off)
 //    processes all 360 000 samples; x_realtime = 3600 s / wall time per replay, us_per_sample = the mean cost
 //    of one process() call over the whole hour (levelling period included).
 //  * BM_ProcessSteadyState: one process() call per iteration, after a warm-up past the
@@ -50,11 +51,13 @@ const Recording& paper_hour() {
   return rec;
 }
 
-// Argument: the grid bank's size M (1 = the single EKF).
+// Arguments: the grid bank's size M (1 = the single EKF) and rig (filter.rig_errors: 1 the
+// default, 0 the thesis' 27 states).
 void BM_ReplayHour(benchmark::State& state) {
   const Recording& rec = paper_hour();
   EstimatorOptions options;  // defaults
   options.bank.size = static_cast<std::size_t>(state.range(0));
+  options.filter.rig_errors = state.range(1) != 0;
   Estimate out;
   std::size_t produced = 0;
   double seconds = 0.0;  // wall time of the replays themselves
@@ -78,7 +81,15 @@ void BM_ReplayHour(benchmark::State& state) {
   state.counters["samples"] = n;
   state.counters["estimates"] = static_cast<double>(produced) / iterations;
 }
-BENCHMARK(BM_ReplayHour)->Arg(1)->Arg(16)->ArgName("M")->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ReplayHour)
+    ->Args({1, 1})
+    ->Args({16, 1})
+    ->Args({1, 0})
+    ->Args({16, 0})
+    ->ArgNames({"M", "rig"})
+    ->Iterations(3)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_ProcessSteadyState(benchmark::State& state) {
   const Recording& rec = paper_hour();

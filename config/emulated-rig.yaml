@@ -50,6 +50,8 @@ sim:                            # the emulated rig's motion: the scenario, its e
   gnss_outages_s: []            # e.g. [[300, 360]]: no fixes from 300 s to 360 s
   gnss_outlier_probability: 0   # per fix: a large error in one fix (the estimator's gate rejects it)
 estimator:                      # the keys of config/estimator.yaml
+  filter:
+    rig_errors: true            # the gyros' g-sensitivity and IMU B's time offset (MODEL.md §11); false: the thesis' 27 states
   bank:
     size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)
     forgetting_time_s: 900      # let theta^ follow a change (temperature) within ~15 min

@@ -37,6 +37,8 @@ sim:                            # used by sensors.backend sim and emulated only
   encoder_harmonics_a_deg: []   # systematic encoder error [[k, cos_deg, sin_deg], ...], e.g. [[1, 0.25, -0.1], [2, 0.1, 0.05]]
   encoder_harmonics_b_deg: []
 estimator:                      # the keys of config/estimator.yaml
+  filter:
+    rig_errors: true            # the gyros' g-sensitivity and IMU B's time offset (MODEL.md §11); false: the thesis' 27 states
   bank:
     size: 16                    # the adaptive grid bank over theta (MODEL.md §7, docs/bank.md)
     forgetting_time_s: 900      # let theta^ follow a change (temperature) within ~15 min

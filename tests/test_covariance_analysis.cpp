@@ -131,9 +131,12 @@ TEST(CovarianceAnalysis, PaperMotionObservesEveryState) {
   TrajectoryOptions t;
   t.still_duration = 10.0;
   t.duration = 60.0;
-  const auto r = tools::propagate(t, {ErrorFilterOptions{}});
-  // THEN every active state's sigma is below half its prior (the real-rig states are
-  // switched off by default: zero prior, inactive)
+  // and the thesis' 27 states (the real-rig states switched off: zero prior, inactive; 50 s
+  // of motion leave some entries of G near their prior, docs/observability.md)
+  ErrorFilterOptions o;
+  o.rig_errors = false;
+  const auto r = tools::propagate(t, {o});
+  // THEN every active state's sigma is below half its prior
   for (const StateSigma& x : tools::state_sigmas(r[0])) {
     if (x.active()) {
       EXPECT_LT(x.sigma, 0.5 * x.prior) << x.name;

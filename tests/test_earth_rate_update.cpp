@@ -88,8 +88,12 @@ sim::SimOptions common_bias_run() {
 
 TEST(EarthRateUpdate, FindsARateErrorCommonToBothImus) {
   // GIVEN the estimator with and without the Earth-rate update (the tilt update off in
-  // both, so that only the rate reference differs)
+  // both, so that only the rate reference differs), with the thesis' 27 states: with the
+  // tables stopped the specific force is constant and a common vertical bias and the
+  // isotropic g-sensitivity k g are the same rate error (both estimators would hold the
+  // heading alike, splitting it; the isotropic case: FilterRigErrors.Isotropic...)
   EstimatorOptions with, without;
+  with.filter.rig_errors = without.filter.rig_errors = false;
   with.gravity.enabled = without.gravity.enabled = false;
   without.earth_rate.enabled = false;
   TwinEstimator a(with), b(without);

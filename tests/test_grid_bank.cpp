@@ -84,7 +84,11 @@ TEST(GridBank, WeightsStayNormalisedAndFiniteUnderExtremeInnovationsAndCollapseR
   BankOptions bo;
   bo.size = 8;
   bo.collapse_time = 0.5;
-  GridBank bank(ErrorFilterOptions{}, bo);
+  // (the thesis' 27 states: simulated_inputs gives raw readings inside F and no smoothed
+  // specific force or dJ_B/dt, which the real-rig rows need)
+  ErrorFilterOptions fo;
+  fo.rig_errors = false;
+  GridBank bank(fo, bo);
   bank.reset(inputs[0].enc_a, inputs[0].enc_b);
   std::size_t k = 1;
   for (; k < 2000; ++k) bank.step(inputs[k]);

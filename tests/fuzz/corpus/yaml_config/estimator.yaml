@@ -13,7 +13,7 @@ filter:
   sigma_delta0_deg: 1.0                     # initial σ of the assembly angle δ
   delta_column: corrected                   # corrected | literal (MODEL.md §5 notes)
   correlated_noise: true                    # handle the noise shared by dynamics and pseudo-measurement
-  rig_errors: false                         # true: estimate the gyros' g-sensitivity and IMU B's time
+  rig_errors: true                          # true: estimate the gyros' g-sensitivity and IMU B's time
                                             # offset (MODEL.md §11); false: the thesis' 27-state filter
   sigma_g_sensitivity0_dpsg: 0.05           # initial σ of each entry of G_A, G_B, °/s/g
   sigma_time_offset0_ms: 5                  # initial σ of IMU B's time offset
