@@ -11,8 +11,9 @@
 // into three independent scalar updates. That noise is the same gyro noise the
 // pseudo-measurement and the table angles see; with equal noise on every axis of an IMU
 // the body rate is uncorrelated with the pseudo-measurement (each IMU's rows are
-// orthogonal), so nothing is counted twice; the part shared with psi's own process
-// noise is left out (docs/filter.md gives its size).
+// orthogonal); the parts shared with the table angles' and psi's own process noise are
+// left out (docs/filter.md, "Noise counted once": handling them exactly made psi's
+// increments known while still and the tilt sigma too small for the gravity update).
 #pragma once
 
 #include <array>
@@ -41,13 +42,14 @@ struct EarthRateMeasurement {
 
 /// The readings for the measurement: the raw ones of j in the data term and, where the
 /// readings multiply states, the noise-free readings a still vehicle gives at the estimate
-/// x (truth_model.h with omega_ib_b = C_n_b omega_ie_n and the table rates phi_rate,
-/// rad/s) instead of j's smoothed ones. On a still vehicle these are known: smoothed
+/// x (truth_model.h with omega_ib_b = C_n_b omega_ie_n, the table rates phi_rate, rad/s,
+/// and MODEL.md §11's G f and tau dJ_B/dt; the specific force f_b = C_n_b [0, 0, g], g in
+/// m/s^2) instead of j's smoothed ones. On a still vehicle these are known: smoothed
 /// readings would carry noise that looks like excitation (errors in variables) and, through
 /// the three rows of this update, give the states only Earth rate reaches a precision they
-/// do not have.
+/// do not have (the columns of G that gravity does not reach on a level vehicle, too).
 RateReadings still_readings(const FilterVec& x, double phi_a, double phi_b, const Eigen::Vector2d& phi_rate,
-                            const Mat3& C_b_n, double lat, const RateReadings& j);
+                            const Mat3& C_b_n, double lat, double gravity, const RateReadings& j);
 
 /// The measurement for one filter interval of length dt (s): the filter's estimate x at
 /// table angles (phi_a, phi_b) of the interval's middle, readings j, the attitude C_b_n

@@ -81,6 +81,15 @@ struct ImuBodyRates {
 };
 ImuBodyRates imu_body_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j);
 
+/// MODEL.md §11: the g-sensitivity terms G_kappa f_kappa' of the estimate x in the filter's
+/// meaning (rad/s, sensor axes), with the one specific force of both accelerometers in j
+/// that the rows use (f_A' = C_b_pA f^, f_B' = C_b_pB f^).
+struct GSensitivityRates {
+  Vec3 a = Vec3::Zero();
+  Vec3 b = Vec3::Zero();
+};
+GSensitivityRates g_sensitivity_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j);
+
 /// The corrected inertial body rate omega_ib_b (rad/s) for the readings j (MODEL.md §6).
 Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src);
 /// The same with d omega / dx (3 x 46; coefficients from the F readings) and
