@@ -11,6 +11,9 @@ add_library(twinspin_fusion STATIC
   error_filter.cpp
   gravity_update.cpp
   earth_rate_update.cpp
+  earth_rate_updater.cpp
+  gravity_updater.cpp
+  alignment.cpp
   error_prior.cpp
   magnetometer_heading.cpp
   grid_bank.cpp

@@ -42,6 +42,17 @@ SyncedSample sanitised(const SyncedSample& s, const EstimatorOptions& o) {
   return c;
 }
 
+// What the alignment takes from the estimator's options.
+AlignmentSettings alignment_settings(const EstimatorOptions& o) {
+  return AlignmentSettings{.when = o.alignment,
+                           .level_duration = o.level_duration,
+                           .level_tilt_sigma = o.level_tilt_sigma,
+                           .align_accelerometers = o.align_accelerometers,
+                           .accel_noise_100hz = o.accel_noise_100hz,
+                           .heading = o.initial_heading,
+                           .heading_sigma = o.initial_heading_sigma};
+}
+
 // The stillness test's noise densities from the estimator's noise options where not given.
 StillnessOptions stillness_options(const EstimatorOptions& o) {
   StillnessOptions st = o.alignment.still;
@@ -59,15 +70,11 @@ TwinEstimator::TwinEstimator(const EstimatorOptions& options)
     : options_(options),
       bank_(options.filter, options.bank),
       attitude_(options.attitude),
-      accel_align_(options.accel_noise_100hz),
-      gravity_rejection_(options.gravity.recovery_period),
+      align_(alignment_settings(options), options.prior),
       still_(stillness_options(options)),
-      gravity_(earth::normal_gravity(options.latitude, options.height)) {
-  if (options_.prior) {
-    accel_bias_a_ = options_.prior->accel_bias_a;
-    accel_bias_b_ = options_.prior->accel_bias_b;
-  }
-}
+      gravity_(earth::normal_gravity(options.latitude, options.height)),
+      gravity_update_(options.gravity, gravity_),
+      earth_rate_update_(options.earth_rate, options.filter, options.latitude) {}
 
 bool TwinEstimator::process(const SyncedSample& sample, Estimate& out) {
   if (!place(sample)) return false;
@@ -101,8 +108,7 @@ bool TwinEstimator::place(const SyncedSample& sample) {
     lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
     nominal_dt_known_ = true;
     nominal_dt_ = dt;
-    // The accelerometer noise was given per sample at 100 Hz: per sample at this rate.
-    accel_align_ = AccelBiasAlignment(options_.accel_noise_100hz * std::sqrt(0.01 / dt));
+    align_.set_sample_interval(dt);
   }
   // After a gap the sample starts afresh (its readings cover its own nominal interval,
   // not the gap): no interval to integrate or difference.
@@ -123,8 +129,9 @@ TwinEstimator::SampleRates TwinEstimator::sample_rates(const SyncedSample& s) co
   r.dt_own = placed_.gap ? nominal_dt_ : placed_.dt;
   r.rated = placed_.interval || (placed_.gap && s.valid_a && s.valid_b && filter_started_);
   r.phi_rate = !placed_.gap ? Eigen::Vector2d(inc / r.dt_own)
-               : r.rated ? bank_.table_rates(head_phi_(0), head_phi_(1), raw_readings(s, accel_bias_a_, accel_bias_b_))
-                         : Eigen::Vector2d::Zero();
+               : r.rated    ? bank_.table_rates(head_phi_(0), head_phi_(1),
+                                                raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()))
+                            : Eigen::Vector2d::Zero();
   r.omega_ib_b = r.rated ? body_rate(s, r.phi_mid, r.phi_rate) : last_omega_;
   r.f_ib_b = body_specific_force(s, r.phi_mid);
   return r;
@@ -137,7 +144,7 @@ AttitudeEstimate TwinEstimator::preview() const {
   const SampleRates r = sample_rates(s);
   AttitudeEstimate a;
   a.t = s.t;
-  if (!levelled_) {
+  if (align_.aligning()) {
     a.mode = Mode::kAlignment;
     attitude_output(attitude_.q_b_n(), a);
   } else {
@@ -155,9 +162,9 @@ AttitudeEstimate TwinEstimator::preview() const {
 void TwinEstimator::attitude_output(const Quat& q_b_n, AttitudeEstimate& a) const {
   if (a.mode == Mode::kAlignment) {
     // Still levelling: the attitude levelled from the mean so far, with the prior sigmas.
-    a.euler = levelled_attitude();
+    a.euler = align_.levelled_attitude();
     a.q_b_n = q_b_n_from_euler(a.euler);
-    a.sigma_euler = Euler{options_.initial_heading_sigma, options_.level_tilt_sigma, options_.level_tilt_sigma};
+    a.sigma_euler = align_.levelled_sigma();
   } else {
     a.q_b_n = q_b_n;
     a.euler = euler_from_C_b_n(q_b_n.toRotationMatrix());
@@ -188,22 +195,13 @@ bool TwinEstimator::update(Estimate& out) {
   omega_ib_b_ = r.omega_ib_b;
   f_ib_b_ = r.f_ib_b;
   if (r.rated) update_stillness(s, r.omega_ib_b, r.f_ib_b, r.phi_rate, r.dt_own);
-  if (!levelled_) {
-    align_step(s, r.phi_mid, placed_.interval);
+  if (align_.aligning()) {
+    if (align_.add(s, body_specific_force(s, head_phi_), r.phi_mid, placed_.interval, stillness_, delta_prior())) {
+      start_attitude();
+    }
     out.mode = Mode::kAlignment;
   } else {
-    last_omega_ = r.omega_ib_b;
-    if (placed_.have_prev) attitude_.step(r.omega_ib_b, r.f_ib_b, r.dt_own);
-    if (placed_.have_prev && (s.valid_a || s.valid_b)) {
-      // The accelerometer noise per sample at this rate, averaged over the valid IMUs.
-      const double sigma = options_.accel_noise_100hz * std::sqrt(0.01 / r.dt_own);
-      gravity_sum_.add(attitude_.q_b_n() * r.f_ib_b, omega_nb_b(r.omega_ib_b, attitude_.q_b_n()), r.dt_own,
-                       sigma * sigma / (s.valid_a && s.valid_b ? 2.0 : 1.0));
-    }
-    trace.active = s.valid_a && s.valid_b;
-    trace.omega = r.omega_ib_b;
-    trace.f_n = attitude_.q_b_n() * r.f_ib_b;
-    trace.v_n = attitude_.v_n();
+    trace = integrate_attitude(s, r);
     out.mode = gnss_.aided ? Mode::kGnssAided : Mode::kAutonomous;
   }
   const Quat q_b_n = attitude_.q_b_n();
@@ -218,10 +216,27 @@ bool TwinEstimator::update(Estimate& out) {
   return true;
 }
 
+TwinEstimator::AttitudeTrace TwinEstimator::integrate_attitude(const SyncedSample& s, const SampleRates& r) {
+  last_omega_ = r.omega_ib_b;
+  if (placed_.have_prev) attitude_.step(r.omega_ib_b, r.f_ib_b, r.dt_own);
+  if (placed_.have_prev && (s.valid_a || s.valid_b)) {
+    // The accelerometer noise per sample at this rate, averaged over the valid IMUs.
+    const double sigma = options_.accel_noise_100hz * std::sqrt(0.01 / r.dt_own);
+    gravity_update_.add(attitude_.q_b_n() * r.f_ib_b, omega_nb_b(r.omega_ib_b, attitude_.q_b_n()), r.dt_own,
+                        sigma * sigma / (s.valid_a && s.valid_b ? 2.0 : 1.0));
+  }
+  AttitudeTrace trace;
+  trace.active = s.valid_a && s.valid_b;
+  trace.omega = r.omega_ib_b;
+  trace.f_n = attitude_.q_b_n() * r.f_ib_b;
+  trace.v_n = attitude_.v_n();
+  return trace;
+}
+
 void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
   ++stats_.gaps;
   stats_.gap_time += dt - nominal_dt_;
-  if (levelled_) coast_attitude(dt - nominal_dt_);  // (the sample's own interval follows)
+  if (!align_.aligning()) coast_attitude(dt - nominal_dt_);  // (the sample's own interval follows)
   // The integrated velocity went unobserved: the aiding ends (the next two fixes that
   // agree start it again), and fixes from inside the gap have no velocity to meet.
   if (gnss_.aided) stop_aiding();
@@ -243,7 +258,7 @@ void TwinEstimator::begin_gap(const SyncedSample& s, double dt) {
   // A gap is not motion: the stillness test starts a new window; the tilt update starts
   // a new interval.
   still_.reset();
-  gravity_sum_.reset();
+  gravity_update_.reset_interval();
   stillness_ = Stillness{};
 }
 
@@ -292,11 +307,6 @@ double TwinEstimator::gap_rate_sigma(const Stillness& verdict) const {
   return verdict.window_full && verdict.still ? floor : std::max(floor, verdict.rate_rms);
 }
 
-Euler TwinEstimator::levelled_attitude() const {
-  if (level_n_ == 0) return Euler{options_.initial_heading, 0.0, 0.0};
-  return level_from_accelerometers(level_sum_f_ / static_cast<double>(level_n_), options_.initial_heading);
-}
-
 void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Vec3& f_ib_b,
                                      const Eigen::Vector2d& phi_rate, double dt) {
   // MODEL.md §8: alignment and encoder calibration need a still vehicle. The test runs on
@@ -318,7 +328,7 @@ void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib
     const bool evident = stillness_.rate_rms > options_.alignment.still.margin * stillness_.rate_sigma;
     if (stillness_.window_full || evident) {
       const double after = gap_rate_sigma(stillness_);
-      if (levelled_ && after > gap_sigma_rate_) {
+      if (!align_.aligning() && after > gap_sigma_rate_) {
         const double q = (after * after - gap_sigma_rate_ * gap_sigma_rate_) * gap_t2_;
         bank_.inflate_attitude(std::min(q, kMaxGapAttitudeSigma * kMaxGapAttitudeSigma) * Mat3::Identity());
         gap_sigma_rate_ = after;
@@ -328,130 +338,39 @@ void TwinEstimator::update_stillness(const SyncedSample& s, const Vec3& omega_ib
   }
 }
 
-void TwinEstimator::align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev) {
-  // Motion voids what was averaged so far.
-  if (stillness_.window_full && !stillness_.still) {
-    restart_levelling();
-    return;
-  }
-  if (level_n_ == 0) level_start_t_ = s.t;
-  if (s.valid_a || s.valid_b) {
-    level_sum_f_ += body_specific_force(s, head_phi_);
-    ++level_n_;
-  }
-  // Interval-mean accelerometers against the table angles at the interval's middle.
-  if (options_.align_accelerometers && s.valid_a && s.valid_b && have_prev) {
-    accel_align_.add(phi_mid(0), phi_mid(1), bank_.x()(kDelta), s.acc_a, s.acc_b);
-  }
-  // (The fit behind alignment()'s sigmas is solved only once the levelling time is in.)
-  const bool levelling_done = level_n_ > 0 && s.t - level_start_t_ >= options_.level_duration;
-  if (options_.alignment.finish_automatically && levelling_done && alignment().waiting_for == AlignmentWait::kReady) {
-    start_attitude();
-  }
-}
-
-AccelAlignment TwinEstimator::accel_fit() const {
-  // delta is not observable from still accelerometers (accel_bias_alignment.h): its prior
-  // is what the filters know of it now (Table 1 at the first start, learnt after a prior).
-  return accel_align_.solve(options_.initial_heading, bank_.x()(kDelta),
-                            std::sqrt(std::max(0.0, bank_.variance()(kDelta))));
-}
-
-double TwinEstimator::accel_bias_sigma(const AccelAlignment& fit) {
-  return fit.P.diagonal().segment<6>(3).cwiseMax(0.0).cwiseSqrt().maxCoeff();  // [f_b, da_A, da_B, delta]
-}
-
-bool TwinEstimator::fit_usable(const AccelAlignment& fit) const {
-  // The fit replaces the mean levelling only where it is better: a tilt sigma below the
-  // mean's (the delta prior costs ~ sigma_delta |roll| in pitch) and biases within the
-  // limit (else they stay at their prior and the mean levelling stands).
-  return fit.ok && fit.sigma.pitch < options_.level_tilt_sigma && fit.sigma.roll < options_.level_tilt_sigma &&
-         accel_bias_sigma(fit) <= options_.alignment.max_accel_bias_sigma;
-}
-
-void TwinEstimator::restart_levelling() {
-  level_n_ = 0;
-  level_sum_f_.setZero();
-  accel_align_.reset();
-}
-
-AlignmentWait TwinEstimator::alignment_blocked() const {
-  if (levelled_) return AlignmentWait::kNotAligning;
-  if (!stillness_.window_full) return AlignmentWait::kStillnessUnknown;
-  if (!stillness_.still) return AlignmentWait::kVehicleMoving;
-  return AlignmentWait::kReady;
+DeltaPrior TwinEstimator::delta_prior() const {
+  return DeltaPrior{bank_.x()(kDelta), std::sqrt(std::max(0.0, bank_.variance()(kDelta)))};
 }
 
 AlignmentProgress TwinEstimator::alignment() const {
-  AlignmentProgress p;
-  p.aligning = !levelled_;
-  p.still = stillness_.still;
-  p.still_known = stillness_.window_full;
-  p.rate_rms = stillness_.rate_rms;
-  if (!p.aligning) {
-    p.waiting_for = AlignmentWait::kNotAligning;
-    return p;
-  }
-  p.elapsed = level_n_ > 0 && window_.size() > 0 ? window_.newest().t - level_start_t_ : 0.0;
-  p.tilt_sigma = options_.level_tilt_sigma;
-  if (options_.align_accelerometers) {
-    const AccelAlignment fit = accel_fit();
-    if (fit_usable(fit)) {
-      p.tilt_sigma = std::max(fit.sigma.pitch, fit.sigma.roll);
-      p.accel_bias_sigma = accel_bias_sigma(fit);
-    }
-  }
-  // What is still missing (kReady: the alignment may end now).
-  if (const AlignmentWait blocked = alignment_blocked(); blocked != AlignmentWait::kReady) {
-    p.waiting_for = blocked;
-  } else if (level_n_ == 0 || p.elapsed < options_.level_duration) {
-    p.waiting_for = AlignmentWait::kLevelling;
-  } else if (p.tilt_sigma > options_.alignment.max_tilt_sigma) {
-    p.waiting_for = AlignmentWait::kTiltSigma;
-  } else {
-    p.waiting_for = AlignmentWait::kReady;
-  }
-  return p;
+  return align_.progress(stillness_, window_.size() > 0 ? window_.newest().t : 0.0, delta_prior());
 }
 
 AlignmentVerdict TwinEstimator::finish_alignment() {
-  AlignmentVerdict v;
-  if (const AlignmentWait blocked = alignment_blocked(); blocked != AlignmentWait::kReady) {
-    v.reason = alignment_wait_text(blocked);
-  } else if (level_n_ == 0) {
-    v.reason = "no still samples yet";
-  } else {
-    start_attitude();
-    v.finished = true;
-  }
+  const AlignmentVerdict v = align_.may_finish(stillness_);
+  if (v.finished) start_attitude();
   return v;
 }
 
 bool TwinEstimator::realign(std::optional<double> heading, double heading_sigma) {
   if (stillness_.window_full && !stillness_.still) return false;
-  if (heading) {
-    options_.initial_heading = *heading;
-    options_.initial_heading_sigma = heading_sigma;
-  } else if (levelled_) {
-    options_.initial_heading = euler_from_C_b_n(attitude_.q_b_n().toRotationMatrix()).heading;
-    options_.initial_heading_sigma = std::sqrt(std::max(0.0, bank_.psi_covariance()(2, 2)));
+  if (!heading && !align_.aligning()) {
+    // Without a heading: the current one and its sigma.
+    heading = euler_from_C_b_n(attitude_.q_b_n().toRotationMatrix()).heading;
+    heading_sigma = std::sqrt(std::max(0.0, bank_.psi_covariance()(2, 2)));
   }
-  levelled_ = false;
+  align_.restart(heading, heading_sigma);
   if (gnss_.aided) stop_aiding();  // the attitude and its velocity start again
-  restart_levelling();
   return true;
 }
 
 bool TwinEstimator::set_heading(double heading, double heading_sigma) {
-  if (levelled_) return false;
-  options_.initial_heading = heading;
-  options_.initial_heading_sigma = heading_sigma;
-  return true;
+  return align_.set_heading(heading, heading_sigma);
 }
 
 bool TwinEstimator::magnetometer(const Vec3& m_b, double declination, double heading_sigma) {
-  if (levelled_) return false;
-  const Euler tilt = levelled_attitude();
+  if (!align_.aligning()) return false;
+  const Euler tilt = align_.levelled_attitude();
   const double h = heading_from_magnetometer(m_b, tilt.pitch, tilt.roll, declination);
   return std::isfinite(h) && set_heading(h, heading_sigma);
 }
@@ -482,30 +401,16 @@ ErrorPrior TwinEstimator::learned() const {
   const ThetaPosterior th = bank_.theta_estimate();
   p.theta = th.theta;
   p.sigma_theta = th.sigma_theta;
-  p.accel_bias_a = accel_bias_a_;
-  p.accel_bias_b = accel_bias_b_;
+  p.accel_bias_a = align_.accel_bias_a();
+  p.accel_bias_b = align_.accel_bias_b();
   return p;
 }
 
 void TwinEstimator::start_attitude() {
-  Euler start = levelled_attitude();
-  double tilt2 = options_.level_tilt_sigma * options_.level_tilt_sigma;
-  if (options_.align_accelerometers) {
-    const AccelAlignment fit = accel_fit();
-    if (fit_usable(fit)) {
-      alignment_ = fit;
-      accel_bias_a_ = fit.bias_a;
-      accel_bias_b_ = fit.bias_b;
-      start = fit.attitude;
-      tilt2 = std::max(fit.sigma.pitch * fit.sigma.pitch, fit.sigma.roll * fit.sigma.roll);
-    }
-  }
-  attitude_.init(q_b_n_from_euler(start), options_.latitude, options_.height);
-  const double head2 = options_.initial_heading_sigma * options_.initial_heading_sigma;
-  bank_.start_attitude(Eigen::Vector3d(tilt2, tilt2, head2).asDiagonal());
-  gravity_sum_.reset();
-  gravity_rejection_.reset();
-  levelled_ = true;
+  const AlignedAttitude a = align_.finish(delta_prior());
+  attitude_.init(q_b_n_from_euler(a.attitude), options_.latitude, options_.height);
+  bank_.start_attitude(Eigen::Vector3d(a.tilt_variance, a.tilt_variance, a.heading_variance).asDiagonal());
+  gravity_update_.restart();
 }
 
 Euler TwinEstimator::attitude_sigma(double h) const {
@@ -535,7 +440,7 @@ void TwinEstimator::advance_head(const SyncedSample& s, double dt) {
   Eigen::Vector2d inc;
   head_from_encoders_ = false;
   if (s.valid_a && s.valid_b && filter_started_) {
-    const RateReadings j = raw_readings(s, accel_bias_a_, accel_bias_b_);
+    const RateReadings j = raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b());
     const Eigen::Vector2d f0 = bank_.table_rates(head_phi_(0), head_phi_(1), j);
     const Eigen::Vector2d mid = head_phi_ + 0.5 * dt * f0;
     inc = dt * bank_.table_rates(mid(0), mid(1), j);
@@ -578,16 +483,57 @@ void TwinEstimator::run_filter() {
     bank_.restart_table_angles(p.t - filter_t_, p.enc_a, p.enc_b);
     filter_restart_ = false;
   }
+  const FilterInput in = filter_input(center);
+  const BankReport rep = bank_.step(in);
+  filter_t_ = c.t;
+  last_report_ = rep.best;
+  use_gnss(c.t, center);
+  if (!align_.aligning()) {
+    earth_rate_update_.update(bank_, in, stillness_.still);
+    if (gravity_update_.due()) {
+      const AccelAlignment& fit = align_.fit();
+      gravity_update_.update(bank_, stillness_.still,
+                             fit.ok ? accel_bias_sigma(fit) / gravity_ : options_.level_tilt_sigma);
+    }
+    correct_attitude();
+  }
+  ++stats_.filter_steps;
+  stats_.bank_outliers += rep.outlier ? 1 : 0;
+  stats_.bank_resets = bank_.resets();
+  if (in.gyro_valid) {
+    ++stats_.pseudo_updates;
+    stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
+  }
+  const GravityUpdateCounts& g = gravity_update_.counts();
+  stats_.gravity_used = g.used;
+  stats_.gravity_skipped = g.skipped;
+  stats_.gravity_rejected = g.rejected;
+  stats_.gravity_recovered = g.recovered;
+  stats_.earth_rate_used = earth_rate_update_.counts().used;
+  stats_.earth_rate_rejected = earth_rate_update_.counts().rejected;
+  // Head = the filter's angles at the centre carried forward by the newer increments
+  // (while a gyro row is missing the encoder fit of advance_head stands).
+  if (head_from_encoders_) return;
+  head_phi_ = Eigen::Vector2d(bank_.x()(kPhiA), bank_.x()(kPhiB));
+  for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
+}
+
+FilterInput TwinEstimator::filter_input(std::size_t center) const {
+  const std::size_t n = window_.size();
+  const SyncedSample& c = window_[center];
+  const SyncedSample& p = window_[center - 1];
+  const Vec3& bias_a = align_.accel_bias_a();
+  const Vec3& bias_b = align_.accel_bias_b();
   FilterInput in;
   in.dt = c.t - p.t;
-  in.gyro = raw_readings(c, accel_bias_a_, accel_bias_b_);
+  in.gyro = raw_readings(c, bias_a, bias_b);
   in.gyro_valid = c.valid_a && c.valid_b;
   if (lag_ > 0) {
     const SmoothedGyro sm = smooth_gyro(window_, center - lag_, center, n - 1);
     in.gyro.gyro_a_f = sm.gyro_a;
     in.gyro.gyro_b_f = sm.gyro_b;
-    in.gyro.accel_a_f = sm.acc_a - accel_bias_a_;
-    in.gyro.accel_b_f = sm.acc_b - accel_bias_b_;
+    in.gyro.accel_a_f = sm.acc_a - bias_a;
+    in.gyro.accel_b_f = sm.acc_b - bias_b;
     in.gyro.gyro_b_dot_f = sm.gyro_b_dot;
     in.gyro_valid = in.gyro_valid && sm.ok;
   }
@@ -600,117 +546,26 @@ void TwinEstimator::run_filter() {
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
   if (gnss_.aided) velocity_input(in, center);
-  const BankReport rep = bank_.step(in);
-  filter_t_ = c.t;
-  last_report_ = rep.best;
-  use_gnss(c.t, center);
-  if (levelled_) {
-    if (options_.earth_rate.enabled && stillness_.still && in.attitude_active) earth_rate_update(in);
-    if (options_.gravity.enabled && gravity_sum_.span() >= options_.gravity.interval) gravity_update();
-    // What the filters now know of the attitude error goes into the attitude.
-    const Vec3 psi_hat = bank_.x().segment<3>(kPsi);
-    attitude_.correct(psi_hat);
-    bank_.remove_attitude_error(psi_hat);
-    gravity_sum_.correct(psi_hat);
-  }
-  ++stats_.filter_steps;
-  stats_.bank_outliers += rep.outlier ? 1 : 0;
-  stats_.bank_resets = bank_.resets();
-  if (in.gyro_valid) {
-    ++stats_.pseudo_updates;
-    stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
-  }
-  // Head = the filter's angles at the centre carried forward by the newer increments
-  // (while a gyro row is missing the encoder fit of advance_head stands).
-  if (head_from_encoders_) return;
-  head_phi_ = Eigen::Vector2d(bank_.x()(kPhiA), bank_.x()(kPhiB));
-  for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
+  return in;
 }
 
-void TwinEstimator::earth_rate_update(const FilterInput& in) {
-  // earth_rate_update.h: at the filter's time, with the table angles of the interval's
-  // middle (the readings are interval means) and the attitude integrated at that sample.
-  const FilterVec& x = bank_.x();
-  const Eigen::Vector2d phi(x(kPhiA), x(kPhiB));
-  const Eigen::Vector2d mid = phi - 0.5 * in.dt * bank_.table_rates(phi(0), phi(1), in.gyro);
-  const Eigen::Vector2d rates = bank_.table_rates(mid(0), mid(1), in.gyro);
-  const RateReadings j = still_readings(x, mid(0), mid(1), rates, in.C_b_n, options_.latitude, in.gyro);
-  const EarthRateMeasurement m =
-      earth_rate_measurement(x, mid(0), mid(1), j, in.C_b_n, options_.latitude, in.dt, options_.filter);
-  const std::array<double, 3> nu = {m.innovation(0), m.innovation(1), m.innovation(2)};
-  const std::size_t used = bank_.update_scalars(m.H, nu, 1.0, options_.earth_rate.nis_gate);
-  stats_.earth_rate_used += used;
-  stats_.earth_rate_rejected += 3 - used;
-}
-
-void TwinEstimator::gravity_update() {
-  // gravity_update.h: the mean f^_n of the interval against gravity, with x-io Fusion's
-  // acceleration rejection and recovery.
-  const GravityUpdateOptions& o = options_.gravity;
-  const double span = gravity_sum_.span();
-  const Vec3 f = gravity_sum_.mean();
-  const bool level = std::abs(f.norm() - gravity_) < o.gravity_tolerance && gravity_sum_.max_rate() < o.max_rate;
-  // Moving, the acceleration within the rejection angle is in the noise too, and a large
-  // tilt sigma does not open the gate (acceleration and tilt look alike; the recovery path
-  // covers a real tilt error).
-  const bool still = stillness_.still;
-  const double allowance2 =
-      o.accel_allowance * o.accel_allowance + (still ? 0.0 : o.moving_allowance * o.moving_allowance);
-  const double R = gravity_sum_.mean_variance() + allowance2;
-  gravity_sum_.reset();
-  if (!level) {
-    ++stats_.gravity_skipped;
-    return;
-  }
-  const Mat3 P_psi = bank_.psi_covariance();
-  const double tilt_var = std::max(P_psi(0, 0), P_psi(1, 1));
-  if (!(std::max(tilt_var, P_psi(2, 2)) <= o.max_attitude_sigma * o.max_attitude_sigma)) {
-    ++stats_.gravity_skipped;
-    return;
-  }
-  const TiltMeasurement m = tilt_measurement(f, bank_.x().segment<3>(kPsi), gravity_);
-  const Eigen::Matrix2d S = m.H_psi * P_psi * m.H_psi.transpose() + R * Eigen::Matrix2d::Identity();
-  const double nis = m.innovation.dot(S.ldlt().solve(m.innovation));
-  const double tilt_sigma = std::sqrt(std::max(0.0, tilt_var));
-  const double angle = m.innovation.norm() / gravity_;
-  const bool rejected = nis > o.nis_gate || angle > (still ? std::max(o.rejection, 3.0 * tilt_sigma) : o.rejection);
-  if (!gravity_rejection_.next(rejected, span)) {
-    ++stats_.gravity_rejected;
-    return;
-  }
-  if (rejected) {
-    // Recovery: the disagreement has lasted; it is taken for an attitude error, and the
-    // tilt covariance widened so that it explains it.
-    const double q = angle * angle;
-    bank_.inflate_attitude(Eigen::Vector3d(q, q, 0.0).asDiagonal());
-    ++stats_.gravity_recovered;
-  }
-  // The accelerometer biases left after the alignment are constant, not white: the tilt
-  // from gravity is no better than they allow (the alignment fit's bias sigma / g, else
-  // the levelling sigma). R grows so that the tilt sigma stays at that floor.
-  const double floor =
-      std::max(o.tilt_sigma_floor, alignment_.ok ? accel_bias_sigma(alignment_) / gravity_ : options_.level_tilt_sigma);
-  const double p = std::max(tilt_var, P_psi(0, 0) + P_psi(1, 1) - tilt_var) + (rejected ? angle * angle : 0.0);
-  const double f2 = floor * floor;
-  if (!(p > f2)) {
-    ++stats_.gravity_skipped;
-    return;
-  }
-  const double R_floor = std::max(R, gravity_ * gravity_ * p * f2 / (p - f2));
-  const std::array<double, 2> nu = {m.innovation(0), m.innovation(1)};
-  bank_.update_scalars(m.H, nu, R_floor, std::numeric_limits<double>::infinity());  // (gated above)
-  ++stats_.gravity_used;
+void TwinEstimator::correct_attitude() {
+  const Vec3 psi_hat = bank_.x().segment<3>(kPsi);
+  attitude_.correct(psi_hat);
+  bank_.remove_attitude_error(psi_hat);
+  gravity_update_.correct(psi_hat);
 }
 
 Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
                               const Eigen::Vector2d& phi_rate) const {
   if (s.valid_a && s.valid_b)
-    return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s, accel_bias_a_, accel_bias_b_));
+    return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()));
   if (!s.valid_a && !s.valid_b) return last_omega_;
   // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
   // here from the encoder fit; the missing IMU's values are not used.
   const StateVec x = bank_.model_state();
-  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s, accel_bias_a_, accel_bias_b_));
+  const ImuBodyRates r =
+      imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()));
   if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
   return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
 }
@@ -722,11 +577,11 @@ Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vect
   int n = 0;
   // The accelerometer biases of the alignment (zero until it succeeded).
   if (s.valid_a) {
-    sum += C_b_pA(phi(0)).transpose() * (s.acc_a - accel_bias_a_);
+    sum += C_b_pA(phi(0)).transpose() * (s.acc_a - align_.accel_bias_a());
     ++n;
   }
   if (s.valid_b) {
-    sum += C_b_pB(phi(1), delta).transpose() * (s.acc_b - accel_bias_b_);
+    sum += C_b_pB(phi(1), delta).transpose() * (s.acc_b - align_.accel_bias_b());
     ++n;
   }
   return n > 0 ? Vec3(sum / n) : Vec3::Zero();

@@ -24,10 +24,11 @@
 #include <cstdint>
 #include <optional>
 
-#include "fusion/accel_bias_alignment.h"
+#include "fusion/alignment.h"
 #include "fusion/alignment_options.h"
 #include "fusion/attitude.h"
 #include "fusion/earth_rate_update.h"
+#include "fusion/earth_rate_updater.h"
 #include "fusion/encoder_harmonics.h"
 #include "fusion/error_filter.h"
 #include "fusion/error_prior.h"
@@ -35,6 +36,7 @@
 #include "fusion/gnss_aiding.h"
 #include "fusion/gnss_fix.h"
 #include "fusion/gravity_update.h"
+#include "fusion/gravity_updater.h"
 #include "fusion/grid_bank.h"
 #include "fusion/reading_smoother.h"
 #include "fusion/stillness_detector.h"
@@ -215,7 +217,7 @@ class TwinEstimator {
   /// The last step's report of the error filter (the bank's filter of largest weight).
   [[nodiscard]] const StepReport& last_report() const { return last_report_; }
   /// The accelerometer alignment at the end of levelling (ok = its biases are applied).
-  [[nodiscard]] const AccelAlignment& accel_alignment() const { return alignment_; }
+  [[nodiscard]] const AccelAlignment& accel_alignment() const { return align_.fit(); }
   /// Lag of the error filter behind the newest sample, samples.
   [[nodiscard]] std::size_t lag() const { return lag_; }
 
@@ -238,10 +240,15 @@ class TwinEstimator {
   /// Fills a's attitude, Euler angles and sigmas for a.mode from the integrated q_b_n.
   void attitude_output(const Quat& q_b_n, AttitudeEstimate& a) const;
   [[nodiscard]] Vec3 omega_nb_b(const Vec3& omega_ib_b, const Quat& q_b_n) const;
+  /// The error filter's step at the window's centre (lag samples behind the newest): the
+  /// bank's predict with the gyro-difference update (one step: their noise is shared,
+  /// error_filter.h), then the updates of the filter's time — GNSS, Earth rate, gravity —
+  /// and the attitude correction.
   void run_filter();
-  /// The updates of the filter's time after its step (gravity_update.h, earth_rate_update.h).
-  void earth_rate_update(const FilterInput& in);
-  void gravity_update();
+  /// The step's input for the window's sample `center` (readings, encoders, attitude).
+  [[nodiscard]] FilterInput filter_input(std::size_t center) const;
+  /// What the filters now know of the attitude error goes into the attitude.
+  void correct_attitude();
   /// A gap before sample s of dt s: the attitude coasts over it, the windows restart.
   void begin_gap(const SyncedSample& s, double dt);
   void coast_attitude(double dt);
@@ -249,18 +256,12 @@ class TwinEstimator {
   [[nodiscard]] double gap_rate_sigma(const Stillness& st) const;
   void advance_head(const SyncedSample& s, double dt);
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
+  /// The alignment ends: the attitude and the filters' psi states start from it.
   void start_attitude();
-  /// The alignment's bookkeeping for one sample (levelling sums, fit, stillness).
-  void align_step(const SyncedSample& s, const Eigen::Vector2d& phi_mid, bool have_prev);
+  /// The filters' delta and its sigma, the accelerometer alignment's prior.
+  [[nodiscard]] DeltaPrior delta_prior() const;
   void update_stillness(const SyncedSample& s, const Vec3& omega_ib_b, const Vec3& f_ib_b,
                         const Eigen::Vector2d& phi_rate, double dt);
-  /// Why the alignment cannot end whatever its sigmas (not aligning, stillness unknown,
-  /// vehicle moving); kReady when it is not blocked.
-  [[nodiscard]] AlignmentWait alignment_blocked() const;
-  void restart_levelling();
-  [[nodiscard]] AccelAlignment accel_fit() const;
-  [[nodiscard]] bool fit_usable(const AccelAlignment& fit) const;
-  [[nodiscard]] static double accel_bias_sigma(const AccelAlignment& fit);
   // The GNSS section (MODEL.md §8): the buffered fixes the filter's time t_c (the window's
   // sample `center`) has reached, one fix, the start and end of the aided mode, and a
   // shift of the integrated velocity (head and the trace from `center` on).
@@ -270,7 +271,6 @@ class TwinEstimator {
   void stop_aiding();
   void shift_velocity(const Eigen::Vector2d& dv, std::size_t center);
   void velocity_input(FilterInput& in, std::size_t center) const;
-  Euler levelled_attitude() const;
   /// 1-sigma of the Euler angles from the psi covariance, at heading h (rad).
   Euler attitude_sigma(double h) const;
 
@@ -283,6 +283,9 @@ class TwinEstimator {
     Vec3 v_n = Vec3::Zero();
   };
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
+  /// The attitude's step over the newest sample s (MODEL.md §6) once the alignment has
+  /// ended, its specific force summed for the tilt update; what it integrated.
+  AttitudeTrace integrate_attitude(const SyncedSample& s, const SampleRates& r);
 
   // The sample place() took, for update().
   struct Placed {
@@ -317,18 +320,12 @@ class TwinEstimator {
   Vec3 omega_ib_b_ = Vec3::Zero();  // the last sample's body rate, every mode
   Vec3 f_ib_b_ = Vec3::Zero();      // the last sample's specific force, body axes
   AttitudeIntegrator attitude_;
-  bool levelled_ = false;
-  double level_start_t_ = 0.0;
-  Vec3 level_sum_f_ = Vec3::Zero();
-  AccelBiasAlignment accel_align_{0.056};
-  AccelAlignment alignment_;  // the fit at the end of levelling (ok = used)
-  std::uint64_t level_n_ = 0;
-  GravityAccumulator gravity_sum_;  // f^_n since the last tilt update
-  AccelerationRejection gravity_rejection_;
+  Alignment align_;
   StillnessDetector still_;
   Stillness stillness_;
-  double gravity_;                                                  // m/s^2, normal gravity at the site
-  Vec3 accel_bias_a_ = Vec3::Zero(), accel_bias_b_ = Vec3::Zero();  // in use, m/s^2
+  double gravity_;  // m/s^2, normal gravity at the site
+  GravityUpdater gravity_update_;
+  EarthRateUpdater earth_rate_update_;
   StepReport last_report_;
   EstimatorStats stats_;
   RingBuffer<GnssFix, 32> gnss_pending_;  // fixes the filter's time has not reached

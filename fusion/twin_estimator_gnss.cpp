@@ -72,7 +72,7 @@ void TwinEstimator::use_gnss(double t_c, std::size_t center) {
     gnss_pending_.pop_oldest();
     // The aiding needs the velocity integrated from the accelerometers (attitude.h).
     const bool integrates = options_.attitude.velocity_source == AttitudeOptions::VelocitySource::kAccelerometers;
-    if (!levelled_ || !trace_[center].active || !integrates) {
+    if (align_.aligning() || !trace_[center].active || !integrates) {
       ++stats_.gnss_dropped;
       continue;
     }

@@ -1,0 +1,38 @@
+// The Earth-rate (zero-rate) update as TwinEstimator runs it (docs/filter.md, "Earth rate
+// while still"; the measurement in earth_rate_update.h): after a filter step whose sample
+// the stillness detector calls still, three whitened scalar updates of every filter in the
+// bank, each NIS-gated (OpenVINS' zero-velocity updater is the pattern).
+#pragma once
+
+#include <cstdint>
+
+#include "fusion/earth_rate_update.h"
+#include "fusion/error_filter.h"
+#include "fusion/grid_bank.h"
+
+namespace twinspin {
+
+/// What the updates did (EstimatorStats has the same counters): scalars used and gated out.
+struct EarthRateUpdateCounts {
+  std::uint64_t used = 0;
+  std::uint64_t rejected = 0;
+};
+
+class EarthRateUpdater {
+ public:
+  /// filter: the error filters' options (gyro noise, rate source); latitude in rad.
+  EarthRateUpdater(const EarthRateUpdateOptions& options, const ErrorFilterOptions& filter, double latitude);
+
+  /// The update after the bank's step with input in (the step's readings, its attitude),
+  /// when enabled, the vehicle is still and the step's sample has an attitude.
+  void update(GridBank& bank, const FilterInput& in, bool still);
+  [[nodiscard]] const EarthRateUpdateCounts& counts() const { return counts_; }
+
+ private:
+  EarthRateUpdateOptions options_;
+  ErrorFilterOptions filter_;
+  double latitude_;
+  EarthRateUpdateCounts counts_;
+};
+
+}  // namespace twinspin
