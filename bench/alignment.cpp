@@ -9,6 +9,12 @@
 // unknown) and with delta known (the bound once the filter has learnt delta). Prints a
 // table (and --json): pitch and roll errors and reported sigmas, accelerometer bias
 // errors per IMU and sigmas, and the RMS of error / sigma (1 = consistent).
+// A second table: the estimator's alignment (TwinEstimator, the given heading off by
+// N(0, 1 deg)) at its end — by itself after the 10 s levelling, or on command after 300 s
+// (alignment.finish: command) — with and without the Earth-rate update while still, and
+// the 10 s alignment 290 s later (Earth rate in the autonomous mode): heading, pitch, roll
+// and the vertical gyro biases, errors and sigmas.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -126,6 +132,62 @@ void run_stopped(int seed, double duration, const std::vector<Variant>& variants
   }
 }
 
+// The estimator's alignment: its end by itself or on command at finish_t, the estimate
+// reported at the end or at report_t.
+struct EstimatorVariant {
+  std::string name;
+  bool on_command = false;
+  bool earth_rate = true;
+  double finish_t = 0.0;  // s, the command (on_command)
+  double report_t = 0.0;  // s; 0 = the first estimate after the end
+};
+
+struct EstimatorResult {
+  double err[3] = {}, sigma[3] = {};          // heading, pitch, roll, rad
+  double eps_err[2] = {}, eps_sigma[2] = {};  // eps_A_z, eps_B_z, rad/s
+  double end_t = 0.0;                         // s, the estimate's time
+};
+
+EstimatorResult run_estimator(int seed, const EstimatorVariant& v) {
+  const double until = std::max({v.finish_t, v.report_t, EstimatorOptions{}.level_duration}) + 1.0;
+  sim::RigSimulator rig(still_run(seed, until, true));
+  sim::NormalStream heading_error(static_cast<std::uint64_t>(seed) + 1, sim::NoiseSource::kGnss);
+  EstimatorOptions o;
+  o.alignment.finish_automatically = !v.on_command;
+  o.earth_rate.enabled = v.earth_rate;
+  TwinEstimator est(o);
+  SyncedSample s;
+  TruthRow t;
+  Estimate e;
+  EstimatorResult r;
+  bool first = true;
+  while (rig.next(s, t)) {
+    if (first) {
+      est.set_heading(t.euler.heading + o.initial_heading_sigma * heading_error.normal(), o.initial_heading_sigma);
+      first = false;
+    }
+    est.process(s, e);
+    const bool report = v.report_t > 0.0 ? s.t >= v.report_t : e.mode != Mode::kAlignment;
+    if (report) {
+      const double truth[3] = {t.euler.heading, t.euler.pitch, t.euler.roll};
+      const double est_angle[3] = {e.euler.heading, e.euler.pitch, e.euler.roll};
+      const double sig[3] = {e.sigma_euler.heading, e.sigma_euler.pitch, e.sigma_euler.roll};
+      for (int i = 0; i < 3; ++i) {
+        r.err[i] = wrap_pi(est_angle[i] - truth[i]);
+        r.sigma[i] = sig[i];
+      }
+      r.eps_err[0] = e.x(state::kEpsA + 2) - t.bias_a.z();
+      r.eps_err[1] = e.x(state::kEpsB + 2) - t.bias_b.z();
+      r.eps_sigma[0] = e.sigma(state::kEpsA + 2);
+      r.eps_sigma[1] = e.sigma(state::kEpsB + 2);
+      r.end_t = s.t;
+      break;
+    }
+    if (v.on_command && s.t >= v.finish_t && est.alignment().aligning) est.finish_alignment();
+  }
+  return r;
+}
+
 double pooled_rms(const std::vector<Result>& rs, Vec3 const (Result::*field)[2], int imu) {
   double s = 0.0;
   for (const auto& r : rs) s += (r.*field)[imu].squaredNorm();
@@ -172,6 +234,19 @@ int run_main(int argc, char** argv) {
     run_stopped(seed, 300.0, variants, out);
   });
 
+  const std::vector<EstimatorVariant> est_variants = {
+      {"auto-end", false, true, 0.0, 0.0},        {"auto-end-noER", false, false, 0.0, 0.0},
+      {"auto-at-300s", false, true, 0.0, 300.0},  {"cmd-300s-end", true, true, 300.0, 0.0},
+      {"cmd-300s-noER", true, false, 300.0, 0.0},
+  };
+  std::vector<std::vector<EstimatorResult>> est_res(est_variants.size(),
+                                                    std::vector<EstimatorResult>(static_cast<std::size_t>(seeds)));
+  bench::for_each_seed(seeds, threads, "alignment (estimator)", [&](int seed) {
+    for (std::size_t v = 0; v < est_variants.size(); ++v) {
+      est_res[v][static_cast<std::size_t>(seed)] = run_estimator(seed, est_variants[v]);
+    }
+  });
+
   bench::Table t;
   for (const auto& v : variants) t.columns.push_back(v.name);
   const char* angle_names[2] = {"pitch", "roll"};
@@ -211,7 +286,36 @@ int run_main(int argc, char** argv) {
         "fit: delta^ = 0 with prior sigma 1 deg; d=0: delta held at 0; d-known: delta given exactly\n",
         seeds);
   }
-  bench::print_only_table(t, json, "alignment");
+  bench::Table te;
+  for (const auto& v : est_variants) te.columns.push_back(v.name);
+  te.add("time of the estimate [s]", est_res, [](const std::vector<EstimatorResult>& rs) {
+    return bench::rms_of(rs, [](const EstimatorResult& r) { return r.end_t; });
+  });
+  const char* est_angles[3] = {"heading", "pitch", "roll"};
+  for (int i = 0; i < 3; ++i) {
+    te.add(fmt::format("{} err RMS [deg]", est_angles[i]), est_res, [i](const std::vector<EstimatorResult>& rs) {
+      return bench::rms_of(rs, [i](const EstimatorResult& r) { return r.err[i] / kDeg; });
+    });
+    te.add(fmt::format("{} sigma RMS [deg]", est_angles[i]), est_res, [i](const std::vector<EstimatorResult>& rs) {
+      return bench::rms_of(rs, [i](const EstimatorResult& r) { return r.sigma[i] / kDeg; });
+    });
+    te.add(fmt::format("{} err/sigma RMS", est_angles[i]), est_res, [i](const std::vector<EstimatorResult>& rs) {
+      return bench::rms_of(rs, [i](const EstimatorResult& r) { return r.err[i] / r.sigma[i]; });
+    });
+  }
+  for (int k = 0; k < 2; ++k) {
+    te.add(fmt::format("eps_{}_z err RMS [deg/h]", imu_names[k]), est_res, [k](const std::vector<EstimatorResult>& rs) {
+      return bench::rms_of(rs, [k](const EstimatorResult& r) { return r.eps_err[k] / kDeg * 3600.0; });
+    });
+    te.add(fmt::format("eps_{}_z sigma RMS [deg/h]", imu_names[k]), est_res,
+           [k](const std::vector<EstimatorResult>& rs) {
+             return bench::rms_of(rs, [k](const EstimatorResult& r) { return r.eps_sigma[k] / kDeg * 3600.0; });
+           });
+  }
+  std::string json_out;
+  t.print(json, "alignment", json_out);
+  te.print(json, "estimator alignment (heading given off by N(0, 1 deg); ER: Earth-rate update while still)", json_out);
+  if (json) std::printf("{%s}\n", json_out.c_str());
   return 0;
 }
 

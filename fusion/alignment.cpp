@@ -12,7 +12,9 @@ double accel_bias_sigma(const AccelAlignment& fit) {
 }
 
 Alignment::Alignment(const AlignmentSettings& settings, const std::optional<ErrorPrior>& prior)
-    : settings_(settings), accel_align_(settings.accel_noise_100hz) {
+    : settings_(settings),
+      accel_sample_variance_(settings.accel_noise_100hz * settings.accel_noise_100hz),
+      accel_align_(settings.accel_noise_100hz) {
   if (prior) {
     accel_bias_a_ = prior->accel_bias_a;
     accel_bias_b_ = prior->accel_bias_b;
@@ -21,7 +23,9 @@ Alignment::Alignment(const AlignmentSettings& settings, const std::optional<Erro
 
 void Alignment::set_sample_interval(double dt) {
   // The accelerometer noise was given per sample at 100 Hz: per sample at this rate.
-  accel_align_ = AccelBiasAlignment(settings_.accel_noise_100hz * std::sqrt(0.01 / dt));
+  const double sigma = settings_.accel_noise_100hz * std::sqrt(0.01 / dt);
+  accel_sample_variance_ = sigma * sigma;
+  accel_align_ = AccelBiasAlignment(sigma);
 }
 
 bool Alignment::add(const SyncedSample& s, const Vec3& f_ib_b, const Eigen::Vector2d& phi_mid, bool interval,
@@ -100,6 +104,15 @@ Euler Alignment::levelled_attitude() const {
 
 Euler Alignment::levelled_sigma() const {
   return Euler{settings_.heading_sigma, settings_.level_tilt_sigma, settings_.level_tilt_sigma};
+}
+
+double Alignment::levelled_tilt_variance() const {
+  if (level_n_ == 0) return 0.0;
+  // The mean of n samples (at least one IMU each) has white noise sigma^2 / n per axis at
+  // most; a horizontal error e of f_b tilts by e / |f_b|.
+  const double n = static_cast<double>(level_n_);
+  const double f2 = (level_sum_f_ / n).squaredNorm();
+  return settings_.level_tilt_sigma * settings_.level_tilt_sigma + (f2 > 0.0 ? accel_sample_variance_ / (n * f2) : 0.0);
 }
 
 AccelAlignment Alignment::accel_fit(const DeltaPrior& delta) const {

@@ -80,6 +80,9 @@ class Alignment {
   [[nodiscard]] Euler levelled_attitude() const;
   /// The prior sigmas of levelled_attitude() (heading, tilt), rad.
   [[nodiscard]] Euler levelled_sigma() const;
+  /// The tilt variance of levelled_attitude() now, rad^2: the levelling's (accelerometer
+  /// bias) plus the white noise left in the mean so far; 0 before the first still sample.
+  [[nodiscard]] double levelled_tilt_variance() const;
   [[nodiscard]] double heading() const { return settings_.heading; }
   [[nodiscard]] double heading_sigma() const { return settings_.heading_sigma; }
   [[nodiscard]] double level_tilt_sigma() const { return settings_.level_tilt_sigma; }
@@ -102,6 +105,7 @@ class Alignment {
   double level_start_t_ = 0.0;  // s, the first still sample of this levelling
   Vec3 level_sum_f_ = Vec3::Zero();
   std::uint64_t level_n_ = 0;
+  double accel_sample_variance_;  // (m/s^2)^2, one accelerometer sample per axis at the sample rate
   AccelBiasAlignment accel_align_;
   AccelAlignment fit_;
   Vec3 accel_bias_a_ = Vec3::Zero(), accel_bias_b_ = Vec3::Zero();

@@ -8,8 +8,8 @@ EarthRateUpdater::EarthRateUpdater(const EarthRateUpdateOptions& options, const 
                                    double latitude)
     : options_(options), filter_(filter), latitude_(latitude) {}
 
-void EarthRateUpdater::update(GridBank& bank, const FilterInput& in, bool still) {
-  if (!options_.enabled || !still || !in.attitude_active) return;
+void EarthRateUpdater::update(GridBank& bank, const FilterInput& in) {
+  if (!options_.enabled) return;
   // earth_rate_update.h: at the filter's time, with the table angles of the interval's
   // middle (the readings are interval means) and the attitude integrated at that sample.
   const FilterVec& x = bank.x();

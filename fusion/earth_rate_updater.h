@@ -23,9 +23,10 @@ class EarthRateUpdater {
   /// filter: the error filters' options (gyro noise, rate source); latitude in rad.
   EarthRateUpdater(const EarthRateUpdateOptions& options, const ErrorFilterOptions& filter, double latitude);
 
-  /// The update after the bank's step with input in (the step's readings, its attitude),
-  /// when enabled, the vehicle is still and the step's sample has an attitude.
-  void update(GridBank& bank, const FilterInput& in, bool still);
+  /// The update after the bank's step with input in (the step's readings; in.C_b_n the
+  /// attitude the psi states refer to) on a still vehicle; nothing when not enabled.
+  void update(GridBank& bank, const FilterInput& in);
+  [[nodiscard]] bool enabled() const { return options_.enabled; }
   [[nodiscard]] const EarthRateUpdateCounts& counts() const { return counts_; }
 
  private:

@@ -1,6 +1,7 @@
 #include "fusion/twin_estimator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -206,6 +207,11 @@ bool TwinEstimator::update(Estimate& out) {
   }
   const Quat q_b_n = attitude_.q_b_n();
   trace.C_b_n = q_b_n.toRotationMatrix();
+  if (align_.aligning()) {
+    // The attitude the alignment's Earth-rate updates refer to (align_earth_rate).
+    trace.C_b_n = q_b_n_from_euler(align_.levelled_attitude()).toRotationMatrix();
+    trace.levelled_tilt_variance = align_.levelled_tilt_variance();
+  }
   trace_.push(trace);
   AttitudeEstimate a;
   a.mode = out.mode;
@@ -354,6 +360,7 @@ AlignmentVerdict TwinEstimator::finish_alignment() {
 
 bool TwinEstimator::realign(std::optional<double> heading, double heading_sigma) {
   if (stillness_.window_full && !stillness_.still) return false;
+  align_psi_ = false;  // the psi states start again with the new alignment's attitude
   if (!heading && !align_.aligning()) {
     // Without a heading: the current one and its sigma.
     heading = euler_from_C_b_n(attitude_.q_b_n().toRotationMatrix()).heading;
@@ -365,7 +372,9 @@ bool TwinEstimator::realign(std::optional<double> heading, double heading_sigma)
 }
 
 bool TwinEstimator::set_heading(double heading, double heading_sigma) {
-  return align_.set_heading(heading, heading_sigma);
+  if (!align_.set_heading(heading, heading_sigma)) return false;
+  align_psi_ = false;  // the psi states start again with the new heading and its sigma
+  return true;
 }
 
 bool TwinEstimator::magnetometer(const Vec3& m_b, double declination, double heading_sigma) {
@@ -408,9 +417,30 @@ ErrorPrior TwinEstimator::learned() const {
 
 void TwinEstimator::start_attitude() {
   const AlignedAttitude a = align_.finish(delta_prior());
-  attitude_.init(q_b_n_from_euler(a.attitude), options_.latitude, options_.height);
-  bank_.start_attitude(Eigen::Vector3d(a.tilt_variance, a.tilt_variance, a.heading_variance).asDiagonal());
+  const Quat q_b_n = q_b_n_from_euler(a.attitude);
+  attitude_.init(q_b_n, options_.latitude, options_.height);
   gravity_update_.restart();
+  const bool learnt = align_psi_ && earth_rate_update_.counts().used > align_psi_used_;
+  align_psi_ = false;
+  if (!learnt) {
+    bank_.start_attitude(Eigen::Vector3d(a.tilt_variance, a.tilt_variance, a.heading_variance).asDiagonal());
+    return;
+  }
+  // The alignment's Earth-rate updates estimated psi of the levelled attitude with the
+  // given heading; the tilt the alignment ends with (the accelerometer fit, when better
+  // than the mean) is a measurement of psi's tilt part that leaves its variance there (as
+  // the gravity update's floor, gravity_updater.cpp); then psi^ — mostly what the Earth
+  // rate found of the heading — goes into the attitude.
+  for (int i = 0; i < 2; ++i) {
+    const double p = bank_.psi_covariance()(i, i), f2 = a.tilt_variance;
+    if (!(p > f2)) continue;
+    FilterRow H = FilterRow::Zero();
+    H(kPsi + i) = 1.0;
+    const std::array<FilterRow, 1> rows = {H};
+    const std::array<double, 1> nu = {-bank_.x()(kPsi + i)};
+    bank_.update_scalars(rows, nu, p * f2 / (p - f2), std::numeric_limits<double>::infinity());
+  }
+  correct_attitude();
 }
 
 Euler TwinEstimator::attitude_sigma(double h) const {
@@ -488,8 +518,10 @@ void TwinEstimator::run_filter() {
   filter_t_ = c.t;
   last_report_ = rep.best;
   use_gnss(c.t, center);
-  if (!align_.aligning()) {
-    earth_rate_update_.update(bank_, in, stillness_.still);
+  if (align_.aligning()) {
+    align_earth_rate(in, center);
+  } else {
+    if (stillness_.still && in.attitude_active) earth_rate_update_.update(bank_, in);
     if (gravity_update_.due()) {
       const AccelAlignment& fit = align_.fit();
       gravity_update_.update(bank_, stillness_.still,
@@ -547,6 +579,24 @@ FilterInput TwinEstimator::filter_input(std::size_t center) const {
   in.omega_used = tr.omega;
   if (gnss_.aided) velocity_input(in, center);
   return in;
+}
+
+void TwinEstimator::align_earth_rate(const FilterInput& in, std::size_t center) {
+  // MODEL.md §11: the Earth rate is a reference whenever the vehicle is still, also while
+  // it levels. The psi states then are the error of the levelled attitude with the given
+  // heading (the attitude is not integrated: psi stays constant between updates); they
+  // start at the first update with the levelling's tilt variance and the heading's.
+  const double tilt_var = trace_[center].levelled_tilt_variance;
+  if (!earth_rate_update_.enabled() || !stillness_.still || !in.gyro_valid || !(tilt_var > 0.0)) return;
+  if (!align_psi_) {
+    const double head_var = align_.heading_sigma() * align_.heading_sigma();
+    bank_.start_attitude(Eigen::Vector3d(tilt_var, tilt_var, head_var).asDiagonal());
+    align_psi_ = true;
+    align_psi_used_ = earth_rate_update_.counts().used;
+  }
+  // (The levelled attitude changes as its mean takes in new samples: new accelerometer
+  // data, not a known rotation, so psi^ stays the error estimate of the current one.)
+  earth_rate_update_.update(bank_, in);
 }
 
 void TwinEstimator::correct_attitude() {

@@ -9,7 +9,8 @@
 //
 // Attitude variants (MODEL.md §6): ErrorFilterOptions::rate_source (rate_model.h).
 // Initial attitude: pitch and roll from the mean specific force of both IMUs over the
-// first level_duration seconds (the vehicle is still), heading given. The filter's
+// first level_duration seconds (the vehicle is still), heading given, corrected by what
+// the Earth-rate updates of the alignment found (docs/filter.md). The filter's
 // attitude-error states then track what the error estimates imply for the attitude
 // integrated so far; after every filter step their estimate is removed from the attitude.
 //
@@ -95,8 +96,8 @@ struct EstimatorOptions {
   GnssOptions gnss;
   /// The tilt update from the accelerometers once the attitude runs (gravity_update.h).
   GravityUpdateOptions gravity;
-  /// The Earth-rate update while the vehicle is still, once the attitude runs
-  /// (earth_rate_update.h).
+  /// The Earth-rate update while the vehicle is still, in the alignment too (then against
+  /// the levelled attitude and the given heading; earth_rate_update.h, docs/filter.md).
   EarthRateUpdateOptions earth_rate;
 };
 
@@ -249,6 +250,9 @@ class TwinEstimator {
   [[nodiscard]] FilterInput filter_input(std::size_t center) const;
   /// What the filters now know of the attitude error goes into the attitude.
   void correct_attitude();
+  /// The Earth-rate update while aligning (docs/filter.md, "Earth rate while still"): the
+  /// psi states then are the error of the alignment's attitude at the step's sample.
+  void align_earth_rate(const FilterInput& in, std::size_t center);
   /// A gap before sample s of dt s: the attitude coasts over it, the windows restart.
   void begin_gap(const SyncedSample& s, double dt);
   void coast_attitude(double dt);
@@ -281,6 +285,9 @@ class TwinEstimator {
     Vec3 omega = Vec3::Zero();
     Vec3 f_n = Vec3::Zero();  // specific force in n, m/s^2, and the velocity after the sample
     Vec3 v_n = Vec3::Zero();
+    // While aligning (C_b_n then the levelled attitude): its tilt variance, rad^2 (0: not
+    // levelled, no Earth-rate update at this sample).
+    double levelled_tilt_variance = 0.0;
   };
   Vec3 body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const;
   /// The attitude's step over the newest sample s (MODEL.md §6) once the alignment has
@@ -321,6 +328,10 @@ class TwinEstimator {
   Vec3 f_ib_b_ = Vec3::Zero();      // the last sample's specific force, body axes
   AttitudeIntegrator attitude_;
   Alignment align_;
+  // The psi states are the error of the alignment's attitude: started by its first
+  // Earth-rate update (until it ends or restarts), when the used-update count was this.
+  bool align_psi_ = false;
+  std::uint64_t align_psi_used_ = 0;
   StillnessDetector still_;
   Stillness stillness_;
   double gravity_;  // m/s^2, normal gravity at the site
