@@ -9,6 +9,7 @@
 //   * a real receiver's log (a boat, with depth and wind sentences): its fixes are valid.
 // The logs are dated far from the wall clock: every fix is placed at its receive time minus
 // gnss.gpsd.latency_s (Health receive_time), so the runs do not depend on the date.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -215,7 +216,11 @@ TEST_F(DaemonBusGpsd, GarbageSentencesAndEpochsWithoutAFixAreCountedTheGoodFixes
 
 TEST_F(DaemonBusGpsd, ARealReceiversLogGivesValidFixesAndItsOtherSentencesAreSkipped) {
   // GIVEN gpsd replaying a B&G Zeus 9 on a boat (RMC, GGA, GSA, GSV, VTG, depth, wind)
-  Gpsfake gpsd(fmt::format("{}/tests/data/gnss/bundg_zeus_9.nmea.log", TWINSPIN_SOURCE_DIR), path("gpsfake"), 0.005);
+  // (a copy in the test's directory: gpsfake runs as nobody, who may not read the checkout,
+  // e.g. a clone in a mktemp -d directory)
+  std::filesystem::copy_file(fmt::format("{}/tests/data/gnss/bundg_zeus_9.nmea.log", TWINSPIN_SOURCE_DIR),
+                             path("bundg_zeus_9.nmea.log"));
+  Gpsfake gpsd(path("bundg_zeus_9.nmea.log"), path("gpsfake"), 0.005);
   ASSERT_TRUE(gpsd.start()) << gpsd.diagnosis();
   const std::string config = gpsd_config(gpsd.port());
   const daemon::DaemonConfig c = daemon::load_daemon_config(config);
