@@ -78,13 +78,23 @@ endforeach()
 # tests take (soak.sh takes it unless `flock /tmp/twinspin-roudi.lock ctest` holds it).
 # Under AddressSanitizer RSS is the allocator's quarantine filling up, not the daemon's
 # memory: not judged there (LeakSanitizer checks leaks at the daemon's exit).
+# A sanitizer tree runs a shorter soak, 0.2 h and 3 kills: still one IMU dropout (at 300 s),
+# one GNSS outage (at 600 s), commands and saves throughout, in about a third of the time (the
+# daemon runs ~7x slower there; 0.5 h took 162 s of the ASan stage's 2 cores, at its end).
 set(TWINSPIN_SOAK_ARGS)
+set(TWINSPIN_SOAK_HOURS 0.5)
+set(TWINSPIN_SOAK_KILLS 5)
+if(TWINSPIN_SANITIZE)
+  set(TWINSPIN_SOAK_HOURS 0.2)
+  set(TWINSPIN_SOAK_KILLS 3)
+endif()
 if(TWINSPIN_SANITIZE MATCHES "address")
   list(APPEND TWINSPIN_SOAK_ARGS --no-rss-check)
 endif()
 add_test(NAME Soak.short
          COMMAND ${PROJECT_SOURCE_DIR}/tools/soak.sh --lock /tmp/twinspin-roudi.lock --daemon $<TARGET_FILE:twinspind>
-                 --ctl $<TARGET_FILE:twinspinctl> --kills 5 ${TWINSPIN_SOAK_ARGS} 0.5)
+                 --ctl $<TARGET_FILE:twinspinctl> --kills ${TWINSPIN_SOAK_KILLS} ${TWINSPIN_SOAK_ARGS}
+                 ${TWINSPIN_SOAK_HOURS})
 # A sanitizer tree's daemon starts and runs several times slower (the kills restart it).
 if(TWINSPIN_SANITIZE)
   set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)

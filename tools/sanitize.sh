@@ -74,11 +74,12 @@ ctest_args=(--test-dir "$tree" --output-on-failure --timeout 600)
 #     stage's CPU);
 #   * the long simulated runs: four GNSS-aided accuracy runs (GnssAidedEstimator; its
 #     accuracy gate test, the aided rows and the daemon's GNSS-aided tests stay), the tilt over a long moving run, the
-#     realistic rig's 20 min, theta between grid points;
+#     realistic rig's 20 min, the bank's theta on and between grid points (20 min of a bank of
+#     5 and 6; 97 s of the ASan stage for the two on the grid);
 #   * the gap runs' second and third seeds (the first seed of each kind stays).
 asan_release_only='[.]MonteCarlo|^GnssAidedEstimator[.](HeadingConverges|OutliersAre|OutageFalls|AttitudeErrorIs)'
 asan_release_only+='|^GravityUpdate[.]TiltStaysBoundedInALongMovingRun$'
-asan_release_only+='|^FilterRigErrors[.]RealisticRig|^GridBank[.]ThetaBetween|^Seeds/[A-Za-z]+WithGaps[.].*/[4578]$'
+asan_release_only+='|^FilterRigErrors[.]RealisticRig|^GridBank[.]ThetaBetween|^StillAndMoving/ThetaOnTheGrid[.]|^Seeds/[A-Za-z]+WithGaps[.].*/[4578]$'
 exclude=()
 [ "$kind" = asan ] && exclude=(-E "$asan_release_only")
 # TSan maps its shadow at fixed addresses; with the kernel's high mmap entropy

@@ -123,6 +123,7 @@ struct Cores {
     config.sim.gnss.sigma_v = 0.1;
     config.estimator.bank.size = 2;
     config.estimator.smoothing_half_window = 0.0;
+    config.sim.time_scale = 0.0;  // the virtual clock: the preparation does not wait 30 s of samples
     prepare(aligning, 5.0, false);
     prepare(aided, 25.0, true);
   }
