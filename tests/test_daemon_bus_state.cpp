@@ -152,11 +152,12 @@ class DaemonState : public twinspin::testing::DaemonTest {
 };
 
 TEST_F(DaemonState, RunStopRestartLoadsThePriorAndTheBiasSigmasStartSmall) {
-  // GIVEN a first run of 300 s of still data (virtual clock), no state file yet, with the
+  // GIVEN a first run of 150 s of still data (virtual clock), no state file yet, with the
   // shipped bank of 16 (how fast the bias sigmas grow again after a restart depends on
-  // the theta grid the prior's weights fall on: a coarse grid of 4 reaches 3x theta^)
+  // the theta grid the prior's weights fall on: a coarse grid of 4 reaches 3x theta^).
+  // The learnt sigma is 0.20 of Table 1's after 150 s, 0.19 after 300 s (Release).
   const twinspin::testing::YamlEdits bank16 = {{"estimator.bank.size", "16"}};
-  const std::string first = config(300, "0", bank16);
+  const std::string first = config(150, "0", bank16);
   ASSERT_EQ(run_to_end(first, 180.0), 0) << daemon_log();
   EXPECT_NE(daemon_log().find("no state file"), std::string::npos) << daemon_log();
   EXPECT_NE(daemon_log().find("state: saved at shutdown to " + path("learned.yaml")), std::string::npos)
