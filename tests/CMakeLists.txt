@@ -96,8 +96,11 @@ add_test(NAME Soak.short
                  --ctl $<TARGET_FILE:twinspinctl> --kills ${TWINSPIN_SOAK_KILLS} ${TWINSPIN_SOAK_ARGS}
                  ${TWINSPIN_SOAK_HOURS})
 # A sanitizer tree's daemon starts and runs several times slower (the kills restart it).
+# COST: the longest test starts first (ctest orders a fresh tree's tests by it), so that the
+# others fill the second core beside it; defined last, it started last and ran alone for
+# ~90 s at the end of the ASan stage.
 if(TWINSPIN_SANITIZE)
-  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900)
+  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 900 COST 1000)
 else()
-  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 300)
+  set_tests_properties(Soak.short PROPERTIES RESOURCE_LOCK roudi TIMEOUT 300 COST 1000)
 endif()

@@ -31,12 +31,15 @@ supp=$PWD/tools/sanitizers
 logs=$PWD/$tree/sanitizer-logs
 
 # The threaded tests: the queue, the worker pool (and a grid bank stepped through it), the
-# daemon core, the daemon as a process on the bus (its sensor, fusion, motor and
+# step generators' threads, the daemon as a process on the bus (its sensor, fusion, motor and
 # state-writer threads driving the simulated drivers, Cyclone's threads, the CLI). Their
-# targets build twinspind and twinspinctl, which they start.
-tsan_tests=(test_spsc_queue test_worker_pool test_wakeup test_step_faults test_daemon_core test_daemon_bus test_daemon_bus_notify
+# targets build twinspind and twinspinctl, which they start. Not test_daemon_core: the
+# fusion thread's core without threads (no thread is ever started in it, checked with
+# strace -f), where TSan has nothing to check; it took 190 s of this stage's 314 s of CPU.
+# It runs in the Release and the ASan stages.
+tsan_tests=(test_spsc_queue test_worker_pool test_wakeup test_step_faults test_daemon_bus test_daemon_bus_notify
             test_daemon_bus_state test_daemon_bus_transport)
-tsan_regex='^(SpscQueue|WorkerPool|GridBankThreads|Wakeup|StepTiming|StepGenerator|DaemonCore|DaemonModes|DaemonGnss|DaemonCalibration|ReplayBackend|SimBackend|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
+tsan_regex='^(SpscQueue|WorkerPool|GridBankThreads|Wakeup|StepTiming|StepGenerator|DaemonBus|DaemonNotify|DaemonState|LearnedState|Transport)\.'
 
 # -O2 with line tables; asserts stay on. At -O1 Eigen's small functions are not inlined and
 # the estimator tests ran ~100x slower than in Release (30-160 s each), more than the CI
