@@ -19,6 +19,7 @@ add_library(twinspin_fusion STATIC
   grid_bank.cpp
   theta_posterior.cpp
   reading_smoother.cpp
+  filter_readings.cpp
   encoder_harmonics.cpp
   encoder_calibration.cpp
   accel_bias_alignment.cpp

@@ -28,6 +28,10 @@ class EarthRateUpdater {
   /// The update after the bank's step with input in (the step's readings; in.C_b_n the
   /// attitude the psi states refer to) on a still vehicle; nothing when not enabled.
   void update(GridBank& bank, const FilterInput& in);
+  /// The update's three whitened measurements at the estimate x after such a step (its
+  /// table angles at the end of the interval), as update() makes them for the bank's
+  /// combined estimate; the covariance analysis makes them at the true state.
+  [[nodiscard]] EarthRateMeasurement measurement(const FilterVec& x, const FilterInput& in) const;
   [[nodiscard]] bool enabled() const { return options_.enabled; }
   [[nodiscard]] const EarthRateUpdateCounts& counts() const { return counts_; }
 

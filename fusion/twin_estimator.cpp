@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "fusion/earth.h"
+#include "fusion/filter_readings.h"
 #include "fusion/magnetometer_heading.h"
 
 namespace twinspin {
@@ -13,22 +14,6 @@ namespace twinspin {
 using namespace state;
 
 namespace {
-
-// The readings of one sample without smoothing, the accelerometers less their biases
-// (MODEL.md §11: f_kappa is the specific force, not the bias). No derivative of IMU B's
-// rate: where the attitude integrates these (the newest sample), the error filter's psi
-// states account for what the rate model at the smoothed readings removes beyond them.
-RateReadings raw_readings(const SyncedSample& s, const Vec3& accel_bias_a, const Vec3& accel_bias_b) {
-  RateReadings j;
-  j.gyro_a = j.gyro_a_f = s.gyro_a;
-  j.gyro_b = j.gyro_b_f = s.gyro_b;
-  // A missing IMU's accelerometers count as zero (the rate model's force is the mean of
-  // both: half the force then, in G terms only, while the IMU is missing).
-  const bool a_ok = s.valid_a && s.acc_a.allFinite(), b_ok = s.valid_b && s.acc_b.allFinite();
-  j.accel_a_f = a_ok ? Vec3(s.acc_a - accel_bias_a) : Vec3::Zero();
-  j.accel_b_f = b_ok ? Vec3(s.acc_b - accel_bias_b) : Vec3::Zero();
-  return j;
-}
 
 // A sample whose IMU values are not finite is treated as flagged invalid; the encoder
 // readings are corrected by their calibration tables, the gyros by their temperature model.
@@ -104,9 +89,7 @@ bool TwinEstimator::place(const SyncedSample& sample) {
   if (!s.valid_a || !s.valid_b) ++stats_.invalid_samples;
   if (have_prev && !nominal_dt_known_) {
     // The filter's lag follows from the first interval (the nominal sample rate).
-    constexpr std::size_t kMaxLag = (kMaxSmoothingWindow - 2) / 2;  // rounds down: 2 L + 2 samples must fit
-    const auto max_lag = static_cast<double>(kMaxLag);
-    lag_ = static_cast<std::size_t>(std::clamp(std::round(options_.smoothing_half_window / dt), 0.0, max_lag));
+    lag_ = smoothing_lag(options_.smoothing_half_window, dt);
     nominal_dt_known_ = true;
     nominal_dt_ = dt;
     align_.set_sample_interval(dt);
@@ -551,28 +534,8 @@ void TwinEstimator::run_filter() {
 }
 
 FilterInput TwinEstimator::filter_input(std::size_t center) const {
-  const std::size_t n = window_.size();
-  const SyncedSample& c = window_[center];
-  const SyncedSample& p = window_[center - 1];
-  const Vec3& bias_a = align_.accel_bias_a();
-  const Vec3& bias_b = align_.accel_bias_b();
-  FilterInput in;
-  in.dt = c.t - p.t;
-  in.gyro = raw_readings(c, bias_a, bias_b);
-  in.gyro_valid = c.valid_a && c.valid_b;
-  if (lag_ > 0) {
-    const SmoothedGyro sm = smooth_gyro(window_, center - lag_, center, n - 1);
-    in.gyro.gyro_a_f = sm.gyro_a;
-    in.gyro.gyro_b_f = sm.gyro_b;
-    in.gyro.accel_a_f = sm.acc_a - bias_a;
-    in.gyro.accel_b_f = sm.acc_b - bias_b;
-    in.gyro.gyro_b_dot_f = sm.gyro_b_dot;
-    in.gyro_valid = in.gyro_valid && sm.ok;
-  }
-  in.enc_a = c.enc_a;
-  in.enc_b = c.enc_b;
-  in.enc_a_valid = std::isfinite(c.enc_a);
-  in.enc_b_valid = std::isfinite(c.enc_b);
+  // (center = the newest sample less lag_: the fit has its lag_ samples after the centre.)
+  FilterInput in = filter_readings(window_, center, lag_, align_.accel_bias_a(), align_.accel_bias_b());
   const AttitudeTrace& tr = trace_[center];
   in.attitude_active = tr.active && in.gyro_valid;
   in.C_b_n = tr.C_b_n;

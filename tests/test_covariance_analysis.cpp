@@ -48,10 +48,14 @@ const StateSigma& find(const std::vector<StateSigma>& v, int index) { return v[s
 TEST(CovarianceAnalysis, RecursionIsTheFiltersCovarianceStep) {
   // GIVEN the noise-free inputs of a short paper run with Table 1 errors, and three
   // covariances from the same start: the analysis' recursion, the dense oracle of the
-  // step linearised at the same true states, and the filter stepping on its own estimate
+  // step linearised at the same true states, and the filter stepping on its own estimate.
+  // The readings inside F are the raw ones (smoothing half window 0): then the filter at
+  // the truth sees no residual and stays there (the smoothing fit of curved noise-free
+  // readings moves its estimate 0.07 sigma in these 3 s of motion).
   const ErrorFilterOptions o;
   TrajectoryOptions t = short_paper_run();
   t.error_seed = 7;
+  t.smoothing_half_window = 0.0;
   tools::TrueTrajectory traj(t);
   tools::CovarianceRecursion rec(o);
   rec.start(traj.x_start());
@@ -59,17 +63,20 @@ TEST(CovarianceAnalysis, RecursionIsTheFiltersCovarianceStep) {
   FilterVec x_dense;
   ErrorFilter filter(o);
   filter.reset(traj.x_start(), rec.P0());
-  FilterInput in;
-  FilterVec x_prev;
-  int steps = 0;
+  tools::TrueStep st;
+  std::size_t steps = 0;
+  FilterVec x_now = traj.x_start();
   // WHEN all three step over the run
-  while (traj.next(in, x_prev)) {
-    rec.step(in, x_prev);
-    testing::dense_step(x_prev, P_dense, in, o, x_dense, P_dense);
-    filter.step(in);
+  while (traj.next(st)) {
+    rec.step(st);
+    testing::dense_step(st.x_prev, P_dense, st.in, o, x_dense, P_dense);
+    filter.step(st.in);
+    x_now = st.x_now;
     ++steps;
   }
-  EXPECT_EQ(steps, 399);
+  EXPECT_EQ(traj.lag(), 0u);
+  EXPECT_EQ(steps, 399u);
+  EXPECT_EQ(steps, traj.steps());
   // THEN the recursion's P is the oracle's to rounding
   const double vs_dense = relative_difference(rec.P(), P_dense);
   EXPECT_LT(vs_dense, 1e-9);
@@ -78,7 +85,7 @@ TEST(CovarianceAnalysis, RecursionIsTheFiltersCovarianceStep) {
   // linearised at the estimate, the analysis at the truth)
   double strayed = 0.0;
   for (int i = 0; i < kN; ++i)
-    strayed = std::max(strayed, std::abs(filter.x()(i) - traj.x_now()(i)) / std::sqrt(filter.P()(i, i)));
+    strayed = std::max(strayed, std::abs(filter.x()(i) - x_now(i)) / std::sqrt(filter.P()(i, i)));
   const double vs_filter = relative_difference(rec.P(), filter.P());
   std::printf(
       "relative difference of P: dense oracle %.2e, filter on its own estimate %.2e (estimate %.2e sigma "
@@ -106,11 +113,14 @@ const std::vector<int> kObservableStill = {kEpsA,
                                            c_index(kCB, 2, 0)};
 
 TEST(CovarianceAnalysis, StillBaseKeepsUnobservableStatesAtTheirPrior) {
-  // GIVEN a still base for 120 s with both tables turning, Table 1 noise
+  // GIVEN a still base for 120 s with both tables turning, Table 1 noise, the thesis'
+  // 27 states (with the real-rig states two biases go unseen: test below)
   TrajectoryOptions t;
   t.scenario = CovarianceScenario::kStill;
   t.duration = 120.0;
-  const auto r = tools::propagate(t, {ErrorFilterOptions{}});
+  ErrorFilterOptions o;
+  o.rig_errors = false;
+  const auto r = tools::propagate(t, {o});
   const std::vector<StateSigma> s = tools::state_sigmas(r[0]);
   ASSERT_EQ(s.size(), names().size());
   // THEN the observable states shrink well below their prior
@@ -118,12 +128,102 @@ TEST(CovarianceAnalysis, StillBaseKeepsUnobservableStatesAtTheirPrior) {
     EXPECT_LT(find(s, i).sigma, 0.3 * find(s, i).prior) << names()[static_cast<std::size_t>(i)];
     EXPECT_FALSE(find(s, i).unobservable(0.9));
   }
-  // and every other error state keeps (at least 90 % of) its prior
-  for (int i = kErr; i < kN; ++i) {
+  // and every other error state of the thesis' model keeps (at least 90 % of) its prior
+  for (int i = kErr; i < kNThesis; ++i) {
     if (std::find(kObservableStill.begin(), kObservableStill.end(), i) != kObservableStill.end()) continue;
     EXPECT_TRUE(find(s, i).unobservable(0.9))
         << names()[static_cast<std::size_t>(i)] << " sigma/prior " << find(s, i).sigma / find(s, i).prior;
   }
+}
+
+// MODEL.md §11 on a still, level base: gravity sweeps through the sensor frames the tables
+// turn, so the columns of G that multiply f_x, f_z (IMU A, table about y_b) and f_y, f_z
+// (IMU B, about x_b) are excited; the f_y column of A and the f_x column of B never are.
+// The four excited diagonal entries share the direction of G_A = G_B = k E, which the
+// gyro difference cannot see: each keeps at least half its prior (its component along
+// the unit vector (1, 1, 1, 1) / 2).
+const std::vector<int> kUnexcitedStill = {c_index(kGA, 0, 1), c_index(kGA, 1, 1), c_index(kGA, 2, 1),
+                                          c_index(kGB, 0, 0), c_index(kGB, 1, 0), c_index(kGB, 2, 0)};
+const std::vector<int> kExcitedDiagonalStill = {c_index(kGA, 0, 0), c_index(kGA, 2, 2), c_index(kGB, 1, 1),
+                                                c_index(kGB, 2, 2)};
+const std::vector<int> kExcitedOffDiagonalStill = {c_index(kGA, 1, 0), c_index(kGA, 2, 0), c_index(kGA, 0, 2),
+                                                   c_index(kGA, 1, 2), c_index(kGB, 0, 1), c_index(kGB, 2, 1),
+                                                   c_index(kGB, 0, 2), c_index(kGB, 1, 2)};
+
+double ratio(const std::vector<StateSigma>& s, int i) { return find(s, i).sigma / find(s, i).prior; }
+
+TEST(CovarianceAnalysis, StillBaseObservesTheGColumnsTheTablesTurnAndTau) {
+  // GIVEN a still base for 60 s with both tables turning, the filter with its real-rig
+  // states (the default), the estimator's readings (smoothed accelerometers, IMU B's rate
+  // derivative), without and with the Earth-rate update
+  TrajectoryOptions t;
+  t.scenario = CovarianceScenario::kStill;
+  t.duration = 60.0;
+  const auto r = tools::propagate(t, {ErrorFilterOptions{}});
+  const std::vector<StateSigma> s = tools::state_sigmas(r[0]);
+  const auto r_earth = tools::propagate(t, {ErrorFilterOptions{}}, {.earth_rate = true});
+  const std::vector<StateSigma> s_earth = tools::state_sigmas(r_earth[0]);
+  // THEN the entries whose force column never moves keep their prior, either way
+  for (int i : kUnexcitedStill) {
+    EXPECT_GT(ratio(s, i), 0.999) << names()[static_cast<std::size_t>(i)];
+    EXPECT_GT(ratio(s_earth, i), 0.999) << names()[static_cast<std::size_t>(i)];
+  }
+  // and the gyro difference alone learns the excited off-diagonal ones
+  for (int i : kExcitedOffDiagonalStill) EXPECT_LT(ratio(s, i), 0.4) << names()[static_cast<std::size_t>(i)];
+  // and the excited diagonal ones down to half their prior, no further (the common part)
+  for (int i : kExcitedDiagonalStill) {
+    EXPECT_LT(ratio(s, i), 0.55) << names()[static_cast<std::size_t>(i)];
+    EXPECT_GT(ratio(s, i), 0.5 - 1e-6) << names()[static_cast<std::size_t>(i)];
+    // which the Earth rate measures
+    EXPECT_LT(ratio(s_earth, i), 0.05) << names()[static_cast<std::size_t>(i)];
+  }
+  // and the common part G_A = G_B = k E keeps its prior (sigma / sqrt(6)) exactly
+  const StateSigma k = tools::common_g_sensitivity_sigma(r[0]);
+  EXPECT_NEAR(k.prior, ErrorFilterOptions{}.sigma_g_sensitivity0 / std::sqrt(6.0), 1e-12);
+  EXPECT_GT(k.sigma / k.prior, 0.9999);
+  // and the biases along the rotation axes are unseen: eps_A_y looks like the part of G_B
+  // that rotates f about x_b (a constant body-y rate on a level base), eps_B_x like G_A's
+  // about y_b; the Earth rate tells them apart
+  for (int i : {kEpsA + 1, kEpsB}) {
+    EXPECT_GT(ratio(s, i), 0.95) << names()[static_cast<std::size_t>(i)];
+    EXPECT_LT(ratio(s_earth, i), 0.5) << names()[static_cast<std::size_t>(i)];
+  }
+  // and tau is learnt from the tables' acceleration
+  EXPECT_LT(ratio(s, kTau), 0.5);
+}
+
+TEST(CovarianceAnalysis, TauNeedsTheRateDerivativeOfTheSmoothedReadings) {
+  // GIVEN 20 s still, the filter's readings raw (smoothing half window 0: no derivative of
+  // IMU B's rate, as the estimator gives them then) or smoothed
+  TrajectoryOptions t;
+  t.scenario = CovarianceScenario::kStill;
+  t.duration = 20.0;
+  t.smoothing_half_window = 0.0;
+  const auto raw = tools::state_sigmas(tools::propagate(t, {ErrorFilterOptions{}})[0]);
+  t.smoothing_half_window = 0.25;
+  const auto smoothed = tools::state_sigmas(tools::propagate(t, {ErrorFilterOptions{}})[0]);
+  // THEN tau is unseen without it and learnt with it
+  EXPECT_GT(ratio(raw, kTau), 0.9999);
+  EXPECT_LT(ratio(smoothed, kTau), 0.7);
+}
+
+TEST(CovarianceAnalysis, EarthRateUpdateWhileStillMeasuresTheCommonPartOfG) {
+  // GIVEN 10 s still then 50 s of the paper's motion, with and without the estimator's
+  // Earth-rate update while still
+  TrajectoryOptions t;
+  t.still_duration = 10.0;
+  t.duration = 60.0;
+  const auto off = tools::propagate(t, {ErrorFilterOptions{}});
+  const auto on = tools::propagate(t, {ErrorFilterOptions{}}, {.earth_rate = true});
+  const StateSigma k_off = tools::common_g_sensitivity_sigma(off[0]);
+  const StateSigma k_on = tools::common_g_sensitivity_sigma(on[0]);
+  // THEN the motion excites every entry of G, the columns unseen on a still base too
+  const auto s = tools::state_sigmas(off[0]);
+  for (int i = kGA; i < kGB + 9; ++i) EXPECT_LT(ratio(s, i), 0.9) << names()[static_cast<std::size_t>(i)];
+  // but without an absolute rate the common part keeps its prior at any motion
+  EXPECT_GT(k_off.sigma / k_off.prior, 0.9999);
+  // and 10 s of Earth-rate updates measure it
+  EXPECT_LT(k_on.sigma / k_on.prior, 0.3);
 }
 
 TEST(CovarianceAnalysis, PaperMotionObservesEveryState) {
@@ -131,8 +231,8 @@ TEST(CovarianceAnalysis, PaperMotionObservesEveryState) {
   TrajectoryOptions t;
   t.still_duration = 10.0;
   t.duration = 60.0;
-  // and the thesis' 27 states (the real-rig states switched off: zero prior, inactive; 50 s
-  // of motion leave some entries of G near their prior, docs/observability.md)
+  // and the thesis' 27 states (the real-rig states switched off: zero prior, inactive; with
+  // them the common part of G stays at its prior, test above)
   ErrorFilterOptions o;
   o.rig_errors = false;
   const auto r = tools::propagate(t, {o});

@@ -1,12 +1,15 @@
 // twinspin-covariance: the error filter's covariance analysis (docs/observability.md).
 //
 //   twinspin-covariance [--scenario paper|still] [--duration-s T] [--gyro-sigma-dps LIST]
-//                       [--encoder-sigma-deg LIST] [--json] ...
+//                       [--encoder-sigma-deg LIST] [--rig-errors on|off] [--earth-rate on|off]
+//                       [--json] ...
 //
 // Propagates only the filter's covariance (its own StepModel and covariance step,
-// linearised at the true trajectory, noise-free readings; no Monte Carlo) and prints the
-// 1-sigma of every state after T s for each point of a gyro-noise x encoder-noise grid,
-// marking the states the scenario does not observe.
+// linearised at the true trajectory, noise-free readings made into the filter's input by
+// the estimator's code; no Monte Carlo) and prints the 1-sigma of every state after T s
+// for each point of a gyro-noise x encoder-noise grid, marking the states the scenario
+// does not observe; with the real-rig states also the part of G common to both IMUs
+// (gs_common), and with --earth-rate on the estimator's Earth-rate update while still.
 //
 // Exit codes: 0 ok; 1 the recursion failed (a variance not finite or negative);
 // 2 bad arguments.
@@ -48,6 +51,8 @@ struct Settings {
   double unobservable_ratio = 0.9;
   std::vector<std::string> grid_of = {"eps_a_z", "ca_22"};
   std::vector<double> times_s;  // snapshots of the reference point
+  bool rig_errors = ErrorFilterOptions{}.rig_errors;
+  RecursionUpdates updates;
   bool json = false;
 };
 
@@ -64,6 +69,15 @@ struct Snapshot {
   double t = 0.0;  // s
   std::vector<StateSigma> states;
 };
+
+// Every state's sigma and, derived from them, the part of G the gyro difference cannot see.
+std::vector<StateSigma> sigmas(const CovarianceResult& r) {
+  std::vector<StateSigma> out = state_sigmas(r);
+  out.push_back(common_g_sensitivity_sigma(r));
+  return out;
+}
+
+const char* on_off(bool on) { return on ? "on" : "off"; }
 
 double shown(const StateSigma& s, double si) { return si / display_unit(s.name).si_per_unit; }
 
@@ -119,6 +133,8 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
               t.duration, t.rate_hz, s.theta_dps2_rthz,
               t.error_seed ? fmt::format("linearised at the Table 1 errors of seed {}", *t.error_seed).c_str()
                            : "linearised at an ideal rig");
+  std::printf("rig-error states (G_A, G_B, tau) %s, Earth-rate update while still %s, smoothing half window %g s\n",
+              on_off(s.rig_errors), on_off(s.updates.earth_rate), t.smoothing_half_window);
   std::printf("grid: gyro sigma %s deg/s (per sample at 100 Hz) x encoder sigma %s deg (quantisation %g deg)\n\n",
               fmt::format("{}", fmt::join(s.gyro_dps, ", ")).c_str(),
               fmt::format("{}", fmt::join(s.encoder_deg, ", ")).c_str(), s.encoder_quantum_deg);
@@ -138,11 +154,12 @@ void print_text(const Settings& s, const std::vector<Point>& grid, const Point& 
                 cell(shown(r, r.sigma)).c_str(), cell(r.sigma / r.prior, "{:.3f}").c_str(), cell(shown(r, lo)).c_str(),
                 cell(shown(r, hi)).c_str(), to_string(verdict(grid, i, s.unobservable_ratio)));
   }
-  std::printf("attitude error the gyros add (psi E, N, U): %.4g, %.4g, %.4g deg\n", ref.attitude.x() / kDeg,
-              ref.attitude.y() / kDeg, ref.attitude.z() / kDeg);
+  std::printf("%s (psi E, N, U): %.4g, %.4g, %.4g deg\n",
+              s.updates.earth_rate ? "attitude error from the levelled start" : "attitude error the gyros add",
+              ref.attitude.x() / kDeg, ref.attitude.y() / kDeg, ref.attitude.z() / kDeg);
   std::printf(
       "(unobservable: sigma >= %g of the prior at every grid point; partly: at some; inactive: prior 0, switched "
-      "off)\n",
+      "off; gs_common: the mean of the six diagonal entries of G_A, G_B, MODEL.md §11)\n",
       s.unobservable_ratio);
   if (!snaps.empty()) print_over_time(ref, snaps, t.duration);
 
@@ -187,10 +204,11 @@ void print_json(const Settings& s, const std::vector<Point>& grid, const Point& 
   const auto& t = s.trajectory;
   std::string out = fmt::format(
       R"({{"scenario": "{}", "duration_s": {}, "still_s": {}, "rate_hz": {}, "theta_dps2_rthz": {}, )"
-      R"("encoder_quantum_deg": {}, "error_seed": {}, "unobservable_ratio": {}, "states": [)",
+      R"("encoder_quantum_deg": {}, "error_seed": {}, "unobservable_ratio": {}, "rig_errors": {}, )"
+      R"("earth_rate_update": {}, "smoothing_half_window_s": {}, "states": [)",
       to_string(t.scenario), t.duration, t.scenario == CovarianceScenario::kPaper ? t.still_duration : t.duration,
       t.rate_hz, s.theta_dps2_rthz, s.encoder_quantum_deg, t.error_seed ? std::to_string(*t.error_seed) : "null",
-      s.unobservable_ratio);
+      s.unobservable_ratio, s.rig_errors, s.updates.earth_rate, t.smoothing_half_window);
   for (std::size_t i = 0; i < ref.states.size(); ++i) {
     const StateSigma& r = ref.states[i];
     out += fmt::format(R"({}{{"name": "{}", "unit": "{}", "prior": {}, "verdict": "{}"}})", separator(i), r.name,
@@ -247,6 +265,10 @@ int run(int argc, char** argv) {
       "theta in deg/s^2/sqrt(Hz). Output: biases eps_* in deg/h, scale errors (ca_11, ca_22, ...)\n"
       "in ppm, misalignments (ca_12, ...), delta and table angles in arcmin, attitude in deg;\n"
       "a state the program does not know is printed in SI. Priors: Table 1 (MODEL.md §4).\n"
+      "With the real-rig states (MODEL.md §11; --rig-errors, on as in the estimator) the\n"
+      "g-sensitivities gs_* are in deg/s/g, tau_b in ms, and gs_common is the part of G common\n"
+      "to both IMUs, which the gyro difference cannot see; --earth-rate on adds the estimator's\n"
+      "Earth-rate update while the body is still, which measures it.\n"
       "Exit codes: 0 ok, 1 the recursion failed (a variance not finite), 2 bad arguments.",
       "twinspin-covariance"};
   Settings s;
@@ -282,6 +304,20 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--times-s", s.times_s, "also the reference point's sigmas at these times, s (list, ascending, < T)")
       ->delimiter(',');
+  std::string rig_errors = on_off(s.rig_errors), earth_rate = on_off(s.updates.earth_rate);
+  app.add_option("--rig-errors", rig_errors,
+                 "on: the filter's real-rig states G_A, G_B, tau (MODEL.md §11), as the estimator runs; off: the "
+                 "thesis' 27 states")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--earth-rate", earth_rate,
+                 "on: the estimator's Earth-rate update after every step while the body is still (psi then starts at "
+                 "the levelling and heading sigmas)")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  app.add_option("--smoothing-s", s.trajectory.smoothing_half_window,
+                 "the estimator's smoothing half window for the readings inside F, s (0: raw, no rate derivative)")
+      ->capture_default_str();
   app.add_flag("--json", s.json, "print one JSON object (all states at every grid point) instead of tables");
   try {
     app.parse(argc, argv);
@@ -289,6 +325,8 @@ int run(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitBadArguments;
   }
   s.trajectory.scenario = *covariance_scenario_from_string(scenario);
+  s.rig_errors = rig_errors == "on";
+  s.updates.earth_rate = earth_rate == "on";
   s.trajectory.error_seed = seed;
   if (s.trajectory.scenario == CovarianceScenario::kStill) s.trajectory.still_duration = s.trajectory.duration;
   if (const auto e = check(s)) {
@@ -299,6 +337,7 @@ int run(int argc, char** argv) {
   ErrorFilterOptions base;
   base.theta = s.theta_dps2_rthz * kDeg;
   base.encoder_quantum = s.encoder_quantum_deg * kDeg;
+  base.rig_errors = s.rig_errors;
   std::vector<Point> points;
   for (double g : s.gyro_dps)
     for (double e : s.encoder_deg) points.push_back({g, e, {}, Vec3::Zero()});
@@ -314,17 +353,18 @@ int run(int argc, char** argv) {
     auto observe = [&](double t, std::size_t done, std::size_t total, const std::vector<CovarianceRecursion>& rec) {
       progress.update(static_cast<double>(done) / static_cast<double>(total));
       if (snaps.size() < s.times_s.size() && t >= s.times_s[snaps.size()] - 1e-9)
-        snaps.push_back({t, state_sigmas({rec.back().P0(), rec.back().P()})});
+        snaps.push_back({t, sigmas({rec.back().P0(), rec.back().P()})});
     };
-    results = propagate(s.trajectory, filters, observe);
+    results = propagate(s.trajectory, filters, s.updates, observe);
     progress.finish();
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "twinspin-covariance: bad scenario (--duration-s, --still-s, --rate-hz): %s\n", e.what());
+    std::fprintf(stderr, "twinspin-covariance: bad scenario (--duration-s, --still-s, --rate-hz, --smoothing-s): %s\n",
+                 e.what());
     return kExitBadArguments;
   }
   bool finite = true;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    points[i].states = state_sigmas(results[i]);
+    points[i].states = sigmas(results[i]);
     points[i].attitude = attitude_sigma(results[i]);
     for (const StateSigma& x : points[i].states) finite = finite && std::isfinite(x.sigma);
     finite = finite && points[i].attitude.allFinite();
