@@ -316,13 +316,17 @@ TEST_F(CovarianceTool, JsonHasEveryStateAtEveryGridPointAndBadArgumentsExit2) {
     ++points;
   EXPECT_EQ(points, 5u);  // the grid and the reference point
   EXPECT_EQ(testing::json_text(out, "scenario"), "still");
+  // and the common part of G follows them, unseen by the gyro difference
+  EXPECT_NE(out.find("\"name\": \"gs_common\", \"unit\": \"deg/s/g\", \"prior\": 0.02041, \"verdict\": "
+                     "\"unobservable\""),
+            std::string::npos);
   EXPECT_NE(out.find("\"name\": \"delta\", \"unit\": \"arcmin\", \"prior\": 60, \"verdict\": \"unobservable\""),
             std::string::npos);
   EXPECT_NE(out.find("\"name\": \"eps_a_z\", \"unit\": \"deg/h\", \"prior\": 36, \"verdict\": \"observable\""),
             std::string::npos);
   // and bad arguments are refused with exit code 2, naming the option
   for (const std::string bad : {"--gyro-sigma-dps -0.01", "--grid-of nonsense", "--rate-hz 10", "--scenario spinning",
-                                "--unobservable-ratio 2"}) {
+                                "--unobservable-ratio 2", "--earth-rate maybe", "--smoothing-s -1"}) {
     EXPECT_EQ(run("twinspin-covariance", bad, out, err), 2) << bad << ": " << err;
     EXPECT_NE(err.find(bad.substr(0, bad.find(' '))), std::string::npos) << err;
   }

@@ -160,8 +160,8 @@ ErrorFilterOptions with_noise(const ErrorFilterOptions& base, const NoisePoint& 
 }
 
 std::vector<CovarianceResult> propagate(const TrajectoryOptions& trajectory,
-                                        const std::vector<ErrorFilterOptions>& filters,
-                                        const RecursionUpdates& updates, const StepObserver& observe) {
+                                        const std::vector<ErrorFilterOptions>& filters, const RecursionUpdates& updates,
+                                        const StepObserver& observe) {
   TrueTrajectory traj(trajectory);
   std::vector<CovarianceRecursion> rec;
   rec.reserve(filters.size());
