@@ -13,7 +13,10 @@
 // N(0, 1 deg)) at its end — by itself after the 10 s levelling, or on command after 300 s
 // (alignment.finish: command) — with and without the Earth-rate update while still, and
 // the 10 s alignment 290 s later (Earth rate in the autonomous mode): heading, pitch, roll
-// and the vertical gyro biases, errors and sigmas.
+// and the vertical gyro biases, errors and sigmas (err/sigma: the RMS over the seeds of
+// each seed's ratio; 95 % band of a consistent filter sqrt(chi2(N)/N), N seeds: 0.92-1.08
+// for N = 300). Against the shipped 46 states: the thesis' 27 (rig_errors off), and the 46
+// with the truth's G and tau drawn from their prior.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -140,6 +143,11 @@ struct EstimatorVariant {
   bool earth_rate = true;
   double finish_t = 0.0;  // s, the command (on_command)
   double report_t = 0.0;  // s; 0 = the first estimate after the end
+  bool rig_errors = true;  // the filter's real-rig states (filter.rig_errors); false: the thesis' 27
+  // The truth's G_A, G_B and tau drawn from the filter's prior (MODEL.md §11), so that the
+  // err/sigma rows test a Monte Carlo whose truth is a draw of what the filter assumes
+  // (with the default G = 0, tau = 0 the states' prior explains errors that are not there).
+  bool draw_rig_errors = false;
 };
 
 struct EstimatorResult {
@@ -150,11 +158,18 @@ struct EstimatorResult {
 
 EstimatorResult run_estimator(int seed, const EstimatorVariant& v) {
   const double until = std::max({v.finish_t, v.report_t, EstimatorOptions{}.level_duration}) + 1.0;
-  sim::RigSimulator rig(still_run(seed, until, true));
-  sim::NormalStream heading_error(static_cast<std::uint64_t>(seed) + 1, sim::NoiseSource::kGnss);
   EstimatorOptions o;
   o.alignment.finish_automatically = !v.on_command;
   o.earth_rate.enabled = v.earth_rate;
+  o.filter.rig_errors = v.rig_errors;
+  sim::SimOptions so = still_run(seed, until, true);
+  if (v.draw_rig_errors) {
+    so.gyro_g_sensitivity_sigma = o.filter.sigma_g_sensitivity0;
+    sim::NormalStream tau(static_cast<std::uint64_t>(seed) + 1, sim::NoiseSource::kGSensitivity);
+    so.time_offset_b = o.filter.sigma_time_offset0 * tau.normal();
+  }
+  sim::RigSimulator rig(so);
+  sim::NormalStream heading_error(static_cast<std::uint64_t>(seed) + 1, sim::NoiseSource::kGnss);
   TwinEstimator est(o);
   SyncedSample s;
   TruthRow t;
@@ -217,6 +232,10 @@ int run_main(int argc, char** argv) {
   app.add_option("--seeds", seeds, "Monte Carlo runs (seeds 1..N), default 10")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "worker threads (default 2)")->check(CLI::Range(1, 64));
   app.add_flag("--json", json, "print the results as one JSON object");
+  bool end_only = false;
+  app.add_flag("--end-only", end_only,
+               "only the estimator's alignments that end by themselves after the levelling (10 s each: many seeds "
+               "quickly); no accelerometer-fit table");
   CLI11_PARSE(app, argc, argv);
 
   using D = Variant::Delta;
@@ -226,7 +245,7 @@ int run_main(int argc, char** argv) {
       {"fit-300s-d=0", true, 300.0, D::kHeldAtZero}, {"fit-300s-d-known", true, 300.0, D::kKnown},
   };
   std::vector<std::vector<Result>> res(variants.size(), std::vector<Result>(static_cast<std::size_t>(seeds)));
-  bench::for_each_seed(seeds, threads, "alignment", [&](int seed) {
+  if (!end_only) bench::for_each_seed(seeds, threads, "alignment", [&](int seed) {
     std::vector<Result*> out;
     out.reserve(variants.size());
     for (auto& r : res) out.push_back(&r[static_cast<std::size_t>(seed)]);
@@ -234,11 +253,15 @@ int run_main(int argc, char** argv) {
     run_stopped(seed, 300.0, variants, out);
   });
 
-  const std::vector<EstimatorVariant> est_variants = {
+  std::vector<EstimatorVariant> est_variants = {
       {"auto-end", false, true, 0.0, 0.0},        {"auto-end-noER", false, false, 0.0, 0.0},
       {"auto-at-300s", false, true, 0.0, 300.0},  {"cmd-300s-end", true, true, 300.0, 0.0},
       {"cmd-300s-noER", true, false, 300.0, 0.0},
+      {"auto-end-rigdraw", false, true, 0.0, 0.0, true, true},
+      {"auto-end-27", false, true, 0.0, 0.0, false},
+      {"auto-end-27-noER", false, false, 0.0, 0.0, false},
   };
+  if (end_only) std::erase_if(est_variants, [](const EstimatorVariant& v) { return v.on_command || v.report_t > 0.0; });
   std::vector<std::vector<EstimatorResult>> est_res(est_variants.size(),
                                                     std::vector<EstimatorResult>(static_cast<std::size_t>(seeds)));
   bench::for_each_seed(seeds, threads, "alignment (estimator)", [&](int seed) {
@@ -280,7 +303,7 @@ int run_main(int argc, char** argv) {
             return 1e3 * bench::rms_of(rs, [k, axis](const Result& r) { return r.bias_sigma[k](axis); });
           });
   }
-  if (!json) {
+  if (!json && !end_only) {
     std::printf(
         "still vehicle, pitch and roll uniform in +-5 deg, Table 1 errors, delta ~ N(0, 1 deg), %d seeds, 100 Hz;\n"
         "fit: delta^ = 0 with prior sigma 1 deg; d=0: delta held at 0; d-known: delta given exactly\n",
@@ -311,9 +334,12 @@ int run_main(int argc, char** argv) {
            [k](const std::vector<EstimatorResult>& rs) {
              return bench::rms_of(rs, [k](const EstimatorResult& r) { return r.eps_sigma[k] / kDeg * 3600.0; });
            });
+    te.add(fmt::format("eps_{}_z err/sigma RMS", imu_names[k]), est_res, [k](const std::vector<EstimatorResult>& rs) {
+      return bench::rms_of(rs, [k](const EstimatorResult& r) { return r.eps_err[k] / r.eps_sigma[k]; });
+    });
   }
   std::string json_out;
-  t.print(json, "alignment", json_out);
+  if (!end_only) t.print(json, "alignment", json_out);
   te.print(json, "estimator alignment (heading given off by N(0, 1 deg); ER: Earth-rate update while still)", json_out);
   if (json) std::printf("{%s}\n", json_out.c_str());
   return 0;

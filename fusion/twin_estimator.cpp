@@ -22,8 +22,8 @@ RateReadings raw_readings(const SyncedSample& s, const Vec3& accel_bias_a, const
   RateReadings j;
   j.gyro_a = j.gyro_a_f = s.gyro_a;
   j.gyro_b = j.gyro_b_f = s.gyro_b;
-  // A missing IMU's accelerometers count as zero (the rate model's force is the mean of
-  // both: half the force then, in G terms only, while the IMU is missing).
+  // A missing IMU's accelerometers count as zero here (TwinEstimator::body_rate gives the
+  // rate model the force of the IMU that is left in both frames).
   const bool a_ok = s.valid_a && s.acc_a.allFinite(), b_ok = s.valid_b && s.acc_b.allFinite();
   j.accel_a_f = a_ok ? Vec3(s.acc_a - accel_bias_a) : Vec3::Zero();
   j.accel_b_f = b_ok ? Vec3(s.acc_b - accel_bias_b) : Vec3::Zero();
@@ -612,10 +612,24 @@ Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_
     return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()));
   if (!s.valid_a && !s.valid_b) return last_omega_;
   // One IMU left (MODEL.md §6): its corrected rate in body axes minus the table rate,
-  // here from the encoder fit; the missing IMU's values are not used.
+  // here from the encoder fit; the missing IMU's values are not used. The g-sensitivity
+  // terms (MODEL.md §11) take the body-frame specific force as the mean of both IMUs'
+  // accelerometers (rate_model.cpp, common_force): the IMU that is left gives it alone,
+  // seen in both IMUs' frames (a zero for the missing one would halve G f).
   const StateVec x = bank_.model_state();
-  const ImuBodyRates r =
-      imu_body_rates(x, phi_mid(0), phi_mid(1), raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()));
+  RateReadings j = raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b());
+  const Vec3 f_b = body_specific_force(s, phi_mid);
+  j.accel_a_f = C_b_pA(phi_mid(0)) * f_b;
+  j.accel_b_f = C_b_pB(phi_mid(1), x(kDelta)) * f_b;
+  if (s.valid_b && placed_.interval) {
+    // IMU B alone: its reading is tau late (MODEL.md §11), e_B = eps_B + tau dJ_B/dt. With
+    // both IMUs the psi states take up the tau^ dJ_B/dt the newest sample leaves out (the
+    // filter's rates at the smoothed readings); without the filter's step nothing does, so
+    // the difference of B's readings gives it: summed, tau^ (J_B(end) - J_B(start)).
+    const SyncedSample& prev = window_[window_.size() - 2];
+    if (prev.valid_b) j.gyro_b_dot_f = (s.gyro_b - prev.gyro_b) / placed_.dt;
+  }
+  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), j);
   if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
   return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
 }
