@@ -112,7 +112,7 @@ class FusionCore {
   [[nodiscard]] const TwinEstimator& estimator() const { return estimator_; }
   /// Steps the grid bank's filters through runner (TwinEstimator::set_bank_runner).
   void set_bank_runner(RangeRunner* runner) { estimator_.set_bank_runner(runner); }
-  [[nodiscard]] const EstimatorStats& stats() const { return estimator_.stats(); }
+  [[nodiscard]] EstimatorStats stats() const { return estimator_.stats(); }
   [[nodiscard]] std::uint64_t filter_steps() const { return estimator_.stats().filter_steps; }
   /// Pseudo-measurement updates since start (none while an IMU is missing).
   [[nodiscard]] std::uint64_t pseudo_updates() const { return estimator_.stats().pseudo_updates; }

@@ -116,8 +116,8 @@ TwinEstimator::SampleRates TwinEstimator::sample_rates(const SyncedSample& s) co
                : r.rated    ? bank_.table_rates(head_phi_(0), head_phi_(1),
                                                 raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()))
                             : Eigen::Vector2d::Zero();
-  r.omega_ib_b = r.rated ? body_rate(s, r.phi_mid, r.phi_rate) : last_omega_;
   r.f_ib_b = body_specific_force(s, r.phi_mid);
+  r.omega_ib_b = r.rated ? body_rate(s, r.phi_mid, r.phi_rate, r.f_ib_b) : last_omega_;
   return r;
 }
 
@@ -519,18 +519,24 @@ void TwinEstimator::run_filter() {
     ++stats_.pseudo_updates;
     stats_.nis_sum += last_report_.pseudo_innovation * last_report_.pseudo_innovation / last_report_.pseudo_variance;
   }
-  const GravityUpdateCounts& g = gravity_update_.counts();
-  stats_.gravity_used = g.used;
-  stats_.gravity_skipped = g.skipped;
-  stats_.gravity_rejected = g.rejected;
-  stats_.gravity_recovered = g.recovered;
-  stats_.earth_rate_used = earth_rate_update_.counts().used;
-  stats_.earth_rate_rejected = earth_rate_update_.counts().rejected;
   // Head = the filter's angles at the centre carried forward by the newer increments
   // (while a gyro row is missing the encoder fit of advance_head stands).
   if (head_from_encoders_) return;
   head_phi_ = Eigen::Vector2d(bank_.x()(kPhiA), bank_.x()(kPhiB));
   for (std::size_t i = increments_.size() - lag_; i < increments_.size(); ++i) head_phi_ += increments_[i];
+}
+
+EstimatorStats TwinEstimator::stats() const {
+  // The updaters keep their own counters; they are read here, when asked.
+  EstimatorStats st = stats_;
+  const GravityUpdateCounts& g = gravity_update_.counts();
+  st.gravity_used = g.used;
+  st.gravity_skipped = g.skipped;
+  st.gravity_rejected = g.rejected;
+  st.gravity_recovered = g.recovered;
+  st.earth_rate_used = earth_rate_update_.counts().used;
+  st.earth_rate_rejected = earth_rate_update_.counts().rejected;
+  return st;
 }
 
 FilterInput TwinEstimator::filter_input(std::size_t center) const {
@@ -569,8 +575,8 @@ void TwinEstimator::correct_attitude() {
   gravity_update_.correct(psi_hat);
 }
 
-Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid,
-                              const Eigen::Vector2d& phi_rate) const {
+Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate,
+                              const Vec3& f_ib_b) const {
   if (s.valid_a && s.valid_b)
     return bank_.body_rate(phi_mid(0), phi_mid(1), raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b()));
   if (!s.valid_a && !s.valid_b) return last_omega_;
@@ -581,9 +587,8 @@ Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_
   // seen in both IMUs' frames (a zero for the missing one would halve G f).
   const StateVec x = bank_.model_state();
   RateReadings j = raw_readings(s, align_.accel_bias_a(), align_.accel_bias_b());
-  const Vec3 f_b = body_specific_force(s, phi_mid);
-  j.accel_a_f = C_b_pA(phi_mid(0)) * f_b;
-  j.accel_b_f = C_b_pB(phi_mid(1), x(kDelta)) * f_b;
+  j.accel_a_f = C_b_pA(phi_mid(0)) * f_ib_b;
+  j.accel_b_f = C_b_pB(phi_mid(1), x(kDelta)) * f_ib_b;
   if (s.valid_b && placed_.interval) {
     // IMU B alone: its reading is tau late (MODEL.md §11), e_B = eps_B + tau dJ_B/dt. With
     // both IMUs the psi states take up the tau^ dJ_B/dt the newest sample leaves out (the

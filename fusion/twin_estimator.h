@@ -213,7 +213,7 @@ class TwinEstimator {
   [[nodiscard]] const GridBank& bank() const { return bank_; }
   /// Runs the bank's filters through runner (GridBank::set_runner; nullptr: this thread).
   void set_bank_runner(RangeRunner* runner) { bank_.set_runner(runner); }
-  [[nodiscard]] const EstimatorStats& stats() const { return stats_; }
+  [[nodiscard]] EstimatorStats stats() const;
   [[nodiscard]] const EstimatorOptions& options() const { return options_; }
   /// The last step's report of the error filter (the bank's filter of largest weight).
   [[nodiscard]] const StepReport& last_report() const { return last_report_; }
@@ -259,7 +259,9 @@ class TwinEstimator {
   /// The rate sigma (rad/s) a gap assumes for the stillness verdict st (docs/filter.md).
   [[nodiscard]] double gap_rate_sigma(const Stillness& st) const;
   void advance_head(const SyncedSample& s, double dt);
-  Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate) const;
+  /// f_ib_b: the sample's specific force in the body frame (body_specific_force).
+  Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate,
+                 const Vec3& f_ib_b) const;
   /// The alignment ends: the attitude and the filters' psi states start from it.
   void start_attitude();
   /// The filters' delta and its sigma, the accelerometer alignment's prior.
