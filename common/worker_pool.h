@@ -1,11 +1,15 @@
-// A fixed set of threads that run the ranges of one loop at a time (fusion/range_runner.h):
+// A fixed set of threads that run the items of one loop at a time (fusion/range_runner.h):
 // the grid bank's filters on several cores in the daemon and the replay tool.
 //
-// run() splits [0, n) into one contiguous range per thread (the caller's thread takes the
-// first), starts the workers by bumping a generation counter and waits for them to count
-// down. Between runs a worker spins for spin_wait, then sleeps on the counter (futex, C++20
-// atomic wait), so a steady stream of runs (a replay) costs no wake-ups while a sparse one
-// (the daemon at 100 Hz) costs no idle CPU beyond the spin.
+// run() splits [0, n) into one contiguous part per thread (the caller's thread takes the
+// first) and starts the workers by bumping a generation counter. Each thread claims the
+// items of its own part one at a time (so a filter stays on the core whose cache holds it),
+// then claims what is left of the other parts. A worker that is late (descheduled on a
+// loaded machine, or still waking up) therefore does not hold the run up: the caller does
+// its items, and waits only for items a worker has already begun. Between runs a worker
+// spins for spin_wait, then sleeps on the counter (futex, C++20 atomic wait), so a steady
+// stream of runs (a replay) costs no wake-ups while a sparse one (the daemon at 100 Hz)
+// costs no idle CPU beyond the spin.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +17,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -25,7 +30,9 @@ class WorkerPool final : public RangeRunner {
   /// threads: the threads that share a run, the caller's included (1: no worker, run()
   /// calls body on the caller's thread).
   explicit WorkerPool(std::size_t threads, std::chrono::microseconds spin_wait = std::chrono::microseconds(200))
-      : threads_(std::max<std::size_t>(threads, 1)), spin_wait_(spin_wait) {
+      : threads_(std::max<std::size_t>(threads, 1)),
+        spin_wait_(spin_wait),
+        next_(std::make_unique<Counter[]>(threads_)) {
     workers_.reserve(threads_ - 1);
     for (std::size_t i = 1; i < threads_; ++i) workers_.emplace_back([this, i] { work(i); });
   }
@@ -40,6 +47,7 @@ class WorkerPool final : public RangeRunner {
 
   [[nodiscard]] std::size_t threads() const { return threads_; }
 
+  /// Calls body(context, i, i + 1) once for every i in [0, n) (RangeRunner::run).
   void run(std::size_t n, Body body, void* context) override {
     if (n == 0) return;
     const std::size_t parts = std::min(threads_, n);
@@ -47,27 +55,66 @@ class WorkerPool final : public RangeRunner {
       body(context, 0, n);
       return;
     }
+    // No worker is inside a job here (the last run ended with active_ == 0 after open_ was
+    // cleared, and a worker that arrives later sees open_ false and touches nothing).
     n_ = n;
     parts_ = parts;
     body_ = body;
     context_ = context;
-    pending_.store(threads_ - 1, std::memory_order_relaxed);
-    generation_.fetch_add(1, std::memory_order_release);  // publishes the job above
+    for (std::size_t p = 0; p < parts; ++p) next_[p].next.store(part_begin(p), std::memory_order_relaxed);
+    open_.store(true, std::memory_order_seq_cst);  // publishes the job above
+    generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
-    body(context, 0, range_end(0));
-    wait_while(pending_, [](std::size_t p) { return p != 0; });
+    claim_and_run(0);
+    // Every item is claimed now; wait for the ones workers are still running. The store and
+    // the load below against a worker's increment of active_ and load of open_ (all
+    // sequentially consistent): either this sees the worker inside, or the worker sees the
+    // job closed.
+    open_.store(false, std::memory_order_seq_cst);
+    if (active_.load(std::memory_order_seq_cst) != 0) wait_while(active_, [](std::size_t a) { return a != 0; });
   }
 
  private:
-  [[nodiscard]] std::size_t range_end(std::size_t part) const { return (part + 1) * n_ / parts_; }
+  struct alignas(64) Counter {
+    std::atomic<std::size_t> next{0};
+  };
+
+  // The first spins only pause the core (no system call): on idle cores the other
+  // threads' items end within microseconds of each other. Past them the spin yields so
+  // that on a loaded machine the thread being waited for can run.
+  static constexpr unsigned kPauseSpins = 256;
+
+  static void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#elif defined(__aarch64__)
+    asm volatile("yield" ::: "memory");
+#endif
+  }
+
+  [[nodiscard]] std::size_t part_begin(std::size_t part) const { return part * n_ / parts_; }
+
+  // The items of part `own` first, then those left in the other parts.
+  void claim_and_run(std::size_t own) {
+    for (std::size_t k = 0; k < parts_; ++k) {
+      const std::size_t p = (own + k) % parts_;
+      const std::size_t end = part_begin(p + 1);
+      for (;;) {
+        const std::size_t i = next_[p].next.fetch_add(1, std::memory_order_relaxed);
+        if (i >= end) break;
+        body_(context_, i, i + 1);
+      }
+    }
+  }
 
   void work(std::size_t index) {
     std::uint64_t seen = 0;
     for (;;) {
       seen = wait_while(generation_, [seen](std::uint64_t g) { return g == seen; });
       if (stop_.load(std::memory_order_relaxed)) return;
-      if (index < parts_) body_(context_, index * n_ / parts_, range_end(index));
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+      active_.fetch_add(1, std::memory_order_seq_cst);
+      if (open_.load(std::memory_order_seq_cst)) claim_and_run(index % parts_);
+      if (active_.fetch_sub(1, std::memory_order_acq_rel) == 1) active_.notify_one();
     }
   }
 
@@ -82,10 +129,11 @@ class WorkerPool final : public RangeRunner {
       if ((i & 63U) == 63U) {
         if (std::chrono::steady_clock::now() > until) {
           a.wait(v, std::memory_order_acquire);
-        } else {
+        } else if (i >= kPauseSpins) {
           std::this_thread::yield();  // a loaded machine: let the thread we wait for run
         }
       }
+      if (i < kPauseSpins) cpu_relax();
       v = a.load(std::memory_order_acquire);
     }
     return v;
@@ -95,10 +143,12 @@ class WorkerPool final : public RangeRunner {
   const std::chrono::microseconds spin_wait_;
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> generation_{0};
-  std::atomic<std::size_t> pending_{0};
+  std::atomic<bool> open_{false};        // a job's items may be claimed
+  std::atomic<std::size_t> active_{0};   // workers inside claim_and_run (or about to check open_)
   std::atomic<bool> stop_{false};
-  // The job of the current generation: written by run() before the release that bumps
-  // generation_, read by the workers after their acquire of it.
+  std::unique_ptr<Counter[]> next_;      // per part: the next item to claim
+  // The job of the current run: written by run() before the release of open_, read by the
+  // workers after their acquire of it.
   std::size_t n_ = 0;
   std::size_t parts_ = 1;
   Body body_ = nullptr;

@@ -1,6 +1,8 @@
 #include "fusion/error_filter.h"
 
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 
 namespace twinspin {
@@ -47,14 +49,10 @@ void accumulate(StepReport& rep, double innovation, double S) {
   rep.log_likelihood += -0.5 * (std::log(2.0 * std::numbers::pi * S) + innovation * innovation / S);
 }
 
-// The updates keep only the lower triangle of P current (symmetric rank-1 updates at half
-// the cost); restore_symmetry() copies it to the upper one at the end of the step.
+// out = P v over the live states (zero elsewhere): column-major matrix-vector products.
 // `live` (ErrorFilter::live()): the states that can be non-zero in P; the inactive ones
 // have zero rows and columns, so the loops skip them and the step costs what one of the
 // live states alone does.
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, const LiveStates& live);
-
-// out = P v over the live states (zero elsewhere): column-major matrix-vector products.
 void live_product(const FilterMat& P, const FilterVec& v, FilterVec& out, const LiveStates& live) {
   out.setZero();
   for (int a = 0; a < live.n; ++a) {
@@ -66,29 +64,98 @@ void live_product(const FilterMat& P, const FilterVec& v, FilterVec& out, const 
   }
 }
 
+// The scalar updates of one step, applied to P in one pass at the end. A sequence of
+// scalar updates is P_q = P_{q-1} + alpha_q c_q c_q^T (alpha_q = -1/S_q), so every product
+// a later update needs from P_{q-1} is P's own plus the queued terms: P_{q-1} h =
+// P h + sum alpha_p c_p (c_p . h). The result is that of the updates one after the other
+// (to rounding), with one pass over P's lower triangle instead of one per update.
+// P must be full (symmetric) when the first update is queued; flush() leaves only the
+// lower triangle current, restore_symmetry() copies it to the upper one.
+class QueuedUpdates {
+ public:
+  static constexpr int kMax = 3;
+
+  // P_{q-1} h, with P h given.
+  void add_queued(const FilterVec& h, FilterVec& Ph) const {
+    for (int q = 0; q < n_; ++q) Ph.noalias() += (alpha_[q] * c_[q].dot(h)) * c_[q];
+  }
+  // Column `index` of P_{q-1}.
+  void column(const FilterMat& P, int index, FilterVec& out) const {
+    out = P.col(index);
+    for (int q = 0; q < n_; ++q) out.noalias() += (alpha_[q] * c_[q](index)) * c_[q];
+  }
+  void push(const FilterVec& c, double alpha) {
+    if (n_ == kMax) std::abort();  // (a step queues at most kMax; a logic error otherwise)
+    c_[n_] = c;
+    alpha_[n_] = alpha;
+    ++n_;
+  }
+  // P <- P + sum alpha_q c_q c_q^T on the lower triangle, column by column (contiguous
+  // axpys; Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more
+  // than the arithmetic at this size).
+  void flush(FilterMat& P, const LiveStates& live) {
+    switch (n_) {
+      case 1: lower_update<1>(P, live); break;
+      case 2: lower_update<2>(P, live); break;
+      case 3: lower_update<3>(P, live); break;
+      default: break;
+    }
+    n_ = 0;
+  }
+
+ private:
+  template <int K>
+  void lower_update(FilterMat& P, const LiveStates& live) const {
+    for (int a = 0; a < live.n; ++a) {
+      for (int j = live.begin[a]; j < live.end[a]; ++j) {
+        apply_segment<K>(P, j, j, live.end[a] - j);
+        for (int b = a + 1; b < live.n; ++b) apply_segment<K>(P, j, live.begin[b], live.end[b] - live.begin[b]);
+      }
+    }
+  }
+  template <int K>
+  void apply_segment(FilterMat& P, int j, int start, int len) const {
+    auto col = P.col(j).segment(start, len);
+    const double a0 = alpha_[0] * c_[0](j);
+    if constexpr (K == 1) {
+      col += a0 * c_[0].segment(start, len);
+    } else if constexpr (K == 2) {
+      col += a0 * c_[0].segment(start, len) + (alpha_[1] * c_[1](j)) * c_[1].segment(start, len);
+    } else {
+      col += a0 * c_[0].segment(start, len) + (alpha_[1] * c_[1](j)) * c_[1].segment(start, len) +
+             (alpha_[2] * c_[2](j)) * c_[2].segment(start, len);
+    }
+  }
+
+  std::array<FilterVec, kMax> c_;
+  std::array<double, kMax> alpha_{};
+  int n_ = 0;
+};
+
 // Scalar update with the cross-covariance vector s between the prediction error and the
-// measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry.
-double correlated_update(FilterVec& x, FilterMat& P, const FilterRow& h, const FilterVec& s, double innovation,
-                         double R, StepReport& rep, const LiveStates& live) {
+// measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry;
+// the update is queued (the state x is updated now).
+double correlated_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, const FilterRow& h,
+                         const FilterVec& s, double innovation, double R, StepReport& rep, const LiveStates& live) {
   FilterVec Pht;
   live_product(P, h.transpose(), Pht, live);
+  queue.add_queued(h.transpose(), Pht);
   const FilterVec c = Pht + s;
   const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
   x.noalias() += c * (innovation / S);
-  lower_rank1_update(P, c, -1.0 / S, live);
+  queue.push(c, -1.0 / S);
   accumulate(rep, innovation, S);
   return S;
 }
 
-// A measurement of one state (encoder), without the dense product; reads P's lower triangle.
-void state_update(FilterVec& x, FilterMat& P, int index, double innovation, double R, StepReport& rep,
-                  const LiveStates& live) {
+// A measurement of one state (encoder): its column of P instead of a product; queued.
+void state_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, int index, double innovation, double R,
+                  StepReport& rep) {
   FilterVec c;
-  c.head(index) = P.row(index).head(index).transpose();
-  c.tail(kNF - index) = P.col(index).tail(kNF - index);
+  queue.column(P, index, c);
   const double S = c(index) + R;
   x.noalias() += c * (innovation / S);
-  lower_rank1_update(P, c, -1.0 / S, live);
+  queue.push(c, -1.0 / S);
   accumulate(rep, innovation, S);
 }
 
@@ -103,20 +170,10 @@ void restore_symmetry(FilterMat& P, const LiveStates& live) {
   }
 }
 
-// P <- P + alpha c c^T on the lower triangle, column by column (contiguous axpys;
-// Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more than
-// the arithmetic at this size).
-void lower_rank1_update(FilterMat& P, const FilterVec& c, double alpha, const LiveStates& live) {
-  for (int a = 0; a < live.n; ++a) {
-    for (int j = live.begin[a]; j < live.end[a]; ++j) {
-      const double cj = alpha * c(j);
-      P.col(j).segment(j, live.end[a] - j) += cj * c.segment(j, live.end[a] - j);
-      for (int b = a + 1; b < live.n; ++b) {
-        const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
-        P.col(j).segment(bb, nb) += cj * c.segment(bb, nb);
-      }
-    }
-  }
+// The queued updates applied to P's lower triangle, then mirrored: P full again.
+void finish_updates(FilterMat& P, QueuedUpdates& queue, const LiveStates& live) {
+  queue.flush(P, live);
+  restore_symmetry(P, live);
 }
 
 // The velocity rows of MODEL.md §8, eq. (7), in this filter's convention (psi: the
@@ -303,15 +360,17 @@ void ErrorFilter::remove_velocity_error(const Eigen::Vector2d& dv_hat) { x_.segm
 StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
   // MODEL.md §8: GNSS velocity against the integrated one, H = unit rows at dV.
   StepReport rep;
-  for (int i = 0; i < 2; ++i) state_update(x_, P_, kDV + i, z(i) - x_(kDV + i), R, rep, live());
-  restore_symmetry(P_, live());
+  QueuedUpdates queue;
+  for (int i = 0; i < 2; ++i) state_update(x_, P_, queue, kDV + i, z(i) - x_(kDV + i), R, rep);
+  finish_updates(P_, queue, live());
   return rep;
 }
 
 StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, double R) {
   StepReport rep;
-  correlated_update(x_, P_, H, FilterVec::Zero(), innovation, R, rep, live());
-  restore_symmetry(P_, live());
+  QueuedUpdates queue;
+  correlated_update(x_, P_, queue, H, FilterVec::Zero(), innovation, R, rep, live());
+  finish_updates(P_, queue, live());
   return rep;
 }
 
@@ -340,6 +399,7 @@ StepReport ErrorFilter::step(const FilterInput& in) {
 
 StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   StepReport rep;
+  QueuedUpdates queue;  // the pseudo-measurement and encoder updates, one pass over P at the end
   if (in.velocity_active) velocity_active_ = true;  // (start_velocity() normally did it)
   if (model != nullptr) {
     const StepModel& m = *model;
@@ -383,7 +443,7 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     FilterVec s = FilterVec::Zero();
     for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
     const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
-    rep.pseudo_variance = correlated_update(x_, P_, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
+    rep.pseudo_variance = correlated_update(x_, P_, queue, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
     rep.pseudo_innovation = nu;
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
@@ -401,9 +461,9 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
   }
 
   const double R_enc = encoder_variance();
-  if (in.enc_a_valid) state_update(x_, P_, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep, live());
-  if (in.enc_b_valid) state_update(x_, P_, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep, live());
-  restore_symmetry(P_, live());
+  if (in.enc_a_valid) state_update(x_, P_, queue, kPhiA, wrap_pi(in.enc_a - x_(kPhiA)), R_enc, rep);
+  if (in.enc_b_valid) state_update(x_, P_, queue, kPhiB, wrap_pi(in.enc_b - x_(kPhiB)), R_enc, rep);
+  finish_updates(P_, queue, live());
   return rep;
 }
 

@@ -67,6 +67,7 @@ GridBank::GridBank(const ErrorFilterOptions& filter, const BankOptions& bank)
   log_posterior_ = log_weight_;
   weight_.assign(m, 1.0 / static_cast<double>(m));
   reports_.assign(m, StepReport{});
+  summaries_.assign(m, FilterSummary{});
   status_ = m == 1 ? BankStatus::kSingle : BankStatus::kConverging;
   combine();
 }
@@ -150,7 +151,7 @@ BankReport GridBank::step(const FilterInput& in) {
   } else {
     run_filters(nullptr, in);
   }
-  return finish_step(in.dt, in.gyro_valid);
+  return finish_step(in.dt, in.gyro_valid, true);
 }
 
 void GridBank::run_filters(const StepModel* m, const FilterInput& in) {
@@ -173,8 +174,10 @@ void GridBank::run_filters(const StepModel* m, const FilterInput& in) {
 }
 
 void GridBank::step_filters(const StepModel* m, const FilterInput& in, std::size_t begin, std::size_t end) {
-  for (std::size_t j = begin; j < end; ++j)
+  for (std::size_t j = begin; j < end; ++j) {
     reports_[j] = m != nullptr ? filters_[j].apply(m, in) : filters_[j].step(in);
+    summarise(j);
+  }
 }
 
 void GridBank::start_velocity(const Eigen::Matrix2d& P_dv) {
@@ -201,7 +204,7 @@ BankReport GridBank::finish_update() {
   // A measurement update is no evidence about a run of pseudo-measurement outliers: the
   // collapse timer stays where it was.
   const double outlier_run = outlier_run_time_;
-  const BankReport rep = finish_step(0.0, false);
+  const BankReport rep = finish_step(0.0, false, false);
   outlier_run_time_ = outlier_run;
   return rep;
 }
@@ -227,10 +230,14 @@ std::size_t GridBank::update_scalars(std::span<const FilterRow> H, std::span<con
   return used;
 }
 
-BankReport GridBank::finish_step(double dt, bool pseudo_used) {
+BankReport GridBank::finish_step(double dt, bool pseudo_used, bool summarised) {
   BankReport rep;
   const bool reset = update_weights(rep, dt, pseudo_used);
-  combine();
+  if (summarised && !reset) {
+    combine_summaries();
+  } else {
+    combine();
+  }
   status_ = reset ? BankStatus::kReset : settled_status();
   rep.best_index = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
   rep.best = reports_[rep.best_index];
@@ -304,13 +311,23 @@ BankStatus GridBank::settled_status() const {
   return 1.0 / s <= options_.locked_effective_count ? BankStatus::kLocked : BankStatus::kConverging;
 }
 
+void GridBank::summarise(std::size_t j) {
+  summaries_[j].variance = filters_[j].P().diagonal();
+  summaries_[j].P_nav = filters_[j].P().block<7, 7>(kPsi, kPsi);
+}
+
 void GridBank::combine() {
+  for (std::size_t j = 0; j < size(); ++j) summarise(j);
+  combine_summaries();
+}
+
+void GridBank::combine_summaries() {
   // MODEL.md §7: x^ = sum mu^j x^j; the diagonal and the attitude block of
   // P^x = sum mu^j (P^j + d^j d^jT), d^j = x^j - x^.
   if (size() == 1) {
     x_ = filters_[0].x();
-    variance_ = filters_[0].P().diagonal();
-    P_nav_ = filters_[0].P().block<7, 7>(kPsi, kPsi);
+    variance_ = summaries_[0].variance;
+    P_nav_ = summaries_[0].P_nav;
     return;
   }
   x_.setZero();
@@ -319,9 +336,9 @@ void GridBank::combine() {
   P_nav_.setZero();
   for (std::size_t j = 0; j < size(); ++j) {
     const FilterVec d = filters_[j].x() - x_;
-    variance_.noalias() += weight_[j] * (filters_[j].P().diagonal() + d.cwiseAbs2());
+    variance_.noalias() += weight_[j] * (summaries_[j].variance + d.cwiseAbs2());
     const Eigen::Matrix<double, 7, 1> dp = d.segment<7>(kPsi);
-    P_nav_.noalias() += weight_[j] * (filters_[j].P().block<7, 7>(kPsi, kPsi) + dp * dp.transpose());
+    P_nav_.noalias() += weight_[j] * (summaries_[j].P_nav + dp * dp.transpose());
   }
 }
 

@@ -161,11 +161,16 @@ class GridBank {
   bool update_weights(BankReport& rep, double dt, bool pseudo_used);
   /// Normalises the log-posterior and forms the mixing weights from it (with the floor).
   void mixing_from_posterior();
-  /// Weights, combination and status after the filters' reports_ are in.
-  BankReport finish_step(double dt, bool pseudo_used);
+  /// Weights, combination and status after the filters' reports_ are in (and, with
+  /// summarised, their summaries_).
+  BankReport finish_step(double dt, bool pseudo_used, bool summarised);
   /// finish_step for a measurement update between steps (no time passes).
   BankReport finish_update();
+  /// The combination from every filter (summarise(j) for all, then combine_summaries()).
   void combine();
+  void combine_summaries();
+  /// Copies what the combination reads of filter j's covariance into summaries_[j].
+  void summarise(std::size_t j);
   /// Steps every filter with the model m (nullptr: each builds its own), through the runner.
   void run_filters(const StepModel* m, const FilterInput& in);
   /// Steps filters [begin, end): one range of run_filters().
@@ -182,6 +187,15 @@ class GridBank {
   std::vector<double> log_weight_;     // the mixing weights: the posterior with the floor
   std::vector<double> weight_;
   std::vector<StepReport> reports_;
+  // What combine() reads of each filter's covariance, contiguous: the thread that stepped
+  // the filter writes it (its diagonal alone spans one cache line per state), so the
+  // combination on the caller's thread moves a few cache lines per filter between cores
+  // instead of one per state.
+  struct FilterSummary {
+    FilterVec variance = FilterVec::Zero();
+    Eigen::Matrix<double, 7, 7> P_nav = Eigen::Matrix<double, 7, 7>::Zero();
+  };
+  std::vector<FilterSummary> summaries_;
   FilterVec x_ = FilterVec::Zero();
   FilterVec variance_ = FilterVec::Zero();
   // The combined covariance of psi, dV and b (states kPsi .. kDA + 1, contiguous).

@@ -15,9 +15,10 @@ class RangeRunner {
 
   virtual ~RangeRunner() = default;
   /// Calls body(context, b, e) over disjoint, non-empty ranges that cover [0, n), possibly
-  /// at the same time on different threads, and returns when every call has returned. The
-  /// ranges depend only on n and the number of threads, so the work done is the same as one
-  /// call body(context, 0, n): the results do not depend on the runner. body must not throw.
+  /// at the same time on different threads, and returns when every call has returned. How
+  /// [0, n) is split and which thread runs which range may differ from run to run, so body
+  /// must do for each item what one call body(context, 0, n) would (items independent of
+  /// each other): then the results do not depend on the runner. body must not throw.
   virtual void run(std::size_t n, Body body, void* context) = 0;
 };
 

@@ -1,7 +1,7 @@
-// common/worker_pool.h: every item of a run is visited exactly once, by ranges that depend
-// only on n and the threads; runs follow each other without losing or repeating work; the
-// pool's threads really share a run; a grid bank stepped through a pool is bit for bit the
-// bank stepped on one thread.
+// common/worker_pool.h: every item of a run is visited exactly once; runs follow each other
+// without losing or repeating work; the pool's threads really share a run; a worker that is
+// held up does not hold the run up (the caller takes its items); a grid bank stepped through
+// a pool is bit for bit the bank stepped on one thread.
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -36,10 +36,11 @@ TEST(WorkerPool, EveryItemOnceForAnyCountOfItemsAndThreads) {
       Visits v(n);
       // WHEN one run goes over them
       pool.run(n, &Visits::body, &v);
-      // THEN each item was visited once, by min(threads, n) non-empty ranges
+      // THEN each item was visited once, and no call was empty
       for (std::size_t i = 0; i < n; ++i)
         ASSERT_EQ(v.count[i].load(), 1) << threads << " threads, n " << n << ", item " << i;
-      EXPECT_EQ(v.calls.load(), static_cast<int>(std::min(threads, n))) << threads << " threads, n " << n;
+      EXPECT_GE(v.calls.load(), n == 0 ? 0 : 1) << threads << " threads, n " << n;
+      EXPECT_LE(v.calls.load(), static_cast<int>(n)) << threads << " threads, n " << n;
     }
   }
 }
@@ -78,6 +79,44 @@ TEST(WorkerPool, TheRangesRunOnDifferentThreads) {
   // THEN both ranges ran, at the same time, on two threads
   EXPECT_EQ(meet.started.load(), 2);
   EXPECT_NE(meet.ids[0], meet.ids[1]);
+}
+
+TEST(WorkerPool, AWorkerHeldUpInItsFirstItemDoesNotHoldUpTheRest) {
+  // GIVEN a pool of 2 and a loop of 8 items whose body, on the worker thread, does not
+  // return from its first item until the 7 others are done (a worker descheduled for the
+  // rest of the run); the caller's part is items 0..3
+  WorkerPool pool(2);
+  struct Stall {
+    std::thread::id caller = std::this_thread::get_id();
+    std::atomic<int> done{0};
+    std::atomic<bool> held{false};
+    std::atomic<int> caller_items_of_second_part{0};
+    std::atomic<bool> timed_out{false};
+    static void body(void* c, std::size_t begin, std::size_t end) {
+      auto* s = static_cast<Stall*>(c);
+      const bool on_caller = std::this_thread::get_id() == s->caller;
+      if (!on_caller && !s->held.exchange(true)) {
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (s->done.load() + static_cast<int>(end - begin) < 8) {
+          if (std::chrono::steady_clock::now() > deadline) {
+            s->timed_out = true;
+            break;
+          }
+          std::this_thread::yield();
+        }
+      }
+      if (on_caller)
+        for (std::size_t i = begin; i < end; ++i) s->caller_items_of_second_part += i >= 4 ? 1 : 0;
+      s->done.fetch_add(static_cast<int>(end - begin));
+    }
+  } stall;
+  // WHEN it runs them (the worker may also wake only after the caller took everything)
+  pool.run(8, &Stall::body, &stall);
+  // THEN all 8 were done, without waiting for the deadline, and the caller did items of
+  // the worker's part: at least 3 if the worker was held in one of them, 4 if it came late
+  EXPECT_EQ(stall.done.load(), 8);
+  EXPECT_FALSE(stall.timed_out.load());
+  EXPECT_GE(stall.caller_items_of_second_part.load(), 3);
 }
 
 TEST(GridBankThreads, ABankSteppedThroughAPoolIsTheOneThreadBankBitForBit) {

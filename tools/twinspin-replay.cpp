@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -33,7 +34,7 @@ int run(int argc, char** argv) {
   std::string rate_source, delta_column;
   int decimate = 1;
   std::optional<std::size_t> bank_size;
-  std::size_t threads = 1;
+  std::size_t threads = 0;
   bool json = false;
   app.add_option("samples", samples_path, "input *.samples.csv")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", estimates_path, "output *.estimates.csv")->required();
@@ -59,10 +60,11 @@ int run(int argc, char** argv) {
                  "order with the samples")
       ->check(CLI::ExistingFile);
   app.add_option("--threads", threads,
-                 "threads that step the bank's filters, 1.." + std::to_string(kMaxBankSize) +
-                     "; the output does not depend on it. Faster only with idle cores: every sample "
-                     "waits for the slowest thread (default 1)")
-      ->check(CLI::Range(std::size_t{1}, kMaxBankSize));
+                 "threads that step the bank's filters, 0.." + std::to_string(kMaxBankSize) +
+                     "; 0 = one per core, at most M; the output does not depend on it. Faster only with "
+                     "idle cores: every sample waits for the slowest thread, so on a loaded machine 1 may "
+                     "be faster (default 0)")
+      ->check(CLI::Range(std::size_t{0}, kMaxBankSize));
   app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
   try {
@@ -103,6 +105,7 @@ int run(int argc, char** argv) {
   double t_first = 0.0, t_last = 0.0;
   std::uint64_t rows = 0, written = 0;
   TwinEstimator estimator(options);
+  if (threads == 0) threads = std::max(1U, std::thread::hardware_concurrency());
   WorkerPool pool(std::min(threads, options.bank.size));
   estimator.set_bank_runner(&pool);
   try {
