@@ -143,10 +143,10 @@ class WorkerPool final : public RangeRunner {
   const std::chrono::microseconds spin_wait_;
   std::vector<std::thread> workers_;
   std::atomic<std::uint64_t> generation_{0};
-  std::atomic<bool> open_{false};        // a job's items may be claimed
-  std::atomic<std::size_t> active_{0};   // workers inside claim_and_run (or about to check open_)
+  std::atomic<bool> open_{false};       // a job's items may be claimed
+  std::atomic<std::size_t> active_{0};  // workers inside claim_and_run (or about to check open_)
   std::atomic<bool> stop_{false};
-  std::unique_ptr<Counter[]> next_;      // per part: the next item to claim
+  std::unique_ptr<Counter[]> next_;  // per part: the next item to claim
   // The job of the current run: written by run() before the release of open_, read by the
   // workers after their acquire of it.
   std::size_t n_ = 0;

@@ -135,8 +135,8 @@ class QueuedUpdates {
 // Scalar update with the cross-covariance vector s between the prediction error and the
 // measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry;
 // the update is queued (the state x is updated now).
-double correlated_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, const FilterRow& h,
-                         const FilterVec& s, double innovation, double R, StepReport& rep, const LiveStates& live) {
+double correlated_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, const FilterRow& h, const FilterVec& s,
+                         double innovation, double R, StepReport& rep, const LiveStates& live) {
   FilterVec Pht;
   live_product(P, h.transpose(), Pht, live);
   queue.add_queued(h.transpose(), Pht);

@@ -66,7 +66,7 @@ TEST(WorkerPool, TheRangesRunOnDifferentThreads) {
   struct Meet {
     std::atomic<int> started{0};
     std::thread::id ids[2];
-    static void body(void* c, std::size_t begin, std::size_t) {
+    static void body(void* c, std::size_t begin, std::size_t /*end*/) {
       auto* m = static_cast<Meet*>(c);
       m->ids[begin] = std::this_thread::get_id();
       m->started.fetch_add(1);

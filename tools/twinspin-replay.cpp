@@ -61,9 +61,9 @@ int run(int argc, char** argv) {
       ->check(CLI::ExistingFile);
   app.add_option("--threads", threads,
                  "threads that step the bank's filters, 0.." + std::to_string(kMaxBankSize) +
-                     "; 0 = one per core, at most M; the output does not depend on it. Faster only with "
-                     "idle cores: every sample waits for the slowest thread, so on a loaded machine 1 may "
-                     "be faster (default 0)")
+                     "; 0 = one per core, at most M; the output does not depend on it. Faster with idle "
+                     "cores; on a busy machine about as fast as 1 (the filters of a worker that is off its "
+                     "core are taken over) (default 0)")
       ->check(CLI::Range(std::size_t{0}, kMaxBankSize));
   app.add_option("--decimate", decimate, "write every Nth row (default 1)")->check(CLI::PositiveNumber);
   app.add_flag("--json", json, "print the run summary as one JSON object on stdout");
@@ -148,7 +148,8 @@ int run(int argc, char** argv) {
   const ThetaPosterior theta = bank.theta_estimate();
   if (json) {
     std::string grid;
-    for (std::size_t j = 0; j < bank.size(); ++j) grid += fmt::format("{}{:.6g}", j ? ", " : "", bank.theta(j) / kDeg);
+    for (std::size_t j = 0; j < bank.size(); ++j)
+      grid += fmt::format("{}{:.6g}", j > 0 ? ", " : "", bank.theta(j) / kDeg);
     std::printf(
         "%s\n",
         fmt::format(
