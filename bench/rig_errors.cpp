@@ -8,6 +8,7 @@
 // error of the time-offset estimate at the end and the NEES of the model states at the end
 // (mean over the seeds; 27 or 46 expected).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -33,13 +34,29 @@ struct Condition {
   std::function<void(sim::SimOptions&)> apply;
 };
 
+// The state groups of the NEES breakdown (--nees-groups): name, first state, size.
+struct StateGroup {
+  const char* name;
+  int begin, size;
+};
+constexpr std::array<StateGroup, 9> kGroups = {{{"phi", state::kPhiA, 2},
+                                                {"C_A", state::kCA, 9},
+                                                {"eps_A", state::kEpsA, 3},
+                                                {"C_B", state::kCB, 9},
+                                                {"eps_B", state::kEpsB, 3},
+                                                {"delta", state::kDelta, 1},
+                                                {"G_A", state::kGA, 9},
+                                                {"G_B", state::kGB, 9},
+                                                {"tau", state::kTau, 1}}};
+
 struct RunResult {
   double att_err[3] = {};  // heading, pitch, roll after the run, rad
   double total = 0.0;      // rotation angle between estimated and true attitude, rad
   double eps_a_z_sq = 0.0;
   std::size_t eps_n = 0;
-  double tau_err = 0.0;  // tau^ - tau at the end, s (0 without the states)
-  double nees = 0.0;     // NEES of the model states at the end
+  double tau_err = 0.0;                             // tau^ - tau at the end, s (0 without the states)
+  double nees = 0.0;                                // NEES of the model states at the end
+  std::array<double, kGroups.size()> group_nees{};  // each group's own (marginal) NEES at the end
 };
 
 RunResult run_one(const sim::SimOptions& so, bool rig_errors) {
@@ -69,6 +86,14 @@ RunResult run_one(const sim::SimOptions& so, bool rig_errors) {
   r.tau_err =
       rig_errors ? est.bank().model_state()(state::kTau) - true_state(at_filter, rig.constants())(state::kTau) : 0.0;
   r.nees = testing::nees_model(est, at_filter, rig.constants());
+  const StateVec err = est.bank().model_state() - true_state(at_filter, rig.constants());
+  const FilterMat P = est.bank().covariance();
+  for (std::size_t g = 0; g < kGroups.size(); ++g) {
+    const StateGroup& sg = kGroups[g];
+    if (sg.begin >= testing::model_dof(est.bank().filter_options())) continue;
+    const Eigen::VectorXd eg = err.segment(sg.begin, sg.size);
+    r.group_nees[g] = eg.dot(P.block(sg.begin, sg.begin, sg.size, sg.size).ldlt().solve(eg));
+  }
   return r;
 }
 
@@ -112,6 +137,25 @@ std::vector<Condition> all_conditions() {
   };
 }
 
+// Each group's marginal NEES e_g^T P_gg^-1 e_g, the mean over the seeds and its 95 % band
+// (chi2 of size x seeds / seeds).
+void print_group_nees(const std::vector<Condition>& conditions, const std::vector<bool>& variants,
+                      const std::vector<std::vector<RunResult>>& results, int seeds) {
+  std::printf("\nNEES of each state group at the end, mean over %d seeds [95 %% band]\n", seeds);
+  for (std::size_t cv = 0; cv < results.size(); ++cv) {
+    const bool rig = variants[cv % variants.size()];
+    std::string line = fmt::format("{:<16} {:<8}", conditions[cv / variants.size()].name, rig ? "rig" : "thesis27");
+    for (std::size_t g = 0; g < kGroups.size(); ++g) {
+      if (!rig && kGroups[g].begin >= state::kNThesis) continue;
+      double mean = 0.0;
+      for (const RunResult& r : results[cv]) mean += r.group_nees[g] / seeds;
+      const testing::MeanChi2Band band = testing::mean_chi2_band(kGroups[g].size, seeds);
+      line += fmt::format("  {} {:.1f} [{:.1f}..{:.1f}]", kGroups[g].name, mean, band.lo, band.hi);
+    }
+    std::printf("%s\n", line.c_str());
+  }
+}
+
 int run(int argc, char** argv) {
   CLI::App app{
       "The real-rig errors of MODEL.md §11 and the table ripple against the filter with and without its states\n"
@@ -122,13 +166,15 @@ int run(int argc, char** argv) {
   int seeds = 3, threads = 1;
   double duration = 3600.0;
   std::vector<std::string> only;
-  bool per_seed = false;
+  bool per_seed = false, nees_groups = false;
   std::string filters = "both";
   app.add_option("--seeds", seeds, "runs per condition (seeds 1..N), default 3")->check(CLI::PositiveNumber);
   app.add_option("--duration", duration, "run length, s (default 3600)")->check(CLI::Range(700.0, 36000.0));
   app.add_option("--threads", threads, "worker threads (default 1)")->check(CLI::Range(1, 64));
   app.add_option("--only", only, "run only these conditions (names as in the table)");
   app.add_flag("--per-seed", per_seed, "also print each seed's total attitude error angle, deg");
+  app.add_flag("--nees-groups", nees_groups,
+               "also print each state group's own NEES at the end (mean over the seeds, against its size)");
   app.add_option("--filter", filters,
                  "thesis27 (rig_errors false), rig (the MODEL.md §11 states, the default config) or both (default)")
       ->check(CLI::IsMember({"thesis27", "rig", "both"}));
@@ -192,6 +238,7 @@ int run(int argc, char** argv) {
     }
     std::printf("%s\n", line.c_str());
   }
+  if (nees_groups) print_group_nees(conditions, variants, results, seeds);
   return 0;
 }
 
