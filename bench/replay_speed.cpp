@@ -2,8 +2,9 @@
 // paper scenario (MODEL.md §10, 100 Hz, default errors) is simulated once into memory,
 // outside every timed region; the benchmarks then time only TwinEstimator::process.
 //
-//  * BM_ReplayHour/M/rig: a fresh estimator (default EstimatorOptions, a grid bank of M,
-//    rig_errors on or off)
+//  * BM_ReplayHour/M/rig/threads: a fresh estimator (default EstimatorOptions, a grid bank
+//    of M, rig_errors on or off, its filters stepped by that many threads as
+//    twinspin-replay --threads does, common/worker_pool.h)
 //    processes all 360 000 samples; x_realtime = 3600 s / wall time per replay, us_per_sample = the mean cost
 //    of one process() call over the whole hour (levelling period included).
 //  * BM_ProcessSteadyState: one process() call per iteration, after a warm-up past the
@@ -15,6 +16,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "common/worker_pool.h"
 #include "fusion/estimate.h"
 #include "fusion/synced_sample.h"
 #include "fusion/twin_estimator.h"
@@ -51,19 +53,21 @@ const Recording& paper_hour() {
   return rec;
 }
 
-// Arguments: the grid bank's size M (1 = the single EKF) and rig (filter.rig_errors: 1 the
-// default, 0 the thesis' 27 states).
+// Arguments: the grid bank's size M (1 = the single EKF), rig (filter.rig_errors: 1 the
+// default, 0 the thesis' 27 states) and the threads that step the bank's filters.
 void BM_ReplayHour(benchmark::State& state) {
   const Recording& rec = paper_hour();
   EstimatorOptions options;  // defaults
   options.bank.size = static_cast<std::size_t>(state.range(0));
   options.filter.rig_errors = state.range(1) != 0;
+  WorkerPool pool(static_cast<std::size_t>(state.range(2)));
   Estimate out;
   std::size_t produced = 0;
   double seconds = 0.0;  // wall time of the replays themselves
   for ([[maybe_unused]] auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     TwinEstimator estimator(options);
+    estimator.set_bank_runner(&pool);
     for (const SyncedSample& s : rec.samples) {
       if (estimator.process(s, out)) ++produced;
     }
@@ -82,11 +86,12 @@ void BM_ReplayHour(benchmark::State& state) {
   state.counters["estimates"] = static_cast<double>(produced) / iterations;
 }
 BENCHMARK(BM_ReplayHour)
-    ->Args({1, 1})
-    ->Args({16, 1})
-    ->Args({1, 0})
-    ->Args({16, 0})
-    ->ArgNames({"M", "rig"})
+    ->Args({1, 1, 1})
+    ->Args({16, 1, 1})
+    ->Args({16, 1, 2})
+    ->Args({1, 0, 1})
+    ->Args({16, 0, 1})
+    ->ArgNames({"M", "rig", "threads"})
     ->Iterations(3)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -121,6 +121,7 @@ std::vector<Condition> all_conditions() {
       {"tau 1ms", [](sim::SimOptions& o) { o.time_offset_b = 1e-3; }},
       {"G 0.005", [](sim::SimOptions& o) { o.gyro_g_sensitivity_sigma = 0.005 * kDpsPerG; }},
       {"G 0.02", [](sim::SimOptions& o) { o.gyro_g_sensitivity_sigma = 0.02 * kDpsPerG; }},
+      {"G 0.05", [](sim::SimOptions& o) { o.gyro_g_sensitivity_sigma = 0.05 * kDpsPerG; }},
       {"ripple 0.01@40", ripple(0.01, 40.0)},
       {"ripple 0.05@40", ripple(0.05, 40.0)},
       {"ripple 0.1@40", ripple(0.1, 40.0)},
