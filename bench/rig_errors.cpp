@@ -83,10 +83,9 @@ RunResult run_one(const sim::SimOptions& so, bool rig_errors) {
   r.att_err[2] = wrap_pi(e.euler.roll - tr.euler.roll);
   r.total = e.q_b_n.angularDistance(tr.q_b_n);
   const TruthRow& at_filter = recent.front();
-  r.tau_err =
-      rig_errors ? est.bank().model_state()(state::kTau) - true_state(at_filter, rig.constants())(state::kTau) : 0.0;
-  r.nees = testing::nees_model(est, at_filter, rig.constants());
   const StateVec err = est.bank().model_state() - true_state(at_filter, rig.constants());
+  r.tau_err = rig_errors ? err(state::kTau) : 0.0;
+  r.nees = testing::nees_model(est, at_filter, rig.constants());
   const FilterMat P = est.bank().covariance();
   for (std::size_t g = 0; g < kGroups.size(); ++g) {
     const StateGroup& sg = kGroups[g];

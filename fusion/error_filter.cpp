@@ -1,8 +1,8 @@
 #include "fusion/error_filter.h"
 
 #include <array>
+#include <cassert>
 #include <cmath>
-#include <cstdlib>
 #include <numbers>
 
 namespace twinspin {
@@ -85,7 +85,7 @@ class QueuedUpdates {
     for (int q = 0; q < n_; ++q) out.noalias() += (alpha_[q] * c_[q](index)) * c_[q];
   }
   void push(const FilterVec& c, double alpha) {
-    if (n_ == kMax) std::abort();  // (a step queues at most kMax; a logic error otherwise)
+    assert(n_ < kMax);  // a step queues the pseudo-measurement and two encoders at most
     c_[n_] = c;
     alpha_[n_] = alpha;
     ++n_;
