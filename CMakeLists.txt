@@ -14,12 +14,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TWINSPIN_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(TWINSPIN_BUILD_TESTS "Build the unit tests" ON)
 option(TWINSPIN_BUILD_BENCH "Build the benchmarks" ON)
-# Off: binaries for any x86-64 (Debian's baseline). On: for the CPU that builds them (a
-# vehicle computer building its own daemon); the filter step is ~1.4x faster with AVX2/FMA.
 # Precompiled headers: the tests share one of gtest, Eigen and the common library headers
 # (tests/support/precompiled.h). Off: every file parses its own includes (checks that each
 # includes what it uses).
 option(TWINSPIN_PCH "Precompile the headers the tests share" ON)
+# Off: binaries for any x86-64 (Debian's baseline), and the same bytes from the simulator
+# on every such machine (the golden-file tests hold there). On: for the CPU that builds
+# them, as on a vehicle computer that builds its own daemon: Eigen uses that CPU's vector
+# instructions (AVX2 and FMA, or AVX-512) and the bank of 16 replays 1 h ~1.3x faster
+# (docs/filter.md, "Cost"). A ccache shared between machines of different CPUs can hand
+# out objects built for the other CPU with it on (ccache hashes the flag, not the CPU).
 option(TWINSPIN_NATIVE "Optimise for the building machine's CPU (-march=native)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -28,6 +32,13 @@ if(TWINSPIN_WERROR)
 endif()
 if(TWINSPIN_NATIVE)
   add_compile_options(-march=native)
+  # GCC 12's analyses after inlining report Eigen 3.4's AVX and AVX-512 packet code inside
+  # GCC's own intrinsic headers: array-bounds for 3-vectors read through a 4-wide packet
+  # type, (maybe-)uninitialized for the _mm*_undefined_pd() of the AVX-512 transposes (GCC
+  # bug 105593). The baseline build does not reach that code and keeps these warnings.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-array-bounds -Wno-maybe-uninitialized -Wno-uninitialized)
+  endif()
 endif()
 # A comma-separated -fsanitize= list for a checking build tree, e.g. "address,undefined" or
 # "thread" (tools/sanitize.sh; clang). Any UBSan finding aborts, so a test fails on it.

@@ -422,8 +422,9 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
       Nt.col(i) = col;
     }
     Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> corner;
+    const Eigen::Matrix<double, kNF, kMaxDynRows> At = m.A_rows.transpose();  // contiguous rows
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) corner(i, j) = m.A_rows.row(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
+      for (int j = 0; j < n; ++j) corner(i, j) = At.col(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
     for (int i = 0; i < n; ++i) {
       P_.col(kDynIndex[i]) = Nt.col(i);
       P_.row(kDynIndex[i]) = Nt.col(i).transpose();

@@ -88,6 +88,11 @@ std::uint64_t fnv1a(const std::string& text) {
 class SimRigErrorsTool : public testing::ToolTest {};
 
 TEST_F(SimRigErrorsTool, DefaultOutputIsByteIdenticalToTheSimulatorWithoutTheRigErrors) {
+#if !defined(__x86_64__) || defined(__AVX__) || defined(__FMA__)
+  // The hashes are of the baseline x86-64 build's bytes; vector instructions of another
+  // width, or fused multiply-adds, round differently (TWINSPIN_NATIVE, other architectures).
+  GTEST_SKIP() << "the golden hashes are of the baseline x86-64 build (SSE2, no FMA)";
+#endif
   require_tool("twinspin-sim");
   // GIVEN the files twinspin-sim wrote before the real-rig errors existed (hashes taken
   // with that build, Debian 12 x86-64): the paper scenario, and turns with table B at a

@@ -56,7 +56,10 @@ TEST(TemperatureModel, EstimatorRemovesTheModelFromReadingsAndReportsTheWholeBia
   // THEN the filters saw the same readings, and the first reports the model's part on top
   const Vec3 d = ea.x.segment<3>(state::kEpsA) - eb.x.segment<3>(state::kEpsA);
   EXPECT_LT((d - with.gyro_temp_coeff_a * 5.0).norm(), 1e-12);
-  EXPECT_EQ(ea.euler.pitch, eb.euler.pitch);
+  // (equal to rounding: the model's removal k (T - T_ref) and the test's addition round
+  // differently where the compiler fuses them into one multiply-add, -march=native; a
+  // model not removed would differ by ~1e-3 rad after 30 s)
+  EXPECT_NEAR(ea.euler.pitch, eb.euler.pitch, 1e-15);
 }
 
 }  // namespace
