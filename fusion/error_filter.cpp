@@ -256,6 +256,70 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   return m;
 }
 
+StepModel build_single_imu_model(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o) {
+  StepModel m;
+  m.x_lin = xf;
+  m.pseudo = false;
+  const StateVec x = xf.head<kN>();
+  const double dt = in.dt;
+  const bool imu_a = in.imu_left == FilterInput::ImuLeft::kA;
+  const double phi_a = x(kPhiA), phi_b = x(kPhiB), delta = x(kDelta);
+  // That IMU's readings only (the other's are missing), and its specific force in both
+  // frames as TwinEstimator::body_rate gives it to the rate that was integrated. IMU B's
+  // tau dJ_B/dt is left out of the coefficients (its rate's derivative is not smoothed here).
+  RateReadings j = in.gyro;
+  const Vec3& f_left = imu_a ? j.accel_a_f : j.accel_b_f;
+  const Vec3 f_b = !f_left.allFinite() ? Vec3::Zero()
+                   : imu_a             ? Vec3(C_b_pA(phi_a).transpose() * f_left)
+                                       : Vec3(C_b_pB(phi_b, delta).transpose() * f_left);
+  (imu_a ? j.gyro_b : j.gyro_a).setZero();
+  (imu_a ? j.gyro_b_f : j.gyro_a_f).setZero();
+  j.gyro_b_dot_f.setZero();
+  j.accel_a_f = C_b_pA(phi_a) * f_b;
+  j.accel_b_f = C_b_pB(phi_b, delta) * f_b;
+  Mat3xN dw_dx;
+  Mat3x6 dw_dv;
+  single_imu_body_rate_jacobian(x, phi_a, phi_b, j, imu_a, in.omega_used, dw_dx, dw_dv);
+
+  // Rows of Phi: the angles held (I; their growth in Q), psi as in build_step_model with
+  // this IMU's rate. The mean: the rate integrated was this IMU's at the estimate, so psi's
+  // own shift is zero (a bank's filters get theirs from A_rows (x - x_lin) in apply()).
+  m.n_dyn = in.velocity_active ? kMaxDynRows : kDynRows;
+  m.phi_next = Eigen::Vector2d(phi_a, phi_b);
+  m.A_rows.setZero();
+  m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * dw_dx;
+  Eigen::Matrix<double, kMaxDynRows, 6> Gamma = Eigen::Matrix<double, kMaxDynRows, 6>::Zero();
+  Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * dw_dv;
+  if (in.velocity_active) add_velocity_rows(in, xf, m);
+  for (int i = 0; i < m.n_dyn; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
+  const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
+  m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
+  const double q_held = o.held_rate_sigma * dt;
+  m.Q_dyn(0, 0) += q_held * q_held;
+  m.Q_dyn(1, 1) += q_held * q_held;
+  if (in.velocity_active) {
+    const double q_v = velocity_noise_variance(o, dt);
+    m.Q_dyn(5, 5) += q_v;
+    m.Q_dyn(6, 6) += q_v;
+  }
+  m.H_pseudo.setZero();
+  m.S_cross.setZero();
+  return m;
+}
+
+const StepModel* build_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options,
+                             StepModel& storage) {
+  if (in.gyro_valid) {
+    storage = build_step_model(x, in, options);
+    return &storage;
+  }
+  if (in.imu_left != FilterInput::ImuLeft::kNone && in.attitude_active) {
+    storage = build_single_imu_model(x, in, options);
+    return &storage;
+  }
+  return nullptr;
+}
+
 ErrorFilter::ErrorFilter(const ErrorFilterOptions& options) : options_(options) { reset(0.0, 0.0); }
 
 double ErrorFilter::encoder_variance() const {
@@ -392,9 +456,8 @@ Vec3 ErrorFilter::body_rate(const StateVec& x, double phi_a, double phi_b, const
 }
 
 StepReport ErrorFilter::step(const FilterInput& in) {
-  if (!in.gyro_valid) return apply(nullptr, in);
-  const StepModel m = build_step_model(x_, in, options_);
-  return apply(&m, in);
+  StepModel storage;
+  return apply(build_model(x_, in, options_, storage), in);
 }
 
 StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
@@ -441,11 +504,13 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // Pseudo-measurement 0 = r_z + G(3,:) v with the correlated-noise gain. The residual
     // was evaluated at the prior state; to first order the innovation at the predicted
     // state is the same (x~ is not changed by the prediction, phi_mid is the same point).
-    FilterVec s = FilterVec::Zero();
-    for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
-    const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
-    rep.pseudo_variance = correlated_update(x_, P_, queue, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
-    rep.pseudo_innovation = nu;
+    if (m.pseudo) {
+      FilterVec s = FilterVec::Zero();
+      for (int i = 0; i < n; ++i) s(kDynIndex[i]) = m.S_cross(i);
+      const double nu = -(m.pseudo_residual + m.H_pseudo.dot(dx));
+      rep.pseudo_variance = correlated_update(x_, P_, queue, m.H_pseudo, s, nu, m.R_pseudo, rep, live());
+      rep.pseudo_innovation = nu;
+    }
   } else {
     // No gyro rows: hold the error states, let the encoders carry the angles.
     const double q = options_.held_rate_sigma * in.dt;

@@ -57,6 +57,10 @@ struct FilterInput {
   double enc_a = 0.0;  // rad, encoder A at t_k
   double enc_b = 0.0;
   bool gyro_valid = true;  // both IMUs' gyro rows usable
+  // Without them, the IMU whose rows are left (the attitude then runs on it alone:
+  // build_single_imu_model); kNone when neither is.
+  enum class ImuLeft { kNone, kA, kB };
+  ImuLeft imu_left = ImuLeft::kNone;
   bool enc_a_valid = true;
   bool enc_b_valid = true;
   // The attitude-error states: whether the attitude runs, its C_b_n at this sample and
@@ -109,6 +113,7 @@ struct StepModel {
   Eigen::Matrix<double, kMaxDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
   Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> Q_dyn;  // process noise on those rows
   FilterRow H_pseudo;                                     // dr_z/dx at phi_mid
+  bool pseudo = true;                                     // false: no pseudo-measurement (one IMU)
   double pseudo_residual = 0.0;                           // r_z at the prediction
   double R_pseudo = 0.0;                                  // G(3,:) R_v G(3,:)^T
   Eigen::Matrix<double, kMaxDynRows, 1> S_cross;          // Cov(w, e) on the rows kDynIndex
@@ -209,5 +214,18 @@ Eigen::Matrix<double, 6, 1> gyro_noise_variance(const ErrorFilterOptions& o, dou
 
 /// Builds the StepModel at state x for one interval.
 StepModel build_step_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options);
+
+/// The StepModel of an interval with one IMU's gyro rows only (in.imu_left, attitude
+/// active): no pseudo-measurement, the table angles held with the held-rate growth (the
+/// encoders carry them), and psi driven by the error of the rate from that IMU alone,
+/// d psi / dx = -dt C_b_n d omega/dx with single_imu_body_rate_jacobian (docs/filter.md,
+/// "A gyro row missing").
+StepModel build_single_imu_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options);
+
+/// The model apply() takes for in: build_step_model with both IMUs' rows,
+/// build_single_imu_model with one and the attitude active; nullptr otherwise (then
+/// `storage` is not used).
+const StepModel* build_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options,
+                             StepModel& storage);
 
 }  // namespace twinspin

@@ -31,6 +31,7 @@ FilterInput filter_readings(const SampleWindow& window, std::size_t center, std:
   in.dt = c.t - p.t;
   in.gyro = raw_readings(c, accel_bias_a, accel_bias_b);
   in.gyro_valid = c.valid_a && c.valid_b;
+  if (c.valid_a != c.valid_b) in.imu_left = c.valid_a ? FilterInput::ImuLeft::kA : FilterInput::ImuLeft::kB;
   if (lag > 0) {
     const SmoothedGyro sm = smooth_gyro(window, center - lag, center, center + lag);
     in.gyro.gyro_a_f = sm.gyro_a;

@@ -144,10 +144,10 @@ void GridBank::restart_table_angles(double dt, double phi_a, double phi_b) {
 }
 
 BankReport GridBank::step(const FilterInput& in) {
-  if (options_.linearisation == BankLinearisation::kCombined && in.gyro_valid) {
+  if (options_.linearisation == BankLinearisation::kCombined) {
     // One model at the combined estimate for every filter (it does not depend on theta).
-    const StepModel m = build_step_model(x_, in, filter_options());
-    run_filters(&m, in);
+    StepModel storage;
+    run_filters(build_model(x_, in, filter_options(), storage), in);
   } else {
     run_filters(nullptr, in);
   }

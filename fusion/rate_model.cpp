@@ -272,6 +272,31 @@ void rate_model_jacobians(const StateVec& x, double phi_a, double phi_b, const R
   if (with_body_rate) out.omega = body_rate_from(m, x(kDelta), src, out.dw_dx, out.dw_dv);
 }
 
+Vec3 single_imu_body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, bool imu_a,
+                          double table_rate) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, false, m);
+  if (imu_a) return m.a - Vec3(0.0, table_rate, 0.0);
+  return C_delta(x(kDelta)).transpose() * (m.b - Vec3(table_rate, 0.0, 0.0));
+}
+
+void single_imu_body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, bool imu_a,
+                                   const Vec3& omega, Mat3xN& dw_dx, Mat3x6& dw_dv) {
+  ImuRates m;
+  imu_rates(x, phi_a, phi_b, j, true, m);
+  dw_dv.setZero();
+  if (imu_a) {
+    dw_dx = m.da;
+    dw_dv.block<3, 3>(0, 0) = m.C_pA_b;
+    return;
+  }
+  // omega = C_delta^T (b - [phiB_dot, 0, 0]), and b - [phiB_dot, 0, 0] = C_delta omega.
+  const Mat3 Cd = C_delta(x(kDelta));
+  dw_dx.noalias() = Cd.transpose() * m.db;
+  dw_dx.col(kDelta) += dC_delta(x(kDelta)).transpose() * (Cd * omega);
+  dw_dv.block<3, 3>(0, 3) = Cd.transpose() * m.C_pB_b;
+}
+
 Mat3x6 noise_rows(double phi_a, double phi_b) {
   Mat3x6 g;
   g.block<3, 3>(0, 0) = C_b_pA(phi_a).transpose();

@@ -97,6 +97,18 @@ Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings
 Vec3 body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src,
                         Mat3xN& dw_dx, Mat3x6& dw_dv);
 
+/// One IMU's corrected rate alone (MODEL.md §6, while the other IMU's rows are missing):
+/// omega_ib_b = a - [0, phiA_dot, 0] from IMU A, C_delta^T (b - [phiB_dot, 0, 0]) from IMU
+/// B, with that table's rate table_rate (rad/s, from the encoders). Only that IMU's
+/// readings in j are used (the g-sensitivity term takes the accelerometer readings of j as
+/// they are: the caller gives it the force of the IMU that is left in both frames).
+Vec3 single_imu_body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, bool imu_a,
+                          double table_rate);
+/// Its d omega/dx (3 x 46; coefficients from the F readings, delta's at the rate omega)
+/// and d omega/dv (3 x 6, zero on the other IMU's noise).
+void single_imu_body_rate_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, bool imu_a,
+                                   const Vec3& omega, Mat3xN& dw_dx, Mat3x6& dw_dv);
+
 /// Both of the above from one evaluation of the IMU rates (the filter step needs both).
 struct RateJacobians {
   Vec3 r = Vec3::Zero();

@@ -216,6 +216,7 @@ TwinEstimator::AttitudeTrace TwinEstimator::integrate_attitude(const SyncedSampl
   }
   AttitudeTrace trace;
   trace.active = s.valid_a && s.valid_b;
+  trace.one_imu = s.valid_a != s.valid_b;
   trace.omega = r.omega_ib_b;
   trace.f_n = attitude_.q_b_n() * r.f_ib_b;
   trace.v_n = attitude_.v_n();
@@ -504,7 +505,7 @@ void TwinEstimator::run_filter() {
   if (align_.aligning()) {
     align_earth_rate(in, center);
   } else {
-    if (stillness_.still && in.attitude_active) earth_rate_update_.update(bank_, in);
+    if (stillness_.still && in.attitude_active && in.gyro_valid) earth_rate_update_.update(bank_, in);
     if (gravity_update_.due()) {
       const AccelAlignment& fit = align_.fit();
       gravity_update_.update(bank_, stillness_.still,
@@ -543,7 +544,8 @@ FilterInput TwinEstimator::filter_input(std::size_t center) const {
   // (center = the newest sample less lag_: the fit has its lag_ samples after the centre.)
   FilterInput in = filter_readings(window_, center, lag_, align_.accel_bias_a(), align_.accel_bias_b());
   const AttitudeTrace& tr = trace_[center];
-  in.attitude_active = tr.active && in.gyro_valid;
+  // With one IMU left the attitude runs on it, and so does psi (build_single_imu_model).
+  in.attitude_active = (tr.active && in.gyro_valid) || (tr.one_imu && in.imu_left != FilterInput::ImuLeft::kNone);
   in.C_b_n = tr.C_b_n;
   in.omega_used = tr.omega;
   if (gnss_.aided) velocity_input(in, center);
@@ -597,9 +599,7 @@ Vec3 TwinEstimator::body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_
     const SyncedSample& prev = window_[window_.size() - 2];
     if (prev.valid_b) j.gyro_b_dot_f = (s.gyro_b - prev.gyro_b) / placed_.dt;
   }
-  const ImuBodyRates r = imu_body_rates(x, phi_mid(0), phi_mid(1), j);
-  if (s.valid_a) return r.a - Vec3(0.0, phi_rate(0), 0.0);
-  return C_delta(x(kDelta)).transpose() * (r.b - Vec3(phi_rate(1), 0.0, 0.0));
+  return single_imu_body_rate(x, phi_mid(0), phi_mid(1), j, s.valid_a, s.valid_a ? phi_rate(0) : phi_rate(1));
 }
 
 Vec3 TwinEstimator::body_specific_force(const SyncedSample& s, const Eigen::Vector2d& phi) const {

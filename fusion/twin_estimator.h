@@ -257,7 +257,7 @@ class TwinEstimator {
   void begin_gap(const SyncedSample& s, double dt);
   void coast_attitude(double dt);
   /// The rate sigma (rad/s) a gap assumes for the stillness verdict st (docs/filter.md).
-  [[nodiscard]] double gap_rate_sigma(const Stillness& st) const;
+  [[nodiscard]] double gap_rate_sigma(const Stillness& verdict) const;
   void advance_head(const SyncedSample& s, double dt);
   /// f_ib_b: the sample's specific force in the body frame (body_specific_force).
   Vec3 body_rate(const SyncedSample& s, const Eigen::Vector2d& phi_mid, const Eigen::Vector2d& phi_rate,
@@ -282,7 +282,8 @@ class TwinEstimator {
 
   // What the attitude integrated at each sample of the window (for the psi states).
   struct AttitudeTrace {
-    bool active = false;
+    bool active = false;   // integrated from both IMUs
+    bool one_imu = false;  // integrated from one (the other's rows missing)
     Mat3 C_b_n = Mat3::Identity();
     Vec3 omega = Vec3::Zero();
     Vec3 f_n = Vec3::Zero();  // specific force in n, m/s^2, and the velocity after the sample

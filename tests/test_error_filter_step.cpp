@@ -3,6 +3,8 @@
 //    3-dimensional update with the cross-covariance of the correlated noise;
 //  * the augmented step: the gyro noise v of the interval made part of the state, so
 //    the correlation is explicit and a textbook update without cross terms applies.
+#include <array>
+#include <limits>
 #include <random>
 
 #include <Eigen/Cholesky>
@@ -83,6 +85,69 @@ TEST(ErrorFilterStep, StructuredEqualsDense) {
     testing::dense_step(c.x, c.P, c.in, c.options, x, P);
     EXPECT_LT(rel_diff(f.x(), x), 1e-9) << "trial " << trial;
     EXPECT_LT(rel_diff(f.P(), P), 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(ErrorFilterStep, OneImuLeftDrivesPsiWithThatImusRateAlone) {
+  std::mt19937_64 rng(5);
+  for (const bool imu_a : {true, false}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      // GIVEN an interval with one IMU's gyro rows only (the other's NaN), both
+      // accelerometers' readings of one body force, and the rate that was integrated that
+      // IMU's own at the estimate (docs/filter.md, "A gyro row missing")
+      Case c = random_case(rng, trial % 2 == 1);
+      FilterInput& in = c.in;
+      in.gyro_valid = false;
+      in.imu_left = imu_a ? FilterInput::ImuLeft::kA : FilterInput::ImuLeft::kB;
+      in.enc_a_valid = in.enc_b_valid = false;
+      const StateVec x = c.x.head<kN>();
+      const double phi_a = x(kPhiA), phi_b = x(kPhiB);
+      const Vec3 f_b(1.0, -2.0, 9.8);
+      in.gyro.accel_a_f = C_b_pA(phi_a) * f_b;
+      in.gyro.accel_b_f = C_b_pB(phi_b, x(kDelta)) * f_b;
+      in.gyro.gyro_b_dot_f.setZero();
+      (imu_a ? in.gyro.gyro_a_f : in.gyro.gyro_b_f) = imu_a ? in.gyro.gyro_a : in.gyro.gyro_b;
+      for (Vec3* v : imu_a ? std::array{&in.gyro.gyro_b, &in.gyro.gyro_b_f} : std::array{&in.gyro.gyro_a, &in.gyro.gyro_a_f})
+        v->setConstant(std::numeric_limits<double>::quiet_NaN());
+      const double table_rate = 0.3;
+      in.omega_used = single_imu_body_rate(x, phi_a, phi_b, in.gyro, imu_a, table_rate);
+      // WHEN its model is built and the filter steps with it
+      const StepModel m = build_single_imu_model(c.x, in, c.options);
+      ErrorFilter f(c.options);
+      f.reset(c.x, c.P);
+      const StepReport rep = f.step(in);
+      // THEN psi's rows are the derivative of psi_k = psi + dt C_b_n (omega_used - omega(x))
+      // with omega that IMU's rate alone (central differences),
+      ASSERT_TRUE(m.A_rows.allFinite());
+      const double h = 1e-6;
+      for (int i = 0; i < kN; ++i) {
+        StateVec xp = x, xm = x;
+        xp(i) += h;
+        xm(i) -= h;
+        const Vec3 numeric = -in.dt * in.C_b_n *
+                             (single_imu_body_rate(xp, xp(kPhiA), xp(kPhiB), in.gyro, imu_a, table_rate) -
+                              single_imu_body_rate(xm, xm(kPhiA), xm(kPhiB), in.gyro, imu_a, table_rate)) /
+                             (2.0 * h);
+        for (int r = 0; r < 3; ++r) EXPECT_NEAR(m.A_rows(2 + r, i), numeric(r), 1e-9 * in.dt) << names()[i];
+      }
+      // the other IMU's states do not enter it,
+      const std::array<int, 4> other = imu_a ? std::array{kCB, kEpsB, kGB, kTau} : std::array{kCA, kEpsA, kGA, kGA};
+      for (const int begin : other) {
+        const int len = begin == kTau ? 1 : (begin == kEpsA || begin == kEpsB ? 3 : 9);
+        EXPECT_EQ(m.A_rows.block(2, begin, 3, len).cwiseAbs().maxCoeff(), 0.0) << names()[begin];
+      }
+      // there is no pseudo-measurement, the table angles are held, and the structured step
+      // is the dense prediction of that model.
+      EXPECT_EQ(rep.n_meas, 0);
+      EXPECT_EQ(f.x()(kPhiA), c.x(kPhiA));
+      EXPECT_EQ(f.x()(kPhiB), c.x(kPhiB));
+      EXPECT_LT(rel_diff(f.P(), testing::dense_prediction(m, c.P, in, c.options)), 1e-9) << "trial " << trial;
+      // psi's mean moves only with the velocity rows' transport term (the rate integrated
+      // was this IMU's at the estimate)
+      if (!in.velocity_active) {
+        EXPECT_EQ(f.x().segment<3>(kPsi), c.x.segment<3>(kPsi));
+      }
+    }
   }
 }
 

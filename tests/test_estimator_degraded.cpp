@@ -46,7 +46,7 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
   Estimate e;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t produced = 0, dropped = 0, steps_before = 0, pseudo_before = 0;
-  double worst_in_gap = 0.0, worst_after = 0.0, growth_in_gap = 0.0;
+  double worst_in_gap = 0.0, worst_after = 0.0, growth_in_gap = 0.0, psi_var_start = 0.0, psi_var_end = 0.0;
   std::array<double, 3> err_before{};
   StateVec x_true;
   // WHEN the estimator runs
@@ -66,7 +66,9 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
       for (int i = 0; i < 3; ++i) growth_in_gap = std::max(growth_in_gap, std::abs(wrap_pi(d[i] - err_before[i])));
     }
     if (s.t > 160.0) worst_after = std::max(worst_after, max_attitude_error(e, t));
+    if (std::abs(s.t - 160.0) < 1e-9) psi_var_end = est.bank().covariance().block<3, 3>(kPsi, kPsi).trace();
     if (std::abs(s.t - 150.0) < 1e-9) {
+      psi_var_start = est.bank().covariance().block<3, 3>(kPsi, kPsi).trace();
       err_before = attitude_errors(e, t);
       steps_before = est.stats().filter_steps;
       pseudo_before = est.stats().pseudo_updates;
@@ -89,6 +91,11 @@ TEST_P(Degraded, AttitudeContinuesAndFilterResumes) {
   // specific force in its G term and IMU B its time offset (before: up to 0.51 deg, seed 21
   // 0.17 / 0.15 deg with A / B dropped);
   EXPECT_LT(growth_in_gap, 0.12 * kDeg);
+  // the attitude-error covariance grows through the gap with the errors of the IMU that is
+  // left, by more than its white noise alone over the 10 s (3 density^2 T; it was frozen
+  // before: docs/filter.md, "A gyro row missing"),
+  const Vec3 density = drop_a ? est.options().filter.gyro_noise_density_b : est.options().filter.gyro_noise_density_a;
+  EXPECT_GT(psi_var_end - psi_var_start, density.squaredNorm() * 10.0);
   // the filter kept stepping on the encoders, skipped the pseudo-measurement in the gap
   // and resumed it after
   const std::uint64_t steps = est.stats().filter_steps - steps_before;

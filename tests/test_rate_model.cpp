@@ -2,6 +2,7 @@
 // (g-sensitivity, IMU B's time offset) against the truth model of §4 + §11, and the
 // Jacobian of the implemented (corrected) model against numerical derivatives.
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -45,6 +46,22 @@ Vec3 difference(const Motion& m, const StateVec& x) {
   Vec3 J_a, J_b;
   truth_readings(m, x, J_a, J_b);
   return C_b_pA(m.phi_a).transpose() * J_a - C_b_pB_tilde(m.phi_b).transpose() * J_b;
+}
+
+// The central difference of f(x, phi_a, phi_b) by every state (the angles' columns by the
+// angles passed, which the rate model takes instead of x's).
+template <class F>
+Mat3xN central_difference(const StateVec& x, const Motion& m, double h, F f) {
+  Mat3xN d;
+  for (int i = 0; i < kN; ++i) {
+    StateVec xp = x, xm = x;
+    xp(i) += h;
+    xm(i) -= h;
+    const double pap = i == kPhiA ? m.phi_a + h : m.phi_a, pam = i == kPhiA ? m.phi_a - h : m.phi_a;
+    const double pbp = i == kPhiB ? m.phi_b + h : m.phi_b, pbm = i == kPhiB ? m.phi_b - h : m.phi_b;
+    d.col(i) = (f(xp, pap, pbp) - f(xm, pam, pbm)) / (2 * h);
+  }
+  return d;
 }
 
 TEST(RateModel, PrintedFRowsMatchCentralDifferenceOfTruthModel) {
@@ -136,15 +153,11 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
       const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R, G);
       EXPECT_LT((r0 - rate_residual(x, m.phi_a, m.phi_b, j, mode)).norm(), 1e-15);
       const double h = 1e-6;
-      for (int i = 0; i < kN; ++i) {
-        StateVec xp = x, xm = x;
-        xp(i) += h;
-        xm(i) -= h;
-        const double pap = i == kPhiA ? m.phi_a + h : m.phi_a, pam = i == kPhiA ? m.phi_a - h : m.phi_a;
-        const double pbp = i == kPhiB ? m.phi_b + h : m.phi_b, pbm = i == kPhiB ? m.phi_b - h : m.phi_b;
-        const Vec3 numeric = (rate_residual(xp, pap, pbp, j, mode) - rate_residual(xm, pam, pbm, j, mode)) / (2 * h);
-        for (int r = 0; r < 3; ++r) EXPECT_NEAR(R(r, i), numeric(r), 1e-9) << "dr" << r << "/dx" << i;
-      }
+      const Mat3xN by_state = central_difference(x, m, h, [&](const StateVec& xs, double pa, double pb) {
+        return rate_residual(xs, pa, pb, j, mode);
+      });
+      for (int i = 0; i < kN; ++i)
+        for (int r = 0; r < 3; ++r) EXPECT_NEAR(R(r, i), by_state(r, i), 1e-9) << "dr" << r << "/dx" << i;
       // G = -dr/dv: noise added to the raw readings only.
       for (int k = 0; k < 6; ++k) {
         RateReadings jp = j, jm = j;
@@ -153,6 +166,58 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
         const Vec3 numeric =
             -(rate_residual(x, m.phi_a, m.phi_b, jp, mode) - rate_residual(x, m.phi_a, m.phi_b, jm, mode)) / (2 * h);
         EXPECT_LT((G.col(k) - numeric).norm(), 1e-9) << "G col " << k;
+      }
+    }
+  }
+}
+
+TEST(RateModel, SingleImuBodyRateIsTheTrueRateAndItsJacobianTheCentralDifference) {
+  std::mt19937_64 rng(29);
+  for (const bool imu_a : {true, false}) {
+    for (int trial = 0; trial < 10; ++trial) {
+      // GIVEN the truth model's readings for random errors (no G, tau) and motion, the other
+      // IMU's rows missing (NaN)
+      const Motion m = random_motion(rng);
+      StateVec x = random_errors(rng, 0.02);
+      x.segment<kNRig>(kGA).setZero();
+      RateReadings j;
+      truth_readings(m, x, j.gyro_a, j.gyro_b);
+      (imu_a ? j.gyro_b : j.gyro_a).setConstant(std::numeric_limits<double>::quiet_NaN());
+      j.gyro_a_f = j.gyro_a;
+      j.gyro_b_f = j.gyro_b;
+      std::uniform_real_distribution<double> u(-1.0, 1.0);
+      j.accel_a_f = 5.0 * Vec3(u(rng), u(rng), u(rng));
+      j.accel_b_f = 5.0 * Vec3(u(rng), u(rng), u(rng));
+      const double table_rate = imu_a ? m.phi_a_dot : m.phi_b_dot;
+      // WHEN that IMU's rate alone is taken, at the true errors and at errors with G and tau
+      const Vec3 w = single_imu_body_rate(x, m.phi_a, m.phi_b, j, imu_a, table_rate);
+      // THEN it is the true body rate (MODEL.md §6), its Jacobian the central difference
+      EXPECT_LT((w - m.omega_ib_b).norm(), 1e-12);
+      x.segment<kNRig>(kGA) = 1e-3 * random_errors(rng, 1.0).segment<kNRig>(kGA);
+      const Vec3 w0 = single_imu_body_rate(x, m.phi_a, m.phi_b, j, imu_a, table_rate);
+      Mat3xN D;
+      Mat3x6 V;
+      single_imu_body_rate_jacobian(x, m.phi_a, m.phi_b, j, imu_a, w0, D, V);
+      ASSERT_TRUE(D.allFinite() && V.allFinite());
+      const double h = 1e-6;
+      const Mat3xN by_state = central_difference(x, m, h, [&](const StateVec& xs, double pa, double pb) {
+        return single_imu_body_rate(xs, pa, pb, j, imu_a, table_rate);
+      });
+      for (int i = 0; i < kN; ++i)
+        for (int r = 0; r < 3; ++r) EXPECT_NEAR(D(r, i), by_state(r, i), 1e-9) << "dw" << r << "/dx" << i;
+      // the noise of that IMU's raw readings only
+      for (int k = 0; k < 6; ++k) {
+        if ((k < 3) != imu_a) {
+          EXPECT_EQ(V.col(k).norm(), 0.0) << "noise col " << k;
+          continue;
+        }
+        RateReadings jp = j, jm = j;
+        (k < 3 ? jp.gyro_a(k) : jp.gyro_b(k - 3)) += h;
+        (k < 3 ? jm.gyro_a(k) : jm.gyro_b(k - 3)) -= h;
+        const Vec3 numeric = (single_imu_body_rate(x, m.phi_a, m.phi_b, jp, imu_a, table_rate) -
+                              single_imu_body_rate(x, m.phi_a, m.phi_b, jm, imu_a, table_rate)) /
+                             (2 * h);
+        EXPECT_LT((V.col(k) - numeric).norm(), 1e-9) << "noise col " << k;
       }
     }
   }

@@ -8,12 +8,10 @@
 
 namespace twinspin::testing {
 
-/// P^- = Phi P Phi^T + Q with the full kNF x kNF Phi, then one joint update of
-/// z = [0 (pseudo-measurement), enc_a, enc_b] with the cross-covariance S.
-inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInput& in,
-                       const ErrorFilterOptions& options, FilterVec& x, FilterMat& P) {
+/// The prediction of a model: P^- = Phi P Phi^T + Q with the full kNF x kNF Phi.
+inline FilterMat dense_prediction(const StepModel& m, const FilterMat& P0, const FilterInput& in,
+                                  const ErrorFilterOptions& options) {
   using namespace state;
-  const StepModel m = build_step_model(x0, in, options);
   FilterMat Phi = FilterMat::Identity();
   FilterMat Q = FilterMat::Zero();
   for (int i = 0; i < m.n_dyn; ++i) {
@@ -21,10 +19,20 @@ inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInp
     for (int j = 0; j < m.n_dyn; ++j) Q(kDynIndex[i], kDynIndex[j]) = m.Q_dyn(i, j);
   }
   for (int i = 0; i < 3; ++i) Q(kEpsA + i, kEpsA + i) = Q(kEpsB + i, kEpsB + i) = options.theta * options.theta * in.dt;
-  if (in.velocity_active)
+  if (in.velocity_active) {
     for (int i = 0; i < 2; ++i)
       Q(kDA + i, kDA + i) = options.accel_bias_random_walk * options.accel_bias_random_walk * in.dt;
-  const FilterMat Pm = Phi * P0 * Phi.transpose() + Q;
+  }
+  return Phi * P0 * Phi.transpose() + Q;
+}
+
+/// P^- = Phi P Phi^T + Q with the full kNF x kNF Phi, then one joint update of
+/// z = [0 (pseudo-measurement), enc_a, enc_b] with the cross-covariance S.
+inline void dense_step(const FilterVec& x0, const FilterMat& P0, const FilterInput& in,
+                       const ErrorFilterOptions& options, FilterVec& x, FilterMat& P) {
+  using namespace state;
+  const StepModel m = build_step_model(x0, in, options);
+  const FilterMat Pm = dense_prediction(m, P0, in, options);
   FilterVec xm = x0;
   xm(kPhiA) = m.phi_next(0);
   xm(kPhiB) = m.phi_next(1);
