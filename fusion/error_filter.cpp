@@ -307,17 +307,8 @@ StepModel build_single_imu_model(const FilterVec& xf, const FilterInput& in, con
   return m;
 }
 
-const StepModel* build_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options,
-                             StepModel& storage) {
-  if (in.gyro_valid) {
-    storage = build_step_model(x, in, options);
-    return &storage;
-  }
-  if (in.imu_left != FilterInput::ImuLeft::kNone && in.attitude_active) {
-    storage = build_single_imu_model(x, in, options);
-    return &storage;
-  }
-  return nullptr;
+bool uses_single_imu_model(const FilterInput& in) {
+  return !in.gyro_valid && in.imu_left != FilterInput::ImuLeft::kNone && in.attitude_active;
 }
 
 ErrorFilter::ErrorFilter(const ErrorFilterOptions& options) : options_(options) { reset(0.0, 0.0); }
@@ -456,8 +447,15 @@ Vec3 ErrorFilter::body_rate(const StateVec& x, double phi_a, double phi_b, const
 }
 
 StepReport ErrorFilter::step(const FilterInput& in) {
-  StepModel storage;
-  return apply(build_model(x_, in, options_, storage), in);
+  if (in.gyro_valid) {
+    const StepModel m = build_step_model(x_, in, options_);
+    return apply(&m, in);
+  }
+  if (uses_single_imu_model(in)) {
+    const StepModel m = build_single_imu_model(x_, in, options_);
+    return apply(&m, in);
+  }
+  return apply(nullptr, in);
 }
 
 StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {

@@ -222,10 +222,8 @@ StepModel build_step_model(const FilterVec& x, const FilterInput& in, const Erro
 /// "A gyro row missing").
 StepModel build_single_imu_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options);
 
-/// The model apply() takes for in: build_step_model with both IMUs' rows,
-/// build_single_imu_model with one and the attitude active; nullptr otherwise (then
-/// `storage` is not used).
-const StepModel* build_model(const FilterVec& x, const FilterInput& in, const ErrorFilterOptions& options,
-                             StepModel& storage);
+/// Whether apply() takes build_single_imu_model for in (one IMU's rows, the attitude
+/// active); with both IMUs' rows it takes build_step_model, else none (nullptr).
+bool uses_single_imu_model(const FilterInput& in);
 
 }  // namespace twinspin

@@ -144,10 +144,14 @@ void GridBank::restart_table_angles(double dt, double phi_a, double phi_b) {
 }
 
 BankReport GridBank::step(const FilterInput& in) {
-  if (options_.linearisation == BankLinearisation::kCombined) {
-    // One model at the combined estimate for every filter (it does not depend on theta).
-    StepModel storage;
-    run_filters(build_model(x_, in, filter_options(), storage), in);
+  // One model at the combined estimate for every filter (it does not depend on theta).
+  const bool combined = options_.linearisation == BankLinearisation::kCombined;
+  if (combined && in.gyro_valid) {
+    const StepModel m = build_step_model(x_, in, filter_options());
+    run_filters(&m, in);
+  } else if (combined && uses_single_imu_model(in)) {
+    const StepModel m = build_single_imu_model(x_, in, filter_options());
+    run_filters(&m, in);
   } else {
     run_filters(nullptr, in);
   }
