@@ -222,12 +222,6 @@ Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const
                                        : exact(x, phi_a, phi_b, j, &dr_dx, &G);
 }
 
-ImuBodyRates imu_body_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j) {
-  ImuRates m;
-  imu_rates(x, phi_a, phi_b, j, false, m);
-  return {m.a, m.b};
-}
-
 Vec3 body_rate(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, RateSource src) {
   ImuRates m;
   imu_rates(x, phi_a, phi_b, j, false, m);

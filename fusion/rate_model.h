@@ -73,14 +73,6 @@ Vec3 rate_residual(const StateVec& x, double phi_a, double phi_b, const RateRead
 Vec3 rate_residual_jacobian(const StateVec& x, double phi_a, double phi_b, const RateReadings& j, DeltaColumn mode,
                             Mat3xN& dr_dx, Mat3x6& G);
 
-/// a and b of the header: each IMU's rate in body axes with its estimated errors removed,
-/// from the readings j (raw in the data term, F readings where they multiply C).
-struct ImuBodyRates {
-  Vec3 a = Vec3::Zero();  // = omega_ib_b + [0, phiA_dot, 0]
-  Vec3 b = Vec3::Zero();  // = C_delta omega_ib_b + [phiB_dot, 0, 0]
-};
-ImuBodyRates imu_body_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j);
-
 /// MODEL.md §11: the g-sensitivity terms G_kappa f_kappa' of the estimate x in the filter's
 /// meaning (rad/s, sensor axes), with the one specific force of both accelerometers in j
 /// that the rows use (f_A' = C_b_pA f^, f_B' = C_b_pB f^).
