@@ -206,6 +206,25 @@ void add_velocity_rows(const FilterInput& in, const FilterVec& x, StepModel& m) 
   m.dv_next = dv + m.A_rows.block<2, kNF>(5, 0) * x;
 }
 
+using GammaRows = Eigen::Matrix<double, kMaxDynRows, 6>;
+
+// What both step models end with: the velocity rows while aided, the identity on the
+// dynamic rows (Phi = I + dt A), and the process noise Gamma Rv Gamma^T plus the velocity
+// noise. Returns the gyro noise variances Rv (MODEL.md §5, the discrete-time noise).
+Eigen::Matrix<double, 6, 1> finish_dynamics(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o,
+                                            const GammaRows& Gamma, StepModel& m) {
+  if (in.velocity_active) add_velocity_rows(in, xf, m);
+  for (int i = 0; i < m.n_dyn; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
+  const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, in.dt);
+  m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
+  if (in.velocity_active) {
+    const double q_v = velocity_noise_variance(o, in.dt);
+    m.Q_dyn(5, 5) += q_v;
+    m.Q_dyn(6, 6) += q_v;
+  }
+  return Rv;
+}
+
 }  // namespace
 
 StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const ErrorFilterOptions& o) {
@@ -227,7 +246,7 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
   // Rows of Phi (I + dt A) and of Gamma for phiA, phiB, psi (and dV while aided).
   m.A_rows.setZero();
   m.n_dyn = in.velocity_active ? kMaxDynRows : kDynRows;
-  Eigen::Matrix<double, kMaxDynRows, 6> Gamma = Eigen::Matrix<double, kMaxDynRows, 6>::Zero();
+  GammaRows Gamma = GammaRows::Zero();
   m.A_rows.block<1, kN>(0, 0) = -dt * R.row(1);
   m.A_rows.block<1, kN>(1, 0) = dt * R.row(0);
   Gamma.row(0) = -dt * G.row(1);
@@ -237,16 +256,7 @@ StepModel build_step_model(const FilterVec& xf, const FilterInput& in, const Err
     m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * J.dw_dx;
     Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * J.dw_dv;
   }
-  if (in.velocity_active) add_velocity_rows(in, xf, m);
-  for (int i = 0; i < m.n_dyn; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
-
-  const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
-  m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
-  if (in.velocity_active) {
-    const double q_v = velocity_noise_variance(o, dt);
-    m.Q_dyn(5, 5) += q_v;
-    m.Q_dyn(6, 6) += q_v;
-  }
+  const Eigen::Matrix<double, 6, 1> Rv = finish_dynamics(xf, in, o, Gamma, m);
   m.H_pseudo.setZero();
   m.H_pseudo.head<kN>() = R.row(2);
   m.pseudo_residual = r.z();
@@ -288,20 +298,12 @@ StepModel build_single_imu_model(const FilterVec& xf, const FilterInput& in, con
   m.phi_next = Eigen::Vector2d(phi_a, phi_b);
   m.A_rows.setZero();
   m.A_rows.block<3, kN>(2, 0) = -dt * in.C_b_n * dw_dx;
-  Eigen::Matrix<double, kMaxDynRows, 6> Gamma = Eigen::Matrix<double, kMaxDynRows, 6>::Zero();
+  GammaRows Gamma = GammaRows::Zero();
   Gamma.block<3, 6>(2, 0) = dt * in.C_b_n * dw_dv;
-  if (in.velocity_active) add_velocity_rows(in, xf, m);
-  for (int i = 0; i < m.n_dyn; ++i) m.A_rows(i, kDynIndex[i]) += 1.0;
-  const Eigen::Matrix<double, 6, 1> Rv = gyro_noise_variance(o, dt);
-  m.Q_dyn = Gamma * Rv.asDiagonal() * Gamma.transpose();
+  finish_dynamics(xf, in, o, Gamma, m);
   const double q_held = o.held_rate_sigma * dt;
   m.Q_dyn(0, 0) += q_held * q_held;
   m.Q_dyn(1, 1) += q_held * q_held;
-  if (in.velocity_active) {
-    const double q_v = velocity_noise_variance(o, dt);
-    m.Q_dyn(5, 5) += q_v;
-    m.Q_dyn(6, 6) += q_v;
-  }
   m.H_pseudo.setZero();
   m.S_cross.setZero();
   return m;
