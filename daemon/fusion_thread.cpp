@@ -33,8 +33,8 @@ DdsOutputs::DdsOutputs(const bus::DataDomain& d, const PublishConfig& publish, s
     : attitude_(d.participant(), d.attitude, bus::kStreamQos),
       estimates_(d.participant(), d.estimates, bus::kStreamQos),
       health_(d.participant(), d.health, bus::kStreamQos),
-      samples_(d.participant(), d.samples, bus::kStreamQos),
-      fixes_(d.participant(), d.fixes, bus::kStreamQos),
+      samples_(d.participant(), d.samples, bus::kRecordedStreamQos),
+      fixes_(d.participant(), d.fixes, bus::kRecordedStreamQos),
       frame_id_(publish.ros.frame_id),
       log_(std::move(log)) {
   // ROS 2's default QoS: reliable, volatile, KEEP_LAST 10.

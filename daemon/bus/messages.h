@@ -40,6 +40,15 @@ inline constexpr QosSpec kStreamQos{true, 16};
 /// echo): the same stream QoS with a deeper reader history (256 attitudes = 2.56 s at
 /// 100 Hz; iceoryx 2.0's largest subscriber queue is 256).
 inline constexpr QosSpec kStreamRecordQos{true, 256};
+/// The writers of what twinspinctl record keeps (samples, GNSS fixes): the stream QoS with
+/// 512 samples kept for the readers that have not acknowledged them (1 s at 500 Hz, 0.5 s
+/// at the highest rate, 1 kHz; ~80 KB). A KEEP_LAST writer overwrites what its reliable
+/// readers have not acknowledged (Cyclone DDS issue #2118): with 16 (32 ms at 500 Hz), a
+/// recorder whose reader matched the writer, or acknowledged, late on a loaded machine lost
+/// samples at the start of a run. A KEEP_LAST writer never blocks on a slow reader (Cyclone
+/// throttles KEEP_ALL writers only), so a deeper history costs the fusion thread nothing.
+/// The reader side is unchanged (volatile, shared memory allowed).
+inline constexpr QosSpec kRecordedStreamQos{true, 512};
 /// Commands and replies: reliable, KEEP_LAST 16, transient-local, so that neither side's
 /// discovery of the other has to be complete before a request or its reply is written:
 /// a reader that matches late still receives them (never over shared memory).
