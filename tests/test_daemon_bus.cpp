@@ -3,7 +3,8 @@
 // with DDS Security, as shipped; test_daemon_bus_security tests what that keeps out).
 //   * with RouDi: every data topic really uses shared memory and the command topics do
 //     not (dds_is_shared_memory_available on the daemon's and a subscriber's entities);
-//     the attitude a subscriber reads matches the simulator's truth (virtual clock);
+//     the attitude a subscriber reads matches the simulator's truth (virtual clock); a
+//     recorder started before a 500 Hz run on shared memory has it from its first sample;
 //   * without RouDi: the daemon is up on UDP within seconds; modes switch and refused
 //     commands are answered with their reasons; SIGTERM stops the tables and exits 0.
 #include <atomic>
@@ -57,6 +58,25 @@ std::string raw_command(const bus::BusOptions& o, const std::string& client, con
 
 class DaemonBus : public twinspin::testing::DaemonTest {};
 
+TEST_F(DaemonBus, ARecorderOfARunOnSharedMemoryHasItFromItsFirstSample) {
+  ASSERT_NO_FATAL_FAILURE(start_roudi());
+  // GIVEN the daemon on shared memory, 500 Hz in real time, its sensors held until the
+  // recorder's three readers matched
+  const std::string config = write_config(recorded_run_edits("on"));
+  start_daemon(config);
+  ASSERT_TRUE(daemon_logged("reader(s) of the data topics", 30.0)) << daemon_log();
+  EXPECT_NE(daemon_log().find(prefix_ + "samples: shm"), std::string::npos) << daemon_log();
+  // WHEN 3 s of it are recorded
+  std::string out, err;
+  ASSERT_EQ(ctl(config, "--timeout 60 record -o '" + path("run") + "' --duration 3", out, err), 0) << out << err;
+  // THEN from the run's first sample (seq 0), none lost: the recorder reads over UDP, where
+  // the writer resends what it missed while the two sides matched (over shared memory a
+  // subscriber connected late by RouDi misses the first samples)
+  EXPECT_NE(out.find("seq 0)"), std::string::npos) << out;
+  EXPECT_NE(out.find("no sample lost"), std::string::npos) << out;
+  EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
+}
+
 TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) {
   ASSERT_NO_FATAL_FAILURE(start_roudi());
   // GIVEN the paper scenario on a virtual clock, attitude at 10 Hz of simulated time
@@ -69,7 +89,7 @@ TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) 
 
   // THEN the daemon's writers are on shared memory, its command entities are not
   const std::string log = daemon_log();
-  for (const char* topic : {"attitude", "estimates", "health", "samples"})
+  for (const char* topic : {"attitude", "estimates", "health", "samples", "gnss"})
     EXPECT_NE(log.find(prefix_ + topic + ": shm"), std::string::npos) << topic << "\n" << log;
   EXPECT_NE(
       log.find(prefix_ + "command: udp, " + prefix_ + "command_reply: udp, " + prefix_ + "gnss_fix: udp (reader)"),

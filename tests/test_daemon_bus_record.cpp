@@ -28,12 +28,9 @@ class DaemonBusRecord : public twinspin::testing::DaemonTest {};
 TEST_F(DaemonBusRecord, ARunAt500HzIsRecordedWithoutALostSampleAndReplaysOffline) {
   // GIVEN the simulator at 500 Hz in real time, still, its receiver at 5 Hz, 20 s of data;
   // the sensors start once the recorder's three readers (samples, fixes, Health) matched
-  const std::string config = write_config({{"sim.time_scale", "1"},
-                                           {"sim.duration_s", "20"},
-                                           {"sim.rate_hz", "500"},
-                                           {"sim.scenario", "still"},
-                                           {"dds.shared_memory", "off"},
-                                           {"publish.start_after_readers", "3"}});
+  auto edits = recorded_run_edits("off");
+  edits.emplace_back("sim.duration_s", "20");
+  const std::string config = write_config(edits);
   start_daemon(config);
   ASSERT_TRUE(daemon_logged("reader(s) of the data topics", 30.0)) << daemon_log();
   // WHEN 12 s of sample time are recorded

@@ -375,7 +375,7 @@ int run(int argc, char** argv) {
     if (*record_cmd) {
       rec.timeout_s = timeout_s;
       rec.progress = isatty(STDERR_FILENO) != 0;
-      return ctl::record(o, bus::decide_transport(o.transport).shared_memory, rec, g_stop);
+      return ctl::record(o, rec, g_stop);
     }
     if (topic == "attitude")
       return echo_topic<twinspin_bus_Attitude>(o, &bus::DataDomain::attitude, json, count, timeout_s, attitude_text);

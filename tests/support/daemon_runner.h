@@ -142,6 +142,15 @@ class DaemonTest : public ToolTest {
   }
   /// The simulator end-to-end test's run: the paper scenario on a virtual clock, 30 s
   /// still, attitude at 10 Hz of sample time, the sensors started by the first reader.
+  /// A 500 Hz still run in real time whose sensors wait for a recorder's three readers
+  /// (samples, fixes, Health), on the given dds.shared_memory.
+  static YamlEdits recorded_run_edits(const std::string& shared_memory) {
+    return {{"sim.time_scale", "1"},
+            {"sim.rate_hz", "500"},
+            {"sim.scenario", "still"},
+            {"dds.shared_memory", shared_memory},
+            {"publish.start_after_readers", "3"}};
+  }
   static YamlEdits paper_run_edits() {
     return {{"sim.time_scale", "0"},       {"sim.duration_s", "100000"}, {"sim.still_s", "30"},
             {"publish.attitude_hz", "10"}, {"publish.samples", "false"}, {"publish.start_after_readers", "1"}};

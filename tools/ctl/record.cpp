@@ -18,7 +18,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 }  // namespace
 
-int record(const bus::BusOptions& o, bool shared_memory, const RecordOptions& r, const std::atomic<bool>& stop) {
+int record(const bus::BusOptions& o, const RecordOptions& r, const std::atomic<bool>& stop) {
   std::optional<Recorder> rec;
   try {
     rec.emplace(r.prefix);
@@ -26,7 +26,7 @@ int record(const bus::BusOptions& o, bool shared_memory, const RecordOptions& r,
     std::fprintf(stderr, "twinspinctl record: %s\n", e.what());
     return 3;
   }
-  const bus::DataDomain data(o, shared_memory);
+  const bus::DataDomain data(o, false);  // UDP (record.h)
   const bus::Participant& p = data.participant();
   // Deep histories (bus::kStreamRecordQos): a recorder briefly descheduled loses nothing.
   bus::Reader<twinspin_bus_SyncedSample> samples(p, data.samples, bus::kStreamRecordQos);

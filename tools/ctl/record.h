@@ -17,9 +17,14 @@ struct RecordOptions {
   bool progress = false;    // a progress line on stderr (a terminal)
 };
 
+/// Reads over UDP even where the daemon publishes over shared memory: iceoryx connects a new
+/// subscriber when RouDi gets to it, and what was published before is gone (a recorder
+/// started before a 500 Hz run missed its first samples, 1 run in 6 on a busy machine);
+/// over UDP the daemon's writer resends what the reader has not acknowledged yet
+/// (bus::kRecordedStreamQos keeps 1 s at 500 Hz).
 /// Exit codes: 0 recorded, no sample lost; 1 samples lost (or out of order), or the daemon
 /// publishes Health but no samples (publish.samples: false); 2 no daemon within timeout_s;
 /// 3 the files cannot be written.
-int record(const bus::BusOptions& o, bool shared_memory, const RecordOptions& r, const std::atomic<bool>& stop);
+int record(const bus::BusOptions& o, const RecordOptions& r, const std::atomic<bool>& stop);
 
 }  // namespace twinspin::ctl
