@@ -41,6 +41,8 @@ sim:                            # the emulated rig's motion: the scenario, its e
   still_s: 60                   # still at the start (levelling needs >= estimator.attitude.level_duration_s)
   heading_deg: 0                # true initial heading
   errors: true                  # Table 1 sensor errors (false: ideal sensors)
+  # gyro_g_sensitivity_dpsg: 0.05 # the gyros' g-sensitivity J += G f (MODEL.md §11), sigma per entry, deg/s/g;
+                                #   IMU B's time offset and the table ripple are the simulator's only (refused here)
   dropouts: []                  # (the simulator's; the emulated rig has emulated.faults)
   encoder_harmonics_a_deg: []   # (the simulator's; the emulated encoders are exact)
   encoder_harmonics_b_deg: []

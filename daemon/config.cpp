@@ -3,6 +3,7 @@
 #include <array>
 #include <filesystem>
 #include <numbers>
+#include <optional>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -72,6 +73,29 @@ void check_rig_backends(DaemonConfig& c, const std::string& file, const YAML::No
   } catch (const ConfigError& e) {
     fail(file, section(root, "rig"), "rig.hardware", e.what());
   }
+}
+
+/// The emulated rig (emulated_motion.h) has the gyros' g-sensitivity of the sim: keys but
+/// not IMU B's time offset or the table ripple: its IMUs sample on the emulation's own
+/// clock, and its tables are the emulated steppers. A config that asks for them is refused
+/// rather than run without them.
+void check_emulated_rig_errors(const DaemonConfig& c, const std::string& file, const YAML::Node& root) {
+  const sim::SimOptions& o = c.sim.options;
+  if (o.time_offset_b == 0.0 && o.time_offset_b_drift == 0.0 && o.table_ripple_amplitude == 0.0) return;
+  const sim::RigErrorSettings& r = c.sim.rig_errors;
+  const auto asks = [](const std::optional<double>& v) { return v && *v != 0.0; };
+  const char* key = asks(r.time_offset_b_ms)          ? "sim.time_offset_b_ms"
+                    : asks(r.time_offset_b_drift_ppm) ? "sim.time_offset_b_drift_ppm"
+                    : asks(r.table_ripple_deg)        ? "sim.table_ripple_deg"
+                                                      : "sim.rig";
+  // The line of the key that asked (the sim: section's when it is not written there).
+  const YAML::Node sim_node = section(root, "sim");
+  const YAML::Node key_node = sim_node.IsMap() ? sim_node[std::string(key).substr(4)] : YAML::Node();
+  fail(file, key_node.IsDefined() ? key_node : sim_node, key,
+       fmt::format("sensors.backend: emulated does not emulate IMU B's time offset or the table ripple{} (its IMUs "
+                   "sample on the emulation's clock, its tables are the emulated steppers); set them to 0 and give "
+                   "the gyros' g-sensitivity alone with sim.gyro_g_sensitivity_dpsg, or use sensors.backend: sim",
+                   r.preset == sim::RigPreset::kRealistic ? " (sim.rig: realistic has both)" : ""));
 }
 
 /// What a parse keeps besides the configuration: the security file names as written
@@ -553,6 +577,7 @@ DaemonConfig parse_daemon_config(const std::string& yaml_text, const std::string
   c.sim.options.lat = c.estimator.latitude;
   c.sim.options.height = c.estimator.height;
   c.sim.rig_errors.apply(c.sim.options);
+  if (c.sensors == SensorBackendKind::kEmulated) check_emulated_rig_errors(c, file, root);
   try {
     sim::validate(c.sim.options);
     sim::validate(c.sim.gnss);

@@ -23,6 +23,8 @@ SimulatedMotion::SimulatedMotion(const sim::SimOptions& options)
   acc_bias_a_ = rig.imu_a_errors().accel_bias;
   acc_bias_b_ = rig.imu_b_errors().accel_bias;
   delta_ = rig.delta();
+  g_a_ = rig.g_sensitivity_a();
+  g_b_ = rig.g_sensitivity_b();
 }
 
 hw::ImuTruth SimulatedMotion::imu(int imu, double t0, double t1, const hw::TableTrack& table) const {
@@ -39,12 +41,15 @@ hw::ImuTruth SimulatedMotion::imu(int imu, double t0, double t1, const hw::Table
   sim::gauss3_integrate(a, b, 1, [&](double t, double w) {
     const sim::BodyKinematics kin = sim::body_kinematics(profile_->at(t), p);
     const double phi = table.angle(t);
+    // MODEL.md §11: J += G f, f the IMU's specific force without its accelerometer bias.
     if (imu == 0) {
-      out.gyro += w * gyro_a_reading(kin.omega_ib_b, phi, phi_dot, m_a_, eps_a_);
-      out.acc += w * accel_a_reading(kin.f_ib_b, phi, acc_bias_a_);
+      const Vec3 f = accel_a_reading(kin.f_ib_b, phi, Vec3::Zero());
+      out.gyro += w * (gyro_a_reading(kin.omega_ib_b, phi, phi_dot, m_a_, eps_a_) + g_a_ * f);
+      out.acc += w * (f + acc_bias_a_);
     } else {
-      out.gyro += w * gyro_b_reading(kin.omega_ib_b, phi, phi_dot, delta_, m_b_, eps_b_);
-      out.acc += w * accel_b_reading(kin.f_ib_b, phi, delta_, acc_bias_b_);
+      const Vec3 f = accel_b_reading(kin.f_ib_b, phi, delta_, Vec3::Zero());
+      out.gyro += w * (gyro_b_reading(kin.omega_ib_b, phi, phi_dot, delta_, m_b_, eps_b_) + g_b_ * f);
+      out.acc += w * (f + acc_bias_b_);
     }
   });
   out.gyro /= b - a;

@@ -15,6 +15,7 @@
 #include "tests/support/config_error.h"
 #include "tests/support/daemon_runner.h"
 #include "tests/support/dds_certs.h"
+#include "tests/support/yaml_edit.h"
 
 using namespace twinspin;
 using namespace twinspin::daemon;
@@ -91,6 +92,39 @@ TEST(DaemonConfig, SimRealRigErrorsArePresetThenSingleValuesInAnyOrder) {
   // The offset must stay within 1 s over the run: the whole sim section is named.
   EXPECT_NE(error_of("sim:\n  duration_s: 86400\n  time_offset_b_drift_ppm: 100\n").find("time_offset_b"),
             std::string::npos);
+}
+
+TEST(DaemonConfig, TheEmulatedRigTakesTheGSensitivityAndRefusesTheTimeOffsetAndTheRipple) {
+  const std::string dir = fmt::format("{}/config", TWINSPIN_SOURCE_DIR);
+  const std::string base = twinspin::testing::slurp(dir + "/emulated-rig.yaml");
+  const auto emulated = [&](const twinspin::testing::YamlEdits& edits) {
+    return parse_daemon_config(twinspin::testing::edited_yaml(base, edits), "emulated-rig.yaml", dir);
+  };
+  // The gyros' g-sensitivity, alone or from the preset with the rest set to 0, is emulated
+  EXPECT_DOUBLE_EQ(emulated({{"sim.gyro_g_sensitivity_dpsg", "0.05"}}).sim.options.gyro_g_sensitivity_sigma,
+                   0.05 * kDpsPerG);
+  const DaemonConfig g_only =
+      emulated({{"sim.rig", "realistic"}, {"sim.time_offset_b_ms", "0"}, {"sim.table_ripple_deg", "0"}});
+  EXPECT_DOUBLE_EQ(g_only.sim.options.gyro_g_sensitivity_sigma, 0.05 * kDpsPerG);
+  // What it cannot emulate is refused, naming the key that asked for it (the preset's own
+  // name when it came from there), not run without it
+  const auto error = [&](const twinspin::testing::YamlEdits& edits) {
+    return twinspin::testing::config_error_of([&] { return emulated(edits); });
+  };
+  for (const auto& [edits, key] : std::vector<std::pair<twinspin::testing::YamlEdits, std::string>>{
+           {{{"sim.rig", "realistic"}}, "sim.rig"},
+           {{{"sim.time_offset_b_ms", "2"}}, "sim.time_offset_b_ms"},
+           {{{"sim.time_offset_b_drift_ppm", "1"}}, "sim.time_offset_b_drift_ppm"},
+           {{{"sim.table_ripple_deg", "0.01"}}, "sim.table_ripple_deg"}}) {
+    const std::string e = error(edits);
+    EXPECT_NE(e.find("key '" + key + "'"), std::string::npos) << e;
+    EXPECT_NE(e.find("sensors.backend: emulated does not emulate IMU B's time offset or the table ripple"),
+              std::string::npos)
+        << e;
+  }
+  EXPECT_NE(error({{"sim.rig", "realistic"}}).find("(sim.rig: realistic has both)"), std::string::npos);
+  // The simulator takes them all
+  EXPECT_DOUBLE_EQ(parse_daemon_config("sim:\n  rig: realistic\n", "x.yaml").sim.options.time_offset_b, 2e-3);
 }
 
 TEST(DaemonConfig, ErrorsNameFileLineAndKey) {
