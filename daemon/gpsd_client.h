@@ -42,7 +42,8 @@ class GpsdClient {
   /// Calls f(fix) for each fix since the last call, oldest first (the fusion thread).
   template <class F>
   std::size_t take(F&& f) {
-    std::array<twinspin_bus_GnssFix, kQueue> out;
+    // Only the first n are written and read: not zeroed on every call of the fusion loop.
+    std::array<twinspin_bus_GnssFix, kQueue> out;  // NOLINT(cppcoreguidelines-pro-type-member-init)
     std::size_t n = 0;
     {
       const std::lock_guard lock(mutex_);

@@ -102,8 +102,14 @@ TEST_F(DaemonEmulatedRig, AnEncoderCalibrationRunTurnsTheEmulatedTablesAndFinish
   EXPECT_EQ(rc, 0) << out << err << daemon_log();
   EXPECT_NE(daemon_log().find("table law: constant rate 36 deg/s"), std::string::npos) << daemon_log();
   EXPECT_TRUE(daemon_logged("table law: modulation", 30.0)) << daemon_log();
-  ASSERT_EQ(ctl(config, "status", out, err), 0) << err;
-  EXPECT_NE(out.find("tables ok (none, 0 stalls"), std::string::npos) << out;
+  // ... and the tables run without a stall: waited for in the status (its Health comes at
+  // 1 Hz and may predate the return to the modulation; a stall counted stays counted)
+  EXPECT_TRUE(eventually(30.0,
+                         [&] {
+                           return ctl(config, "status", out, err) == 0 &&
+                                  out.find("tables ok (none, 0 stalls") != std::string::npos;
+                         }))
+      << out << err << daemon_log();
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
 }
 
