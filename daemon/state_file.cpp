@@ -135,9 +135,8 @@ LoadResult parse_state(const std::string& text, const std::string& name, const s
     // kN states, or the kNThesis of a file saved before MODEL.md §11's states: those are
     // the first kNThesis of today's order, the rest stay zero (GridBank::start_from then
     // keeps the filter's own prior for them).
-    const int count = n["x"].IsSequence() && n["x"].size() == static_cast<std::size_t>(state::kNThesis)
-                          ? state::kNThesis
-                          : state::kN;
+    const int count =
+        n["x"].IsSequence() && n["x"].size() == static_cast<std::size_t>(state::kNThesis) ? state::kNThesis : state::kN;
     if (!numbers(n["x"], s.prior.x.data(), static_cast<std::size_t>(count)))
       return refuse(fmt::format("x: expected {} numbers (or {} from a file without the real-rig states)", state::kN,
                                 state::kNThesis));
