@@ -6,7 +6,7 @@
 //     own, so the daemon's share of the latency is the difference. The baseline's payload
 //     also carries the time its write was due (t): from it, the latency including the
 //     writer's own wake-up from its sleep, as a sensor sample's stamp includes the sensor
-//     thread's;
+//     thread's; and how many samples the daemon's sensor thread published itself;
 //  2. the daemon's CPU (share of one core) and RSS at 500 Hz sensors, 100 Hz attitude.
 // Usage: bench_daemon [--seconds S] (default 20 per run) [--daemon PATH] [--latency-only].
 #include <algorithm>
@@ -218,8 +218,15 @@ int run(int argc, char** argv) {
     if (l.dds_only.p99_us > 0 && l.dds_only_due.p99_us > 0)
       std::printf("| daemon p99 / DDS-only p99 (from the write; from its due time) | | | %.2f; %.2f | |\n",
                   l.daemon.p99_us / l.dds_only.p99_us, l.daemon.p99_us / l.dds_only_due.p99_us);
-    std::fflush(stdout);
     d.stop(10.0);
+    // How many samples the sensor thread integrated and published itself (the daemon's log
+    // at shutdown, daemon/README.md "Publish first"); the others waited for the fusion thread.
+    std::smatch m;
+    const std::string log = slurp(dir + "/d.err");
+    if (std::regex_search(log, m, std::regex(R"(publish first: (\d+) of (\d+) samples)")))
+      std::printf("| samples published from the sensor thread, %s | %s of %s | | | |\n",
+                  l.daemon.shm ? "shared memory" : "UDP loopback", m[1].str().c_str(), m[2].str().c_str());
+    std::fflush(stdout);
   }
 
   // CPU and RSS: 500 Hz sensors, 100 Hz attitude, 10 Hz estimates, samples at 500 Hz.

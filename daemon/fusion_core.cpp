@@ -129,7 +129,7 @@ void FusionCore::emit(const char* what, F&& write) {
   }
 }
 
-void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq) {
+bool FusionCore::publish_first(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq) {
   ++samples_;
   if (samples_ > 1 && s.t > last_t_) sample_dt_ = s.t - last_t_;
   last_t_ = s.t;
@@ -145,6 +145,10 @@ void FusionCore::on_sample(const SyncedSample& s, std::int64_t stamp_ns, std::ui
   if (placed && publish_.ros.enabled && due(s.t, publish_.ros.imu_hz, last_imu_slot_))
     emit("imu", [&] { out_.imu(imu_output(early, stamp_ns)); });
   if (publish_.samples) emit("sample", [&] { out_.sample(bus::to_sample(s, stamp_ns, seq)); });
+  return placed;
+}
+
+void FusionCore::finish_sample(const SyncedSample& s, std::int64_t stamp_ns, bool placed) {
   if (!placed || !estimator_.update(estimate_)) return;
   // The raw readings (the estimator applies the tables in use to its own copy).
   if (calibration_.running() && calibration_.add(s, estimator_.stillness())) calibration_ended();

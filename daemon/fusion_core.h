@@ -81,9 +81,21 @@ class FusionCore {
 
   /// One sample; `seq` is its number from its source (the sensor thread's count), which the
   /// published sample carries: a sample lost before the core shows as a gap there.
-  void on_sample(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq);
+  void on_sample(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq) {
+    finish_sample(s, stamp_ns, publish_first(s, stamp_ns, seq));
+  }
   /// The same, numbered by the core's own count (a source that loses nothing on the way).
   void on_sample(const SyncedSample& s, std::int64_t stamp_ns) { on_sample(s, stamp_ns, samples_); }
+  /// on_sample() in two halves (TwinEstimator's "Publish first"), so that the first can run
+  /// in the sensor thread (FusionThread::publish_first). publish_first(): counts the sample,
+  /// integrates it and publishes what is due of the attitude, the ROS Imu and the sample;
+  /// returns whether the estimator placed it. finish_sample(s, stamp_ns, placed): its filter step, the
+  /// calibration run, the mode, the estimates. Each publish_first() is followed by its
+  /// finish_sample() before the next sample's publish_first() (a sample whose
+  /// finish_sample() never comes, dropped by the queue, gets its filter step from the
+  /// estimator when the next is integrated; its calibration and estimates are skipped).
+  bool publish_first(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq);
+  void finish_sample(const SyncedSample& s, std::int64_t stamp_ns, bool placed);
   /// A command, judged at the newest sample's time.
   CommandResult command(const CommandRequest& cmd);
   /// Sample seconds per CLOCK_MONOTONIC second of the sample stamps (the backend's

@@ -105,8 +105,11 @@ void FusionThread::stop() {
   stop_.store(true);
   deps_.wakeup.release();
   thread_.join();
+  const std::lock_guard lock(core_mutex_);
   while (drain(1024) > 0) {
   }
+  deps_.log->info("publish first: {} of {} samples integrated and published in the sensor thread",
+                  published_first_.load(), core_.samples());
   // Shutdown saves last: what the filter learnt up to the last sample.
   if (deps_.saver != nullptr && core_.filter_steps() > 0) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -131,7 +134,8 @@ std::size_t FusionThread::drain(std::size_t max_items) {
   StampedSample item;
   std::size_t n = 0;
   while (n < max_items && deps_.queue.pop(item)) {
-    core_.on_sample(item.sample, item.stamp_ns, item.seq);
+    if (!item.published_first) item.placed = core_.publish_first(item.sample, item.stamp_ns, item.seq);
+    core_.finish_sample(item.sample, item.stamp_ns, item.placed);
     // The simulator's receiver, on the sample time.
     if (item.has_gnss && deps_.config.gnss.source == GnssSourceKind::kSim) core_.gnss(item.gnss);
     ++n;
@@ -148,6 +152,7 @@ void FusionThread::run() {
   while (!stop_.load(std::memory_order_relaxed)) {
     beat_.beat();
     deps_.wakeup.wait_for(std::chrono::milliseconds(20));
+    const std::lock_guard lock(core_mutex_);
     try {
       // Bounded batches, so commands are answered promptly on a virtual clock too.
       drain(256);
@@ -163,6 +168,17 @@ void FusionThread::run() {
       return;
     }
   }
+}
+
+bool FusionThread::publish_first(StampedSample& item) {
+  // Only the sensor thread queues samples: an empty queue stays empty until it pushes this
+  // one, and the fusion thread takes a sample and finishes it under the lock.
+  if (deps_.queue.size() != 0 || failed_.load(std::memory_order_relaxed)) return false;
+  const std::unique_lock lock(core_mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return false;
+  item.placed = core_.publish_first(item.sample, item.stamp_ns, item.seq);
+  published_first_.fetch_add(1, std::memory_order_relaxed);
+  return true;
 }
 
 void FusionThread::take_fixes() {

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -73,7 +74,10 @@ struct FusionThreadDeps {
   std::shared_ptr<spdlog::logger> log;
 };
 
-class FusionThread {
+/// The fusion thread; also the sensor thread's EarlyPublisher: a sample read while the
+/// fusion thread has nothing queued and is not working is integrated and its attitude
+/// published in the sensor thread (the core is locked by whichever thread uses it).
+class FusionThread final : public EarlyPublisher {
  public:
   explicit FusionThread(const FusionThreadDeps& deps);
   ~FusionThread();
@@ -81,7 +85,8 @@ class FusionThread {
   FusionThread& operator=(const FusionThread&) = delete;
 
   void start();
-  /// Processes what is left in the queue, publishes a last Health, ends the thread.
+  /// Processes what is left in the queue, publishes a last Health, ends the thread; logs how
+  /// many samples were published from the sensor thread.
   void stop();
   [[nodiscard]] const Heartbeat& heartbeat() const { return beat_; }
   /// True once the filter has processed a sample.
@@ -94,6 +99,9 @@ class FusionThread {
   [[nodiscard]] bool command_reader_shm() const { return command_reader_.shared_memory(); }
   [[nodiscard]] bool reply_writer_shm() const { return reply_writer_.shared_memory(); }
   [[nodiscard]] bool gnss_reader_shm() const { return gnss_reader_.shared_memory(); }
+  /// The sensor thread: FusionCore::publish_first for `item` when the queue is empty (every
+  /// sample before it has had its finish_sample) and the core is free; never waits.
+  bool publish_first(StampedSample& item) override;
 
  private:
   void run();
@@ -111,6 +119,10 @@ class FusionThread {
   DdsOutputs outputs_;
   WorkerPool bank_pool_;  // threads.bank: the grid bank's filters (outlives core_)
   FusionCore core_;
+  // Held while the core is used: by the fusion thread for a loop's work, by the sensor
+  // thread (try_lock only) for a sample's publish_first.
+  std::mutex core_mutex_;
+  std::atomic<std::uint64_t> published_first_{0};
   bus::Reader<twinspin_bus_Command> command_reader_;
   bus::Writer<twinspin_bus_CommandReply> reply_writer_;
   bus::Reader<twinspin_bus_GnssFix> gnss_reader_;

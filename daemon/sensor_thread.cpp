@@ -6,9 +6,9 @@
 
 namespace twinspin::daemon {
 
-SensorThread::SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup,
+SensorThread::SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup, EarlyPublisher* early,
                            std::shared_ptr<spdlog::logger> log)
-    : backend_(backend), queue_(queue), wakeup_(wakeup), log_(std::move(log)) {}
+    : backend_(backend), queue_(queue), wakeup_(wakeup), early_(early), log_(std::move(log)) {}
 
 SensorThread::~SensorThread() { stop(); }
 
@@ -37,6 +37,7 @@ void SensorThread::run() {
       }
       item.has_gnss = backend_.gnss(item.gnss);
       item.seq = samples_.load(std::memory_order_relaxed);
+      item.published_first = early_ != nullptr && early_->publish_first(item);
       if (virtual_clock) {
         while (!queue_.try_push(item)) {
           if (stop_.load(std::memory_order_relaxed)) return;

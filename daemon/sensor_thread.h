@@ -1,6 +1,6 @@
-// The sensor thread: reads synchronised samples from the backend and hands them to the
-// fusion thread through the SPSC queue. Real time: never blocks on the queue (a full
-// queue drops its oldest sample). Virtual clock: waits for space, so nothing is lost.
+// The sensor thread: reads synchronised samples from the backend, publishes their attitude
+// when it can (EarlyPublisher) and hands them to the fusion thread through the SPSC queue. Real time: never blocks on
+// the queue (a full queue drops its oldest sample). Virtual clock: waits for space, so nothing is lost.
 #pragma once
 
 #include <atomic>
@@ -27,13 +27,34 @@ struct StampedSample {
   std::uint64_t seq = 0;
   bool has_gnss = false;
   GnssFix gnss;
+  /// Set by EarlyPublisher::publish_first: the sample's first half ran in the sensor thread
+  /// (FusionCore::publish_first), and whether the estimator placed it.
+  bool published_first = false;
+  bool placed = false;
 };
 
 using SampleQueue = SpscQueue<StampedSample>;
 
+/// What the sensor thread does with a sample before it queues it: the attitude is published
+/// from the thread that read the sample, without waiting for the fusion thread to wake up
+/// (the "publish first"). Never blocks: false when it cannot run at once, and the
+/// fusion thread then does it when it takes the sample from the queue.
+class EarlyPublisher {
+ public:
+  virtual bool publish_first(StampedSample& item) = 0;
+
+ protected:
+  EarlyPublisher() = default;
+  ~EarlyPublisher() = default;
+  EarlyPublisher(const EarlyPublisher&) = default;
+  EarlyPublisher& operator=(const EarlyPublisher&) = default;
+};
+
 class SensorThread {
  public:
-  SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup, std::shared_ptr<spdlog::logger> log);
+  /// `early` (may be nullptr) is offered each sample before it is queued.
+  SensorThread(SensorBackend& backend, SampleQueue& queue, Wakeup& wakeup, EarlyPublisher* early,
+               std::shared_ptr<spdlog::logger> log);
   ~SensorThread();
   SensorThread(const SensorThread&) = delete;
   SensorThread& operator=(const SensorThread&) = delete;
@@ -52,6 +73,7 @@ class SensorThread {
   SensorBackend& backend_;
   SampleQueue& queue_;
   Wakeup& wakeup_;
+  EarlyPublisher* early_;
   std::shared_ptr<spdlog::logger> log_;
   std::atomic<bool> stop_{false}, finished_{false}, failed_{false};
   std::atomic<std::uint64_t> samples_{0};

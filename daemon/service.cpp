@@ -167,7 +167,7 @@ int run_service(const DaemonConfig& config, Signals& signals) {
     log->info("gnss: source {}", gnss_source_name(config.gnss.source));
     FusionThread fusion({config, estimator, prior, saver.get(), data, commands, queue, wakeup, *backends.sensors, motor,
                          gpsd.get(), logging.get("fusion")});
-    SensorThread sensors(*backends.sensors, queue, wakeup, logging.get("sensor"));
+    SensorThread sensors(*backends.sensors, queue, wakeup, &fusion, logging.get("sensor"));
     bus_log->info("data domain {} ({}): {}", config.dds.domain_id, transport.shared_memory ? "shared memory" : "UDP",
                   fusion.outputs().transports());
     bus_log->info("command domain {} (UDP only, {}): {}: {}, {}: {}, {}: {} (reader)", config.dds.command_domain_id,

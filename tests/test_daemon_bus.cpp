@@ -4,10 +4,12 @@
 //   * with RouDi: every data topic really uses shared memory and the command topics do
 //     not (dds_is_shared_memory_available on the daemon's and a subscriber's entities);
 //     the attitude a subscriber reads matches the simulator's truth (virtual clock); a
-//     recorder started before a 500 Hz run on shared memory has it from its first sample;
+//     recorder started before a 500 Hz run on shared memory has it from its first sample,
+//     and the sensor thread published samples' attitude itself (FusionThread::publish_first);
 //   * without RouDi: the daemon is up on UDP within seconds; modes switch and refused
 //     commands are answered with their reasons; SIGTERM stops the tables and exits 0.
 #include <atomic>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -75,6 +77,15 @@ TEST_F(DaemonBus, ARecorderOfARunOnSharedMemoryHasItFromItsFirstSample) {
   EXPECT_NE(out.find("seq 0)"), std::string::npos) << out;
   EXPECT_NE(out.find("no sample lost"), std::string::npos) << out;
   EXPECT_EQ(daemon_.stop(30.0), 0) << daemon_log();
+  // ... and in real time the sensor thread integrated and published samples itself (the
+  // fusion thread idle between samples), the fusion thread the others: all were counted
+  const std::string log = daemon_log();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("publish first: ([0-9]+) of ([0-9]+) samples"))) << log;
+  const std::uint64_t early = std::stoull(m[1]), samples = std::stoull(m[2]);
+  EXPECT_GT(early, 0U) << log;
+  EXPECT_LE(early, samples) << log;
+  EXPECT_GE(samples, 1500U) << log;  // the 3 s recorded at 500 Hz
 }
 
 TEST_F(DaemonBus, SharedMemoryForDataCommandsOverUdpAndAttitudeMatchesTheTruth) {
