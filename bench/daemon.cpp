@@ -215,17 +215,19 @@ int run(int argc, char** argv) {
     row("attitude 100 Hz from twinspind (sample stamp -> subscriber)", l.daemon);
     row("same payload 100 Hz, DDS only (write -> subscriber), same run", l.dds_only);
     row("the same DDS only from the write's due time (with the writer's wake-up)", l.dds_only_due);
-    if (l.dds_only.p99_us > 0 && l.dds_only_due.p99_us > 0)
+    if (l.dds_only.p99_us > 0 && l.dds_only_due.p99_us > 0) {
       std::printf("| daemon p99 / DDS-only p99 (from the write; from its due time) | | | %.2f; %.2f | |\n",
                   l.daemon.p99_us / l.dds_only.p99_us, l.daemon.p99_us / l.dds_only_due.p99_us);
+    }
     d.stop(10.0);
     // How many samples the sensor thread integrated and published itself (the daemon's log
     // at shutdown, daemon/README.md "Publish first"); the others waited for the fusion thread.
     std::smatch m;
     const std::string log = slurp(dir + "/d.err");
-    if (std::regex_search(log, m, std::regex(R"(publish first: (\d+) of (\d+) samples)")))
+    if (std::regex_search(log, m, std::regex(R"(publish first: (\d+) of (\d+) samples)"))) {
       std::printf("| samples published from the sensor thread, %s | %s of %s | | | |\n",
                   l.daemon.shm ? "shared memory" : "UDP loopback", m[1].str().c_str(), m[2].str().c_str());
+    }
     std::fflush(stdout);
   }
 

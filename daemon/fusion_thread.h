@@ -80,7 +80,7 @@ struct FusionThreadDeps {
 class FusionThread final : public EarlyPublisher {
  public:
   explicit FusionThread(const FusionThreadDeps& deps);
-  ~FusionThread();
+  ~FusionThread() override;
   FusionThread(const FusionThread&) = delete;
   FusionThread& operator=(const FusionThread&) = delete;
 

@@ -41,13 +41,8 @@ using SampleQueue = SpscQueue<StampedSample>;
 /// fusion thread then does it when it takes the sample from the queue.
 class EarlyPublisher {
  public:
+  virtual ~EarlyPublisher() = default;
   virtual bool publish_first(StampedSample& item) = 0;
-
- protected:
-  EarlyPublisher() = default;
-  ~EarlyPublisher() = default;
-  EarlyPublisher(const EarlyPublisher&) = default;
-  EarlyPublisher& operator=(const EarlyPublisher&) = default;
 };
 
 class SensorThread {

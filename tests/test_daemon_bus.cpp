@@ -26,7 +26,6 @@ using twinspin::testing::eventually;
 using twinspin::testing::json_text;
 using twinspin::testing::lines_of;
 using twinspin::testing::slurp;
-using twinspin::testing::tool_path;
 
 namespace {
 

@@ -16,7 +16,7 @@ namespace twinspin::testing {
 using YamlEdits = std::vector<std::pair<std::string, std::string>>;
 
 /// root's node at `path` set to `value` (YAML text; "" is the empty string).
-inline void set_key(YAML::Node root, const std::string& path, const std::string& value) {
+inline void set_key(const YAML::Node& root, const std::string& path, const std::string& value) {
   YAML::Node node = root;
   std::size_t start = 0;
   for (;;) {
