@@ -141,8 +141,8 @@ struct EstimatorVariant {
   std::string name;
   bool on_command = false;
   bool earth_rate = true;
-  double finish_t = 0.0;  // s, the command (on_command)
-  double report_t = 0.0;  // s; 0 = the first estimate after the end
+  double finish_t = 0.0;   // s, the command (on_command)
+  double report_t = 0.0;   // s; 0 = the first estimate after the end
   bool rig_errors = true;  // the filter's real-rig states (filter.rig_errors); false: the thesis' 27
   // The truth's G_A, G_B and tau drawn from the filter's prior (MODEL.md §11), so that the
   // err/sigma rows test a Monte Carlo whose truth is a draw of what the filter assumes
@@ -245,21 +245,20 @@ int run_main(int argc, char** argv) {
       {"fit-300s-d=0", true, 300.0, D::kHeldAtZero}, {"fit-300s-d-known", true, 300.0, D::kKnown},
   };
   std::vector<std::vector<Result>> res(variants.size(), std::vector<Result>(static_cast<std::size_t>(seeds)));
-  if (!end_only) bench::for_each_seed(seeds, threads, "alignment", [&](int seed) {
-    std::vector<Result*> out;
-    out.reserve(variants.size());
-    for (auto& r : res) out.push_back(&r[static_cast<std::size_t>(seed)]);
-    run_turning(seed, 300.0, variants, out);
-    run_stopped(seed, 300.0, variants, out);
-  });
+  if (!end_only)
+    bench::for_each_seed(seeds, threads, "alignment", [&](int seed) {
+      std::vector<Result*> out;
+      out.reserve(variants.size());
+      for (auto& r : res) out.push_back(&r[static_cast<std::size_t>(seed)]);
+      run_turning(seed, 300.0, variants, out);
+      run_stopped(seed, 300.0, variants, out);
+    });
 
   std::vector<EstimatorVariant> est_variants = {
-      {"auto-end", false, true, 0.0, 0.0},        {"auto-end-noER", false, false, 0.0, 0.0},
-      {"auto-at-300s", false, true, 0.0, 300.0},  {"cmd-300s-end", true, true, 300.0, 0.0},
-      {"cmd-300s-noER", true, false, 300.0, 0.0},
-      {"auto-end-rigdraw", false, true, 0.0, 0.0, true, true},
-      {"auto-end-27", false, true, 0.0, 0.0, false},
-      {"auto-end-27-noER", false, false, 0.0, 0.0, false},
+      {"auto-end", false, true, 0.0, 0.0},           {"auto-end-noER", false, false, 0.0, 0.0},
+      {"auto-at-300s", false, true, 0.0, 300.0},     {"cmd-300s-end", true, true, 300.0, 0.0},
+      {"cmd-300s-noER", true, false, 300.0, 0.0},    {"auto-end-rigdraw", false, true, 0.0, 0.0, true, true},
+      {"auto-end-27", false, true, 0.0, 0.0, false}, {"auto-end-27-noER", false, false, 0.0, 0.0, false},
   };
   if (end_only) std::erase_if(est_variants, [](const EstimatorVariant& v) { return v.on_command || v.report_t > 0.0; });
   std::vector<std::vector<EstimatorResult>> est_res(est_variants.size(),

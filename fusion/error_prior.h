@@ -1,9 +1,9 @@
 // What the estimator has learnt about the rig, carried into a later run (the daemon's
 // persisted state) as the error filter's prior: the states of MODEL.md §5 and §11 with
 // their covariance (a prior without the §11 states has a zero block for them: the filter
-// keeps its own initial values there, GridBank::start_from) (the table-angle entries are ignored: the encoders give them afresh), the
-// posterior of the bias drift intensity theta (MODEL.md §7) and the accelerometer biases
-// of the alignment (MODEL.md §8).
+// keeps its own initial values there, GridBank::start_from) (the table-angle entries are ignored: the encoders give
+// them afresh), the posterior of the bias drift intensity theta (MODEL.md §7) and the accelerometer biases of the
+// alignment (MODEL.md §8).
 #pragma once
 
 #include "fusion/frames.h"

@@ -107,7 +107,8 @@ TEST(ErrorFilterStep, OneImuLeftDrivesPsiWithThatImusRateAlone) {
       in.gyro.accel_b_f = C_b_pB(phi_b, x(kDelta)) * f_b;
       in.gyro.gyro_b_dot_f.setZero();
       (imu_a ? in.gyro.gyro_a_f : in.gyro.gyro_b_f) = imu_a ? in.gyro.gyro_a : in.gyro.gyro_b;
-      for (Vec3* v : imu_a ? std::array{&in.gyro.gyro_b, &in.gyro.gyro_b_f} : std::array{&in.gyro.gyro_a, &in.gyro.gyro_a_f})
+      for (Vec3* v :
+           imu_a ? std::array{&in.gyro.gyro_b, &in.gyro.gyro_b_f} : std::array{&in.gyro.gyro_a, &in.gyro.gyro_a_f})
         v->setConstant(std::numeric_limits<double>::quiet_NaN());
       const double table_rate = 0.3;
       in.omega_used = single_imu_body_rate(x, phi_a, phi_b, in.gyro, imu_a, table_rate);

@@ -153,9 +153,8 @@ TEST(RateModel, JacobianMatchesCentralDifference) {
       const Vec3 r0 = rate_residual_jacobian(x, m.phi_a, m.phi_b, j, mode, R, G);
       EXPECT_LT((r0 - rate_residual(x, m.phi_a, m.phi_b, j, mode)).norm(), 1e-15);
       const double h = 1e-6;
-      const Mat3xN by_state = central_difference(x, m, h, [&](const StateVec& xs, double pa, double pb) {
-        return rate_residual(xs, pa, pb, j, mode);
-      });
+      const Mat3xN by_state = central_difference(
+          x, m, h, [&](const StateVec& xs, double pa, double pb) { return rate_residual(xs, pa, pb, j, mode); });
       for (int i = 0; i < kN; ++i)
         for (int r = 0; r < 3; ++r) EXPECT_NEAR(R(r, i), by_state(r, i), 1e-9) << "dr" << r << "/dx" << i;
       // G = -dr/dv: noise added to the raw readings only.

@@ -85,9 +85,9 @@ TEST(StillnessDetector, ANanSampleEndsTheStillPeriodAndTheNextWindowIsStillAgain
   ASSERT_TRUE(st.still);
   // WHEN one sample carries a NaN rate, another an infinite force, another no interval
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  for (const Stillness& bad : {det.add(0.01, Vec3(nan, 0.0, 0.0), f_still, 9.81),
-                               det.add(0.01, Vec3::Zero(), Vec3(0.0, inf, 9.81), 9.81),
-                               det.add(nan, Vec3::Zero(), f_still, 9.81), det.add(0.0, Vec3::Zero(), f_still, 9.81)}) {
+  for (const Stillness& bad :
+       {det.add(0.01, Vec3(nan, 0.0, 0.0), f_still, 9.81), det.add(0.01, Vec3::Zero(), Vec3(0.0, inf, 9.81), 9.81),
+        det.add(nan, Vec3::Zero(), f_still, 9.81), det.add(0.0, Vec3::Zero(), f_still, 9.81)}) {
     // THEN each is not still, and its verdict holds no NaN
     EXPECT_FALSE(bad.still);
     EXPECT_FALSE(bad.window_full);

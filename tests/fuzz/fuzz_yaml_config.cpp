@@ -7,11 +7,11 @@
 #include <cstdint>
 #include <string>
 
+#include "config/estimator_config.h"
+#include "config/hardware_config.h"
 #include "daemon/config.h"
 #include "sensors/csv/truth_yaml.h"
 #include "tests/fuzz/memory_file.h"
-#include "config/estimator_config.h"
-#include "config/hardware_config.h"
 
 using namespace twinspin;
 

@@ -207,8 +207,8 @@ inline void run_script(std::string_view text, bool fixes, bool commands) {
       // Default: 1 ms after the last, saturating (a script may have set at_ns to the largest).
       constexpr std::int64_t kStep = 1'000'000;
       const std::int64_t after = command_ns > std::numeric_limits<std::int64_t>::max() - kStep
-                                    ? std::numeric_limits<std::int64_t>::max()
-                                    : command_ns + kStep;
+                                     ? std::numeric_limits<std::int64_t>::max()
+                                     : command_ns + kStep;
       command_ns = e.integer("at_ns", after);
       const auto sender = static_cast<std::uint64_t>(e.integer("sender", 1));
       const daemon::CommandOutcome o = daemon::dispatch_command(c, sender, command_ns, guard, core);
