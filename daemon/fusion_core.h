@@ -89,10 +89,10 @@ class FusionCore {
   /// on_sample() in two halves (TwinEstimator's "Publish first"), so that the first can run
   /// in the sensor thread (FusionThread::publish_first). publish_first(): counts the sample,
   /// integrates it and publishes what is due of the attitude, the ROS Imu and the sample;
-  /// returns whether the estimator placed it. finish_sample(s, stamp_ns, placed): its filter step, the
-  /// calibration run, the mode, the estimates. Each publish_first() is followed by its
-  /// finish_sample() before the next sample's publish_first() (a sample whose
-  /// finish_sample() never comes, dropped by the queue, gets its filter step from the
+  /// returns whether the estimator placed it. finish_sample(s, stamp_ns, placed): its
+  /// filter step, the calibration run, the mode, the estimates. Each publish_first() is
+  /// followed by its finish_sample() before the next sample's publish_first() (a sample
+  /// whose finish_sample() never comes, dropped by the queue, gets its filter step from the
   /// estimator when the next is integrated; its calibration and estimates are skipped).
   bool publish_first(const SyncedSample& s, std::int64_t stamp_ns, std::uint64_t seq);
   void finish_sample(const SyncedSample& s, std::int64_t stamp_ns, bool placed);

@@ -1,6 +1,7 @@
 // The sensor thread: reads synchronised samples from the backend, publishes their attitude
-// when it can (EarlyPublisher) and hands them to the fusion thread through the SPSC queue. Real time: never blocks on
-// the queue (a full queue drops its oldest sample). Virtual clock: waits for space, so nothing is lost.
+// when it can (EarlyPublisher) and hands them to the fusion thread through the SPSC queue.
+// Real time: never blocks on the queue (a full queue drops its oldest sample). Virtual
+// clock: waits for space, so nothing is lost.
 #pragma once
 
 #include <atomic>
