@@ -87,10 +87,10 @@ void TableController::set_law(const ModulationLaw& law, const EncoderReading& r)
   const Reference ref = status_.reference;
   profile_ = TableProfile(law, opt_.limits);
   if (status_.state != TableState::kRunning) return;
-  // The new law continues from the reference's angle (its own zero would pull the table
-  // back over the turns a constant rate has made).
-  profile_.reset(r.t, ref.angle, ref.rate);
-  profile_.set_offset(ref.angle - law.angle(0.0));
+  // The rate ramps onto the new law's, then the law continues from the angle reached (its
+  // own zero would pull the table back over the turns a constant rate has made, and
+  // catching up the ramp's lost angle would overshoot the new rate).
+  profile_.change_law(r.t, ref.angle, ref.rate);
 }
 
 void TableController::stop() {

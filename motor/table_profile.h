@@ -4,6 +4,12 @@
 // or a law beyond the limits gives a smooth, limited motion instead of a jump. The filter
 // uses the measured angles (MODEL.md §5): following the law exactly matters less than
 // moving smoothly.
+//
+// A change of law (change_law) first brings the rate onto the new law's rate at the
+// acceleration limit, and only then takes the law's angle from where the reference is:
+// it never chases the angle the ramp lost. Chasing it (a reset onto the new law) overshoots
+// the new rate for a second or more, by up to the rate limit, depending on where the old
+// law was when it changed: a calibration run's constant rate would not be constant.
 #pragma once
 
 #include "motor/modulation_law.h"
@@ -32,6 +38,12 @@ class TableProfile {
   /// Adds `offset` (rad) to the law's angle: a law that continues from where another left
   /// the table (offset = that angle - law.angle(0)) instead of from the law's own zero.
   void set_offset(double offset) { offset_ = offset; }
+  /// A change of law at time t (the law's own time starts at t) from the reference's
+  /// angle and rate: the rate ramps onto the law's rate within the limits, then the law's
+  /// angle is offset to continue from the angle reached (no catching up).
+  void change_law(double t, double angle, double rate);
+  /// True while a change of law is still ramping the rate onto the law's.
+  [[nodiscard]] bool matching_rate() const { return matching_rate_; }
   /// Advances to t (> the last call) and returns the reference.
   Reference update(double t);
 
@@ -41,10 +53,15 @@ class TableProfile {
   [[nodiscard]] double law_angle(double t) const { return offset_ + law_.angle(t - t0_); }
 
  private:
+  /// One step of dt towards the rate `wanted` within the acceleration limit; true when
+  /// the rate reached it.
+  bool advance(double wanted, double dt);
+
   ModulationLaw law_;
   ProfileLimits lim_;
   double t0_ = 0.0;
   double offset_ = 0.0;  // rad
+  bool matching_rate_ = false;
   double t_ = 0.0;
   Reference ref_;
 };

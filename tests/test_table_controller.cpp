@@ -3,19 +3,19 @@
 // the law smoothly with the encoder's correction, stall detection.
 #include <cmath>
 #include <numbers>
-#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "motor/simulated_table.h"
 #include "motor/table_controller.h"
 #include "motor/table_profile.h"
+#include "tests/support/table_rig.h"
 
 namespace twinspin::motor {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kCount = 2.0 * kPi / 10000.0;  // encoder resolution
 
 ModulationLaw paper_law() {
   return {};  // A = pi/2, T = 20 s (MODEL.md §1)
@@ -94,29 +94,7 @@ TEST(SimulatedTable, FollowsStepsAndMissesThemWhenOverloaded) {
   EXPECT_LT(std::abs(loaded.angle()), 0.2) << "it cannot turn against the load";
 }
 
-// The controller on the simulated table, with an encoder of 10 000 counts a revolution
-// and its index at table angle 0.
-struct Rig {
-  explicit Rig(TableControllerOptions o = {}, SimulatedTableOptions so = {})
-      : table(so), controller(table, std::move(o)) {}
-  EncoderReading read() {
-    const double a = table.angle();
-    if (!index_seen && a >= index_angle) index_seen = true;  // crossed upwards
-    return {table.time(), std::round(a / kCount) * kCount, index_seen};
-  }
-  void run(double until, double dt = 0.002) {
-    while (table.time() < until - 1e-12) {
-      table.advance_to(table.time() + dt);
-      controller.update(read());
-      peak_step_rate = std::max(peak_step_rate, std::abs(table.rate()));
-    }
-  }
-  SimulatedTable table;
-  TableController controller;
-  double index_angle = 0.0;  // the index is at table angle 0 (the encoder's zero)
-  bool index_seen = false;
-  double peak_step_rate = 0.0;
-};
+using Rig = twinspin::testing::TableRig;
 
 TEST(TableController, HomesOnTheIndexThenFollowsTheLawSmoothly) {
   SimulatedTableOptions so;
@@ -233,6 +211,54 @@ TEST(TableController, ALawChangeGoesThroughTheProfileLimitsFromWhereTheTableIs) 
   EXPECT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
   EXPECT_LT(farthest, paper_law().amplitude + 1.5);  // the swing, plus the stop from 0.8 rad/s
   EXPECT_GT(farthest, paper_law().amplitude * 0.9);  // and it does swing
+}
+
+TEST(TableController, AConstantRateFromTheModulationAtAnyPhaseIsReachedWithoutOvershoot) {
+  // GIVEN a table on the paper law with the rig's limits (config/hardware.yaml: 60 deg/s,
+  // 60 deg/s^2, gain 2/s), switched to a calibration run's 36 deg/s at 40 points of the
+  // law's 20 s period (from -28 deg/s to +28 deg/s)
+  constexpr double kDegree = kPi / 180.0;
+  const double rate = 36.0 * kDegree;
+  ModulationLaw constant;
+  constant.kind = ModulationLaw::Kind::kConstantRate;
+  constant.rate = rate;
+  for (int k = 0; k < 40; ++k) {
+    SCOPED_TRACE(k);
+    TableControllerOptions o;
+    o.limits = {60.0 * kDegree, 60.0 * kDegree, 2.0};
+    Rig rig(o);
+    rig.index_seen = true;
+    rig.controller.start(rig.read(), /*home=*/false);
+    const double t_switch = 5.0 + 0.5 * k;
+    rig.run(t_switch);
+    ASSERT_EQ(rig.controller.status().state, TableState::kRunning) << rig.controller.status().message;
+    const double r0 = rig.controller.status().reference.rate;
+    // WHEN the law becomes the constant rate
+    rig.controller.set_law(constant, rig.read());
+    std::vector<double> angle;  // the encoder's, every 2 ms from the switch
+    double highest = r0, lowest = r0, t_reached = -1.0;
+    for (int n = 1; n <= 5000; ++n) {  // 10 s
+      rig.run(t_switch + n * 0.002);
+      const double r = rig.controller.status().reference.rate;
+      highest = std::max(highest, r);
+      lowest = std::min(lowest, r);
+      if (t_reached < 0.0 && r == rate) t_reached = n * 0.002;
+      angle.push_back(rig.read().angle);
+    }
+    // THEN the reference's rate ramps straight onto it at the acceleration limit: never
+    // beyond it (chasing the angle the ramp lost overshot by up to 24 deg/s) ...
+    EXPECT_LE(highest, rate + 1e-12);
+    EXPECT_GE(lowest, std::min(r0, rate) - 1e-12);
+    EXPECT_NEAR(t_reached, (rate - r0) / o.limits.max_accel_rad_s2, 0.004);
+    // ... and from half a second after the ramp on, every 1 s block of the encoder's angle
+    // shows the rate within 1 % (the calibration run's check allows 10 %)
+    const auto from = static_cast<std::size_t>((t_reached + 0.5) / 0.002);
+    for (std::size_t i = from; i + 500 < angle.size(); i += 50) {
+      EXPECT_NEAR((angle[i + 500] - angle[i]) / 1.0, rate, 0.01 * rate)
+          << "block from " << static_cast<double>(i) * 0.002 << " s";
+    }
+    EXPECT_EQ(rig.table.missed_steps(), 0);
+  }
 }
 
 }  // namespace
