@@ -3,6 +3,7 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace twinspin {
@@ -132,20 +133,38 @@ class QueuedUpdates {
   int n_ = 0;
 };
 
-// Scalar update with the cross-covariance vector s between the prediction error and the
-// measurement noise (zero for independent noise); c = P h^T + s. P must be full on entry;
-// the update is queued (the state x is updated now).
+// A scalar update's gain vector c = P h^T + s and innovation variance S = h P h^T + 2 h s
+// + R, with P the covariance after the queued updates; s is the cross-covariance between
+// the prediction error and the measurement noise (zero for independent noise). P must be
+// full on entry.
+struct ScalarGain {
+  FilterVec c;
+  double S = 0.0;
+};
+ScalarGain scalar_gain(const FilterMat& P, const QueuedUpdates& queue, const FilterRow& h, const FilterVec& s, double R,
+                       const LiveStates& live) {
+  ScalarGain g;
+  live_product(P, h.transpose(), g.c, live);
+  queue.add_queued(h.transpose(), g.c);
+  const double hPh = h.dot(g.c);
+  g.c += s;
+  g.S = hPh + 2.0 * h.dot(s) + R;
+  return g;
+}
+
+// The update with that gain: x now, P queued.
+void queue_update(FilterVec& x, QueuedUpdates& queue, const ScalarGain& g, double innovation, StepReport& rep) {
+  x.noalias() += g.c * (innovation / g.S);
+  queue.push(g.c, -1.0 / g.S);
+  accumulate(rep, innovation, g.S);
+}
+
+// Scalar update with the cross-covariance vector s (scalar_gain); queued. Returns S.
 double correlated_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, const FilterRow& h, const FilterVec& s,
                          double innovation, double R, StepReport& rep, const LiveStates& live) {
-  FilterVec Pht;
-  live_product(P, h.transpose(), Pht, live);
-  queue.add_queued(h.transpose(), Pht);
-  const FilterVec c = Pht + s;
-  const double S = h.dot(Pht) + 2.0 * h.dot(s) + R;
-  x.noalias() += c * (innovation / S);
-  queue.push(c, -1.0 / S);
-  accumulate(rep, innovation, S);
-  return S;
+  const ScalarGain g = scalar_gain(P, queue, h, s, R, live);
+  queue_update(x, queue, g, innovation, rep);
+  return g.S;
 }
 
 // A measurement of one state (encoder): its column of P instead of a product; queued.
@@ -423,19 +442,26 @@ StepReport ErrorFilter::update_velocity(const Eigen::Vector2d& z, double R) {
   return rep;
 }
 
-StepReport ErrorFilter::update_scalar(const FilterRow& H, double innovation, double R) {
-  StepReport rep;
+std::uint32_t ErrorFilter::update_scalars(std::span<const FilterRow> H, std::span<const double> innovation,
+                                          const FilterVec& x0, double R, double nis_gate, std::uint32_t rows,
+                                          StepReport& rep) {
+  static_assert(kMaxScalarRows <= QueuedUpdates::kMax);
+  assert(H.size() <= kMaxScalarRows && innovation.size() == H.size());
   QueuedUpdates queue;
-  correlated_update(x_, P_, queue, H, FilterVec::Zero(), innovation, R, rep, live());
-  finish_updates(P_, queue, live());
-  return rep;
-}
-
-double ErrorFilter::scalar_nis(const FilterRow& H, double innovation, double R) const {
-  FilterVec Ph;
-  live_product(P_, H.transpose(), Ph, live());
-  const double S = H.dot(Ph) + R;
-  return innovation * innovation / S;
+  std::uint32_t used = 0;
+  const LiveStates l = live();
+  for (std::size_t i = 0; i < H.size(); ++i) {
+    if ((rows & (1U << i)) == 0U) continue;
+    // The row's innovation where this filter's state is now, gated on P after the rows
+    // before (queued).
+    const double nu = innovation[i] - H[i].dot(x_ - x0);
+    const ScalarGain g = scalar_gain(P_, queue, H[i], FilterVec::Zero(), R, l);
+    if (!(nu * nu / g.S <= nis_gate)) continue;
+    queue_update(x_, queue, g, nu, rep);
+    used |= 1U << i;
+  }
+  if (used != 0U) finish_updates(P_, queue, l);
+  return used;
 }
 
 Eigen::Vector2d ErrorFilter::table_rates(const StateVec& x, double phi_a, double phi_b, const RateReadings& j,

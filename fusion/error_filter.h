@@ -44,6 +44,10 @@
 // allocation per step.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
 #include "fusion/error_filter_options.h"
 #include "fusion/rate_model.h"
 #include "fusion/state_layout.h"
@@ -153,12 +157,19 @@ class ErrorFilter {
   /// with variance R per component: two scalar updates. The report's NIS and likelihood
   /// are those of the two updates (the pseudo-measurement fields stay 0).
   StepReport update_velocity(const Eigen::Vector2d& z, double R);
-  /// A scalar measurement z = h(x) + n, n ~ N(0, R) independent of everything else, given
-  /// as its row H = dh/dx and its innovation z - h(x^): the update every other one here
-  /// makes (K = P H^T / S, P -= K S K^T). The report holds its NIS and likelihood.
-  StepReport update_scalar(const FilterRow& H, double innovation, double R);
-  /// The NIS innovation^2 / (H P H^T + R) of such a measurement, for a gate before it.
-  [[nodiscard]] double scalar_nis(const FilterRow& H, double innovation, double R) const;
+  /// At most this many rows in one update_scalars().
+  static constexpr std::size_t kMaxScalarRows = 3;
+  /// Independent scalar measurements z_i = h_i(x) + n_i, n_i ~ N(0, R) independent of
+  /// everything else, each given as its row H[i] = dh_i/dx and its innovation z_i - h_i(x0)
+  /// at an estimate x0: the update every other one here makes (K = P H^T / S, P -= K S K^T),
+  /// one row after the other, with P changed in one pass at the end (the step's queued
+  /// form: equal to the updates one after the other to rounding, at the cost of one). Row
+  /// i's innovation follows this filter's state as the rows before left it: innovation[i] -
+  /// H[i] (x - x0). Only the rows whose bit is set in `rows` are used, and of those only
+  /// the ones whose NIS is at most nis_gate. Their NIS and likelihood add to rep; returns
+  /// the mask of the rows used.
+  std::uint32_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, const FilterVec& x0,
+                               double R, double nis_gate, std::uint32_t rows, StepReport& rep);
 
   /// One predict + update step over an interval (structured, allocation-free):
   /// apply(build_step_model(x(), in, options()), in).

@@ -1,6 +1,7 @@
 #include "fusion/grid_bank.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -159,29 +160,10 @@ BankReport GridBank::step(const FilterInput& in) {
 }
 
 void GridBank::run_filters(const StepModel* m, const FilterInput& in) {
-  if (runner_ == nullptr || size() < 2) {
-    step_filters(m, in, 0, size());
-    return;
-  }
-  struct Context {
-    GridBank* bank;
-    const StepModel* m;
-    const FilterInput* in;
-  } context{this, m, &in};
-  runner_->run(
-      size(),
-      [](void* c, std::size_t begin, std::size_t end) {
-        const auto* ctx = static_cast<const Context*>(c);
-        ctx->bank->step_filters(ctx->m, *ctx->in, begin, end);
-      },
-      &context);
-}
-
-void GridBank::step_filters(const StepModel* m, const FilterInput& in, std::size_t begin, std::size_t end) {
-  for (std::size_t j = begin; j < end; ++j) {
+  for_each_filter([&](std::size_t j) {
     reports_[j] = m != nullptr ? filters_[j].apply(m, in) : filters_[j].step(in);
     summarise(j);
-  }
+  });
 }
 
 void GridBank::start_velocity(const Eigen::Matrix2d& P_dv) {
@@ -218,20 +200,18 @@ std::size_t GridBank::update_scalars(std::span<const FilterRow> H, std::span<con
   const auto best = static_cast<std::size_t>(std::max_element(weight_.begin(), weight_.end()) - weight_.begin());
   const FilterVec x0 = x_;
   for (StepReport& r : reports_) r = StepReport{};
-  std::size_t used = 0;
-  for (std::size_t i = 0; i < H.size(); ++i) {
-    auto own = [&](std::size_t j) { return innovation[i] - H[i].dot(filters_[j].x() - x0); };
-    if (!(filters_[best].scalar_nis(H[i], own(best), R) <= nis_gate)) continue;
-    for (std::size_t j = 0; j < size(); ++j) {
-      const StepReport r = filters_[j].update_scalar(H[i], own(j), R);
-      reports_[j].n_meas += r.n_meas;
-      reports_[j].nis += r.nis;
-      reports_[j].log_likelihood += r.log_likelihood;
+  // The filter of largest weight gates each row; the others take the rows it used (each
+  // filter's updates depend on nothing but its own state), beside each other.
+  const std::uint32_t all = (1U << H.size()) - 1U;
+  const std::uint32_t used = filters_[best].update_scalars(H, innovation, x0, R, nis_gate, all, reports_[best]);
+  if (used == 0U) return 0;
+  for_each_filter([&](std::size_t j) {
+    if (j != best) {
+      filters_[j].update_scalars(H, innovation, x0, R, std::numeric_limits<double>::infinity(), used, reports_[j]);
     }
-    ++used;
-  }
-  if (used > 0) finish_update();
-  return used;
+  });
+  finish_update();
+  return static_cast<std::size_t>(std::popcount(used));
 }
 
 BankReport GridBank::finish_step(double dt, bool pseudo_used, bool summarised) {

@@ -31,6 +31,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -103,7 +104,8 @@ class GridBank {
 
   /// One step of every filter and of the weights.
   BankReport step(const FilterInput& in);
-  /// Runs the filters' steps through runner (nullptr: on the calling thread, the default).
+  /// Runs the filters' steps and scalar updates through runner (nullptr: on the calling
+  /// thread, the default).
   /// The runner must outlive its use by this bank.
   void set_runner(RangeRunner* runner) { runner_ = runner; }
   /// A GNSS velocity update of every filter (ErrorFilter::update_velocity); its
@@ -111,11 +113,11 @@ class GridBank {
   /// passes).
   BankReport update_velocity(const Eigen::Vector2d& z, double R);
   /// Independent scalar measurements of every filter, one after the other
-  /// (ErrorFilter::update_scalar): rows H[i] and innovations at the combined estimate as it
-  /// is on entry (each filter's own innovation follows to first order,
-  /// innovation[i] - H[i] (x^j - x^), x^j as the rows before left it), noise variance R
-  /// each. Each is gated: when the NIS of the filter of largest weight exceeds nis_gate it
-  /// is not used. Returns how many were used; their likelihood enters the weights as for
+  /// (ErrorFilter::update_scalars: P changed once per filter; the filters through the
+  /// runner like the steps): rows H[i] (at most ErrorFilter::kMaxScalarRows) and innovations at the combined estimate
+  /// as it is on entry (each filter's own innovation follows to first order, innovation[i] - H[i] (x^j - x^), x^j as
+  /// the rows before left it), noise variance R each. Each is gated: when the NIS of the filter of largest weight
+  /// exceeds nis_gate it is not used. Returns how many were used; their likelihood enters the weights as for
   /// update_velocity (one weight update and combination for all).
   std::size_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
                              double nis_gate);
@@ -173,8 +175,21 @@ class GridBank {
   void summarise(std::size_t j);
   /// Steps every filter with the model m (nullptr: each builds its own), through the runner.
   void run_filters(const StepModel* m, const FilterInput& in);
-  /// Steps filters [begin, end): one range of run_filters().
-  void step_filters(const StepModel* m, const FilterInput& in, std::size_t begin, std::size_t end);
+  /// body(j) for every filter j, through the runner when there is one (each call touches
+  /// filter j and its own slots only).
+  template <class Body>
+  void for_each_filter(Body&& body) {
+    if (runner_ == nullptr || size() < 2) {
+      for (std::size_t j = 0; j < size(); ++j) body(j);
+      return;
+    }
+    runner_->run(
+        size(),
+        [](void* b, std::size_t begin, std::size_t end) {
+          for (std::size_t j = begin; j < end; ++j) (*static_cast<std::remove_reference_t<Body>*>(b))(j);
+        },
+        &body);
+  }
   void collapse_reset();
   void uniform_weights();
   [[nodiscard]] BankStatus settled_status() const;

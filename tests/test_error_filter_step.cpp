@@ -4,6 +4,8 @@
 //  * the augmented step: the gyro noise v of the interval made part of the state, so
 //    the correlation is explicit and a textbook update without cross terms applies.
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 
@@ -284,6 +286,72 @@ TEST(ErrorFilterStep, VelocityUpdateEqualsDense) {
     const Eigen::Vector2d nu = z - c.x.segment<2>(kDV);
     EXPECT_NEAR(rep.nis, velocity_nis(nu, c.P.block<2, 2>(kDV, kDV), 0.01), 1e-9 * rep.nis);
     EXPECT_EQ(rep.n_meas, 2);
+  }
+}
+
+TEST(ErrorFilterStep, ScalarUpdatesEqualTheJointUpdateAndTheGateDropsARow) {
+  // Three scalar rows, one after the other with P changed once at the end, against one
+  // joint 3-dimensional update (independent noise: the same posterior).
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const auto joint = [](FilterVec x, FilterMat P, const auto& H, const auto& nu, double R, FilterVec& x_out,
+                        FilterMat& P_out) {
+    const auto S = (H * P * H.transpose() + R * decltype(H * H.transpose())::Identity(H.rows(), H.rows())).eval();
+    const auto K = (P * H.transpose() * S.inverse()).eval();
+    x_out = x + K * nu;
+    P_out = P - K * S * K.transpose();
+    return (nu.transpose() * S.inverse() * nu)(0, 0);
+  };
+  for (int trial = 0; trial < 20; ++trial) {
+    Case c = random_case(rng);
+    // velocity not active: its rows are not live (ErrorFilter::live())
+    c.P.block<kNF - kDV, kNF>(kDV, 0).setZero();
+    c.P.block<kNF, kNF - kDV>(0, kDV).setZero();
+    c.x.tail<kNF - kDV>().setZero();
+    std::array<FilterRow, 3> H{};
+    for (FilterRow& h : H)
+      for (int k = 0; k < kDV; ++k) h(k) = n(rng);
+    const double R = 1e-4;
+    std::array<double, 3> nu{};
+    for (int i = 0; i < 3; ++i) {
+      const double S = H[static_cast<std::size_t>(i)] * c.P * H[static_cast<std::size_t>(i)].transpose() + R;
+      nu[static_cast<std::size_t>(i)] = std::sqrt(S) * n(rng);
+    }
+    Eigen::Matrix<double, 3, kNF> H3;
+    for (int i = 0; i < 3; ++i) H3.row(i) = H[static_cast<std::size_t>(i)];
+    FilterVec x_ref;
+    FilterMat P_ref;
+    const double nis_ref = joint(c.x, c.P, H3, Eigen::Vector3d(nu[0], nu[1], nu[2]), R, x_ref, P_ref);
+    ErrorFilter f(c.options);
+    f.reset(c.x, c.P);
+    StepReport rep;
+    EXPECT_EQ(f.update_scalars(H, nu, c.x, R, std::numeric_limits<double>::infinity(), 0b111U, rep), 0b111U);
+    EXPECT_LT(rel_diff(f.x() - c.x, x_ref - c.x), 1e-8) << "trial " << trial;
+    EXPECT_LT(rel_diff(f.P(), P_ref), 1e-8) << "trial " << trial;
+    EXPECT_EQ(f.P(), f.P().transpose()) << "exactly symmetric, trial " << trial;
+    EXPECT_NEAR(rep.nis, nis_ref, 1e-8 * nis_ref);
+    EXPECT_EQ(rep.n_meas, 3);
+
+    // The middle row 1000 sigma off: the gate drops it, the result is the joint update of
+    // the other two; so is asking for rows 0 and 2 only.
+    std::array<double, 3> far = nu;
+    far[1] = 1e3 * std::sqrt(H[1] * c.P * H[1].transpose() + R);
+    Eigen::Matrix<double, 2, kNF> H2;
+    H2.row(0) = H[0];
+    H2.row(1) = H[2];
+    joint(c.x, c.P, H2, Eigen::Vector2d(nu[0], nu[2]), R, x_ref, P_ref);
+    for (const bool gated : {true, false}) {
+      ErrorFilter g(c.options);
+      g.reset(c.x, c.P);
+      StepReport r2;
+      const std::uint32_t used =
+          gated ? g.update_scalars(H, far, c.x, R, 10.8, 0b111U, r2)
+                : g.update_scalars(H, far, c.x, R, std::numeric_limits<double>::infinity(), 0b101U, r2);
+      EXPECT_EQ(used, 0b101U) << "gated " << gated;
+      EXPECT_LT(rel_diff(g.x() - c.x, x_ref - c.x), 1e-8) << "trial " << trial << ", gated " << gated;
+      EXPECT_LT(rel_diff(g.P(), P_ref), 1e-8) << "trial " << trial << ", gated " << gated;
+      EXPECT_EQ(r2.n_meas, 2);
+    }
   }
 }
 

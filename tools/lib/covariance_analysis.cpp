@@ -1,6 +1,8 @@
 #include "tools/lib/covariance_analysis.h"
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "fusion/earth.h"
@@ -147,7 +149,9 @@ void CovarianceRecursion::step(const TrueStep& st) {
   // TwinEstimator::run_filter: the Earth-rate update after the step, at its end.
   filter_.reset(st.x_now, filter_.P());
   const EarthRateMeasurement e = earth_rate_->measurement(st.x_now, st.in);
-  for (int i = 0; i < 3; ++i) filter_.update_scalar(e.H[static_cast<std::size_t>(i)], e.innovation(i), 1.0);
+  const std::array<double, 3> nu = {e.innovation(0), e.innovation(1), e.innovation(2)};
+  StepReport rep;
+  filter_.update_scalars(e.H, nu, filter_.x(), 1.0, std::numeric_limits<double>::infinity(), 0b111U, rep);
 }
 
 ErrorFilterOptions with_noise(const ErrorFilterOptions& base, const NoisePoint& p) {
