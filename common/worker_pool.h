@@ -3,10 +3,14 @@
 //
 // run() splits [0, n) into one contiguous part per thread (the caller's thread takes the
 // first) and starts the workers by bumping a generation counter. Each thread claims the
-// items of its own part one at a time (so a filter stays on the core whose cache holds it),
-// then claims what is left of the other parts. A worker that is late (descheduled on a
-// loaded machine, or still waking up) therefore does not hold the run up: the caller does
-// its items, and waits only for items a worker has already begun. Between runs a worker
+// items of its own part one at a time from the part's front (so a filter stays on the core
+// whose cache holds it), then what is left of the other parts from their backs. A worker
+// that is late (descheduled on a loaded machine, or still waking up) therefore does not
+// hold the run up: the caller does its items, and waits only for items a worker has
+// already begun. Taking from the back keeps the assignment steady when one thread is
+// steadily a little behind: the same last items of its part move, run after run, instead
+// of every other one (a filter that changes cores brings its covariance with it, and
+// that made a 2-thread replay's items cost 1.5x those of one thread). Between runs a worker
 // spins for spin_wait, then sleeps on the counter (futex, C++20 atomic wait), so a steady
 // stream of runs (a replay) costs no wake-ups while a sparse one (the daemon at 100 Hz)
 // costs no idle CPU beyond the spin.
@@ -32,7 +36,7 @@ class WorkerPool final : public RangeRunner {
   explicit WorkerPool(std::size_t threads, std::chrono::microseconds spin_wait = std::chrono::microseconds(200))
       : threads_(std::max<std::size_t>(threads, 1)),
         spin_wait_(spin_wait),
-        next_(std::make_unique<Counter[]>(threads_)) {
+        parts_state_(std::make_unique<Part[]>(threads_)) {
     workers_.reserve(threads_ - 1);
     for (std::size_t i = 1; i < threads_; ++i) workers_.emplace_back([this, i] { work(i); });
   }
@@ -61,7 +65,9 @@ class WorkerPool final : public RangeRunner {
     parts_ = parts;
     body_ = body;
     context_ = context;
-    for (std::size_t p = 0; p < parts; ++p) next_[p].next.store(part_begin(p), std::memory_order_relaxed);
+    for (std::size_t p = 0; p < parts; ++p) {
+      parts_state_[p].range.store(pack(part_begin(p), part_begin(p + 1)), std::memory_order_relaxed);
+    }
     open_.store(true, std::memory_order_seq_cst);  // publishes the job above
     generation_.fetch_add(1, std::memory_order_release);
     generation_.notify_all();
@@ -75,14 +81,20 @@ class WorkerPool final : public RangeRunner {
   }
 
  private:
-  struct alignas(64) Counter {
-    std::atomic<std::size_t> next{0};
+  // A part's unclaimed items [front, back), packed in one word so that the owner (from the
+  // front) and a thief (from the back) claim with one compare-exchange each.
+  struct alignas(64) Part {
+    std::atomic<std::uint64_t> range{0};
   };
+  static constexpr std::uint64_t pack(std::uint64_t front, std::uint64_t back) { return front << 32U | back; }
+  static constexpr std::size_t kNone = ~std::size_t{0};
 
-  // The first spins only pause the core (no system call): on idle cores the other
-  // threads' items end within microseconds of each other. Past them the spin yields so
-  // that on a loaded machine the thread being waited for can run.
-  static constexpr unsigned kPauseSpins = 256;
+  // For its first kPauseTime a spin only pauses the core (no system call): on idle cores
+  // the other threads' items end within microseconds of each other, and a replay's serial
+  // part between runs takes some 10 us (a system call on a VM with page-table isolation
+  // also costs the TLB). Past it the spin yields so that on a loaded machine the thread
+  // being waited for can run.
+  static constexpr std::chrono::microseconds kPauseTime{30};
 
   static void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -94,16 +106,24 @@ class WorkerPool final : public RangeRunner {
 
   [[nodiscard]] std::size_t part_begin(std::size_t part) const { return part * n_ / parts_; }
 
+  // The next item of part p from its front (owner) or back (thief); kNone when none is left.
+  std::size_t claim(std::size_t p, bool front) {
+    std::uint64_t v = parts_state_[p].range.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::uint64_t f = v >> 32U, b = v & 0xffffffffU;
+      if (f >= b) return kNone;
+      const std::uint64_t next = front ? pack(f + 1, b) : pack(f, b - 1);
+      if (parts_state_[p].range.compare_exchange_weak(v, next, std::memory_order_relaxed)) {
+        return static_cast<std::size_t>(front ? f : b - 1);
+      }
+    }
+  }
+
   // The items of part `own` first, then those left in the other parts.
   void claim_and_run(std::size_t own) {
     for (std::size_t k = 0; k < parts_; ++k) {
       const std::size_t p = (own + k) % parts_;
-      const std::size_t end = part_begin(p + 1);
-      for (;;) {
-        const std::size_t i = next_[p].next.fetch_add(1, std::memory_order_relaxed);
-        if (i >= end) break;
-        body_(context_, i, i + 1);
-      }
+      for (std::size_t i = claim(p, k == 0); i != kNone; i = claim(p, k == 0)) body_(context_, i, i + 1);
     }
   }
 
@@ -124,16 +144,18 @@ class WorkerPool final : public RangeRunner {
   T wait_while(const std::atomic<T>& a, Busy busy) const {
     T v = a.load(std::memory_order_acquire);
     if (!busy(v)) return v;
-    const auto until = std::chrono::steady_clock::now() + spin_wait_;
+    const auto start = std::chrono::steady_clock::now();
+    const auto until = start + spin_wait_, pause_until = start + std::min(kPauseTime, spin_wait_);
     for (unsigned i = 0; busy(v); ++i) {
       if ((i & 63U) == 63U) {
-        if (std::chrono::steady_clock::now() > until) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now > until) {
           a.wait(v, std::memory_order_acquire);
-        } else if (i >= kPauseSpins) {
+        } else if (now > pause_until) {
           std::this_thread::yield();  // a loaded machine: let the thread we wait for run
         }
       }
-      if (i < kPauseSpins) cpu_relax();
+      cpu_relax();
       v = a.load(std::memory_order_acquire);
     }
     return v;
@@ -146,7 +168,7 @@ class WorkerPool final : public RangeRunner {
   std::atomic<bool> open_{false};       // a job's items may be claimed
   std::atomic<std::size_t> active_{0};  // workers inside claim_and_run (or about to check open_)
   std::atomic<bool> stop_{false};
-  std::unique_ptr<Counter[]> next_;  // per part: the next item to claim
+  std::unique_ptr<Part[]> parts_state_;  // per part: its items not claimed yet
   // The job of the current run: written by run() before the release of open_, read by the
   // workers after their acquire of it.
   std::size_t n_ = 0;

@@ -1,7 +1,8 @@
 // common/worker_pool.h: every item of a run is visited exactly once; runs follow each other
 // without losing or repeating work; the pool's threads really share a run; a worker that is
-// held up does not hold the run up (the caller takes its items); a grid bank stepped through
-// a pool is bit for bit the bank stepped on one thread.
+// held up does not hold the run up (the caller takes its items, from the back); a grid bank stepped through
+// a pool is bit for bit the bank stepped on one thread, its scalar updates included.
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -91,6 +92,7 @@ TEST(WorkerPool, AWorkerHeldUpInItsFirstItemDoesNotHoldUpTheRest) {
     std::atomic<int> done{0};
     std::atomic<bool> held{false};
     std::atomic<int> caller_items_of_second_part{0};
+    std::vector<std::size_t> caller_order;  // the caller's items of the second part, in order (caller only)
     std::atomic<bool> timed_out{false};
     static void body(void* c, std::size_t begin, std::size_t end) {
       auto* s = static_cast<Stall*>(c);
@@ -105,8 +107,12 @@ TEST(WorkerPool, AWorkerHeldUpInItsFirstItemDoesNotHoldUpTheRest) {
           std::this_thread::yield();
         }
       }
-      if (on_caller)
-        for (std::size_t i = begin; i < end; ++i) s->caller_items_of_second_part += i >= 4 ? 1 : 0;
+      if (on_caller) {
+        for (std::size_t i = begin; i < end; ++i) {
+          s->caller_items_of_second_part += i >= 4 ? 1 : 0;
+          if (i >= 4) s->caller_order.push_back(i);
+        }
+      }
       s->done.fetch_add(static_cast<int>(end - begin));
     }
   } stall;
@@ -117,6 +123,10 @@ TEST(WorkerPool, AWorkerHeldUpInItsFirstItemDoesNotHoldUpTheRest) {
   EXPECT_EQ(stall.done.load(), 8);
   EXPECT_FALSE(stall.timed_out.load());
   EXPECT_GE(stall.caller_items_of_second_part.load(), 3);
+  // AND it took them from the part's back, the last first (7, 6, 5, ...), leaving the
+  // worker the front it had started on: the same items change threads run after run
+  // when a thread is steadily behind
+  for (std::size_t k = 0; k < stall.caller_order.size(); ++k) EXPECT_EQ(stall.caller_order[k], 7 - k) << k;
 }
 
 TEST(GridBankThreads, ABankSteppedThroughAPoolIsTheOneThreadBankBitForBit) {
@@ -138,6 +148,16 @@ TEST(GridBankThreads, ABankSteppedThroughAPoolIsTheOneThreadBankBitForBit) {
     in.gyro_valid = !(k > 3000 && k < 3100);
     const BankReport a = one.step(in);
     const BankReport b = many.step(in);
+    if (k % 50 == 0) {
+      // ... and scalar updates of the attitude states every 50 steps (the Earth-rate and
+      // tilt updates' form), the third row far off so that the gate drops it
+      std::array<FilterRow, 3> rows{};
+      for (int i = 0; i < 3; ++i) rows[static_cast<std::size_t>(i)](state::kPsi + i) = 1.0;
+      const std::array<double, 3> nu = {1e-4, -2e-4, 1.0};
+      const std::size_t used_one = one.update_scalars(rows, nu, 1e-8, 10.8);
+      ASSERT_EQ(used_one, many.update_scalars(rows, nu, 1e-8, 10.8)) << "step " << k;
+      ASSERT_EQ(used_one, 2u) << "step " << k;
+    }
     // THEN estimates, variances, weights and reports agree exactly, every step
     ASSERT_EQ(one.x(), many.x()) << "step " << k;
     ASSERT_EQ(one.variance(), many.variance()) << "step " << k;
