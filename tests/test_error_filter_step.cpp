@@ -294,8 +294,8 @@ TEST(ErrorFilterStep, ScalarUpdatesEqualTheJointUpdateAndTheGateDropsARow) {
   // joint 3-dimensional update (independent noise: the same posterior).
   std::mt19937_64 rng(11);
   std::normal_distribution<double> n(0.0, 1.0);
-  const auto joint = [](FilterVec x, FilterMat P, const auto& H, const auto& nu, double R, FilterVec& x_out,
-                        FilterMat& P_out) {
+  const auto joint = [](const FilterVec& x, const FilterMat& P, const auto& H, const auto& nu, double R,
+                        FilterVec& x_out, FilterMat& P_out) {
     const auto S = (H * P * H.transpose() + R * decltype(H * H.transpose())::Identity(H.rows(), H.rows())).eval();
     const auto K = (P * H.transpose() * S.inverse()).eval();
     x_out = x + K * nu;
