@@ -10,7 +10,7 @@
 // already begun. Taking from the back keeps the assignment steady when one thread is
 // steadily a little behind: the same last items of its part move, run after run, instead
 // of every other one (a filter that changes cores brings its covariance with it, and
-// that made a 2-thread replay's items cost 1.5x those of one thread). Between runs a worker
+// that made a 2-thread replay's items cost 1.6x those of one thread). Between runs a worker
 // spins for spin_wait, then sleeps on the counter (futex, C++20 atomic wait), so a steady
 // stream of runs (a replay) costs no wake-ups while a sparse one (the daemon at 100 Hz)
 // costs no idle CPU beyond the spin.

@@ -114,11 +114,12 @@ class GridBank {
   BankReport update_velocity(const Eigen::Vector2d& z, double R);
   /// Independent scalar measurements of every filter, one after the other
   /// (ErrorFilter::update_scalars: P changed once per filter; the filters through the
-  /// runner like the steps): rows H[i] (at most ErrorFilter::kMaxScalarRows) and innovations at the combined estimate
-  /// as it is on entry (each filter's own innovation follows to first order, innovation[i] - H[i] (x^j - x^), x^j as
-  /// the rows before left it), noise variance R each. Each is gated: when the NIS of the filter of largest weight
-  /// exceeds nis_gate it is not used. Returns how many were used; their likelihood enters the weights as for
-  /// update_velocity (one weight update and combination for all).
+  /// runner like the steps): rows H[i] (at most ErrorFilter::kMaxScalarRows) and
+  /// innovations at the combined estimate as it is on entry (each filter's own innovation
+  /// follows to first order, innovation[i] - H[i] (x^j - x^), x^j as the rows before left
+  /// it), noise variance R each. Each is gated: when the NIS of the filter of largest
+  /// weight exceeds nis_gate it is not used. Returns how many were used; their likelihood
+  /// enters the weights as for update_velocity (one weight update and combination for all).
   std::size_t update_scalars(std::span<const FilterRow> H, std::span<const double> innovation, double R,
                              double nis_gate);
 

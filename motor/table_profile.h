@@ -35,15 +35,10 @@ class TableProfile {
   /// Starts the reference at time t from the table's angle and rate; the law's own time
   /// starts at t too (its phase is then law.phase).
   void reset(double t, double angle, double rate);
-  /// Adds `offset` (rad) to the law's angle: a law that continues from where another left
-  /// the table (offset = that angle - law.angle(0)) instead of from the law's own zero.
-  void set_offset(double offset) { offset_ = offset; }
   /// A change of law at time t (the law's own time starts at t) from the reference's
   /// angle and rate: the rate ramps onto the law's rate within the limits, then the law's
   /// angle is offset to continue from the angle reached (no catching up).
   void change_law(double t, double angle, double rate);
-  /// True while a change of law is still ramping the rate onto the law's.
-  [[nodiscard]] bool matching_rate() const { return matching_rate_; }
   /// Advances to t (> the last call) and returns the reference.
   Reference update(double t);
 
@@ -60,8 +55,8 @@ class TableProfile {
   ModulationLaw law_;
   ProfileLimits lim_;
   double t0_ = 0.0;
-  double offset_ = 0.0;  // rad
-  bool matching_rate_ = false;
+  double offset_ = 0.0;         // rad, added to the law's angle (a law continued from another)
+  bool matching_rate_ = false;  // a change of law still ramps the rate onto the law's
   double t_ = 0.0;
   Reference ref_;
 };
