@@ -9,6 +9,7 @@ add_library(twinspin_fusion STATIC
   single_imu_baseline.cpp
   rate_model.cpp
   error_filter.cpp
+  covariance_kernels.cpp
   gravity_update.cpp
   earth_rate_update.cpp
   earth_rate_updater.cpp
@@ -31,3 +32,6 @@ add_library(twinspin_fusion STATIC
 target_include_directories(twinspin_fusion PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(twinspin_fusion PUBLIC Eigen3::Eigen)
 twinspin_math_sanitize(twinspin_fusion)
+# The kernels' AVX2 build fuses its multiply-adds (fusion/covariance_kernels.h); the
+# baseline build has no fused instruction to contract to.
+set_property(SOURCE covariance_kernels.cpp APPEND PROPERTY COMPILE_OPTIONS -ffp-contract=fast)

@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 
+#include "fusion/covariance_kernels.h"
+
 namespace twinspin {
 
 using namespace state;
@@ -50,31 +52,16 @@ void accumulate(StepReport& rep, double innovation, double S) {
   rep.log_likelihood += -0.5 * (std::log(2.0 * std::numbers::pi * S) + innovation * innovation / S);
 }
 
-// out = P v over the live states (zero elsewhere): column-major matrix-vector products.
-// `live` (ErrorFilter::live()): the states that can be non-zero in P; the inactive ones
-// have zero rows and columns, so the loops skip them and the step costs what one of the
-// live states alone does.
-void live_product(const FilterMat& P, const FilterVec& v, FilterVec& out, const LiveStates& live) {
-  out.setZero();
-  for (int a = 0; a < live.n; ++a) {
-    const int ba = live.begin[a], na = live.end[a] - live.begin[a];
-    for (int b = 0; b < live.n; ++b) {
-      const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
-      out.segment(ba, na).noalias() += P.block(ba, bb, na, nb) * v.segment(bb, nb);
-    }
-  }
-}
-
 // The scalar updates of one step, applied to P in one pass at the end. A sequence of
 // scalar updates is P_q = P_{q-1} + alpha_q c_q c_q^T (alpha_q = -1/S_q), so every product
 // a later update needs from P_{q-1} is P's own plus the queued terms: P_{q-1} h =
 // P h + sum alpha_p c_p (c_p . h). The result is that of the updates one after the other
 // (to rounding), with one pass over P's lower triangle instead of one per update.
 // P must be full (symmetric) when the first update is queued; flush() leaves only the
-// lower triangle current, restore_symmetry() copies it to the upper one.
+// lower triangle current, kernels::mirror_lower() copies it to the upper one.
 class QueuedUpdates {
  public:
-  static constexpr int kMax = 3;
+  static constexpr int kMax = static_cast<int>(kernels::kMaxRankUpdate);
 
   // P_{q-1} h, with P h given.
   void add_queued(const FilterVec& h, FilterVec& Ph) const {
@@ -92,42 +79,14 @@ class QueuedUpdates {
     ++n_;
   }
   // P <- P + sum alpha_q c_q c_q^T on the lower triangle, column by column (contiguous
-  // axpys; Eigen's selfadjoint rankUpdate takes a generic run-time-size path that costs more
-  // than the arithmetic at this size).
+  // multiply-adds; Eigen's selfadjoint rankUpdate takes a generic run-time-size path that
+  // costs more than the arithmetic at this size).
   void flush(FilterMat& P, const LiveStates& live) {
-    switch (n_) {
-      case 1: lower_update<1>(P, live); break;
-      case 2: lower_update<2>(P, live); break;
-      case 3: lower_update<3>(P, live); break;
-      default: break;
-    }
+    if (n_ > 0) kernels::lower_rank_update(P, std::span(c_).first(n_), std::span(alpha_).first(n_), live);
     n_ = 0;
   }
 
  private:
-  template <int K>
-  void lower_update(FilterMat& P, const LiveStates& live) const {
-    for (int a = 0; a < live.n; ++a) {
-      for (int j = live.begin[a]; j < live.end[a]; ++j) {
-        apply_segment<K>(P, j, j, live.end[a] - j);
-        for (int b = a + 1; b < live.n; ++b) apply_segment<K>(P, j, live.begin[b], live.end[b] - live.begin[b]);
-      }
-    }
-  }
-  template <int K>
-  void apply_segment(FilterMat& P, int j, int start, int len) const {
-    auto col = P.col(j).segment(start, len);
-    const double a0 = alpha_[0] * c_[0](j);
-    if constexpr (K == 1) {
-      col += a0 * c_[0].segment(start, len);
-    } else if constexpr (K == 2) {
-      col += a0 * c_[0].segment(start, len) + (alpha_[1] * c_[1](j)) * c_[1].segment(start, len);
-    } else {
-      col += a0 * c_[0].segment(start, len) + (alpha_[1] * c_[1](j)) * c_[1].segment(start, len) +
-             (alpha_[2] * c_[2](j)) * c_[2].segment(start, len);
-    }
-  }
-
   std::array<FilterVec, kMax> c_;
   std::array<double, kMax> alpha_{};
   int n_ = 0;
@@ -144,7 +103,7 @@ struct ScalarGain {
 ScalarGain scalar_gain(const FilterMat& P, const QueuedUpdates& queue, const FilterRow& h, const FilterVec& s, double R,
                        const LiveStates& live) {
   ScalarGain g;
-  live_product(P, h.transpose(), g.c, live);
+  kernels::live_product(P, h.transpose(), live, g.c);
   queue.add_queued(h.transpose(), g.c);
   const double hPh = h.dot(g.c);
   g.c += s;
@@ -178,21 +137,10 @@ void state_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, int in
   accumulate(rep, innovation, S);
 }
 
-void restore_symmetry(FilterMat& P, const LiveStates& live) {
-  for (int a = 0; a < live.n; ++a) {
-    const int ba = live.begin[a], na = live.end[a] - live.begin[a];
-    P.block(ba, ba, na, na).triangularView<Eigen::StrictlyUpper>() = P.block(ba, ba, na, na).transpose();
-    for (int b = a + 1; b < live.n; ++b) {
-      const int bb = live.begin[b], nb = live.end[b] - live.begin[b];
-      P.block(ba, bb, na, nb) = P.block(bb, ba, nb, na).transpose();
-    }
-  }
-}
-
 // The queued updates applied to P's lower triangle, then mirrored: P full again.
 void finish_updates(FilterMat& P, QueuedUpdates& queue, const LiveStates& live) {
   queue.flush(P, live);
-  restore_symmetry(P, live);
+  kernels::mirror_lower(P, live);
 }
 
 // The velocity rows of MODEL.md §8, eq. (7), in this filter's convention (psi: the
@@ -500,20 +448,19 @@ StepReport ErrorFilter::apply(const StepModel* model, const FilterInput& in) {
     // Covariance prediction P^- = Phi P Phi^T + Q with Phi = I except the rows kDynIndex
     // (= A_rows): N = A_rows P gives those rows, by symmetry their transpose the columns,
     // and N A_rows^T the corner where both meet.
-    // Computed as P A_rows^T (P is symmetric): column-major matrix-vector products.
-    // Five matrix-vector products: at this size Eigen's GEMM spends more on packing its
-    // operands than on the arithmetic.
-    Eigen::Matrix<double, kNF, kMaxDynRows> Nt;
-    const LiveStates nl = live();
-    FilterVec col;
-    for (int i = 0; i < n; ++i) {
-      live_product(P_, m.A_rows.row(i).transpose(), col, nl);
-      Nt.col(i) = col;
-    }
+    // Computed as P A_rows^T (P is symmetric) by the register-blocked kernel: at this size
+    // Eigen's GEMM spends more on packing its operands than on the arithmetic, and its
+    // matrix-vector products read P once per row of A_rows.
+    DynColsMat Nt;
+    kernels::rows_product(P_, m.A_rows, n, live(), Nt);
     Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> corner;
     const Eigen::Matrix<double, kNF, kMaxDynRows> At = m.A_rows.transpose();  // contiguous rows
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j) corner(i, j) = At.col(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
+    for (int i = 0; i < n; ++i) {
+      for (int j = i; j < n; ++j) {  // symmetric: the upper triangle, mirrored
+        corner(i, j) = At.col(i).dot(Nt.col(j)) + m.Q_dyn(i, j);
+        corner(j, i) = corner(i, j);
+      }
+    }
     for (int i = 0; i < n; ++i) {
       P_.col(kDynIndex[i]) = Nt.col(i);
       P_.row(kDynIndex[i]) = Nt.col(i).transpose();

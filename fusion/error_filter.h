@@ -48,6 +48,7 @@
 #include <cstdint>
 #include <span>
 
+#include "fusion/covariance_kernels.h"
 #include "fusion/error_filter_options.h"
 #include "fusion/rate_model.h"
 #include "fusion/state_layout.h"
@@ -82,14 +83,6 @@ struct FilterInput {
   double coriolis_u = 0.0;
 };
 
-/// The states that can be non-zero in the covariance: up to two index ranges
-/// [begin[i], end[i]), in increasing order (ErrorFilter::live()).
-struct LiveStates {
-  std::array<int, 2> begin{};
-  std::array<int, 2> end{};
-  int n = 0;
-};
-
 /// What a step reports: the innovations and their variances (for NIS and the grid bank).
 struct StepReport {
   int n_meas = 0;                  // scalar measurements used (0..3)
@@ -102,7 +95,6 @@ struct StepReport {
 /// The rows of Phi that differ from I: phiA, phiB, psi_x, psi_y, psi_z, and while the
 /// velocity is aided dV_E, dV_N (StepModel::n_dyn of them).
 inline constexpr int kDynRows = 5;
-inline constexpr int kMaxDynRows = 7;
 inline constexpr std::array<int, kMaxDynRows> kDynIndex = {
     state::kPhiA, state::kPhiB, state::kPsi, state::kPsi + 1, state::kPsi + 2, state::kDV, state::kDV + 1};
 
@@ -114,7 +106,7 @@ struct StepModel {
   Eigen::Vector2d phi_next;                               // predicted table angles
   Vec3 psi_shift = Vec3::Zero();                          // predicted psi_k - psi_{k-1}
   Eigen::Vector2d dv_next = Eigen::Vector2d::Zero();      // predicted dV_k (aided)
-  Eigen::Matrix<double, kMaxDynRows, state::kNF> A_rows;  // rows kDynIndex of Phi (I + dt A)
+  DynRowsMat A_rows;                                      // rows kDynIndex of Phi (I + dt A)
   Eigen::Matrix<double, kMaxDynRows, kMaxDynRows> Q_dyn;  // process noise on those rows
   FilterRow H_pseudo;                                     // dr_z/dx at phi_mid
   bool pseudo = true;                                     // false: no pseudo-measurement (one IMU)

@@ -68,4 +68,12 @@ using StateRow = Eigen::Matrix<double, 1, state::kN>;
 using FilterVec = Eigen::Matrix<double, state::kNF, 1>;
 using FilterMat = Eigen::Matrix<double, state::kNF, state::kNF>;
 using FilterRow = Eigen::Matrix<double, 1, state::kNF>;
+
+/// The states that can be non-zero in a filter's covariance: up to two index ranges
+/// [begin[i], end[i]), in increasing order (ErrorFilter::live()).
+struct LiveStates {
+  std::array<int, 2> begin{};
+  std::array<int, 2> end{};
+  int n = 0;
+};
 }  // namespace twinspin
