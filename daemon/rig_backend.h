@@ -51,7 +51,7 @@ struct RigSetup {
 class RigHardware {
  public:
   static constexpr double kControlHz = 200.0;  // table controller updates, on the hardware's clock
-  static constexpr double kPollS = 1e-3;       // the sensor loop's wait between polls
+  static constexpr double kPollS = 1e-3;       // the sensor loop's longest wait between polls (INT edges end it)
 
   /// Starts both IMU drivers (an IMU that does not answer is logged, naming bus, address
   /// and wiring, and retried by its driver).

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "motor/gpiod_step_generator.h"
+#include "sensors/hw/data_ready_lines.h"
 #include "sensors/hw/emulated_hw.h"
 #include "sensors/hw/gpiod_edge_source.h"
 #include "sensors/hw/linux_i2c_bus.h"
@@ -22,14 +23,17 @@ class RigBackend final : public HwBackend {
  public:
   explicit RigBackend(const hw::HardwareConfig& c) : bus_(c.i2c_bus) {
     std::vector<unsigned> int_lines;
+    std::array<int, 2> line_of_imu{-1, -1};
     for (int i = 0; i < 2; ++i) {
       const int line = (i == 0 ? c.imu_a : c.imu_b).int_line;
       if (line >= 0) {
-        int_index_[i] = static_cast<int>(int_lines.size());
+        line_of_imu.at(i) = static_cast<int>(int_lines.size());
         int_lines.push_back(static_cast<unsigned>(line));
       }
     }
-    if (!int_lines.empty()) int_ = std::make_unique<hw::GpiodEdgeSource>(c.gpio_chip, int_lines, "twinspin-int");
+    if (!int_lines.empty()) {
+      int_.emplace(std::make_unique<hw::GpiodEdgeSource>(c.gpio_chip, int_lines, "twinspin-int"), line_of_imu, clock_);
+    }
     for (int i = 0; i < 2; ++i) {
       const hw::EncoderConfig& e = i == 0 ? c.encoder_a : c.encoder_b;
       encoders_[i] =
@@ -41,22 +45,18 @@ class RigBackend final : public HwBackend {
   }
   hw::I2cBus& i2c() override { return bus_; }
   [[nodiscard]] const hw::Clock& clock() const override { return clock_; }
-  std::optional<double> data_ready(int imu) override {
-    if (!int_ || int_index_[imu] < 0) return std::nullopt;
-    std::array<hw::EdgeEvent, 32> ev{};
-    for (std::size_t n = 0; (n = int_->read(ev, std::chrono::nanoseconds(0))) > 0;) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!ev[i].level) continue;  // rising edges: data ready
-        for (int k = 0; k < 2; ++k) {
-          if (int_index_[k] == ev[i].line) latest_[k] = hw::seconds(ev[i].t_ns);
-        }
-      }
-    }
-    return latest_[imu];
-  }
+  std::optional<double> data_ready(int imu) override { return int_ ? int_->latest(imu) : std::nullopt; }
   motor::StepGenerator& stepper(int table) override { return *steppers_[table]; }
   hw::EdgeEventSource& encoder(int table) override { return *encoders_[table]; }
-  void wait(double dt) override { std::this_thread::sleep_for(std::chrono::duration<double>(dt)); }
+  // Until the next data-ready edge when an INT line is wired: the sample is read when the
+  // chip has it, not up to a poll period later.
+  void wait(double dt) override {
+    if (int_) {
+      int_->wait(dt);
+    } else {
+      std::this_thread::sleep_for(std::chrono::duration<double>(dt));
+    }
+  }
   [[nodiscard]] const char* kind() const override { return "rig"; }
 
  private:
@@ -65,9 +65,7 @@ class RigBackend final : public HwBackend {
       std::make_shared<spdlog::logger>("hw", std::make_shared<spdlog::sinks::stderr_sink_mt>());
   hw::LinuxI2cBus bus_;
   hw::MonotonicClock clock_;
-  std::unique_ptr<hw::GpiodEdgeSource> int_;
-  std::array<int, 2> int_index_{-1, -1};
-  std::array<std::optional<double>, 2> latest_{};
+  std::optional<hw::DataReadyLines> int_;  // the IMUs' INT lines, if wired
   std::array<std::unique_ptr<hw::GpiodEdgeSource>, 2> encoders_;
   std::array<std::unique_ptr<motor::GpiodStepGenerator>, 2> steppers_;
 };
