@@ -3,7 +3,9 @@
 // from the CPU. The Release build targets the baseline so that it runs on any x86-64; on
 // this project's machines the AVX2 build of the prediction's products is what keeps the
 // bank of 16 above 200x real time (docs/bank.md). The two differ only in rounding (a fused
-// multiply-add rounds once).
+// multiply-add rounds once). Every kernel works over the live states (ErrorFilter::live()):
+// the inactive ones have zero rows and columns in P, so skipping them is exact and a step
+// costs what the live states alone do.
 #pragma once
 
 #include <cstddef>
