@@ -3,7 +3,6 @@
 #include <array>
 #include <cassert>
 #include <cmath>
-#include <limits>
 #include <numbers>
 
 #include "fusion/covariance_kernels.h"
@@ -94,20 +93,24 @@ class QueuedUpdates {
 
 // A scalar update's gain vector c = P h^T + s and innovation variance S = h P h^T + 2 h s
 // + R, with P the covariance after the queued updates; s is the cross-covariance between
-// the prediction error and the measurement noise (zero for independent noise). P must be
-// full on entry.
+// the prediction error and the measurement noise (nullptr: independent noise, s = 0). P
+// must be full on entry.
 struct ScalarGain {
   FilterVec c;
   double S = 0.0;
 };
-ScalarGain scalar_gain(const FilterMat& P, const QueuedUpdates& queue, const FilterRow& h, const FilterVec& s, double R,
+ScalarGain scalar_gain(const FilterMat& P, const QueuedUpdates& queue, const FilterRow& h, const FilterVec* s, double R,
                        const LiveStates& live) {
   ScalarGain g;
   kernels::live_product(P, h.transpose(), live, g.c);
   queue.add_queued(h.transpose(), g.c);
   const double hPh = h.dot(g.c);
-  g.c += s;
-  g.S = hPh + 2.0 * h.dot(s) + R;
+  if (s == nullptr) {
+    g.S = hPh + R;
+  } else {
+    g.c += *s;
+    g.S = hPh + 2.0 * h.dot(*s) + R;
+  }
   return g;
 }
 
@@ -121,7 +124,7 @@ void queue_update(FilterVec& x, QueuedUpdates& queue, const ScalarGain& g, doubl
 // Scalar update with the cross-covariance vector s (scalar_gain); queued. Returns S.
 double correlated_update(FilterVec& x, const FilterMat& P, QueuedUpdates& queue, const FilterRow& h, const FilterVec& s,
                          double innovation, double R, StepReport& rep, const LiveStates& live) {
-  const ScalarGain g = scalar_gain(P, queue, h, s, R, live);
+  const ScalarGain g = scalar_gain(P, queue, h, &s, R, live);
   queue_update(x, queue, g, innovation, rep);
   return g.S;
 }
@@ -403,7 +406,7 @@ std::uint32_t ErrorFilter::update_scalars(std::span<const FilterRow> H, std::spa
     // The row's innovation where this filter's state is now, gated on P after the rows
     // before (queued).
     const double nu = innovation[i] - H[i].dot(x_ - x0);
-    const ScalarGain g = scalar_gain(P_, queue, H[i], FilterVec::Zero(), R, l);
+    const ScalarGain g = scalar_gain(P_, queue, H[i], nullptr, R, l);
     if (!(nu * nu / g.S <= nis_gate)) continue;
     queue_update(x_, queue, g, nu, rep);
     used |= 1U << i;
